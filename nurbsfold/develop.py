@@ -1,0 +1,316 @@
+"""Developments: the isometric flat image of a developable patch.
+
+A :class:`Development` maps patch parameters (u, v) to the plane: X̃(u, v) = p̃(u) + v·ẽ(u), with
+|ẽ| = |e|, |p̃'| = |p'| and the same angle between directrix and ruling, oriented so that the
+surface normal X_u × X_v becomes +z.
+
+Closed forms, evaluated to rounding with Gauss–Legendre quadrature of analytic integrands:
+
+- plane: orthogonal projection onto the plane (exact: the development is a B-spline again);
+- cylinder: unroll the orthogonal section (arc length) against the height along the rulings;
+- cone: polar coordinates around the apex, radius |X − A|, angle = arc length of unit(X − A);
+- tangent developable: the edge of regression becomes the planar curve with the same curvature.
+
+The general path (any developable 1×n patch) integrates the developed directrix from its
+geodesic curvature κg = det[m', m'', n] / |m'|³ along the mid curve m = p + e/2 with an
+explicit 8th-order Runge–Kutta integrator (DOP853) on the *analytic* B-spline derivatives.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .errors import GeometryError
+from .nurbs import NurbsCurve
+
+RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
+
+
+class Development:
+    """The flat image of a patch, X̃(u, v) = p̃(u) + v·ẽ(u).
+
+    Attributes
+    ----------
+    patch:
+        The developed :class:`~nurbsfold.patch.DevelopablePatch`.
+    method:
+        ``"plane"``, ``"cylinder"``, ``"cone"``, ``"tangent"`` (closed forms) or ``"ode"``.
+    """
+
+    def __init__(self, patch, method: str, rulings: RulingMap):
+        self.patch = patch
+        self.method = method
+        self._rulings = rulings
+
+    def rulings(self, u) -> tuple[np.ndarray, np.ndarray]:
+        """Developed base point p̃(u) and ruling ẽ(u), each shape (m, 2)."""
+        return self._rulings(np.atleast_1d(np.asarray(u, dtype=float)))
+
+    def points(self, u, v) -> np.ndarray:
+        """X̃(u, v) for arrays of one shape; returns shape ``u.shape + (2,)``."""
+        u, v = np.broadcast_arrays(np.asarray(u, float), np.asarray(v, float))
+        p, e = self.rulings(u.ravel())
+        return (p + v.reshape(-1, 1) * e).reshape(u.shape + (2,))
+
+    def curve(self, v: float = 0.0, tolerance: float | None = None) -> NurbsCurve:
+        """The developed iso-curve at ``v`` as a 2D B-spline (exact for planes, else fitted to
+        ``tolerance``, default 1e-10 of the patch size)."""
+        if self.method == "plane":
+            proj = self._plane_frame
+            c = self.patch.p.with_poles(self.patch.p.poles + v * (self.patch.q.poles - self.patch.p.poles))
+            return c.with_poles(proj(c.poles))
+        tol = (tolerance or 1e-10) * self.patch.size
+        return fit_curve(lambda u: self.points(u, np.full_like(u, v)), self.patch.p.breakpoints, tol)
+
+    def isometry_error(self, nu: int = 64, nv: int = 5) -> float:
+        """Largest strain between the 3D patch and this development (see :func:`metric_strain`)."""
+        u, du = interior_samples(self.patch.p.breakpoints, nu)
+        v = np.linspace(0.0, 1.0, nv)
+        return metric_strain(self.patch.points, self.points, u, v, du)
+
+
+def interior_samples(breakpoints: np.ndarray, count: int, margin: float = 0.02):
+    """About ``count`` parameters spread over the knot spans, each a small margin inside its span
+    (so that difference stencils never straddle a knot, where the curve may be only C^k), and the
+    largest difference step that keeps every stencil inside its span."""
+    bp = np.asarray(breakpoints, dtype=float)
+    spans = len(bp) - 1
+    per = max(2, int(np.ceil(count / spans)))
+    out = []
+    for a, b in zip(bp[:-1], bp[1:]):
+        m = margin * (b - a)
+        out.append(np.linspace(a + m, b - m, per))
+    return np.concatenate(out), 8e-3 * float(np.min(np.diff(bp)))
+
+
+def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du: float, dv: float = 5e-3) -> float:
+    """Largest relative difference of the first fundamental forms of two parametrisations.
+
+    ``f3(u, v)`` and ``f2(u, v)`` give points (3D and 2D) for arrays of one shape.  At every
+    sample (u_i, v_j) the tangent vectors X_u, X_v of both maps are taken by Richardson-
+    extrapolated central differences of steps ``du`` and ``dv`` (error O(h⁶), never crossing a knot
+    when ``u`` and ``du`` come from :func:`interior_samples`), and the strain is ‖g₃ − g₂‖ / ‖g₃‖ with g = [[E, F], [F, G]] — the
+    intrinsic measure of how far the flat pattern is from isometric (0 for an exact development).
+    Unlike comparing chords, it does not mistake the sag of a curved surface for an error.
+    """
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+
+    def tangents(f):
+        def d(hu, hv):
+            return (f(uu + hu, vv + hv) - f(uu - hu, vv - hv)) / (2 * max(hu, hv))
+        def richardson(hu, hv):  # central differences at h, h/2, h/4 -> error O(h^6)
+            d1, d2, d4 = d(hu, hv), d(hu / 2, hv / 2), d(hu / 4, hv / 4)
+            return (16 * (4 * d4 - d2) / 3 - (4 * d2 - d1) / 3) / 15
+        return richardson(du, 0.0), richardson(0.0, dv)
+
+    def form(xu, xv):
+        return np.stack([np.sum(xu * xu, -1), np.sum(xu * xv, -1), np.sum(xv * xv, -1)], -1)
+
+    g3 = form(*tangents(f3))
+    g2 = form(*tangents(f2))
+    weights = np.array([1.0, 2.0, 1.0])  # F appears twice in the 2x2 form
+    diff = np.sqrt(np.sum(weights * (g3 - g2) ** 2, -1))
+    norm = np.sqrt(np.sum(weights * g3 ** 2, -1))
+    return float(np.max(diff / norm))
+
+
+def fit_curve(points: Callable[[np.ndarray], np.ndarray], breakpoints: np.ndarray,
+              tolerance: float, degree: int = 3, max_spans: int = 4096) -> NurbsCurve:
+    """A B-spline interpolating ``points(u)``, refined until the error between samples is below
+    ``tolerance`` (absolute).  Knots start at ``breakpoints`` and are halved where needed."""
+    knots_inner = np.asarray(breakpoints, dtype=float)
+    while True:
+        spans = len(knots_inner) - 1
+        # degree+2 samples per span, so the least-squares fit is well posed
+        u = np.concatenate([np.linspace(knots_inner[i], knots_inner[i + 1], degree + 2)[:-1]
+                            for i in range(spans)] + [knots_inner[-1:]])
+        knots = np.r_[[knots_inner[0]] * (degree + 1), knots_inner[1:-1], [knots_inner[-1]] * (degree + 1)]
+        curve = NurbsCurve.interpolate(u, points(u), degree, knots)
+        mids = np.concatenate([np.linspace(knots_inner[i], knots_inner[i + 1], 2 * degree + 3)[1:-1]
+                               for i in range(spans)])
+        err = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
+        bad = err > tolerance
+        if not bad.any():
+            return curve
+        if spans >= max_spans:
+            raise GeometryError(
+                f"curve fit: {spans} spans still leave an error of {err.max():.3g} > {tolerance:.3g}"
+            )
+        extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
+        knots_inner = np.sort(np.r_[knots_inner, extra])
+
+
+# ----------------------------------------------------------------------------- closed forms
+def _develop_plane(patch) -> Development:
+    n = patch.normals([np.mean(patch.domain)])[0]
+    (p0, dp0), _ = patch.rulings([patch.domain[0]], 1)
+    a = dp0[0] - np.dot(dp0[0], n) * n
+    if np.linalg.norm(a) < 1e-300:
+        a = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
+    a = a / np.linalg.norm(a)
+    b = np.cross(n, a)
+    origin = p0[0]
+    frame = np.stack([a, b])
+
+    def proj(x):
+        return (x - origin) @ frame.T
+
+    def rulings(u):
+        (p,), (e,) = patch.rulings(u)
+        return proj(p), e @ frame.T
+
+    dev = Development(patch, "plane", rulings)
+    dev._plane_frame = proj
+    return dev
+
+
+def _develop_cylinder(patch) -> Development:
+    d = patch.direction
+    section = patch.p
+
+    def speed(t):
+        dp = section.derivatives(t, 1)[1]
+        return np.linalg.norm(dp - np.outer(dp @ d, d), axis=1)
+
+    h0 = float(patch.p(patch.domain[0])[0] @ d)
+
+    def rulings(u):
+        (p,), (e,) = patch.rulings(u)
+        x = section.arc_length_at(u, speed)
+        return np.stack([x, p @ d - h0], axis=1), np.stack([np.zeros(len(u)), e @ d], axis=1)
+
+    return Development(patch, "cylinder", rulings)
+
+
+def _develop_cone(patch) -> Development:
+    apex = patch.apex
+
+    def w_and_speed(t):
+        p, dp = patch.p.derivatives(t, 1)
+        r = p - apex
+        rn = np.linalg.norm(r, axis=1)
+        w = r / rn[:, None]
+        dw = (dp - w * _dot(dp, w)[:, None]) / rn[:, None]
+        return w, dw
+
+    u_mid = np.linspace(*patch.domain, 7)[1:-1]
+    w, dw = w_and_speed(u_mid)
+    orient = _dot(np.cross(w, dw), patch.normals(u_mid))
+    sign = 1.0 if orient[np.argmax(np.abs(orient))] > 0 else -1.0
+
+    def rulings(u):
+        (p,), (e,) = patch.rulings(u)
+        r = p - apex
+        rn = np.linalg.norm(r, axis=1)
+        phi = sign * patch.p.arc_length_at(u, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))
+        radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        mu = _dot(e, r / rn[:, None])
+        return rn[:, None] * radial, mu[:, None] * radial
+
+    return Development(patch, "cone", rulings)
+
+
+def _develop_tangent(patch) -> Development:
+    curve, start, stop = patch._regression
+    delta = stop - start
+    side = np.sign((start + stop) / 2 * delta)  # which side of the edge of regression
+    base = curve
+
+    def turning(t):
+        _, d1, d2 = base.derivatives(t, 2)
+        return -side * np.linalg.norm(np.cross(d1, d2), axis=1) / _dot(d1, d1)
+
+    def theta(t):
+        return base.arc_length_at(t, turning)
+
+    def velocity(t, component):
+        speed = np.linalg.norm(base.derivatives(t, 1)[1], axis=1)
+        return speed * (np.cos(theta(t)) if component == 0 else np.sin(theta(t)))
+
+    def rulings(u):
+        x = base.arc_length_at(u, lambda t: velocity(t, 0))
+        y = base.arc_length_at(u, lambda t: velocity(t, 1))
+        th = theta(u)
+        tangent = np.stack([np.cos(th), np.sin(th)], axis=1)
+        speed = np.linalg.norm(base.derivatives(u, 1)[1], axis=1)[:, None]
+        c2 = np.stack([x, y], axis=1)
+        return c2 + start * speed * tangent, delta * speed * tangent
+
+    return Development(patch, "tangent", rulings)
+
+
+# ------------------------------------------------------------------------------- ODE path
+def develop_general(patch, rtol: float = 1e-13) -> Development:
+    """Develop any developable 1×n patch by integrating the developed mid curve (DOP853).
+
+    State (θ, x, y) of the developed mid curve m = p + e/2: θ' = det[m', m'', n] / |m'|²,
+    (x, y)' = |m'| (cos θ, sin θ), with n = unit(m' × e).  The rulings are placed by their angle
+    to m' in the tangent plane.  Each knot span is integrated on its own (the curve is only
+    piecewise smooth), with dense output for evaluation at any u.
+    """
+    scale = patch.size
+
+    def mid_derivatives(t):
+        ps, es = patch.rulings(t, 2)
+        return [a + 0.5 * b for a, b in zip(ps, es)], es[0]
+
+    def rhs(t, y):
+        (_, m1, m2), e = mid_derivatives(np.array([t]))
+        n = _unit(np.cross(m1, e))
+        sq = float(_dot(m1, m1)[0])
+        speed = np.sqrt(sq)
+        dtheta = float(np.linalg.det(np.stack([m1[0], m2[0], n[0]]))) / sq
+        return [dtheta, speed * np.cos(y[0]), speed * np.sin(y[0])]
+
+    bp = patch.p.breakpoints
+    pieces, state = [], np.zeros(3)
+    for a, b in zip(bp[:-1], bp[1:]):
+        sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
+                        atol=rtol * np.array([1.0, scale, scale]), dense_output=True)
+        if not sol.success:  # pragma: no cover - DOP853 on smooth data does not fail
+            raise GeometryError(f"development of {patch.name!r}: integration failed on [{a}, {b}]")
+        pieces.append(sol.sol)
+        state = sol.y[:, -1]
+
+    def rulings(u):
+        idx = np.clip(np.searchsorted(bp, u, side="right") - 1, 0, len(pieces) - 1)
+        st = np.empty((len(u), 3))
+        for k in np.unique(idx):
+            sel = idx == k
+            st[sel] = pieces[k](u[sel]).T
+        (_, m1, _), e = mid_derivatives(u)
+        n = _unit(np.cross(m1, e))
+        t3 = _unit(m1)
+        a = _dot(e, t3)
+        b = _dot(e, np.cross(n, t3))
+        tangent = np.stack([np.cos(st[:, 0]), np.sin(st[:, 0])], axis=1)
+        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+        e2 = a[:, None] * tangent + b[:, None] * normal
+        return st[:, 1:] - 0.5 * e2, e2
+
+    return Development(patch, "ode", rulings)
+
+
+_CLOSED = {"plane": _develop_plane, "cylinder": _develop_cylinder, "cone": _develop_cone,
+           "tangent": _develop_tangent}
+
+
+def develop(patch, method: str | None = None) -> Development:
+    """The development of ``patch``: the closed form for its kind, else the ODE path.
+
+    ``method="ode"`` forces the general path (used to cross-check the closed forms).
+    """
+    if method == "ode" or (method is None and patch.kind not in _CLOSED):
+        return develop_general(patch)
+    return _CLOSED[method or patch.kind](patch)

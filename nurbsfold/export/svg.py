@@ -1,0 +1,210 @@
+"""SVG export of a flat pattern, written by hand (no dependency beyond numpy).
+
+The drawing is in millimetres: ``width``/``height`` carry the ``mm`` unit and the ``viewBox``
+uses the pattern coordinates with ``y`` negated, so the picture reads as in the DXF (y up).
+Every layer is one ``<g id="LAYER">`` with the stroke style of the DXF layer.
+
+Curves are written exactly where SVG allows it and sampled otherwise:
+
+* polynomial curves of degree <= 3 become ``<path>`` elements of line / quadratic / cubic Bézier
+  segments, obtained by knot insertion (exact);
+* rational curves and higher degrees become ``<polyline>`` elements whose chord error is below
+  ``tolerance`` (adaptive subdivision until the deviation at the midpoint and quarter points of
+  every chord is below a quarter of the tolerance).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
+
+import numpy as np
+
+from ..nurbs import NurbsCurve
+from ..pattern import LAYERS, FlatPattern
+from ._atomic import atomic_write
+
+#: Layer name -> SVG stroke attributes (lengths in mm).
+LAYER_STYLES = {
+    "OUTLINE": {"stroke": "#000000", "stroke-width": "0.25"},
+    "MOUNTAIN": {"stroke": "#ff0000", "stroke-width": "0.25", "stroke-dasharray": "6 1.5 1 1.5"},
+    "VALLEY": {"stroke": "#0000ff", "stroke-width": "0.25", "stroke-dasharray": "4 2"},
+    "RULINGS": {"stroke": "#b4b4b4", "stroke-width": "0.1"},
+}
+
+_MAX_INTERVALS = 200_000
+
+
+def _fmt(v: float) -> str:
+    s = f"{v:.6f}".rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def _xy(p) -> str:
+    """A point in SVG user units (y negated)."""
+    return f"{_fmt(p[0])},{_fmt(-p[1])}"
+
+
+def bezier_segments(curve: NurbsCurve) -> list[np.ndarray]:
+    """The Bézier segments of a polynomial B-spline, exactly, by knot insertion.
+
+    Parameters
+    ----------
+    curve:
+        A non-rational clamped curve.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        One ``(degree + 1, dim)`` array of Bézier control points per non-empty knot span.
+    """
+    if curve.is_rational:
+        raise ValueError("bezier_segments: rational curves have no polynomial Bézier form")
+    p = curve.degree
+    knots = list(curve.knots)
+    poles = np.array(curve.poles, dtype=float)
+    for u in curve.breakpoints[1:-1]:
+        while (s := sum(1 for k in knots if k == u)) < p:
+            k = int(np.searchsorted(knots, u, side="right")) - 1
+            new = np.empty((len(poles) + 1, poles.shape[1]))
+            new[: k - p + 1] = poles[: k - p + 1]
+            for i in range(k - p + 1, k - s + 1):
+                a = (u - knots[i]) / (knots[i + p] - knots[i])
+                new[i] = (1 - a) * poles[i - 1] + a * poles[i]
+            new[k - s + 1 :] = poles[k - s :]
+            poles = new
+            knots.insert(k + 1, float(u))
+    spans = (len(poles) - 1) // p
+    return [poles[j * p : j * p + p + 1] for j in range(spans)]
+
+
+def _chord_deviation(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distance of points ``q`` from the segments ``a``-``b`` (all shape (m, 2))."""
+    d = b - a
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", q - a, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(a + t[:, None] * d - q, axis=1)
+
+
+def adaptive_parameters(curve: NurbsCurve, tolerance: float = 0.01) -> np.ndarray:
+    """Parameters of a polyline approximating ``curve`` with chord error below ``tolerance``.
+
+    Every knot span starts with 4 intervals; an interval is halved while the curve point at
+    its midpoint or quarter points lies farther than ``tolerance / 4`` from its chord.
+
+    Parameters
+    ----------
+    curve:
+        The curve.
+    tolerance:
+        The admissible chord error, in the units of the curve.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing parameters from the start to the end of the domain.
+    """
+    bp = curve.breakpoints
+    u = np.concatenate([np.linspace(bp[i], bp[i + 1], 5)[:-1] for i in range(len(bp) - 1)])
+    lo, hi = u, np.r_[u[1:], bp[-1]]
+    done = []
+    limit = tolerance / 4
+    while len(lo):
+        fr = np.array([0.25, 0.5, 0.75])
+        q = curve((lo[:, None] + fr[None, :] * (hi - lo)[:, None]).ravel()).reshape(len(lo), 3, -1)
+        a, b = curve(lo), curve(hi)
+        dev = np.max([_chord_deviation(a, b, q[:, j]) for j in range(3)], axis=0)
+        ok = (dev <= limit) | ((hi - lo) <= 1e-12 * (bp[-1] - bp[0]))
+        done.append(lo[ok])
+        mid = (lo[~ok] + hi[~ok]) / 2
+        lo, hi = np.r_[lo[~ok], mid], np.r_[mid, hi[~ok]]
+        if sum(len(d) for d in done) + len(lo) > _MAX_INTERVALS:
+            raise ValueError(f"adaptive_parameters: more than {_MAX_INTERVALS} intervals needed")
+    return np.r_[np.sort(np.concatenate(done)), bp[-1]]
+
+
+def _curve_element(curve: NurbsCurve, tolerance: float, title: str) -> str:
+    inner = f"<title>{escape(title)}</title>" if title else ""
+    if not curve.is_rational and curve.degree <= 3:
+        cmd = {1: "L", 2: "Q", 3: "C"}[curve.degree]
+        segs = bezier_segments(curve)
+        d = [f"M {_xy(segs[0][0])}"]
+        d += [f"{cmd} " + " ".join(_xy(p) for p in seg[1:]) for seg in segs]
+        return f'<path d="{" ".join(d)}">{inner}</path>'
+    pts = curve(adaptive_parameters(curve, tolerance))
+    return f'<polyline points="{" ".join(_xy(p) for p in pts)}">{inner}</polyline>'
+
+
+def svg_text(pattern: FlatPattern, *, rulings: bool = True, tolerance: float = 0.01,
+             margin: float = 0.0) -> str:
+    """The SVG document of ``pattern`` as a string.
+
+    Parameters
+    ----------
+    pattern:
+        The flat pattern (mm).
+    rulings:
+        Include the ``RULINGS`` group.
+    tolerance:
+        Chord error of sampled curves, mm.
+    margin:
+        Blank border around the pattern bounds, mm.
+
+    Returns
+    -------
+    str
+        A standalone SVG 1.1 document.
+    """
+    xmin, ymin, xmax, ymax = pattern.bounds()
+    x0, y0 = xmin - margin, -(ymax + margin)
+    w, h = xmax - xmin + 2 * margin, ymax - ymin + 2 * margin
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8" standalone="no"?>',
+        '<svg xmlns="http://www.w3.org/2000/svg" version="1.1" '
+        f'width="{_fmt(w)}mm" height="{_fmt(h)}mm" '
+        f'viewBox="{_fmt(x0)} {_fmt(y0)} {_fmt(w)} {_fmt(h)}">',
+    ]
+    for layer in LAYERS:
+        if layer == "RULINGS" and not rulings:
+            continue
+        style = " ".join(f"{k}={quoteattr(v)}" for k, v in LAYER_STYLES[layer].items())
+        lines.append(f'  <g id="{layer}" fill="none" stroke-linecap="round" {style}>')
+        for item in pattern.by_layer(layer):
+            lines.append("    " + _curve_element(item.curve, tolerance, item.name))
+        lines.append("  </g>")
+    lines.append("</svg>")
+    return "\n".join(lines) + "\n"
+
+
+def write_svg(pattern: FlatPattern, path, *, rulings: bool = True, tolerance: float = 0.01,
+              margin: float = 0.0) -> Path:
+    """Write ``pattern`` as an SVG drawing in mm, atomically.
+
+    Parameters
+    ----------
+    pattern:
+        The flat pattern (mm).
+    path:
+        The output file.
+    rulings:
+        Include the ``RULINGS`` group (light grey, thin).
+    tolerance:
+        Chord error of the sampled (rational or high-degree) curves, mm.
+    margin:
+        Blank border around the pattern bounds, mm.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ExportError
+        If the file cannot be written.
+    """
+    text = svg_text(pattern, rulings=rulings, tolerance=tolerance, margin=margin)
+    with atomic_write(path, "w") as fh:
+        fh.write(text)
+    return Path(path)

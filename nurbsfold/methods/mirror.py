@@ -1,0 +1,132 @@
+"""Method (c): mirror reflection (DESIGN.md 2(c)).
+
+Slice the sheet with a plane Π (n·(x − o) = 0) and reflect the part on the side the normal points
+to; keep the other.  On every ruling the crease is at v* = n·(o − p) / n·e, so the crease is an exact
+NURBS (a product of the patch's splines), it lies in Π, and its rulings continue straight across
+it in the development (Fuchs–Tabachnikov): the flat pattern is the development of the input,
+unchanged, with the crease drawn at v*.  The fold angle is ρ = 2γ with cos γ = |n_S·n_Π|.
+
+Several planes are applied in sequence; each acts on the sheet as the earlier ones left it.
+
+Examples
+--------
+>>> import numpy as np
+>>> from nurbsfold import NurbsCurve, DevelopablePatch
+>>> from nurbsfold.model import FoldedModel
+>>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+>>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+>>> folded = mirror_fold(sheet, [([0, 0, 20.0], [0, 0.3, 1.0])])
+>>> len(folded.panels), len(folded.creases), folded.creases[0].assignment in "MV"
+(2, 1, True)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..crease import Crease
+from ..errors import GeometryError, InputError
+from ..model import FoldedModel
+from ..panel import Isometry, Panel, PlaneCut, bound_values
+
+_RULING_SAMPLES = 257
+
+
+def _plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        origin, normal = (np.asarray(x, dtype=float).reshape(3) for x in plane)
+    except (TypeError, ValueError):
+        raise InputError(f"plane {index + 1}: expected (origin, normal), two triples of numbers") from None
+    if not (np.all(np.isfinite(origin)) and np.all(np.isfinite(normal))):
+        raise InputError(f"plane {index + 1}: non-finite origin or normal")
+    length = np.linalg.norm(normal)
+    if length == 0:
+        raise InputError(f"plane {index + 1}: the normal has zero length")
+    return origin, normal / length
+
+
+def mirror_fold(model: FoldedModel, planes, *, name: str | None = None) -> FoldedModel:
+    """Fold ``model`` by reflecting it in each plane of ``planes`` in turn.
+
+    Parameters
+    ----------
+    model:
+        The sheet (e.g. :meth:`FoldedModel.from_patches`), folded or not.
+    planes:
+        Sequence of (origin, normal); the side the normal points to is reflected.
+
+    Raises
+    ------
+    GeometryError
+        When a plane misses the sheet, when a ruling the crease must cross is parallel to the
+        plane, or when a crease would leave its face through a boundary curve (it must cross
+        every ruling of the panels it cuts) — each naming the plane, the panel and the ruling.
+    """
+    planes = [_plane(i, pl) for i, pl in enumerate(planes)]
+    if not planes:
+        raise InputError("planes: give at least one mirror plane")
+    panels, creases = list(model.panels), list(model.creases)
+    size = model.size
+    for k, (origin, normal) in enumerate(planes):
+        panels, new = _reflect(panels, origin, normal, k, size)
+        creases = [_moved(c, panels) for c in creases] + new
+    return FoldedModel(panels, creases, model.seams, name=name or model.name, tolerance=model.tolerance)
+
+
+def _moved(crease: Crease, panels: list[Panel]) -> Crease:
+    """The crease re-attached to the current panel objects (panels are replaced when moved)."""
+    a, b = crease.panels
+    pa = next((p for p in panels if p.patch is a.patch and p.upper is crease.cut), a)
+    pb = next((p for p in panels if p.patch is b.patch and p.lower is crease.cut), b)
+    return Crease(crease.cut, (pa, pb), name=crease.name)
+
+
+def _reflect(panels, origin, normal, k: int, size: float):
+    mirror = Isometry.reflection(origin, normal)
+    out, creases, touched = [], [], False
+    for panel in panels:
+        u = np.linspace(*panel.domain, _RULING_SAMPLES)
+        cut = PlaneCut(panel.patch, origin, normal, panel.motion)
+        alpha, beta = cut.terms(u)
+        lo, hi = bound_values(panel.lower, u), bound_values(panel.upper, u)
+        e_len = np.linalg.norm(panel.patch.rulings(u)[1][0], axis=1)
+        eps = 1e-12 * size
+        heights = np.stack([lo * beta - alpha, hi * beta - alpha])  # n·(X − o), folded, at lo / hi
+        if np.all(heights >= -eps) and np.any(heights > eps):
+            out.append(_with_motion(panel, panel.motion.then(mirror)))   # wholly beyond: reflect
+            touched = True
+            continue
+        if np.all(heights <= eps):
+            out.append(panel)                                            # wholly near: keep
+            continue
+        crosses = heights[0] * heights[1] < 0
+        if not np.all(crosses):
+            i = int(np.argmin(crosses))
+            raise GeometryError(
+                f"plane {k + 1}: the crease would leave {panel.name!r} through a boundary curve near "
+                f"ruling u={u[i]:.6g}; it must cross every ruling of the panel it cuts"
+            )
+        sin_angle = np.abs(beta) / e_len
+        j = int(np.argmin(sin_angle))
+        if sin_angle[j] <= 1e-9 or np.any(np.sign(beta) != np.sign(beta[0])):
+            raise GeometryError(
+                f"plane {k + 1}: ruling u={u[j]:.6g} of {panel.name!r} is parallel to the plane "
+                f"(sin = {sin_angle[j]:.2g}) where the crease must cross it"
+            )
+        touched = True
+        below = Panel(panel.patch, panel.lower, cut, panel.motion, panel.placement, f"{panel.name}.{k + 1}a")
+        above = Panel(panel.patch, cut, panel.upper, panel.motion, panel.placement, f"{panel.name}.{k + 1}b")
+        if heights[1, 0] > 0:
+            above = _with_motion(above, panel.motion.then(mirror))
+        else:
+            below = _with_motion(below, panel.motion.then(mirror))
+        out += [below, above]
+        creases.append(Crease(cut, (below, above), name=f"crease {k + 1} on {panel.name}"))
+    if not touched:
+        raise GeometryError(f"plane {k + 1} (origin {origin.tolist()}, normal {np.round(normal, 6).tolist()}) "
+                            "misses the sheet: nothing lies on the side it would reflect")
+    return out, creases
+
+
+def _with_motion(panel: Panel, motion: Isometry) -> Panel:
+    return Panel(panel.patch, panel.lower, panel.upper, motion, panel.placement, panel.name)

@@ -1,0 +1,287 @@
+"""The folded model: panels placed in 3D and in one flat pattern, the creases between them, the
+smooth seams between patches, and the measured accuracy of it all.
+
+Examples
+--------
+>>> import numpy as np
+>>> from nurbsfold import NurbsCurve, DevelopablePatch
+>>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+>>> model = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+>>> len(model.panels), len(model.creases)
+(1, 0)
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .crease import Crease
+from .develop import interior_samples, metric_strain
+from .errors import GeometryError, InputError
+from .nurbs import NurbsCurve
+from .panel import IDENTITY_2D, Isometry, Panel, PlaneCut
+from .pattern import FlatPattern, PatternCurve
+from .patch import DevelopablePatch
+from .tolerances import DEFAULT, Tolerance
+
+
+@dataclass(frozen=True)
+class Seam:
+    """Two patches joined along a ruling: ``patch_a`` at its end ``end_a`` ("start"/"end")."""
+
+    patch_a: DevelopablePatch
+    end_a: str
+    patch_b: DevelopablePatch
+    end_b: str
+
+    def parameter(self, which: str) -> float:
+        patch, end = (self.patch_a, self.end_a) if which == "a" else (self.patch_b, self.end_b)
+        return patch.domain[0 if end == "start" else 1]
+
+
+@dataclass
+class Metrics:
+    """Measured accuracy of a model; lengths relative to the model size, angles in radians.
+
+    ``isometry`` is the largest strain between every folded panel and its flat image (first
+    fundamental forms, :func:`nurbsfold.develop.metric_strain`); ``crease_gap`` the largest 2D
+    distance between the images of a crease seen from its two panels; ``crease_length`` the largest
+    relative 2D/3D length mismatch of a crease; ``developability`` the largest |K|·L² over the
+    B-rep faces, from OCCT's surface evaluation; ``g1`` the largest angle between the normals of
+    two patches along a smooth seam; ``seam_gap`` the largest 2D gap along a seam.
+    """
+
+    isometry: float = 0.0
+    crease_gap: float = 0.0
+    crease_length: float = 0.0
+    developability: float = 0.0
+    g1: float = 0.0
+    seam_gap: float = 0.0
+    creases: list = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def worst(self) -> float:
+        """The largest of the unitless error figures (a one-number summary)."""
+        return max(self.isometry, self.crease_gap, self.crease_length, self.developability,
+                   self.g1, self.seam_gap)
+
+
+class FoldedModel:
+    """Panels, creases and seams of one folded sheet."""
+
+    def __init__(self, panels: list[Panel], creases: list[Crease] = (), seams: list[Seam] = (),
+                 *, name: str = "model", tolerance: Tolerance = DEFAULT):
+        if not panels:
+            raise InputError("model: no panels")
+        self.panels = list(panels)
+        self.creases = list(creases)
+        self.seams = list(seams)
+        self.name = name
+        self.tolerance = tolerance
+
+    # --------------------------------------------------------------------------- building
+    @classmethod
+    def from_patches(cls, patches, *, name: str = "model", tolerance: Tolerance = DEFAULT) -> "FoldedModel":
+        """An unfolded model from patches joined along rulings (a sheet from a STEP shell).
+
+        Patches sharing an end ruling are oriented consistently (the u direction of a patch is
+        reversed where its normal disagrees with its neighbour's) and their developments are
+        placed into one flat pattern.  Separate components are laid side by side.
+        """
+        patches = list(patches)
+        if not patches:
+            raise InputError("patches: no patches given")
+        size = max(p.size for p in patches)
+        tol = 1e-7 * size
+        placed: dict[int, Isometry] = {}
+        seams: list[Seam] = []
+        x_shift = 0.0
+        for root in range(len(patches)):
+            if root in placed:
+                continue
+            placed[root] = _shift(x_shift)
+            queue = [root]
+            while queue:
+                i = queue.pop(0)
+                for j in range(len(patches)):
+                    if j == i or j in placed:
+                        continue
+                    match = _shared_ruling(patches[i], patches[j], tol)
+                    if match is None:
+                        continue
+                    end_i, end_j, flip_v = match
+                    if flip_v:
+                        raise GeometryError(
+                            f"patches {patches[i].name or i!r} and {patches[j].name or j!r} share a "
+                            "ruling with opposite v directions; orient both faces' V the same way")
+                    ui, uj = _end_param(patches[i], end_i), _end_param(patches[j], end_j)
+                    ni, nj = patches[i].normals([ui])[0], patches[j].normals([uj])[0]
+                    if np.dot(ni, nj) < 0:
+                        patches[j] = _reverse_u(patches[j])
+                        end_j = "start" if end_j == "end" else "end"
+                        uj = _end_param(patches[j], end_j)
+                    placed[j] = _align(patches[i], ui, placed[i], patches[j], uj)
+                    seams.append(Seam(patches[i], end_i, patches[j], end_j))
+                    queue.append(j)
+            comp = [k for k in placed if k >= root]
+            xs = np.concatenate([placed[k](patches[k].development.points(*patches[k].grid(9)[:2])).reshape(-1, 2)[:, 0]
+                                 for k in comp])
+            x_shift = float(xs.max()) + 0.1 * size
+        panels = [Panel(p, 0.0, 1.0, placement=placed[k], name=p.name or f"patch {k}")
+                  for k, p in enumerate(patches)]
+        return cls(panels, [], seams, name=name, tolerance=tolerance)
+
+    # ------------------------------------------------------------------------- properties
+    @property
+    def patches(self) -> list[DevelopablePatch]:
+        out = []
+        for panel in self.panels:
+            if all(panel.patch is not p for p in out):
+                out.append(panel.patch)
+        return out
+
+    @property
+    def size(self) -> float:
+        """Diagonal of the bounding box of the folded model."""
+        pts = np.concatenate([p.grid(33)[2].reshape(-1, 3) for p in self.panels])
+        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+
+    def panels_of(self, patch) -> list[Panel]:
+        return [p for p in self.panels if p.patch is patch]
+
+    def is_seam_end(self, patch, end: str) -> bool:
+        return any((s.patch_a is patch and s.end_a == end) or (s.patch_b is patch and s.end_b == end)
+                   for s in self.seams)
+
+    # ---------------------------------------------------------------------------- metrics
+    def metrics(self, samples: int = 48) -> Metrics:
+        """Measure the model (see :class:`Metrics`)."""
+        from . import _occ
+
+        size = self.size
+        m = Metrics()
+        for panel in self.panels:
+            u, du = interior_samples(panel.patch.p.breakpoints, samples)
+            s = np.linspace(0.0, 1.0, 5)
+            m.isometry = max(m.isometry, metric_strain(panel.points3d, panel.points2d, u, s, du, 1e-3))
+            uu, ss = np.meshgrid(u, s, indexing="ij")
+            uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
+            k = _occ.gaussian_curvature(panel.face(), uv)
+            m.developability = max(m.developability, float(np.abs(k).max()) * panel.patch.size ** 2)
+        for crease in self.creases:
+            u = np.linspace(*crease.domain, 4 * samples + 1)
+            gap = np.linalg.norm(crease.points2d(u, 0) - crease.points2d(u, 1), axis=1).max()
+            l3, l2 = crease.curve3d.length(), crease.curve2d.length()
+            pts = crease.points3d(u)
+            centred = pts - pts.mean(axis=0)
+            normal = np.linalg.svd(centred)[2][2]
+            rho = crease.fold_angle(u)
+            m.crease_gap = max(m.crease_gap, float(gap) / size)
+            m.crease_length = max(m.crease_length, abs(l3 - l2) / l3)
+            m.creases.append({
+                "name": crease.name, "assignment": crease.assignment, "length_3d": l3,
+                "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
+                "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
+            })
+        for seam in self.seams:
+            ua, ub = seam.parameter("a"), seam.parameter("b")
+            for pa in self.panels_of(seam.patch_a):
+                for pb in self.panels_of(seam.patch_b):
+                    if not np.allclose(pa.motion.matrix, pb.motion.matrix, atol=1e-12):
+                        continue
+                    xa, xb = pa.points3d([ua], [0.5])[0], pb.points3d([ub], [0.5])[0]
+                    if np.linalg.norm(xa - xb) > 1e-6 * size:
+                        continue
+                    na, nb = pa.normals([ua])[0], pb.normals([ub])[0]
+                    m.g1 = max(m.g1, float(np.arccos(np.clip(np.dot(na, nb), -1, 1))))
+                    s = np.linspace(0, 1, 5)
+                    gap = np.linalg.norm(pa.points2d(np.full(5, ua), s) - pb.points2d(np.full(5, ub), s), axis=1)
+                    m.seam_gap = max(m.seam_gap, float(gap.max()) / size)
+        return m
+
+    # ------------------------------------------------------------------------ flat pattern
+    def flat_pattern(self, rulings: int = 8) -> FlatPattern:
+        """The flat pattern: outline, mountain and valley creases, and ``rulings`` rulings per
+        panel (0 for none), as exact or fitted 2D B-splines."""
+        curves: list[PatternCurve] = []
+        for panel in self.panels:
+            dev, place = panel.patch.development, panel.placement
+            for side in ("lower", "upper"):
+                bound = getattr(panel, side)
+                if not isinstance(bound, PlaneCut):
+                    c = dev.curve(float(bound))
+                    curves.append(PatternCurve(c.transformed(place.matrix, place.offset), "OUTLINE",
+                                               f"{panel.name} {side} edge"))
+            for end, u in zip(("start", "end"), panel.domain):
+                if not self.is_seam_end(panel.patch, end):
+                    a, b = panel.points2d([u, u], [0.0, 1.0])
+                    curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
+            if rulings:
+                us = np.linspace(*panel.domain, rulings + 2)[1:-1]
+                a, b = panel.points2d(us, np.zeros_like(us)), panel.points2d(us, np.ones_like(us))
+                curves += [PatternCurve(NurbsCurve.line(x, y), "RULINGS", f"{panel.name} ruling")
+                           for x, y in zip(a, b)]
+        for crease in self.creases:
+            layer = "VALLEY" if crease.assignment == "V" else "MOUNTAIN"
+            curves.append(PatternCurve(crease.curve2d, layer, crease.name))
+        return FlatPattern(tuple(curves))
+
+    # ------------------------------------------------------------------------------ B-rep
+    def faces(self) -> list:
+        """The folded panels as build123d Faces on exact B-spline surfaces."""
+        return [panel.face() for panel in self.panels]
+
+    def shell(self):
+        """The folded sheet as one sewn build123d Shell."""
+        from . import _occ
+
+        return _occ.sew(self.faces())
+
+    def __repr__(self) -> str:
+        return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"
+
+
+# ------------------------------------------------------------------------------- helpers
+def _shift(dx: float) -> Isometry:
+    return Isometry(np.eye(2), np.array([dx, 0.0]))
+
+
+def _end_param(patch, end: str) -> float:
+    return patch.domain[0 if end == "start" else 1]
+
+
+def _shared_ruling(a, b, tol: float):
+    """(end of a, end of b, v reversed?) where a and b share an end ruling, else None."""
+    for end_a in ("start", "end"):
+        pa = a.points([_end_param(a, end_a)] * 2, [0.0, 1.0])
+        for end_b in ("start", "end"):
+            pb = b.points([_end_param(b, end_b)] * 2, [0.0, 1.0])
+            if np.abs(pa - pb).max() <= tol:
+                return end_a, end_b, False
+            if np.abs(pa - pb[::-1]).max() <= tol:
+                return end_a, end_b, True
+    return None
+
+
+def _reverse_u(patch: DevelopablePatch) -> DevelopablePatch:
+    reg = patch._regression
+    if reg is not None:
+        c, start, stop = reg
+        reg = (c.reversed(), -start, -stop)  # c'(u) changes sign under u -> u0 + u1 - u
+    return DevelopablePatch(patch.p.reversed(), patch.q.reversed(), tolerance=patch.tolerance,
+                            name=patch.name, regression=reg)
+
+
+def _align(a, ua: float, place_a: Isometry, b, ub: float) -> Isometry:
+    """The 2D rigid motion putting b's development onto a's placed development along the shared
+    ruling (a at ua, b at ub)."""
+    a0, a1 = place_a(a.development.points([ua, ua], [0.0, 1.0]))
+    b0, b1 = b.development.points([ub, ub], [0.0, 1.0])
+    da, db = a1 - a0, b1 - b0
+    ang = np.arctan2(da[1], da[0]) - np.arctan2(db[1], db[0])
+    rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+    return Isometry(rot, a0 - rot @ b0)

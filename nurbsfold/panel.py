@@ -1,0 +1,180 @@
+"""Panels: regions of a developable patch between two v-bounds, placed in 3D and in the pattern.
+
+A :class:`Panel` is the part u0 <= u <= u1, lower(u) <= v <= upper(u) of a
+:class:`~nurbsfold.patch.DevelopablePatch`, moved rigidly in 3D by an :class:`Isometry` (rotations
+and reflections: mirror folding composes reflections) and in the flat pattern by a 2D rigid
+motion of the patch's development.  Its points are addressed by (u, s), s in [0, 1]:
+v = lower(u) + s·(upper(u) − lower(u)).
+
+A v-bound is either a constant or a :class:`PlaneCut`, the crease where a plane meets the rulings
+of the *moved* patch, v*(u) = n·(o − M p(u)) / n·(M e(u)) (DESIGN.md 2(c)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .nurbs import NurbsCurve, fit_rational, product_knots
+
+
+@dataclass(frozen=True)
+class Isometry:
+    """x -> matrix @ x + offset with an orthogonal ``matrix`` (det ±1)."""
+
+    matrix: np.ndarray = field(default_factory=lambda: np.eye(3))
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @classmethod
+    def reflection(cls, origin, normal) -> "Isometry":
+        """The mirror in the plane through ``origin`` with unit ``normal``."""
+        n = np.asarray(normal, float) / np.linalg.norm(normal)
+        m = np.eye(len(n)) - 2 * np.outer(n, n)
+        return cls(m, 2 * np.dot(n, origin) * n)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x) @ self.matrix.T + self.offset
+
+    def then(self, other: "Isometry") -> "Isometry":
+        """``other`` applied after ``self``."""
+        return Isometry(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
+
+    @property
+    def orientation(self) -> float:
+        """+1 for a proper motion, −1 when it contains a reflection."""
+        return float(np.sign(np.linalg.det(self.matrix)))
+
+    @property
+    def is_identity(self) -> bool:
+        return np.allclose(self.matrix, np.eye(len(self.offset))) and not np.any(self.offset)
+
+
+IDENTITY = Isometry()
+IDENTITY_2D = Isometry(np.eye(2), np.zeros(2))
+
+
+@dataclass(frozen=True, eq=False)
+class PlaneCut:
+    """The crease of plane (origin, unit normal) on a patch moved by ``motion``."""
+
+    patch: object
+    origin: np.ndarray
+    normal: np.ndarray
+    motion: Isometry
+
+    def terms(self, u):
+        """α(u), β(u) with v*(u) = α / β: α = n·(o − M p), β = n·(R e)."""
+        (p,), (e,) = self.patch.rulings(u)
+        n = self.normal
+        alpha = np.dot(self.origin, n) - self.motion(p) @ n
+        beta = (e @ self.motion.matrix.T) @ n
+        return alpha, beta
+
+    def __call__(self, u) -> np.ndarray:
+        alpha, beta = self.terms(np.atleast_1d(np.asarray(u, float)))
+        return alpha / beta
+
+    @cached_property
+    def curve3d(self) -> NurbsCurve:
+        """The crease on the unmoved patch as an exact NURBS of degree 2n.
+
+        With p = P/W, e = E/W (homogeneous), γ = p + (α/β)·e = [β̂ P + α̂ E] / (β̂ W), where
+        α̂ = n·(oW − R P − tW), β̂ = n·R E are splines of the patch's basis: numerator and
+        denominator are exact products of splines (DESIGN.md 2(c)).
+        """
+        patch, n, m = self.patch, self.normal, self.motion
+        rn = m.matrix.T @ n                        # n·(R x) = (Rᵀn)·x
+        c = float(np.dot(self.origin, n) - np.dot(m.offset, n))
+
+        def hom(u):
+            ph, w = patch.p.homogeneous(u)
+            qh, _ = patch.q.homogeneous(u)
+            eh = qh - ph
+            a_hat = c * w - ph @ rn
+            b_hat = eh @ rn
+            return b_hat[:, None] * ph + a_hat[:, None] * eh, b_hat * w
+
+        degree = 2 * patch.p.degree
+        knots = product_knots(patch.p.knots, patch.p.degree, 2)
+        return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
+
+
+Bound = float | PlaneCut
+
+
+def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
+    if isinstance(bound, PlaneCut):
+        return bound(u)
+    return np.full(np.shape(u), float(bound))
+
+
+@dataclass(eq=False)
+class Panel:
+    """A region of one patch, placed in 3D (``motion``) and in the flat pattern (``placement``)."""
+
+    patch: object
+    lower: Bound = 0.0
+    upper: Bound = 1.0
+    motion: Isometry = IDENTITY
+    placement: Isometry = IDENTITY_2D
+    name: str = ""
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return self.patch.domain
+
+    def v(self, u, s) -> np.ndarray:
+        """The patch parameter v of panel coordinates (u, s)."""
+        u, s = np.broadcast_arrays(np.asarray(u, float), np.asarray(s, float))
+        lo = bound_values(self.lower, u.ravel()).reshape(u.shape)
+        hi = bound_values(self.upper, u.ravel()).reshape(u.shape)
+        return lo + s * (hi - lo)
+
+    def points3d(self, u, s) -> np.ndarray:
+        """Folded 3D points at panel coordinates (u, s)."""
+        return self.motion(self.patch.points(u, self.v(u, s)))
+
+    def points2d(self, u, s) -> np.ndarray:
+        """Flat-pattern points at panel coordinates (u, s)."""
+        return self.placement(self.patch.development.points(u, self.v(u, s)))
+
+    def normals(self, u) -> np.ndarray:
+        """Sheet normals of the folded panel along the rulings at ``u`` (reflections flip them,
+        so that the normal stays on the same side of the sheet)."""
+        n = self.patch.normals(u)
+        return self.motion.orientation * (n @ self.motion.matrix.T)
+
+    def grid(self, nu: int, ns: int = 2):
+        """Panel coordinates (U, S) and the 3D and 2D points there, shapes (nu, ns[, d])."""
+        uu, ss = np.meshgrid(np.linspace(*self.domain, nu), np.linspace(0, 1, ns), indexing="ij")
+        return uu, ss, self.points3d(uu, ss), self.points2d(uu, ss)
+
+    def edge_curve3d(self, side: str) -> NurbsCurve:
+        """The exact 3D curve of the ``"lower"`` or ``"upper"`` boundary, on the unmoved patch."""
+        bound = self.lower if side == "lower" else self.upper
+        if isinstance(bound, PlaneCut):
+            return bound.curve3d
+        p, q = self.patch.p, self.patch.q
+        return p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
+
+    def face(self):
+        """The panel as a build123d Face on the exact patch surface, moved by ``motion``."""
+        from . import _occ
+
+        lo, hi = self.edge_curve3d("lower"), self.edge_curve3d("upper")
+        u0, u1 = self.domain
+        a0, a1 = lo(np.array([u0, u1]))
+        b0, b1 = hi(np.array([u0, u1]))
+        loop = [lo, NurbsCurve.line(a1, b1), hi.reversed(), NurbsCurve.line(b0, a0)]
+        surface = _occ.surface_to_occ(*_surface_args(self.patch))
+        face = _occ.face_from_wire_on_surface(surface, loop)
+        if self.motion.is_identity:
+            return face
+        return _occ.transform(face, self.motion.matrix, self.motion.offset)
+
+
+def _surface_args(patch):
+    weights = None if patch.p.weights is None else np.stack([patch.p.weights] * 2, axis=1)
+    return patch.poles, weights, patch.p.knots, np.array([0.0, 0.0, 1.0, 1.0]), patch.p.degree, 1
