@@ -60,10 +60,23 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape, TopoDS_Shell
 from OCP.TopTools import TopTools_ListOfShape
 
+from .export._atomic import default_file_mode
 from .errors import ExportError, FileFormatError, GeometryError, InputError
 from .nurbs import NurbsCurve
 
 _TOL = 1e-7  # OCCT edge/vertex tolerance for shapes built here (mm)
+
+
+def _quiet_messages() -> None:
+    """Keep OCCT's translators from printing statistics on stdout (only failures get through)."""
+    from OCP.Message import Message, Message_Gravity
+
+    printers = Message.DefaultMessenger_s().Printers()
+    for printer in printers:
+        printer.SetTraceLevel(Message_Gravity.Message_Fail)
+
+
+_quiet_messages()
 
 
 # ---------------------------------------------------------------------------------- helpers
@@ -450,6 +463,7 @@ def write_step(shape, path, *, check: bool = True) -> None:
     try:
         if writer.Write(tmp) != IFSelect_RetDone:
             raise ExportError(f"{path}: OCCT failed to write the STEP file")
+        os.chmod(tmp, default_file_mode())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -578,3 +592,10 @@ def fuse(solids) -> Solid | None:
     if len(result) != 1 or not is_valid(result[0]):
         return None
     return Solid(result[0])
+
+
+def compound(shapes):
+    """A build123d Compound of ``shapes``."""
+    from build123d import Compound
+
+    return Compound([Shape.cast(_ts(s)) if not hasattr(s, "wrapped") else s for s in shapes])

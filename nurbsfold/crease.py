@@ -14,48 +14,55 @@ import numpy as np
 
 from .develop import fit_curve
 from .nurbs import NurbsCurve
-from .panel import Panel, PlaneCut
+from .panel import Panel
 
 
 @dataclass(eq=False)
 class Crease:
-    """The crease between ``panels[0]`` (its ``upper`` bound) and ``panels[1]`` (its ``lower``).
+    """The crease where an edge of ``panels[0]`` meets an edge of ``panels[1]``.
 
-    Attributes
-    ----------
-    cut:
-        The :class:`~nurbsfold.panel.PlaneCut` that defines the crease on the patch.
-    panels:
-        (panel on the v-below side, panel on the v-above side).
+    ``sides`` names which v-bound of each panel is the crease (``"upper"`` or ``"lower"``); both
+    panels are parametrised by the same u along it.  A mirror crease joins two panels of one
+    patch (the ``upper`` bound of the one below and the ``lower`` bound of the one above); a
+    constructive crease joins an input panel to the patch generated on it.
     """
 
-    cut: PlaneCut
     panels: tuple[Panel, Panel]
+    sides: tuple[str, str] = ("upper", "lower")
     name: str = ""
+
+    @staticmethod
+    def _s(side: str) -> float:
+        return 1.0 if side == "upper" else 0.0
+
+    @property
+    def cut(self):
+        """The v-bound of ``panels[0]`` that is this crease (a PlaneCut for mirror creases)."""
+        return getattr(self.panels[0], self.sides[0])
 
     @property
     def patch(self):
-        return self.cut.patch
+        return self.panels[0].patch
 
     @property
     def domain(self):
-        return self.patch.domain
+        return self.panels[0].domain
 
     def points3d(self, u) -> np.ndarray:
-        """Folded 3D points of the crease at patch parameters ``u``."""
+        """Folded 3D points of the crease at parameters ``u``."""
         u = np.atleast_1d(np.asarray(u, float))
-        return self.panels[0].motion(self.patch.points(u, self.cut(u)))
+        return self.panels[0].points3d(u, np.full(len(u), self._s(self.sides[0])))
 
     def points2d(self, u, side: int = 0) -> np.ndarray:
         """Flat-pattern points of the crease, as placed by panel ``side`` (0 or 1)."""
         u = np.atleast_1d(np.asarray(u, float))
-        return self.panels[side].placement(self.patch.development.points(u, self.cut(u)))
+        return self.panels[side].points2d(u, np.full(len(u), self._s(self.sides[side])))
 
     @cached_property
     def curve3d(self) -> NurbsCurve:
-        """The folded crease as an exact NURBS (the planar-cut curve moved with its panel)."""
+        """The folded crease as an exact NURBS (the panel's edge curve moved with the panel)."""
         m = self.panels[0].motion
-        return self.cut.curve3d.transformed(m.matrix, m.offset)
+        return self.panels[0].edge_curve3d(self.sides[0]).transformed(m.matrix, m.offset)
 
     @cached_property
     def curve2d(self) -> NurbsCurve:
@@ -67,11 +74,11 @@ class Crease:
         u = np.atleast_1d(np.asarray(u, float))
         a, b = self.panels
         na, nb = a.normals(u), b.normals(u)
-        rho = np.arccos(np.clip(np.einsum("ij,ij->i", na, nb), -1.0, 1.0))
+        rho = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
         # direction from the crease into panel b (the v-above side), in 3D
-        v = self.cut(u)
-        eps = 1e-3 * (b.v(u, np.ones_like(u)) - v)
-        into_b = b.motion(self.patch.points(u, v + eps)) - a.motion(self.patch.points(u, v))
+        s_b = self._s(self.sides[1])
+        inward = 1e-3 if s_b == 0.0 else 1.0 - 1e-3
+        into_b = b.points3d(u, np.full(len(u), inward)) - self.points3d(u)
         valley = np.einsum("ij,ij->i", na, into_b) > 0
         return np.where(valley, rho, -rho)
 

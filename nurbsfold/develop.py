@@ -196,9 +196,10 @@ def _develop_cylinder(patch) -> Development:
 def _develop_cone(patch) -> Development:
     apex = patch.apex
 
-    def w_and_speed(t):
-        p, dp = patch.p.derivatives(t, 1)
-        r = p - apex
+    def w_and_speed(t):  # unit(m − A) and its derivative, m = p + e/2 (never the apex itself)
+        (p, dp), (e, de) = patch.rulings(t, 1)
+        r = p + 0.5 * e - apex
+        dp = dp + 0.5 * de
         rn = np.linalg.norm(r, axis=1)
         w = r / rn[:, None]
         dw = (dp - w * _dot(dp, w)[:, None]) / rn[:, None]
@@ -212,11 +213,11 @@ def _develop_cone(patch) -> Development:
     def rulings(u):
         (p,), (e,) = patch.rulings(u)
         r = p - apex
-        rn = np.linalg.norm(r, axis=1)
+        w = w_and_speed(u)[0]
         phi = sign * patch.p.arc_length_at(u, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))
         radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
-        mu = _dot(e, r / rn[:, None])
-        return rn[:, None] * radial, mu[:, None] * radial
+        r_signed = _dot(r, w)          # |p − A|, signed along w (0 where p is the apex)
+        return r_signed[:, None] * radial, _dot(e, w)[:, None] * radial
 
     return Development(patch, "cone", rulings)
 
@@ -276,8 +277,11 @@ def develop_general(patch, rtol: float = 1e-13) -> Development:
     bp = patch.p.breakpoints
     pieces, state = [], np.zeros(3)
     for a, b in zip(bp[:-1], bp[1:]):
+        # max_step: DOP853's dense output between long steps is accurate in value but not in
+        # derivative (strain ~2e-10 on a cubic cylinder); 32 steps per span costs ~nothing more.
         sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
-                        atol=rtol * np.array([1.0, scale, scale]), dense_output=True)
+                        atol=rtol * np.array([1.0, scale, scale]), dense_output=True,
+                        max_step=(b - a) / 32)
         if not sol.success:  # pragma: no cover - DOP853 on smooth data does not fail
             raise GeometryError(f"development of {patch.name!r}: integration failed on [{a}, {b}]")
         pieces.append(sol.sol)

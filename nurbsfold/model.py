@@ -197,7 +197,7 @@ class FoldedModel:
                     if np.linalg.norm(xa - xb) > 1e-6 * size:
                         continue
                     na, nb = pa.normals([ua])[0], pb.normals([ub])[0]
-                    m.g1 = max(m.g1, float(np.arccos(np.clip(np.dot(na, nb), -1, 1))))
+                    m.g1 = max(m.g1, float(np.arctan2(np.linalg.norm(np.cross(na, nb)), np.dot(na, nb))))
                     s = np.linspace(0, 1, 5)
                     gap = np.linalg.norm(pa.points2d(np.full(5, ua), s) - pb.points2d(np.full(5, ub), s), axis=1)
                     m.seam_gap = max(m.seam_gap, float(gap.max()) / size)

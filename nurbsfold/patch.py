@@ -123,9 +123,14 @@ class DevelopablePatch:
             raise InputError(f"start, stop: need two different finite values, got {start}, {stop}")
         u = np.linspace(*curve.domain, _CHECK_SAMPLES)
         _, d1, d2 = curve.derivatives(u, 2)
-        kappa = np.linalg.norm(np.cross(d1, d2), axis=1) / np.linalg.norm(d1, axis=1) ** 3
+        binormal = np.cross(d1, d2)
+        kappa = np.linalg.norm(binormal, axis=1) / np.linalg.norm(d1, axis=1) ** 3
         i = int(np.argmin(kappa))
-        if kappa[i] * _extent(curve.poles) < 1e-6:
+        # a zero of the curvature between two samples shows as a binormal flipping its direction
+        flips = np.flatnonzero(np.einsum("ij,ij->i", binormal[:-1], binormal[1:]) < 0)
+        if len(flips):
+            i = int(flips[0])
+        if len(flips) or kappa[i] * _extent(curve.poles) < 1e-6:
             raise InputError(
                 f"curve: curvature vanishes near u={u[i]:.6g} (inflection or straight piece); "
                 "its tangent developable would fold back on itself"

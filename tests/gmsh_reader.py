@@ -29,3 +29,47 @@ def read_step_gmsh(path) -> dict:
     finally:
         gmsh.finalize()
     return dict(volumes=volumes, areas=areas, n_faces=len(areas), n_solids=len(volumes))
+
+
+def panel_areas_gmsh(path, panels, order: int = 24) -> list[float]:
+    """The area of each panel of a model, integrated over the surfaces *as gmsh reads them*.
+
+    gmsh's ``getMass`` uses OCCT's default surface integration, which is only good to about 1e-4
+    on B-spline faces.  Here each panel's face is found among the file's surfaces (by evaluating
+    gmsh's surface at the panel's middle parameters), and |X_u × X_v| from gmsh's own derivatives
+    is integrated by Gauss–Legendre over the panel's region u0 <= u <= u1,
+    lower(u) <= v <= upper(u), per knot span — so the geometry comes from the file, the region from
+    the model.
+    """
+    import numpy as np
+
+    x, w = np.polynomial.legendre.leggauss(order)
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("areas")
+        gmsh.model.occ.importShapes(str(path), highestDimOnly=False)
+        gmsh.model.occ.synchronize()
+        tags = [tag for _, tag in gmsh.model.getEntities(2)]
+        out = []
+        for panel in panels:
+            uc = float(np.mean(panel.domain))
+            vc = float(panel.v([uc], [0.5])[0])
+            target = panel.points3d([uc], [0.5])[0]
+            tag = min(tags, key=lambda t: np.linalg.norm(np.array(gmsh.model.getValue(2, t, [uc, vc])) - target))
+            bp = panel.patch.p.breakpoints
+            us = np.concatenate([(a + b) / 2 + (b - a) / 2 * x for a, b in zip(bp[:-1], bp[1:])])
+            wu = np.concatenate([(b - a) / 2 * w for a, b in zip(bp[:-1], bp[1:])])
+            lo = panel.v(us, np.zeros_like(us))
+            hi = panel.v(us, np.ones_like(us))
+            total = 0.0
+            for ui, wi, a, b in zip(us, wu, lo, hi):
+                vs = (a + b) / 2 + (b - a) / 2 * x
+                uv = np.ravel(np.column_stack([np.full_like(vs, ui), vs]))
+                d = np.array(gmsh.model.getDerivative(2, tag, list(uv))).reshape(-1, 6)
+                jac = np.linalg.norm(np.cross(d[:, :3], d[:, 3:]), axis=1)
+                total += wi * (b - a) / 2 * float(np.dot(w, jac))
+            out.append(total)
+    finally:
+        gmsh.finalize()
+    return out

@@ -28,7 +28,7 @@ def _message(action: str, path, exc: OSError) -> str:
     return f"cannot {action} {str(path)!r}: {reason}".replace("\n", " ")
 
 
-def _umask_mode() -> int:
+def default_file_mode() -> int:
     """The mode a plainly created file would get (0o666 minus the umask)."""
     mask = os.umask(0)
     os.umask(mask)
@@ -81,7 +81,7 @@ def atomic_write(path, mode: str = "w", encoding: str = "utf-8") -> Iterator[IO]
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, _umask_mode())
+        os.chmod(tmp, default_file_mode())
         os.replace(tmp, target)
     except OSError as exc:
         _silent_unlink(tmp)

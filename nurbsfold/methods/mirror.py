@@ -75,15 +75,16 @@ def mirror_fold(model: FoldedModel, planes, *, name: str | None = None) -> Folde
 
 def _moved(crease: Crease, panels: list[Panel]) -> Crease:
     """The crease re-attached to the current panel objects (panels are replaced when moved)."""
-    a, b = crease.panels
-    pa = next((p for p in panels if p.patch is a.patch and p.upper is crease.cut), a)
-    pb = next((p for p in panels if p.patch is b.patch and p.lower is crease.cut), b)
-    return Crease(crease.cut, (pa, pb), name=crease.name)
+    new = []
+    for old, side in zip(crease.panels, crease.sides):
+        bound = getattr(old, side)
+        new.append(next((p for p in panels if p.patch is old.patch and getattr(p, side) is bound), old))
+    return Crease(tuple(new), crease.sides, name=crease.name)
 
 
 def _reflect(panels, origin, normal, k: int, size: float):
     mirror = Isometry.reflection(origin, normal)
-    out, creases, touched = [], [], False
+    out, creases, cut_any = [], [], False
     for panel in panels:
         u = np.linspace(*panel.domain, _RULING_SAMPLES)
         cut = PlaneCut(panel.patch, origin, normal, panel.motion)
@@ -94,18 +95,10 @@ def _reflect(panels, origin, normal, k: int, size: float):
         heights = np.stack([lo * beta - alpha, hi * beta - alpha])  # n·(X − o), folded, at lo / hi
         if np.all(heights >= -eps) and np.any(heights > eps):
             out.append(_with_motion(panel, panel.motion.then(mirror)))   # wholly beyond: reflect
-            touched = True
             continue
         if np.all(heights <= eps):
             out.append(panel)                                            # wholly near: keep
             continue
-        crosses = heights[0] * heights[1] < 0
-        if not np.all(crosses):
-            i = int(np.argmin(crosses))
-            raise GeometryError(
-                f"plane {k + 1}: the crease would leave {panel.name!r} through a boundary curve near "
-                f"ruling u={u[i]:.6g}; it must cross every ruling of the panel it cuts"
-            )
         sin_angle = np.abs(beta) / e_len
         j = int(np.argmin(sin_angle))
         if sin_angle[j] <= 1e-9 or np.any(np.sign(beta) != np.sign(beta[0])):
@@ -113,7 +106,14 @@ def _reflect(panels, origin, normal, k: int, size: float):
                 f"plane {k + 1}: ruling u={u[j]:.6g} of {panel.name!r} is parallel to the plane "
                 f"(sin = {sin_angle[j]:.2g}) where the crease must cross it"
             )
-        touched = True
+        crosses = heights[0] * heights[1] < 0
+        if not np.all(crosses):
+            i = int(np.argmin(crosses))
+            raise GeometryError(
+                f"plane {k + 1}: the crease would leave {panel.name!r} through a boundary curve near "
+                f"ruling u={u[i]:.6g}; it must cross every ruling of the panel it cuts"
+            )
+        cut_any = True
         below = Panel(panel.patch, panel.lower, cut, panel.motion, panel.placement, f"{panel.name}.{k + 1}a")
         above = Panel(panel.patch, cut, panel.upper, panel.motion, panel.placement, f"{panel.name}.{k + 1}b")
         if heights[1, 0] > 0:
@@ -121,10 +121,10 @@ def _reflect(panels, origin, normal, k: int, size: float):
         else:
             below = _with_motion(below, panel.motion.then(mirror))
         out += [below, above]
-        creases.append(Crease(cut, (below, above), name=f"crease {k + 1} on {panel.name}"))
-    if not touched:
+        creases.append(Crease((below, above), name=f"crease {k + 1} on {panel.name}"))
+    if not cut_any:
         raise GeometryError(f"plane {k + 1} (origin {origin.tolist()}, normal {np.round(normal, 6).tolist()}) "
-                            "misses the sheet: nothing lies on the side it would reflect")
+                            "misses the sheet: it crosses none of its panels, so it makes no crease")
     return out, creases
 
 

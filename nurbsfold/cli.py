@@ -1,0 +1,134 @@
+"""The ``nurbsfold`` command line.
+
+Every error nurbsfold raises on purpose becomes one line on stderr and exit code 2; no output
+file is left half-written (see :func:`nurbsfold.export.bundle.write_outputs`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+from .errors import InputError, NurbsfoldError
+
+
+class _Progress:
+    """A one-line progress display on stderr: ``[k/n] step (elapsed)``."""
+
+    def __init__(self, total: int, quiet: bool = False):
+        self.total, self.count, self.quiet = total, 0, quiet
+        self.start = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, label: str):
+        self.count += 1
+        if self.quiet:
+            return
+        line = f"[{self.count}/{self.total}] {label} ({time.perf_counter() - self.start:.1f} s)"
+        if self.tty:
+            sys.stderr.write("\r\033[K" + line)
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+    def done(self):
+        if not self.quiet and self.tty:
+            sys.stderr.write("\n")
+
+
+def _plane(text: str, index: int):
+    parts = text.replace(" ", "").split(",")
+    try:
+        values = [float(x) for x in parts]
+    except ValueError:
+        values = []
+    if len(values) != 6 or not all(math.isfinite(v) for v in values):
+        raise InputError(f"--plane #{index + 1} {text!r}: expected six numbers OX,OY,OZ,NX,NY,NZ")
+    if not any(values[3:]):
+        raise InputError(f"--plane #{index + 1} {text!r}: the normal NX,NY,NZ is zero")
+    return values[:3], values[3:]
+
+
+def _thickness(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number of mm, got {text!r}")
+    return value
+
+
+def cmd_mirror(args) -> int:
+    from .export.bundle import write_outputs
+    from .io import read_sheet
+    from .methods.mirror import mirror_fold
+
+    planes = [_plane(p, i) for i, p in enumerate(args.plane)]
+    t0 = time.perf_counter()
+    sheet = read_sheet(args.input)
+    t_read = time.perf_counter() - t0
+    model = mirror_fold(sheet, planes, name=Path(args.input).stem)
+    t_fold = time.perf_counter() - t0 - t_read
+    progress = _Progress(9, args.quiet)
+    report = write_outputs(
+        model, args.output, Path(args.input).stem, thickness=args.thickness, method="c (mirror)",
+        parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
+        timings={"read": t_read, "fold": t_fold}, progress=progress)
+    progress.done()
+    _summary(report, args.output)
+    return 0
+
+
+def _summary(report: dict, out_dir) -> None:
+    m = report["metrics"]
+    print(f"{report['name']}: {report['model']['panels']} panels, {report['model']['creases']} creases; "
+          f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
+          f"G1 {m['g1']:.1e} rad; solid {report['solid']['construction']}, "
+          f"{report['solid']['volume_mm3']:.6g} mm3")
+    print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="nurbsfold", description="Exact curved-crease folding on B-rep NURBS.")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"nurbsfold {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    mirror = sub.add_parser(
+        "mirror", help="fold developable faces from a STEP file by mirror planes (method c)",
+        description="Read developable faces (degree 1 in one direction) from a STEP file, reflect "
+                    "the sheet in each plane in turn (the side the normal points to is reflected), "
+                    "and write NAME.step (solid), NAME-surface.step, NAME.dxf, NAME.svg, NAME.fold, "
+                    "NAME.png and NAME.json into the output folder.")
+    mirror.add_argument("input", help="STEP file with the developable faces of the sheet")
+    mirror.add_argument("--plane", action="append", required=True, metavar="OX,OY,OZ,NX,NY,NZ",
+                        help="mirror plane: a point and a normal in mm (repeat for several folds)")
+    mirror.add_argument("--thickness", type=_thickness, default=1.0, metavar="T",
+                        help="sheet thickness of the STEP solid in mm (default 1.0)")
+    mirror.add_argument("-o", "--output", default="out", metavar="DIR",
+                        help="output folder (default: out)")
+    mirror.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    mirror.set_defaults(func=cmd_mirror)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except NurbsfoldError as exc:
+        print(f"nurbsfold: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("nurbsfold: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

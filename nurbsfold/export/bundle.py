@@ -1,0 +1,80 @@
+"""All outputs of one model in one go: STEP solid and surface, DXF, SVG, FOLD, PNG and a JSON
+report, staged and moved into the output folder only when every file was written."""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ._atomic import atomic_bundle, atomic_write
+from .dxf import write_dxf
+from .fold import write_fold
+from .preview import write_preview
+from .step import write_step_solid, write_step_surface
+from .svg import write_svg
+
+#: The suffixes written for a model called ``name``: ``name.step``, ``name-surface.step``, ...
+OUTPUTS = (".step", "-surface.step", ".dxf", ".svg", ".fold", ".png", ".json")
+
+
+def _preview_data(model, samples: int = 33):
+    panels = [panel.grid(samples, 5)[2] for panel in model.panels]
+    creases = []
+    for crease in model.creases:
+        u = np.linspace(*crease.domain, 4 * samples)
+        creases.append((crease.points3d(u), "VALLEY" if crease.assignment == "V" else "MOUNTAIN"))
+    return panels, creases
+
+
+def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, method: str = "",
+                  parameters: dict | None = None, timings: dict | None = None,
+                  progress=None) -> dict:
+    """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
+
+    ``progress(step_name)`` is called before each step (the CLI prints it).  Files appear in
+    ``out_dir`` only if all of them were written; a failure leaves the folder as it was.
+    """
+    timings = dict(timings or {})
+    report: dict = {"name": name, "method": method, "nurbsfold": __version__,
+                    "python": platform.python_version(), "parameters": parameters or {}}
+    with atomic_bundle(out_dir) as stage:
+        def step(label, fn):
+            if progress:
+                progress(label)
+            t0 = time.perf_counter()
+            out = fn()
+            timings[label] = time.perf_counter() - t0
+            return out
+
+        shell = step("shell", model.shell)
+        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, shell))
+        step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
+        pattern = step("flat pattern", model.flat_pattern)
+        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf"))
+        step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
+        step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
+        step("png", lambda: write_preview(stage / f"{name}.png", pattern, *_preview_data(model),
+                                          title=f"{name} ({method})" if method else name))
+        metrics = step("metrics", model.metrics)
+        report["metrics"] = metrics.as_dict()
+        report["solid"] = {"thickness_mm": thickness, "construction": solid.how,
+                           "solids": solid.solids, "volume_mm3": solid.volume}
+        report["model"] = {"panels": len(model.panels), "creases": len(model.creases),
+                           "seams": len(model.seams), "size_mm": model.size,
+                           "patch_kinds": sorted({p.kind for p in model.patches})}
+        report["timings_s"] = timings
+        report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
+        with atomic_write(stage / f"{name}.json") as fh:
+            json.dump(report, fh, indent=2, sort_keys=True, default=float)
+            fh.write("\n")
+    return report
+
+
+def output_paths(out_dir, name: str) -> list[Path]:
+    """The paths :func:`write_outputs` writes."""
+    return [Path(out_dir) / f"{name}{suffix}" for suffix in OUTPUTS]

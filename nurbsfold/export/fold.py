@@ -1,0 +1,305 @@
+"""FOLD 1.2 export: the folded model as a planar-faced mesh in two frames, plus exact NURBS creases.
+
+Layout of the file (JSON, lengths in mm):
+
+* the key frame (top level) is the crease pattern: ``frame_classes ["creasePattern"]``,
+  ``frame_attributes ["2D"]``, 2D ``vertices_coords``, ``faces_vertices`` (counter-clockwise in
+  2D), ``edges_vertices``, ``edges_assignment`` and ``edges_foldAngle``;
+* ``file_frames[0]`` is the folded form: ``frame_parent 0``, ``frame_inherit true`` and only its
+  own 3D ``vertices_coords`` (the topology, assignments and angles are inherited).
+
+Every panel is cut along its rulings at N parameters u (one N for all panels of a patch and
+for patches joined by a crease, so that crease vertices coincide): strips from s = 0 to s = 1.  A strip
+is one quad when its two rulings are coplanar (patch kind plane, cylinder, cone) and two
+triangles split by the diagonal (u_i, 0)-(u_i+1, 1) otherwise, so every face is planar.  Each
+vertex is one (u, s) of a panel, with its 2D position from ``Panel.points2d`` and its 3D one from
+``Panel.points3d``; vertices are merged only when they coincide in 3D *and* in 2D (1e-9 of the
+model size), so points that only touch in the folded state stay apart.  The default N is
+adaptive: the chord sag of the panel boundary curves between rulings, κ|c'|²Δu²/8, is kept below
+1e-6 of the model size (at least 16, at most 65536 rulings); the relative chord-length defect of
+a boundary edge is then below about κ·size·3e-7.
+
+Edges: ``"B"`` on the boundary (angle 0); ``"M"``/``"V"`` on creases, with the crease's analytic
+fold angle at the edge's mid parameter (:meth:`Crease.fold_angle`, in degrees: valley > 0,
+mountain < 0, ±180 fully folded); ``"F"`` for interior rulings, triangle diagonals and seams,
+with the signed dihedral of the two folded faces (same sign convention, relative to the +z side
+of the crease pattern).  The FOLD text says flat edges carry angle 0; here the ``"F"`` angles
+record the small discrete bending of the smooth surface (zero them for a strict reader).
+
+Custom field ``nurbsfold:creases`` (FOLD namespaced property): one entry per crease with
+``name``, ``assignment``, ``edges`` (edge ids in order along the crease), ``vertices`` (their
+vertex ids), ``parameters`` (the patch parameter u of each vertex) and ``curve`` = ``{degree,
+knotVector (full, clamped), controlPoints, weights}`` (the NURBS of edemaine/fold issue 15,
+evaluated at ``parameters`` it gives the vertices).  The curve is stored *per frame*: 2D
+(``Crease.curve2d``) in the key frame and 3D (``Crease.curve3d``, exact) in the folded frame,
+which overrides the inherited one, just as ``vertices_coords`` does.
+
+Output is deterministic (same model, same bytes) and floats are written with full ``repr``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from ..errors import GeometryError, InputError
+from ._atomic import atomic_write
+
+MIN_RULINGS = 16
+MAX_RULINGS = 65536
+SAG = 1e-6       # chord sag between rulings, relative to the model size
+MERGE = 1e-9     # vertex coincidence, relative to the model size
+_COPLANAR_KINDS = ("plane", "cylinder", "cone")
+
+
+def _adaptive_count(panel, tol: float) -> int:
+    """Rulings needed on ``panel`` so that both boundary curves sag less than ``tol``."""
+    u0, u1 = panel.domain
+    bp = panel.patch.p.breakpoints
+    u = np.unique(np.concatenate([np.linspace(a, b, 65) for a, b in zip(bp[:-1], bp[1:])]))
+    worst = 0.0
+    for side in ("lower", "upper"):
+        _, d1, d2 = panel.edge_curve3d(side).derivatives(u, 2)
+        speed = np.linalg.norm(d1, axis=1)
+        bend = np.linalg.norm(np.cross(d1, d2), axis=1)          # κ |c'|³
+        ok = speed > 1e-300
+        if ok.any():
+            worst = max(worst, float(np.max(bend[ok] / speed[ok])))  # κ |c'|²
+    if worst == 0.0:
+        return MIN_RULINGS
+    step = np.sqrt(8.0 * tol / worst)
+    return int(min(max(np.ceil((u1 - u0) / step) + 1, MIN_RULINGS), MAX_RULINGS))
+
+
+def ruling_parameters(model, rulings_per_panel: int | None = None) -> list[np.ndarray]:
+    """The parameters u of the sampled rulings of every panel of ``model``.
+
+    Parameters
+    ----------
+    model:
+        A :class:`~nurbsfold.model.FoldedModel`.
+    rulings_per_panel:
+        Rulings per panel including both end rulings (>= 2); ``None`` for the adaptive count
+        (see the module docstring), the largest over the panels of one patch.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        One increasing array per panel, in ``model.panels`` order; panels of one patch, and
+        patches joined by a crease, share the count.
+    """
+    if rulings_per_panel is not None and (int(rulings_per_panel) != rulings_per_panel
+                                          or rulings_per_panel < 2):
+        raise InputError(f"rulings_per_panel: expected an integer >= 2, got {rulings_per_panel!r}")
+    tol = SAG * model.size
+    count = {id(p.patch): int(rulings_per_panel) if rulings_per_panel else
+             max(_adaptive_count(q, tol) for q in model.panels_of(p.patch)) for p in model.panels}
+    # patches joined by a crease are parametrised by one u along it: give them one ruling count
+    links = [(id(c.panels[0].patch), id(c.panels[1].patch)) for c in model.creases]
+    changed = True
+    while changed:
+        changed = False
+        for a, b in links:
+            if count[a] != count[b]:
+                count[a] = count[b] = max(count[a], count[b])
+                changed = True
+    return [np.linspace(*p.domain, count[id(p.patch)]) for p in model.panels]
+
+
+def _merge(x3: np.ndarray, x2: np.ndarray, tol: float):
+    """Raw vertex -> merged id (numbered by first occurrence) and the index of each representative."""
+    pairs = cKDTree(x3).query_pairs(tol, output_type="ndarray")
+    if len(pairs):
+        pairs = pairs[np.linalg.norm(x2[pairs[:, 0]] - x2[pairs[:, 1]], axis=1) <= tol]
+    n = len(x3)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) \
+        if len(pairs) else coo_matrix((n, n))
+    count, labels = connected_components(graph, directed=False)
+    first = np.full(count, n)
+    np.minimum.at(first, labels, np.arange(n))
+    order = np.argsort(first, kind="stable")
+    new_id = np.empty(count, dtype=int)
+    new_id[order] = np.arange(count)
+    return new_id[labels], first[order]
+
+
+def _newell(pts: np.ndarray) -> np.ndarray:
+    """Unit normals of planar polygons ``pts`` (m, k, 3), counter-clockwise -> right-handed."""
+    rel = pts - pts[:, :1]
+    n = np.cross(rel, np.roll(rel, -1, axis=1)).sum(axis=1)
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def _float_list(a) -> list:
+    return (np.asarray(a, dtype=float) + 0.0).tolist()      # + 0.0 turns -0.0 into 0.0
+
+
+def _curve(c) -> dict:
+    w = np.ones(len(c.poles)) if c.weights is None else c.weights
+    return {"degree": int(c.degree), "knotVector": _float_list(c.knots),
+            "controlPoints": _float_list(c.poles), "weights": _float_list(w)}
+
+
+def fold_dict(model, *, rulings_per_panel: int | None = None) -> dict:
+    """The FOLD 1.2 object of ``model`` (see the module docstring for the layout).
+
+    Parameters
+    ----------
+    model:
+        A :class:`~nurbsfold.model.FoldedModel`.
+    rulings_per_panel:
+        See :func:`ruling_parameters`.
+
+    Returns
+    -------
+    dict
+        JSON-ready: only dicts, lists, strings, ints and finite floats.
+
+    Raises
+    ------
+    GeometryError
+        If a crease edge does not end up between two faces (panels that do not meet).
+    """
+    size = model.size
+    us = ruling_parameters(model, rulings_per_panel)
+    offsets = np.cumsum([0] + [2 * len(u) for u in us])
+    x3 = np.vstack([p.points3d(np.repeat(u, 2), np.tile([0.0, 1.0], len(u))) for p, u in zip(model.panels, us)])
+    x2 = np.vstack([p.points2d(np.repeat(u, 2), np.tile([0.0, 1.0], len(u))) for p, u in zip(model.panels, us)])
+    ids, reps = _merge(x3, x2, MERGE * size)
+    v3, v2 = x3[reps], x2[reps]
+
+    faces: list[list[int]] = []
+    for panel, u, off in zip(model.panels, us, offsets):
+        i = np.arange(len(u) - 1)
+        quads = off + np.stack([2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1], axis=1)   # (u,0) (u+,0) (u+,1) (u,1)
+        q2 = x2[quads]
+        area = np.sum(q2[:, :, 0] * np.roll(q2[:, :, 1], -1, 1) - np.roll(q2[:, :, 0], -1, 1) * q2[:, :, 1], 1)
+        quads = np.where((area < 0)[:, None], quads[:, [0, 3, 2, 1]], quads)
+        if panel.patch.kind in _COPLANAR_KINDS:
+            polys = quads
+        else:
+            polys = np.stack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]], axis=1).reshape(-1, 3)
+        for poly in ids[polys].tolist():
+            poly = [v for k, v in enumerate(poly) if v != poly[k - 1]]
+            if len(poly) >= 3:
+                faces.append(poly)
+
+    edge_of: dict[tuple[int, int], int] = {}
+    edges, left, right = [], [], []
+    for f, poly in enumerate(faces):
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            key = (min(a, b), max(a, b))
+            if key not in edge_of:
+                edge_of[key] = len(edges)
+                edges.append([a, b])
+                left.append(f)
+                right.append(-1)
+            else:
+                right[edge_of[key]] = f
+
+    assignment = ["F" if r >= 0 else "B" for r in right]
+    angle = [0.0] * len(edges)
+    normals = [None] * len(faces)
+    for k in (3, 4):
+        sel = [f for f, poly in enumerate(faces) if len(poly) == k]
+        if sel:
+            for f, n in zip(sel, _newell(v3[np.array([faces[f] for f in sel])])):
+                normals[f] = n
+    for e, (a, b) in enumerate(edges):
+        if right[e] >= 0:
+            n1, n2 = normals[left[e]], normals[right[e]]
+            t = (v3[b] - v3[a]) / np.linalg.norm(v3[b] - v3[a])
+            angle[e] = float(np.degrees(np.arctan2(np.dot(np.cross(n2, n1), t), np.dot(n1, n2))))
+
+    creases2d, creases3d = [], []
+    for c, crease in enumerate(model.creases):
+        k = next((k for k, p in enumerate(model.panels) if p is crease.panels[0]), None)
+        if k is None:
+            raise GeometryError(f"crease {crease.name!r}: its panel is not in the model")
+        u, side = us[k], getattr(crease, "sides", ("upper", "lower"))[0]
+        verts = ids[offsets[k] + 2 * np.arange(len(u)) + (1 if side == "upper" else 0)].tolist()
+        keep = [0] + [j for j in range(1, len(u)) if verts[j] != verts[j - 1]]
+        verts, params = [verts[j] for j in keep], u[keep]
+        along = []
+        for j, (a, b) in enumerate(zip(verts[:-1], verts[1:])):
+            e = edge_of[(min(a, b), max(a, b))]
+            if right[e] < 0:
+                raise GeometryError(f"crease {crease.name!r}: edge {e} has only one face")
+            assignment[e] = crease.assignment
+            angle[e] = float(np.degrees(crease.fold_angle([(params[j] + params[j + 1]) / 2])[0]))
+            along.append(e)
+        entry = {"name": crease.name, "assignment": crease.assignment, "edges": along,
+                 "vertices": verts, "parameters": _float_list(params)}
+        creases2d.append({**entry, "curve": _curve(crease.curve2d)})
+        creases3d.append({**entry, "curve": _curve(crease.curve3d)})
+
+    return {
+        "file_spec": 1.2,
+        "file_creator": "nurbsfold",
+        "file_title": model.name,
+        "file_classes": ["singleModel"],
+        "frame_classes": ["creasePattern"],
+        "frame_attributes": ["2D"],
+        "frame_unit": "mm",
+        "vertices_coords": _float_list(v2),
+        "faces_vertices": faces,
+        "edges_vertices": edges,
+        "edges_assignment": assignment,
+        "edges_foldAngle": _float_list(angle),
+        "nurbsfold:creases": creases2d,
+        "file_frames": [{
+            "frame_classes": ["foldedForm"],
+            "frame_attributes": ["3D"],
+            "frame_unit": "mm",
+            "frame_parent": 0,
+            "frame_inherit": True,
+            "vertices_coords": _float_list(v3),
+            "nurbsfold:creases": creases3d,
+        }],
+    }
+
+
+def _dumps(value, indent: int = 0) -> str:
+    """JSON with one key per line, one item per line for lists of lists, nested dicts expanded."""
+    pad, inner = " " * indent, " " * (indent + 1)
+    if isinstance(value, dict):
+        items = [f"{inner}{json.dumps(k)}: {_dumps(v, indent + 1)}" for k, v in value.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(value, list) and value and all(isinstance(v, (list, dict)) for v in value):
+        items = [inner + _dumps(v, indent + 1) if isinstance(v, dict)
+                 else inner + json.dumps(v, allow_nan=False) for v in value]
+        return "[\n" + ",\n".join(items) + "\n" + pad + "]"
+    return json.dumps(value, allow_nan=False)
+
+
+def write_fold(model, path, *, rulings_per_panel: int | None = None) -> Path:
+    """Write ``model`` as a FOLD 1.2 file, atomically.
+
+    Parameters
+    ----------
+    model:
+        A :class:`~nurbsfold.model.FoldedModel`.
+    path:
+        The output file (conventionally ``*.fold``).
+    rulings_per_panel:
+        See :func:`ruling_parameters`.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ExportError
+        If the file cannot be written.
+    """
+    text = _dumps(fold_dict(model, rulings_per_panel=rulings_per_panel)) + "\n"
+    with atomic_write(path, "w") as fh:
+        fh.write(text)
+    return Path(path)
