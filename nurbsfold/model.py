@@ -21,7 +21,7 @@ from .crease import Crease
 from .develop import interior_samples, metric_strain
 from .errors import GeometryError, InputError
 from .nurbs import NurbsCurve
-from .panel import IDENTITY_2D, Isometry, Panel, PlaneCut
+from .panel import Isometry, Panel
 from .pattern import FlatPattern, PatternCurve
 from .patch import DevelopablePatch
 from .tolerances import DEFAULT, Tolerance
@@ -29,16 +29,33 @@ from .tolerances import DEFAULT, Tolerance
 
 @dataclass(frozen=True)
 class Seam:
-    """Two patches joined along a ruling: ``patch_a`` at its end ``end_a`` ("start"/"end")."""
+    """Two patches joined smoothly along a straight edge.
+
+    ``end_a`` / ``end_b`` name the edge of each patch: ``"start"`` / ``"end"`` (its first / last
+    ruling) or ``"lower"`` / ``"upper"`` (its v = 0 / v = 1 boundary, which must be a line).  Both
+    edges are traversed the same way by a parameter t in [0, 1] (``reversed``: b runs backwards).
+    """
 
     patch_a: DevelopablePatch
     end_a: str
     patch_b: DevelopablePatch
     end_b: str
+    reversed: bool = False
 
     def parameter(self, which: str) -> float:
         patch, end = (self.patch_a, self.end_a) if which == "a" else (self.patch_b, self.end_b)
         return patch.domain[0 if end == "start" else 1]
+
+    def involves(self, patch, end: str) -> bool:
+        return (self.patch_a is patch and self.end_a == end) or (self.patch_b is patch and self.end_b == end)
+
+
+def edge_coordinates(panel: Panel, end: str, t: np.ndarray):
+    """Panel coordinates (u, s) of the points at t in [0, 1] along one edge of the panel."""
+    u0, u1 = panel.domain
+    if end in ("start", "end"):
+        return np.full(len(t), u0 if end == "start" else u1), t
+    return u0 + t * (u1 - u0), np.full(len(t), 0.0 if end == "lower" else 1.0)
 
 
 @dataclass
@@ -154,8 +171,12 @@ class FoldedModel:
         return [p for p in self.panels if p.patch is patch]
 
     def is_seam_end(self, patch, end: str) -> bool:
-        return any((s.patch_a is patch and s.end_a == end) or (s.patch_b is patch and s.end_b == end)
-                   for s in self.seams)
+        """Whether edge ``end`` ("start", "end", "lower", "upper") of ``patch`` is a smooth seam."""
+        return any(s.involves(patch, end) for s in self.seams)
+
+    def is_crease_edge(self, panel: Panel, side: str) -> bool:
+        """Whether the ``side`` bound of ``panel`` is (part of) a crease."""
+        return any(p is panel and sd == side for c in self.creases for p, sd in zip(c.panels, c.sides))
 
     # ---------------------------------------------------------------------------- metrics
     def metrics(self, samples: int = 48) -> Metrics:
@@ -187,19 +208,19 @@ class FoldedModel:
                 "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
                 "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
             })
+        t = np.linspace(0.0, 1.0, 9)
         for seam in self.seams:
-            ua, ub = seam.parameter("a"), seam.parameter("b")
             for pa in self.panels_of(seam.patch_a):
                 for pb in self.panels_of(seam.patch_b):
-                    if not np.allclose(pa.motion.matrix, pb.motion.matrix, atol=1e-12):
-                        continue
-                    xa, xb = pa.points3d([ua], [0.5])[0], pb.points3d([ub], [0.5])[0]
-                    if np.linalg.norm(xa - xb) > 1e-6 * size:
-                        continue
-                    na, nb = pa.normals([ua])[0], pb.normals([ub])[0]
-                    m.g1 = max(m.g1, float(np.arctan2(np.linalg.norm(np.cross(na, nb)), np.dot(na, nb))))
-                    s = np.linspace(0, 1, 5)
-                    gap = np.linalg.norm(pa.points2d(np.full(5, ua), s) - pb.points2d(np.full(5, ub), s), axis=1)
+                    ca = edge_coordinates(pa, seam.end_a, t)
+                    cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
+                    xa, xb = pa.points3d(*ca), pb.points3d(*cb)
+                    if np.abs(xa - xb).max() > 1e-6 * size:
+                        continue           # panels of these patches that do not meet here
+                    na, nb = pa.normals(ca[0], ca[1]), pb.normals(cb[0], cb[1])
+                    angle = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
+                    m.g1 = max(m.g1, float(angle.max()))
+                    gap = np.linalg.norm(pa.points2d(*ca) - pb.points2d(*cb), axis=1)
                     m.seam_gap = max(m.seam_gap, float(gap.max()) / size)
         return m
 
@@ -212,14 +233,18 @@ class FoldedModel:
             dev, place = panel.patch.development, panel.placement
             for side in ("lower", "upper"):
                 bound = getattr(panel, side)
-                if not isinstance(bound, PlaneCut):
-                    c = dev.curve(float(bound))
-                    curves.append(PatternCurve(c.transformed(place.matrix, place.offset), "OUTLINE",
-                                               f"{panel.name} {side} edge"))
+                if self.is_crease_edge(panel, side) or not isinstance(bound, float):
+                    continue
+                if self.is_seam_end(panel.patch, side):
+                    continue
+                c = dev.curve(bound)
+                curves.append(PatternCurve(c.transformed(place.matrix, place.offset), "OUTLINE",
+                                           f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
                 if not self.is_seam_end(panel.patch, end):
                     a, b = panel.points2d([u, u], [0.0, 1.0])
-                    curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
+                    if np.linalg.norm(b - a) > 1e-9 * max(panel.patch.size, 1e-300):
+                        curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
             if rulings:
                 us = np.linspace(*panel.domain, rulings + 2)[1:-1]
                 a, b = panel.points2d(us, np.zeros_like(us)), panel.points2d(us, np.ones_like(us))

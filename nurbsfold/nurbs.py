@@ -370,17 +370,25 @@ def common_basis(curves: list[NurbsCurve]) -> list[NurbsCurve]:
     return [c if np.array_equal(c.knots, knots) else _refit(c, degree, knots) for c in lifted]
 
 
-def product_knots(knots: np.ndarray, degree: int, factors: int) -> np.ndarray:
-    """Knot vector of the space holding products of ``factors`` splines of ``degree`` on ``knots``.
+def product_knots(knots: np.ndarray, degree: int, factors: int = 2,
+                  other: tuple[np.ndarray, int] | None = None) -> tuple[int, np.ndarray]:
+    """Degree and knot vector of the space holding products of splines.
 
-    The product has degree ``factors * degree``; at an interior knot of multiplicity m the factors
-    are C^(degree - m), so the product's multiplicity is ``factors * degree - (degree - m)``.
+    Either ``factors`` splines of ``degree`` on ``knots``, or one on (knots, degree) times one on
+    ``other = (knots_b, degree_b)``.  At a breakpoint where a factor has multiplicity m it is
+    C^(degree − m) (C^∞ where it has no knot); the product is as smooth as its roughest factor,
+    which sets the product knot's multiplicity.
     """
-    bp, counts = np.unique(knots, return_counts=True)
-    deg = factors * degree
-    inner = np.concatenate([[b] * (deg - (degree - m)) for b, m in zip(bp[1:-1], counts[1:-1])]) \
-        if len(bp) > 2 else np.array([])
-    return np.r_[[bp[0]] * (deg + 1), inner, [bp[-1]] * (deg + 1)]
+    parts = [(np.asarray(knots, float), degree)] * (factors if other is None else 1)
+    if other is not None:
+        parts.append((np.asarray(other[0], float), int(other[1])))
+    deg = sum(d for _, d in parts)
+    bps = np.unique(np.concatenate([k for k, _ in parts]))
+    inner = []
+    for b in bps[1:-1]:
+        smooth = min((d - int(np.sum(k == b))) if np.any(k == b) else deg for k, d in parts)
+        inner += [b] * max(0, deg - smooth)
+    return deg, np.r_[[bps[0]] * (deg + 1), inner, [bps[-1]] * (deg + 1)]
 
 
 def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,

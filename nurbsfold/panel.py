@@ -96,16 +96,40 @@ class PlaneCut:
             b_hat = eh @ rn
             return b_hat[:, None] * ph + a_hat[:, None] * eh, b_hat * w
 
-        degree = 2 * patch.p.degree
-        knots = product_knots(patch.p.knots, patch.p.degree, 2)
+        degree, knots = product_knots(patch.p.knots, patch.p.degree, 2)
         return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
 
 
-Bound = float | PlaneCut
+@dataclass(frozen=True, eq=False)
+class SplineCut:
+    """A crease given on the patch by a B-spline v = t(u) (the constructive method's fit)."""
+
+    patch: object
+    t: NurbsCurve        # scalar (dim 1) B-spline over the patch's u domain
+
+    def __call__(self, u) -> np.ndarray:
+        return self.t(np.atleast_1d(np.asarray(u, float)))[:, 0]
+
+    @cached_property
+    def curve3d(self) -> NurbsCurve:
+        """γ = p + t·e on the unmoved patch as an exact NURBS: (P + t E) / W in homogeneous form,
+        a product of splines."""
+        patch, t = self.patch, self.t
+
+        def hom(u):
+            ph, w = patch.p.homogeneous(u)
+            qh, _ = patch.q.homogeneous(u)
+            return ph + t(u) * (qh - ph), w
+
+        degree, knots = product_knots(patch.p.knots, patch.p.degree, other=(t.knots, t.degree))
+        return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
+
+
+Bound = float | PlaneCut | SplineCut
 
 
 def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
-    if isinstance(bound, PlaneCut):
+    if isinstance(bound, (PlaneCut, SplineCut)):
         return bound(u)
     return np.full(np.shape(u), float(bound))
 
@@ -140,10 +164,13 @@ class Panel:
         """Flat-pattern points at panel coordinates (u, s)."""
         return self.placement(self.patch.development.points(u, self.v(u, s)))
 
-    def normals(self, u) -> np.ndarray:
+    def normals(self, u, s=None) -> np.ndarray:
         """Sheet normals of the folded panel along the rulings at ``u`` (reflections flip them,
-        so that the normal stays on the same side of the sheet)."""
-        n = self.patch.normals(u)
+        so that the normal stays on the same side of the sheet).  A developable surface's normal
+        is constant along each ruling, so it is taken in the middle of the panel (away from a
+        cone's apex); ``s`` is accepted for symmetry with :meth:`points3d` and ignored."""
+        u = np.atleast_1d(np.asarray(u, float))
+        n = self.patch.normals(u, self.v(u, np.full(len(u), 0.5)))
         return self.motion.orientation * (n @ self.motion.matrix.T)
 
     def grid(self, nu: int, ns: int = 2):
@@ -154,7 +181,7 @@ class Panel:
     def edge_curve3d(self, side: str) -> NurbsCurve:
         """The exact 3D curve of the ``"lower"`` or ``"upper"`` boundary, on the unmoved patch."""
         bound = self.lower if side == "lower" else self.upper
-        if isinstance(bound, PlaneCut):
+        if isinstance(bound, (PlaneCut, SplineCut)):
             return bound.curve3d
         p, q = self.patch.p, self.patch.q
         return p.with_poles(p.poles + float(bound) * (q.poles - p.poles))

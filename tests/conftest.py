@@ -1,0 +1,86 @@
+"""Shared geometry for the core tests: a few developable patches of every kind.
+
+Each builder returns a fresh patch; the fixtures cache nothing across tests so that a test that
+mutates a model (none should) cannot leak into another.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nurbsfold import DevelopablePatch, NurbsCurve
+
+# A cubic plane curve with one interior knot (C2), the directrix of the generalised cylinder/cone.
+CUBIC_POLES = np.array([[0, 0, 0], [3, 1, 0], [5, -1, 0], [8, 2, 0], [10, 0, 0]], float)
+CUBIC_KNOTS = [0, 0, 0, 0, 0.5, 1, 1, 1, 1]
+
+# Helix x = a cos t, y = a sin t, z = b t; curvature a / (a² + b²).
+HELIX_A, HELIX_B, HELIX_T = 3.0, 1.0, 4.0
+
+
+def cubic_directrix() -> NurbsCurve:
+    return NurbsCurve(3, CUBIC_KNOTS, CUBIC_POLES)
+
+
+def rotation(seed: int = 0) -> np.ndarray:
+    """A proper random rotation (det +1)."""
+    q, _ = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))
+    return q * np.sign(np.linalg.det(q))
+
+
+def helix(samples: int = 41, t_end: float = HELIX_T) -> NurbsCurve:
+    """A cubic B-spline fitted to a helix (only approximately a helix; its own curvature is exact)."""
+    t = np.linspace(0.0, t_end, samples)
+    pts = np.stack([HELIX_A * np.cos(t), HELIX_A * np.sin(t), HELIX_B * t], axis=1)
+    return NurbsCurve.interpolate(t, pts)
+
+
+def circular_cylinder(radius=10.0, sweep=1.5, height=5.0) -> DevelopablePatch:
+    return DevelopablePatch.cylinder(NurbsCurve.circular_arc([0, 0, 0], radius, 0.0, sweep),
+                                     [0, 0, height])
+
+
+def cubic_cylinder() -> DevelopablePatch:
+    return DevelopablePatch.cylinder(cubic_directrix(), [1.0, 2.0, 5.0])
+
+
+def circular_cone(base_radius=6.0, height=8.0, sweep=1.5, reach=0.6) -> DevelopablePatch:
+    """Part of the right circular cone with apex (0, 0, height) over the circle z = 0."""
+    arc = NurbsCurve.circular_arc([0, 0, 0], base_radius, 0.0, sweep)
+    return DevelopablePatch.cone(arc, [0, 0, height], reach)
+
+
+def skew_cone() -> DevelopablePatch:
+    """A cone over the cubic directrix rotated, scaled by 2.5 and moved, apex (1, 2, 3)."""
+    return DevelopablePatch.cone(cubic_directrix().transformed(2.5 * rotation(0), [4, 5, 6]),
+                                 [1.0, 2.0, 3.0], 0.7)
+
+
+def tangent_patch(start=0.2, stop=1.5, samples=41, t_end=HELIX_T) -> DevelopablePatch:
+    return DevelopablePatch.tangent_developable(helix(samples, t_end), start, stop)
+
+
+def general_patch() -> DevelopablePatch:
+    """The helix' tangent developable through an OCCT face: the regression info is lost."""
+    return DevelopablePatch.from_face(tangent_patch().to_face())
+
+
+def plane_patch() -> DevelopablePatch:
+    c = cubic_directrix()
+    return DevelopablePatch.ruled(c, c.transformed(np.eye(3), [0, 3, 0]))
+
+
+@pytest.fixture
+def cyl():
+    return circular_cylinder()
+
+
+@pytest.fixture
+def cone():
+    return circular_cone()
+
+
+@pytest.fixture
+def tangent():
+    return tangent_patch()
