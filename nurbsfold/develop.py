@@ -82,19 +82,20 @@ class Development:
 
 def interior_samples(breakpoints: np.ndarray, count: int, margin: float = 0.02):
     """About ``count`` parameters spread over the knot spans, each a small margin inside its span
-    (so that difference stencils never straddle a knot, where the curve may be only C^k), and the
-    largest difference step that keeps every stencil inside its span."""
+    (so that difference stencils never straddle a knot, where the curve may be only C^k), and for
+    each a difference step that keeps its stencil inside its span."""
     bp = np.asarray(breakpoints, dtype=float)
     spans = len(bp) - 1
     per = max(2, int(np.ceil(count / spans)))
-    out = []
+    out, steps = [], []
     for a, b in zip(bp[:-1], bp[1:]):
         m = margin * (b - a)
         out.append(np.linspace(a + m, b - m, per))
-    return np.concatenate(out), 8e-3 * float(np.min(np.diff(bp)))
+        steps.append(np.full(per, 0.4 * margin * (b - a)))
+    return np.concatenate(out), np.concatenate(steps)
 
 
-def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du: float, dv: float = 5e-3) -> float:
+def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du, dv: float = 5e-3) -> float:
     """Largest relative difference of the first fundamental forms of two parametrisations.
 
     ``f3(u, v)`` and ``f2(u, v)`` give points (3D and 2D) for arrays of one shape.  At every
@@ -105,14 +106,16 @@ def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du: float, dv: float = 5
     Unlike comparing chords, it does not mistake the sag of a curved surface for an error.
     """
     uu, vv = np.meshgrid(u, v, indexing="ij")
+    du = np.broadcast_to(np.asarray(du, float).reshape(-1, 1) if np.ndim(du) else du, uu.shape)
 
     def tangents(f):
         def d(hu, hv):
-            return (f(uu + hu, vv + hv) - f(uu - hu, vv - hv)) / (2 * max(hu, hv))
+            return (f(uu + hu, vv + hv) - f(uu - hu, vv - hv))[..., :] / (2 * (hu + hv))[..., None]
         def richardson(hu, hv):  # central differences at h, h/2, h/4 -> error O(h^6)
             d1, d2, d4 = d(hu, hv), d(hu / 2, hv / 2), d(hu / 4, hv / 4)
             return (16 * (4 * d4 - d2) / 3 - (4 * d2 - d1) / 3) / 15
-        return richardson(du, 0.0), richardson(0.0, dv)
+        zero = np.zeros_like(du)
+        return richardson(du, zero), richardson(zero, np.full_like(du, dv))
 
     def form(xu, xv):
         return np.stack([np.sum(xu * xu, -1), np.sum(xu * xv, -1), np.sum(xv * xv, -1)], -1)

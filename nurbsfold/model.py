@@ -187,7 +187,7 @@ class FoldedModel:
         m = Metrics()
         for panel in self.panels:
             u, du = interior_samples(panel.patch.p.breakpoints, samples)
-            s = np.linspace(0.0, 1.0, 5)
+            s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
             m.isometry = max(m.isometry, metric_strain(panel.points3d, panel.points2d, u, s, du, 1e-3))
             uu, ss = np.meshgrid(u, s, indexing="ij")
             uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)

@@ -152,7 +152,8 @@ def test_tangent_edge_of_regression_keeps_its_curvature(start, stop):
     curve = patch._regression[0]
     dev = patch.development
     v_edge = -start / (stop - start)        # where X = c(u): the edge of regression
-    u, h = interior_samples(curve.breakpoints, 60)
+    u, steps = interior_samples(curve.breakpoints, 60)
+    h = float(steps.min())
     np.testing.assert_allclose(patch.points(u, np.full_like(u, v_edge)), curve(u), atol=1e-12)
 
     def edge2(t):

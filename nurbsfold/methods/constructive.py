@@ -1,0 +1,329 @@
+"""Method (b): the constructive crease, per ruling, in closed form (DESIGN.md 2(b); Lotus-style).
+
+From an input panel X = p + v·e (folded, 3D) with its flat image X̃ = p̃ + v·ẽ (|e| = |ẽ|), a
+**cone** with apex A (3D) and A' (2D) is generated across the crease found on every ruling where
+|X − A| = |X̃ − A'| — the v² terms cancel:
+
+    v*(u) = (|p̃ − A'|² − |p − A|²) / (2 [(p − A)·e − (p̃ − A')·ẽ]),
+
+and a **generalised cylinder** with unit direction d (3D) and d' (2D), through P1 / P1', where
+(X − P1)·d = (X̃ − P1')·d':
+
+    v*(u) = [(P1 − p)·d − (P1' − p̃)·d'] / [e·d − ẽ·d'].
+
+A' (or d') follows from one of the paper's two inputs: (1) two points P1, P2 the crease passes
+through (a circle–circle intersection), or (2) a point P1 with the crease's tangent there (a
+line–circle intersection).  Of the two mirror solutions the default keeps the generated pattern off
+the input (``choose=None``); ``choose=0`` / ``1`` picks one explicitly.
+
+The crease is built exactly on the input patch, γ = p + t·e with t a cubic B-spline fitted to v*
+(products of splines are splines), and the generated patch is exactly developable for any γ:
+(1 − w)·γ + w·A is a cone, γ + w·L·d a cylinder.  The only error left is the fit of t, measured
+by :meth:`Construction.isometry_error` as max | |γ − A| − |γ̃ − A'| | on a dense check grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..crease import Crease
+from ..develop import fit_curve
+from ..errors import GeometryError, InputError
+from ..nurbs import NurbsCurve
+from ..panel import IDENTITY, Isometry, Panel, SplineCut
+from ..patch import DevelopablePatch
+
+_SAMPLES = 513          # rulings on which v* is checked (errors name the first bad one)
+
+
+@dataclass(frozen=True)
+class Cone:
+    """Generate a cone with this 3D apex."""
+
+    apex: tuple
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """Generate a generalised cylinder with this 3D ruling direction, ``length`` mm long."""
+
+    direction: tuple
+    length: float
+
+
+@dataclass
+class Construction:
+    """The result of one constructive step: the trimmed input, the generated panel, the crease."""
+
+    input: Panel
+    generated: Panel
+    crease: Crease
+    apex_2d: np.ndarray | None
+    direction_2d: np.ndarray | None
+    fit_error: float
+
+    def isometry_error(self, samples: int = 2001) -> float:
+        """max over a dense check grid of the 3D/2D mismatch of distances to the apex (cone) or
+        of heights along the direction (cylinder), relative to the input patch size."""
+        u = np.linspace(*self.crease.domain, samples)
+        g3, g2 = self.crease.points3d(u), self.crease.points2d(u, 0)
+        if self.apex_2d is not None:
+            apex = self.generated.patch.apex
+            err = np.abs(np.linalg.norm(g3 - apex, axis=1) - np.linalg.norm(g2 - self.apex_2d, axis=1))
+        else:
+            d = self.generated.patch.direction
+            h3, h2 = (g3 - g3[0]) @ d, (g2 - g2[0]) @ self.direction_2d
+            err = np.abs(h3 - h2)
+        return float(err.max()) / self.input.patch.size
+
+
+# ------------------------------------------------------------------------ 2D conditions
+def _image_of_tangent(panel: Panel, u: float, v: float, tangent3d) -> np.ndarray:
+    """The flat image of a 3D tangent vector at (u, v): same length, same signed angle to the
+    ruling (measured about the sheet normal)."""
+    t = np.asarray(tangent3d, float)
+    (_,), (e,) = panel.patch.rulings([u])
+    e3 = e[0] @ panel.motion.matrix.T
+    n = panel.normals([u])[0]
+    t = t - np.dot(t, n) * n                        # into the tangent plane
+    if np.linalg.norm(t) == 0:
+        raise InputError("tangent: the crease tangent is normal to the surface")
+    angle = np.arctan2(np.dot(np.cross(e3, t), n), np.dot(e3, t))
+    u_ = np.array([u])
+    e2 = panel.points2d(u_, [1.0])[0] - panel.points2d(u_, [0.0])[0]
+    e2 = e2 / np.linalg.norm(e2)
+    c, s = np.cos(angle), np.sin(angle)
+    return np.linalg.norm(t) * np.array([c * e2[0] - s * e2[1], s * e2[0] + c * e2[1]])
+
+
+def _circle_circle(c1, r1, c2, r2) -> list[np.ndarray]:
+    d = np.linalg.norm(c2 - c1)
+    if d == 0:
+        raise InputError("through: the two crease points P1 and P2 coincide")
+    a = (r1 ** 2 - r2 ** 2 + d ** 2) / (2 * d)
+    h2 = r1 ** 2 - a ** 2
+    if h2 < -1e-12 * max(r1, r2) ** 2:
+        raise GeometryError(
+            f"no 2D apex: the circles |A'-P1'| = {r1:.6g} and |A'-P2'| = {r2:.6g} around points "
+            f"{d:.6g} apart do not meet (the apex is too close to the crease points' distance)")
+    h = np.sqrt(max(h2, 0.0))
+    ex = (c2 - c1) / d
+    ey = np.array([-ex[1], ex[0]])
+    base = c1 + a * ex
+    return [base + h * ey, base - h * ey]
+
+
+def _line_circle(c, r, point_on_line, normal, offset) -> list[np.ndarray]:
+    """Points X with |X − c| = r and normal·X = offset (normal a 2D vector)."""
+    nn = np.dot(normal, normal)
+    foot = c + (offset - np.dot(normal, c)) / nn * normal
+    h2 = r ** 2 - np.dot(foot - c, foot - c)
+    if h2 < -1e-12 * r ** 2:
+        raise GeometryError(
+            f"no 2D apex: the tangent condition and |A'-P1'| = {r:.6g} have no common point")
+    h = np.sqrt(max(h2, 0.0))
+    along = np.array([-normal[1], normal[0]]) / np.sqrt(nn)
+    return [foot + h * along, foot - h * along]
+
+
+def _unit_solutions(w: np.ndarray, c: float, what: str) -> list[np.ndarray]:
+    """Unit 2D vectors x with x·w = c."""
+    nw = np.linalg.norm(w)
+    if nw == 0:
+        raise InputError(f"{what}: degenerate condition (zero vector)")
+    cos = c / nw
+    if abs(cos) > 1 + 1e-12:
+        raise GeometryError(f"no 2D direction: the condition needs cos = {cos:.6g}, outside [-1, 1]")
+    cos = float(np.clip(cos, -1, 1))
+    sin = np.sqrt(1 - cos ** 2)
+    wh = w / nw
+    perp = np.array([-wh[1], wh[0]])
+    return [cos * wh + sin * perp, cos * wh - sin * perp]
+
+
+# --------------------------------------------------------------------------- the step
+def _folded_rulings(panel: Panel, u):
+    """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern."""
+    (p,), (e,) = panel.patch.rulings(u)
+    p2, e2 = panel.patch.development.rulings(u)
+    return (panel.motion(p), e @ panel.motion.matrix.T, panel.placement(p2),
+            e2 @ panel.placement.matrix.T)
+
+
+def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
+              choose: int | None = None, tolerance: float = 1e-12, degree: int = 5,
+              name: str = "") -> Construction:
+    """One constructive step on ``panel`` (see the module docstring).
+
+    Parameters
+    ----------
+    panel:
+        The input panel (a panel of a model, or the generated panel of an earlier step).
+    generator:
+        :class:`Cone` (apex) or :class:`Cylinder` (direction and length).
+    through:
+        Input (1): two points (u, v) of the input patch the crease must pass through.
+    tangent:
+        Input (2): ((u, v), T) — a point of the crease and the crease's 3D tangent there.
+    choose:
+        Which of the two 2D solutions (0 or 1); ``None`` keeps the pattern off the input.
+    tolerance:
+        Target of the fit of t(u) to v*(u), in units of v.
+    """
+    if (through is None) == (tangent is None):
+        raise InputError("construct: give exactly one of through=(P1, P2) or tangent=(P1, T)")
+    points = [np.asarray(x, float) for x in (through if through is not None else [tangent[0]])]
+    for i, (u, v) in enumerate(points):
+        if not (panel.domain[0] <= u <= panel.domain[1]) or not np.isfinite(v):
+            raise InputError(f"P{i + 1}: parameter (u={u}, v={v}) is outside the input patch")
+    uv = np.array(points)
+    p3 = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
+    p2 = panel.placement(panel.patch.development.points(uv[:, 0], uv[:, 1]))
+    if isinstance(generator, Cone):
+        apex = np.asarray(generator.apex, float).reshape(3)
+        r = np.linalg.norm(p3 - apex, axis=1)
+        if through is not None:
+            cands = _circle_circle(p2[0], r[0], p2[1], r[1])
+        else:
+            t3 = np.asarray(tangent[1], float)
+            t2 = _image_of_tangent(panel, *uv[0], t3)
+            # (P − A)·T = (P' − A')·T'  <=>  T'·A' = T'·P' − (P − A)·T
+            cands = _line_circle(p2[0], r[0], p2[0], t2, np.dot(t2, p2[0]) - np.dot(p3[0] - apex, t3))
+        direction = None
+    elif isinstance(generator, Cylinder):
+        d = np.asarray(generator.direction, float).reshape(3)
+        if np.linalg.norm(d) == 0 or not generator.length > 0:
+            raise InputError("cylinder: the direction must be non-zero and the length positive")
+        d = d / np.linalg.norm(d)
+        if through is not None:
+            cands = _unit_solutions(p2[1] - p2[0], float(np.dot(p3[1] - p3[0], d)), "through")
+        else:
+            t3 = np.asarray(tangent[1], float)
+            t2 = _image_of_tangent(panel, *uv[0], t3)
+            cands = _unit_solutions(t2, float(np.dot(t3, d)), "tangent")
+        apex, direction = None, d
+    else:
+        raise InputError(f"generator: expected Cone or Cylinder, got {type(generator).__name__}")
+    order = [choose] if choose is not None else [0, 1]
+    errors = []
+    for k in order:
+        try:
+            return _build(panel, apex, direction, cands[k], p3[0], p2[0], generator, tolerance, degree, name,
+                          check_overlap=choose is None)
+        except GeometryError as exc:
+            errors.append(exc)
+    raise errors[0] if len(errors) == 1 else GeometryError(f"{errors[0]} (and the other solution: {errors[1]})")
+
+
+def _build(panel, apex, direction, sol2d, p1_3, p1_2, generator, tolerance, degree, name, check_overlap):
+    u = np.linspace(*panel.domain, _SAMPLES)
+    p3, e3, p2, e2 = _folded_rulings(panel, u)
+    if apex is not None:
+        a2 = sol2d
+        num = np.sum((p2 - a2) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)
+        den = 2 * (np.sum((p3 - apex) * e3, 1) - np.sum((p2 - a2) * e2, 1))
+        scale = np.linalg.norm(e3, axis=1) * (np.linalg.norm(p3 - apex, axis=1) + np.linalg.norm(e3, axis=1))
+    else:
+        d, d2 = direction, sol2d
+        num = (p1_3 - p3) @ d - (p1_2 - p2) @ d2
+        den = e3 @ d - e2 @ d2
+        scale = np.linalg.norm(e3, axis=1)
+    bad = np.abs(den) <= 1e-10 * scale
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GeometryError(f"no crease on ruling u={u[i]:.6g} of {panel.name!r}: the denominator of v* vanishes")
+    v = num / den            # the patch parameter of the crease on each ruling
+    lo, hi = panel.v(u, np.zeros_like(u)), panel.v(u, np.ones_like(u))
+    slack = 1e-9 * (hi - lo)
+    inside = (v >= lo - slack) & (v <= hi + slack)
+    if not inside.all():
+        i = int(np.argmin(inside))
+        raise GeometryError(f"the crease leaves {panel.name!r} at ruling u={u[i]:.6g} (v*={v[i]:.6g} "
+                            f"outside [{lo[i]:.6g}, {hi[i]:.6g}])")
+
+    def v_star(uq):
+        pq3, eq3, pq2, eq2 = _folded_rulings(panel, uq)
+        if apex is not None:
+            vq = (np.sum((pq2 - a2) ** 2, 1) - np.sum((pq3 - apex) ** 2, 1)) / (
+                2 * (np.sum((pq3 - apex) * eq3, 1) - np.sum((pq2 - a2) * eq2, 1)))
+        else:
+            vq = ((p1_3 - pq3) @ d - (p1_2 - pq2) @ d2) / (eq3 @ d - eq2 @ d2)
+        return vq[:, None]
+
+    t = fit_curve(v_star, panel.patch.p.breakpoints, tolerance, degree=degree)
+    fit_error = float(np.abs(t(u)[:, 0] - v_star(u)[:, 0]).max())
+    cut = SplineCut(panel.patch, t)
+    # which side of the input is kept: the one opposite the generated surface in the pattern
+    g2 = p2 + cut(u)[:, None] * e2
+    toward = (a2 - g2) if apex is not None else np.broadcast_to(d2, g2.shape)
+    keep_below = float(np.median(np.sum(e2 * toward, 1))) > 0
+    trimmed = Panel(panel.patch, panel.lower if keep_below else cut, cut if keep_below else panel.upper,
+                    panel.motion, panel.placement, panel.name)
+    gamma3 = cut.curve3d.transformed(panel.motion.matrix, panel.motion.offset)
+    if apex is not None:
+        far = gamma3.with_poles(np.tile(apex, (len(gamma3.poles), 1)))
+    else:
+        far = gamma3.with_poles(gamma3.poles + generator.length * d)
+    gen_name = name or f"{'cone' if apex is not None else 'cylinder'} on {panel.name}"
+    for first, second, crease_side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
+        generated = DevelopablePatch(first, second, name=gen_name)
+        placement = _placement(generated, crease_side, g2, u, a2 if apex is not None else None)
+        if placement is not None:
+            break
+    else:  # pragma: no cover - one of the two orientations is always proper
+        raise GeometryError(f"{gen_name}: no proper placement of its development")
+    gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name)
+    _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
+    if check_overlap and _overlaps(trimmed, gen_panel):
+        raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
+    crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
+                    name=f"crease {panel.name} | {gen_name}")
+    return Construction(trimmed, gen_panel, crease, a2 if apex is not None else None,
+                        d2 if apex is None else None, fit_error)
+
+
+def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
+               apex2d) -> Isometry | None:
+    """The proper 2D rigid motion putting the generated patch's development on the crease, or
+    ``None`` when only a mirrored one fits (the patch's orientation is then the wrong way)."""
+    s = 0.0 if crease_side == "lower" else 1.0
+    src = generated.development.points(u, np.full(len(u), s))
+    dst = g2
+    if apex2d is not None:
+        src = np.vstack([src, generated.development.points(u[:1], [1.0 - s])])
+        dst = np.vstack([dst, apex2d])
+    cs, cd = src.mean(0), dst.mean(0)
+    h = (src - cs).T @ (dst - cd)
+    uu, _, vt = np.linalg.svd(h)
+    rot = (uu @ vt).T
+    if np.linalg.det(rot) < 0:
+        return None
+    return Isometry(rot, cd - rot @ cs)
+
+
+def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
+    """Generated rulings must not cross: the 2D crease seen from the apex turns one way only
+    (cone), or advances one way across the direction (cylinder)."""
+    a = panel.points2d(u, np.zeros(len(u)))
+    b = panel.points2d(u, np.ones(len(u)))
+    ruling = b - a
+    step = np.diff(a if crease_side == "lower" else b, axis=0)
+    turn = ruling[:-1, 0] * step[:, 1] - ruling[:-1, 1] * step[:, 0]
+    sign = np.sign(turn[np.argmax(np.abs(turn))])
+    bad = turn * sign < -1e-12 * np.abs(turn).max()
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GeometryError(f"{name}: generated rulings cross near u={u[i]:.6g}")
+
+
+def _overlaps(a: Panel, b: Panel, samples: int = 24) -> bool:
+    """Whether the middle of panel b falls inside panel a in the flat pattern (coarse test)."""
+    from matplotlib.path import Path
+
+    u = np.linspace(*a.domain, samples)
+    loop = np.vstack([a.points2d(u, np.zeros_like(u)), a.points2d(u[::-1], np.ones_like(u))])
+    ub = np.linspace(*b.domain, samples)[1:-1]
+    inner = b.points2d(ub, np.full(len(ub), 0.5))
+    return bool(Path(loop).contains_points(inner).any())
