@@ -599,3 +599,33 @@ def compound(shapes):
     from build123d import Compound
 
     return Compound([Shape.cast(_ts(s)) if not hasattr(s, "wrapped") else s for s in shapes])
+
+
+def solid_from_faces(faces, tolerance: float = 1e-6) -> Solid:
+    """A closed solid from faces that bound it (sewn, oriented outwards, checked).
+
+    Raises
+    ------
+    ExportError
+        If the faces do not close into one valid solid.
+    """
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
+    from OCP.ShapeFix import ShapeFix_Solid
+
+    sewing = BRepBuilderAPI_Sewing(tolerance)
+    for f in faces:
+        sewing.Add(_ts(f))
+    sewing.Perform()
+    shells = _sub_shapes(sewing.SewedShape(), TopAbs_SHELL)
+    if len(shells) != 1:
+        raise ExportError(f"solid: the faces sew into {len(shells)} shells, not one closed skin")
+    maker = BRepBuilderAPI_MakeSolid(shells[0])
+    if not maker.IsDone():
+        raise ExportError("solid: OCCT could not make a solid of the sewn skin")
+    fix = ShapeFix_Solid(maker.Solid())
+    fix.Perform()
+    solids = _sub_shapes(fix.Shape(), TopAbs_SOLID)
+    if len(solids) != 1 or not is_valid(solids[0]) or volume(solids[0]) <= 0:
+        report = _check_report(solids[0]) if solids else "no solid"
+        raise ExportError(f"solid: the closed skin is not a valid solid ({report})")
+    return Solid(solids[0])

@@ -75,12 +75,59 @@ def cmd_mirror(args) -> int:
     t_fold = time.perf_counter() - t0 - t_read
     progress = _Progress(9, args.quiet)
     report = write_outputs(
-        model, args.output, Path(args.input).stem, thickness=args.thickness, method="c (mirror)",
+        model, args.output, Path(args.input).stem, thickness=args.thickness, fuse=args.fuse,
+        method="c (mirror)",
         parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
         timings={"read": t_read, "fold": t_fold}, progress=progress)
     progress.done()
     _summary(report, args.output)
     return 0
+
+
+def _overrides(pairs) -> dict:
+    from .designs.tripod import TripodParameters
+
+    out = {}
+    for text in pairs or []:
+        name, sep, value = text.partition("=")
+        if not sep:
+            raise InputError(f"--set {text!r}: expected NAME=VALUE")
+        try:
+            number = float(value)
+        except ValueError:
+            raise InputError(f"--set {text!r}: {value!r} is not a number") from None
+        out[name.strip()] = number
+    TripodParameters.with_overrides(out)   # validates names and values
+    return out
+
+
+def cmd_tripod(args) -> int:
+    from .designs.tripod import TripodParameters, build_tripod
+    from .export.bundle import write_outputs
+
+    params = TripodParameters.with_overrides(_overrides(args.set))
+    tripod = build_tripod(args.variant, params)
+    name = f"tripod-{args.method}-{args.variant}"
+    progress = _Progress(9, args.quiet)
+    parameters = {"variant": args.variant, **params.as_dict(),
+                  "solved_radii_mm": tripod.radii.tolist(), "solved_tilts_deg": tripod.tilts.tolist(),
+                  "closure_residual": tripod.closure}
+    report = write_outputs(tripod.model, args.output, name, thickness=args.thickness, fuse=args.fuse,
+                           method=f"{args.method} (constructive)", parameters=parameters,
+                           timings={"build": tripod.build_time}, progress=progress)
+    progress.done()
+    _summary(report, args.output)
+    return 0
+
+
+def _tripod_epilog() -> str:
+    from .designs.tripod import TripodParameters
+
+    defaults = TripodParameters()
+    lines = ["parameters (--set NAME=VALUE):"]
+    for name, unit in TripodParameters.UNITS.items():
+        lines.append(f"  {name:12s} {getattr(defaults, name):>8g} {unit:4s} {TripodParameters.HELP[name]}")
+    return "\n".join(lines)
 
 
 def _summary(report: dict, out_dir) -> None:
@@ -112,8 +159,31 @@ def build_parser() -> argparse.ArgumentParser:
                         help="sheet thickness of the STEP solid in mm (default 1.0)")
     mirror.add_argument("-o", "--output", default="out", metavar="DIR",
                         help="output folder (default: out)")
+    mirror.add_argument("--fuse", action="store_true",
+                        help="fuse the panel solids into one solid (slow: minutes for many panels)")
     mirror.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     mirror.set_defaults(func=cmd_mirror)
+    tripod = sub.add_parser(
+        "tripod", help="build the curved-folded tripod and write all its outputs",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=_tripod_epilog(),
+        description="Build the curved-folded tripod (three curved creases around a triangular "
+                    "top) and write tripod-METHOD-VARIANT.step, -surface.step, .dxf, .svg, .fold, "
+                    ".png and .json into the output folder.")
+    tripod.add_argument("--method", choices=["b"], default="b",
+                        help="design method: b = constructive crease per ruling (default)")
+    tripod.add_argument("--variant", choices=["basic", "plane", "straight"], default="straight",
+                        help="basic; plane: boundary on the ground; straight: the sheet is a "
+                             "triangle (default)")
+    tripod.add_argument("--set", action="append", metavar="NAME=VALUE",
+                        help="change a parameter (repeatable); see the list below")
+    tripod.add_argument("--thickness", type=_thickness, default=1.0, metavar="T",
+                        help="sheet thickness of the STEP solid in mm (default 1.0)")
+    tripod.add_argument("--fuse", action="store_true",
+                        help="fuse the panel solids into one solid (slow: minutes)")
+    tripod.add_argument("-o", "--output", default="out", metavar="DIR",
+                        help="output folder (default: out)")
+    tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    tripod.set_defaults(func=cmd_tripod)
     return parser
 
 

@@ -67,7 +67,7 @@ class Crease:
     @cached_property
     def curve2d(self) -> NurbsCurve:
         """The crease in the flat pattern as a 2D B-spline (fitted to 1e-10 of the patch size)."""
-        return fit_curve(self.points2d, self.patch.p.breakpoints, 1e-10 * self.patch.size)
+        return fit_curve(self.points2d, self.patch.p, 1e-10 * self.patch.size)
 
     def fold_angle(self, u) -> np.ndarray:
         """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0)."""

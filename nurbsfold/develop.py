@@ -71,7 +71,7 @@ class Development:
             c = self.patch.p.with_poles(self.patch.p.poles + v * (self.patch.q.poles - self.patch.p.poles))
             return c.with_poles(proj(c.poles))
         tol = (tolerance or 1e-10) * self.patch.size
-        return fit_curve(lambda u: self.points(u, np.full_like(u, v)), self.patch.p.breakpoints, tol)
+        return fit_curve(lambda u: self.points(u, np.full_like(u, v)), self.patch.p, tol)
 
     def isometry_error(self, nu: int = 64, nv: int = 5) -> float:
         """Largest strain between the 3D patch and this development (see :func:`metric_strain`)."""
@@ -128,17 +128,30 @@ def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du, dv: float = 5e-3) ->
     return float(np.max(diff / norm))
 
 
-def fit_curve(points: Callable[[np.ndarray], np.ndarray], breakpoints: np.ndarray,
-              tolerance: float, degree: int = 3, max_spans: int = 4096) -> NurbsCurve:
+def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
+              degree: int = 3, max_spans: int = 4096) -> NurbsCurve:
     """A B-spline interpolating ``points(u)``, refined until the error between samples is below
-    ``tolerance`` (absolute).  Knots start at ``breakpoints`` and are halved where needed."""
-    knots_inner = np.asarray(breakpoints, dtype=float)
+    ``tolerance`` (absolute).
+
+    ``basis`` is a :class:`NurbsCurve` whose knots the function inherits — its breakpoints become
+    knots, with the multiplicity that lets the fit be as rough there as ``basis`` is (a C0 joint of
+    the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  Spans whose
+    error is too large are halved until the fit holds.
+    """
+    if isinstance(basis, NurbsCurve):
+        bp, counts = np.unique(basis.knots, return_counts=True)
+        smooth = {float(b): basis.degree - int(m) for b, m in zip(bp[1:-1], counts[1:-1])}
+    else:
+        bp, smooth = np.asarray(basis, dtype=float), {}
+    knots_inner = bp
     while True:
         spans = len(knots_inner) - 1
         # degree+2 samples per span, so the least-squares fit is well posed
         u = np.concatenate([np.linspace(knots_inner[i], knots_inner[i + 1], degree + 2)[:-1]
                             for i in range(spans)] + [knots_inner[-1:]])
-        knots = np.r_[[knots_inner[0]] * (degree + 1), knots_inner[1:-1], [knots_inner[-1]] * (degree + 1)]
+        inner = np.concatenate([[b] * max(1, degree - smooth.get(float(b), degree - 1))
+                                for b in knots_inner[1:-1]]) if spans > 1 else []
+        knots = np.r_[[knots_inner[0]] * (degree + 1), inner, [knots_inner[-1]] * (degree + 1)]
         curve = NurbsCurve.interpolate(u, points(u), degree, knots)
         mids = np.concatenate([np.linspace(knots_inner[i], knots_inner[i + 1], 2 * degree + 3)[1:-1]
                                for i in range(spans)])

@@ -55,6 +55,19 @@ IDENTITY = Isometry()
 IDENTITY_2D = Isometry(np.eye(2), np.zeros(2))
 
 
+def rigid_fit(src, dst) -> tuple[Isometry, float]:
+    """The proper rigid motion (rotation + translation, no reflection) taking the points ``src``
+    closest to ``dst`` (Kabsch), and the largest remaining distance."""
+    src, dst = np.asarray(src, float), np.asarray(dst, float)
+    cs, cd = src.mean(0), dst.mean(0)
+    uu, _, vt = np.linalg.svd((src - cs).T @ (dst - cd))
+    fix = np.eye(src.shape[1])
+    fix[-1, -1] = np.sign(np.linalg.det(uu @ vt))
+    rot = (uu @ fix @ vt).T
+    motion = Isometry(rot, cd - rot @ cs)
+    return motion, float(np.linalg.norm(motion(src) - dst, axis=1).max())
+
+
 @dataclass(frozen=True, eq=False)
 class PlaneCut:
     """The crease of plane (origin, unit normal) on a patch moved by ``motion``."""

@@ -31,7 +31,7 @@ def _preview_data(model, samples: int = 33):
     return panels, creases
 
 
-def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, method: str = "",
+def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
                   progress=None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
@@ -52,7 +52,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, method: 
             return out
 
         shell = step("shell", model.shell)
-        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, shell))
+        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
         step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
         step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf"))

@@ -32,7 +32,7 @@ from ..crease import Crease
 from ..develop import fit_curve
 from ..errors import GeometryError, InputError
 from ..nurbs import NurbsCurve
-from ..panel import IDENTITY, Isometry, Panel, SplineCut
+from ..panel import IDENTITY, Isometry, Panel, SplineCut, rigid_fit
 from ..patch import DevelopablePatch
 
 _SAMPLES = 513          # rulings on which v* is checked (errors name the first bad one)
@@ -152,8 +152,68 @@ def _folded_rulings(panel: Panel, u):
             e2 @ panel.placement.matrix.T)
 
 
+def solutions_2d(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None):
+    """The two candidate 2D apices A' (cone) or unit directions d' (cylinder) for the input,
+    with the first crease point P1 in 3D and 2D: ``(candidates, P1, P1')``."""
+    if (through is None) == (tangent is None):
+        raise InputError("construct: give exactly one of through=(P1, P2) or tangent=(P1, T)")
+    points = [np.asarray(x, float) for x in (through if through is not None else [tangent[0]])]
+    for i, (u, v) in enumerate(points):
+        if not (panel.domain[0] <= u <= panel.domain[1]) or not np.isfinite(v):
+            raise InputError(f"P{i + 1}: parameter (u={u}, v={v}) is outside the input patch")
+    uv = np.array(points)
+    p3 = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
+    p2 = panel.placement(panel.patch.development.points(uv[:, 0], uv[:, 1]))
+    if tangent is not None:
+        t3 = np.asarray(tangent[1], float)
+        t2 = _image_of_tangent(panel, *uv[0], t3)
+    if isinstance(generator, Cone):
+        apex = _apex(generator)
+        r = np.linalg.norm(p3 - apex, axis=1)
+        if through is not None:
+            return _circle_circle(p2[0], r[0], p2[1], r[1]), p3[0], p2[0]
+        # (P − A)·T = (P' − A')·T'  <=>  T'·A' = T'·P' − (P − A)·T
+        return _line_circle(p2[0], r[0], p2[0], t2, np.dot(t2, p2[0]) - np.dot(p3[0] - apex, t3)), p3[0], p2[0]
+    if isinstance(generator, Cylinder):
+        d = _direction(generator)
+        if through is not None:
+            return _unit_solutions(p2[1] - p2[0], float(np.dot(p3[1] - p3[0], d)), "through"), p3[0], p2[0]
+        return _unit_solutions(t2, float(np.dot(t3, d)), "tangent"), p3[0], p2[0]
+    raise InputError(f"generator: expected Cone or Cylinder, got {type(generator).__name__}")
+
+
+def _apex(generator: Cone) -> np.ndarray:
+    apex = np.asarray(generator.apex, float).reshape(3)
+    if not np.all(np.isfinite(apex)):
+        raise InputError(f"apex: non-finite coordinates {generator.apex!r}")
+    return apex
+
+
+def _direction(generator: Cylinder) -> np.ndarray:
+    d = np.asarray(generator.direction, float).reshape(3)
+    if not np.all(np.isfinite(d)) or np.linalg.norm(d) == 0 or not generator.length > 0:
+        raise InputError("cylinder: the direction must be finite and non-zero, the length positive")
+    return d / np.linalg.norm(d)
+
+
+def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2):
+    """Numerator and denominator of v*(u) (patch parameter of the crease on each ruling)."""
+    p3, e3, p2, e2 = _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
+    if isinstance(generator, Cone):
+        apex = _apex(generator)
+        num = np.sum((p2 - sol2d) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)
+        den = 2 * (np.sum((p3 - apex) * e3, 1) - np.sum((p2 - sol2d) * e2, 1))
+        scale = np.linalg.norm(e3, axis=1) * (np.linalg.norm(p3 - apex, axis=1) + np.linalg.norm(e3, axis=1))
+    else:
+        d = _direction(generator)
+        num = (p1_3 - p3) @ d - (p1_2 - p2) @ sol2d
+        den = e3 @ d - e2 @ sol2d
+        scale = np.linalg.norm(e3, axis=1)
+    return num, den, scale
+
+
 def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
-              choose: int | None = None, tolerance: float = 1e-12, degree: int = 5,
+              choose=None, tolerance: float = 1e-12, degree: int = 5,
               name: str = "") -> Construction:
     """One constructive step on ``panel`` (see the module docstring).
 
@@ -168,68 +228,34 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     tangent:
         Input (2): ((u, v), T) — a point of the crease and the crease's 3D tangent there.
     choose:
-        Which of the two 2D solutions (0 or 1); ``None`` keeps the pattern off the input.
+        Which of the two 2D solutions: 0 or 1, a 2D point (the solution nearest to it), or
+        ``None`` to take the one whose pattern does not overlap the input.
     tolerance:
         Target of the fit of t(u) to v*(u), in units of v.
+    degree:
+        Degree of the B-spline t(u) (5: error O(h⁶); 3: O(h⁴)).
     """
-    if (through is None) == (tangent is None):
-        raise InputError("construct: give exactly one of through=(P1, P2) or tangent=(P1, T)")
-    points = [np.asarray(x, float) for x in (through if through is not None else [tangent[0]])]
-    for i, (u, v) in enumerate(points):
-        if not (panel.domain[0] <= u <= panel.domain[1]) or not np.isfinite(v):
-            raise InputError(f"P{i + 1}: parameter (u={u}, v={v}) is outside the input patch")
-    uv = np.array(points)
-    p3 = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
-    p2 = panel.placement(panel.patch.development.points(uv[:, 0], uv[:, 1]))
-    if isinstance(generator, Cone):
-        apex = np.asarray(generator.apex, float).reshape(3)
-        r = np.linalg.norm(p3 - apex, axis=1)
-        if through is not None:
-            cands = _circle_circle(p2[0], r[0], p2[1], r[1])
-        else:
-            t3 = np.asarray(tangent[1], float)
-            t2 = _image_of_tangent(panel, *uv[0], t3)
-            # (P − A)·T = (P' − A')·T'  <=>  T'·A' = T'·P' − (P − A)·T
-            cands = _line_circle(p2[0], r[0], p2[0], t2, np.dot(t2, p2[0]) - np.dot(p3[0] - apex, t3))
-        direction = None
-    elif isinstance(generator, Cylinder):
-        d = np.asarray(generator.direction, float).reshape(3)
-        if np.linalg.norm(d) == 0 or not generator.length > 0:
-            raise InputError("cylinder: the direction must be non-zero and the length positive")
-        d = d / np.linalg.norm(d)
-        if through is not None:
-            cands = _unit_solutions(p2[1] - p2[0], float(np.dot(p3[1] - p3[0], d)), "through")
-        else:
-            t3 = np.asarray(tangent[1], float)
-            t2 = _image_of_tangent(panel, *uv[0], t3)
-            cands = _unit_solutions(t2, float(np.dot(t3, d)), "tangent")
-        apex, direction = None, d
+    cands, p1_3, p1_2 = solutions_2d(panel, generator, through=through, tangent=tangent)
+    if choose is None:
+        order = [0, 1]
+    elif np.ndim(choose) == 1:
+        order = [int(np.argmin([np.linalg.norm(c - np.asarray(choose, float)) for c in cands]))]
     else:
-        raise InputError(f"generator: expected Cone or Cylinder, got {type(generator).__name__}")
-    order = [choose] if choose is not None else [0, 1]
+        order = [int(choose)]
     errors = []
     for k in order:
         try:
-            return _build(panel, apex, direction, cands[k], p3[0], p2[0], generator, tolerance, degree, name,
+            return _build(panel, generator, cands[k], p1_3, p1_2, tolerance, degree, name,
                           check_overlap=choose is None)
         except GeometryError as exc:
             errors.append(exc)
     raise errors[0] if len(errors) == 1 else GeometryError(f"{errors[0]} (and the other solution: {errors[1]})")
 
 
-def _build(panel, apex, direction, sol2d, p1_3, p1_2, generator, tolerance, degree, name, check_overlap):
+def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_overlap):
+    is_cone = isinstance(generator, Cone)
     u = np.linspace(*panel.domain, _SAMPLES)
-    p3, e3, p2, e2 = _folded_rulings(panel, u)
-    if apex is not None:
-        a2 = sol2d
-        num = np.sum((p2 - a2) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)
-        den = 2 * (np.sum((p3 - apex) * e3, 1) - np.sum((p2 - a2) * e2, 1))
-        scale = np.linalg.norm(e3, axis=1) * (np.linalg.norm(p3 - apex, axis=1) + np.linalg.norm(e3, axis=1))
-    else:
-        d, d2 = direction, sol2d
-        num = (p1_3 - p3) @ d - (p1_2 - p2) @ d2
-        den = e3 @ d - e2 @ d2
-        scale = np.linalg.norm(e3, axis=1)
+    num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2)
     bad = np.abs(den) <= 1e-10 * scale
     if bad.any():
         i = int(np.argmax(bad))
@@ -244,32 +270,28 @@ def _build(panel, apex, direction, sol2d, p1_3, p1_2, generator, tolerance, degr
                             f"outside [{lo[i]:.6g}, {hi[i]:.6g}])")
 
     def v_star(uq):
-        pq3, eq3, pq2, eq2 = _folded_rulings(panel, uq)
-        if apex is not None:
-            vq = (np.sum((pq2 - a2) ** 2, 1) - np.sum((pq3 - apex) ** 2, 1)) / (
-                2 * (np.sum((pq3 - apex) * eq3, 1) - np.sum((pq2 - a2) * eq2, 1)))
-        else:
-            vq = ((p1_3 - pq3) @ d - (p1_2 - pq2) @ d2) / (eq3 @ d - eq2 @ d2)
-        return vq[:, None]
+        n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
+        return (n / d_)[:, None]
 
-    t = fit_curve(v_star, panel.patch.p.breakpoints, tolerance, degree=degree)
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree)
     fit_error = float(np.abs(t(u)[:, 0] - v_star(u)[:, 0]).max())
     cut = SplineCut(panel.patch, t)
+    _, _, p2, e2 = _folded_rulings(panel, u)
     # which side of the input is kept: the one opposite the generated surface in the pattern
     g2 = p2 + cut(u)[:, None] * e2
-    toward = (a2 - g2) if apex is not None else np.broadcast_to(d2, g2.shape)
+    toward = (sol2d - g2) if is_cone else np.broadcast_to(sol2d, g2.shape)
     keep_below = float(np.median(np.sum(e2 * toward, 1))) > 0
     trimmed = Panel(panel.patch, panel.lower if keep_below else cut, cut if keep_below else panel.upper,
                     panel.motion, panel.placement, panel.name)
     gamma3 = cut.curve3d.transformed(panel.motion.matrix, panel.motion.offset)
-    if apex is not None:
-        far = gamma3.with_poles(np.tile(apex, (len(gamma3.poles), 1)))
+    if is_cone:
+        far = gamma3.with_poles(np.tile(_apex(generator), (len(gamma3.poles), 1)))
     else:
-        far = gamma3.with_poles(gamma3.poles + generator.length * d)
-    gen_name = name or f"{'cone' if apex is not None else 'cylinder'} on {panel.name}"
+        far = gamma3.with_poles(gamma3.poles + generator.length * _direction(generator))
+    gen_name = name or f"{'cone' if is_cone else 'cylinder'} on {panel.name}"
     for first, second, crease_side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
         generated = DevelopablePatch(first, second, name=gen_name)
-        placement = _placement(generated, crease_side, g2, u, a2 if apex is not None else None)
+        placement = _placement(generated, crease_side, g2, u, sol2d if is_cone else None)
         if placement is not None:
             break
     else:  # pragma: no cover - one of the two orientations is always proper
@@ -280,8 +302,8 @@ def _build(panel, apex, direction, sol2d, p1_3, p1_2, generator, tolerance, degr
         raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
     crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
                     name=f"crease {panel.name} | {gen_name}")
-    return Construction(trimmed, gen_panel, crease, a2 if apex is not None else None,
-                        d2 if apex is None else None, fit_error)
+    return Construction(trimmed, gen_panel, crease, sol2d if is_cone else None,
+                        None if is_cone else sol2d, fit_error)
 
 
 def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
@@ -294,13 +316,8 @@ def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u:
     if apex2d is not None:
         src = np.vstack([src, generated.development.points(u[:1], [1.0 - s])])
         dst = np.vstack([dst, apex2d])
-    cs, cd = src.mean(0), dst.mean(0)
-    h = (src - cs).T @ (dst - cd)
-    uu, _, vt = np.linalg.svd(h)
-    rot = (uu @ vt).T
-    if np.linalg.det(rot) < 0:
-        return None
-    return Isometry(rot, cd - rot @ cs)
+    motion, residual = rigid_fit(src, dst)
+    return motion if residual <= 1e-6 * generated.size else None
 
 
 def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):

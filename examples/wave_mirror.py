@@ -1,7 +1,7 @@
-"""The main job (until the tripod lands): build the wave sheet and fold it by two mirror planes
-with the ``nurbsfold mirror`` command, writing every output into a folder.
+"""Method (c) from the command line: build the wave sheet (a STEP file, as another CAD tool would
+hand it over) and fold it by two mirror planes with ``nurbsfold mirror``, writing every output.
 
-    python examples/main_job.py OUT_DIR
+    python examples/wave_mirror.py OUT_DIR
 """
 
 from __future__ import annotations

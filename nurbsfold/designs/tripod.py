@@ -1,0 +1,384 @@
+"""The curved-folded tripod (seed sections 2.2 and 4.2), built by the constructive method (b).
+
+Three curved creases around a triangular top.  The **top surface** is a flat middle (the top
+triangle, its corners cut off by the legs' G1 lines) plus one generalised cylinder per corner: the
+**leg**, whose rulings are perpendicular to the corner's bisector and whose directrix, in the
+bisector's vertical plane, turns down on a circular arc of radius ``radius`` through ``leg_angle``
+and then runs straight to the ground.  Each **side flap** is a planar triangle hanging from one
+straight crease segment (an edge of the top triangle between two G1 lines) down to its apex P3,
+plus two cones with apex P3 across the curved creases on the two legs.  Each crease thus runs
+leg → straight segment → leg, and every crease point on a leg is found in closed form from the
+cone condition |X − P3| = |X̃ − P3'| (:mod:`nurbsfold.methods.constructive`), with the crease
+tangent at the top the intersection of the side plane with the top plane — input variant (2).
+
+Variants (seed Figure 1):
+
+- ``basic``: the flap apices at ``apex_height`` above the ground, legs cut at the ground;
+- ``plane``: the apices on the ground, so the whole boundary lies in the ground plane;
+- ``straight`` (default): as ``plane`` and the boundary edges are straight lines — the sheet is a
+  triangle.  This closes under two conditions per leg and flap (the two creases of a leg meet on
+  the ground; the two boundary rulings at each apex are collinear in the development), settled by
+  a root finder adjusting each leg's radius and each flap's tilt.
+
+All lengths in mm, angles in degrees.  Non-symmetric tripods come from other corner angles of the
+top triangle (``angle_1``, ``angle_2``) or a shifted apex (``apex_shift``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, fields, replace
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..crease import Crease
+from ..errors import GeometryError, InputError
+from ..methods.constructive import Cone, construct, crease_terms, solutions_2d
+from ..model import FoldedModel, Seam
+from ..nurbs import NurbsCurve, fit_rational
+from ..panel import IDENTITY, Panel, rigid_fit
+from ..patch import DevelopablePatch
+
+VARIANTS = ("basic", "plane", "straight")
+_Z = np.array([0.0, 0.0, 1.0])
+_WIDTH_MARGIN = 1.6      # leg patch width relative to its G1 line (the creases stay inside)
+
+
+@dataclass(frozen=True)
+class TripodParameters:
+    """Parameters of the tripod, with defaults that give a pleasing model.
+
+    ``radius`` and ``tilt`` are starting values that the ``straight`` variant solves for.
+    """
+
+    size: float = 160.0          # mm: side length of the top triangle (before truncation)
+    height: float = 60.0         # mm: height of the top above the ground
+    truncation: float = 45.0     # mm: from each top corner to its leg's G1 line, along the bisector
+    radius: float = 150.0        # mm: radius of the legs' arcs
+    leg_angle: float = 22.0      # deg: turn of the legs' arcs before they run straight down
+    tilt: float = 10.0           # deg: the side planes' tilt from the vertical, outwards
+    apex_height: float = 15.0    # mm: height of the flap apices above the ground (basic only)
+    apex_shift: float = 0.0      # mm: shift of every flap apex along its top edge
+    angle_1: float = 60.0        # deg: first corner angle of the top triangle
+    angle_2: float = 60.0        # deg: second corner angle (the third makes 180)
+
+    UNITS = {"size": "mm", "height": "mm", "truncation": "mm", "radius": "mm", "leg_angle": "deg",
+             "tilt": "deg", "apex_height": "mm", "apex_shift": "mm", "angle_1": "deg", "angle_2": "deg"}
+    HELP = {
+        "size": "side length of the top triangle", "height": "height of the top above the ground",
+        "truncation": "distance from a top corner to its leg's G1 line",
+        "radius": "radius of the legs' arcs (solved per leg in 'straight')",
+        "leg_angle": "turn of the legs' arcs before they run straight to the ground",
+        "tilt": "tilt of the side planes from the vertical (solved per flap in 'straight')",
+        "apex_height": "height of the flap apices above the ground ('basic' only)",
+        "apex_shift": "shift of each flap apex along its top edge",
+        "angle_1": "first corner angle of the top triangle", "angle_2": "second corner angle",
+    }
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not isinstance(value, (int, float)) or not np.isfinite(value):
+                raise InputError(f"tripod parameter {f.name}: must be a finite number, got {value!r}")
+        for name in ("size", "height", "truncation", "radius", "leg_angle", "angle_1", "angle_2"):
+            if getattr(self, name) <= 0:
+                raise InputError(f"tripod parameter {name}: must be positive, got {getattr(self, name)}")
+        if self.angle_1 + self.angle_2 >= 180:
+            raise InputError(f"tripod parameters angle_1 + angle_2 = {self.angle_1 + self.angle_2} deg: "
+                             "the top triangle needs them below 180")
+        if not 0 < self.leg_angle <= 90:
+            raise InputError(f"tripod parameter leg_angle: must be in (0, 90] deg, got {self.leg_angle}")
+        if not -60 < self.tilt < 80:
+            raise InputError(f"tripod parameter tilt: must be in (-60, 80) deg, got {self.tilt}")
+        if not 0 <= self.apex_height < self.height:
+            raise InputError(f"tripod parameter apex_height: must be in [0, height), got {self.apex_height}")
+
+    @classmethod
+    def with_overrides(cls, overrides: dict) -> "TripodParameters":
+        names = {f.name for f in fields(cls)}
+        for key in overrides:
+            if key not in names:
+                raise InputError(f"tripod parameter {key!r}: unknown (known: {', '.join(sorted(names))})")
+        return replace(cls(), **overrides)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class Tripod:
+    """A built tripod: the folded model and what the build found."""
+
+    model: FoldedModel
+    variant: str
+    parameters: TripodParameters
+    radii: np.ndarray             # per leg (solved in 'straight')
+    tilts: np.ndarray             # per flap, deg (solved in 'straight')
+    closure: float                # residual of the closure conditions ('straight'), relative
+    build_time: float
+
+
+# ------------------------------------------------------------------------------ layout
+@dataclass
+class _Layout:
+    corners: np.ndarray          # (3, 3) top triangle B_k, counter-clockwise, at z = height
+    outward: np.ndarray          # (3, 3) unit outward bisectors b_k (horizontal)
+    g1: np.ndarray               # (3, 3) G1 line centres
+    a: np.ndarray                # (3, 3) crease k leaves the flat top at a_k (leg k) ...
+    b: np.ndarray                # (3, 3) ... and b_k (leg k + 1)
+    centre: np.ndarray
+
+
+def _layout(par: TripodParameters) -> _Layout:
+    a1, a2 = np.radians(par.angle_1), np.radians(par.angle_2)
+    a3 = np.pi - a1 - a2
+    # triangle with side B1B2 = size and angles a1 at B1, a2 at B2 (law of sines)
+    s12 = par.size
+    s13 = s12 * np.sin(a2) / np.sin(a3)
+    b1, b2 = np.array([0.0, 0.0]), np.array([s12, 0.0])
+    b3 = s13 * np.array([np.cos(a1), np.sin(a1)])
+    tri = np.array([b1, b2, b3])
+    tri -= tri.mean(axis=0)
+    corners = np.column_stack([tri, np.full(3, par.height)])
+    outward, g1, a, b = (np.zeros((3, 3)) for _ in range(4))
+    for k in range(3):
+        prev_, this, next_ = corners[k - 1], corners[k], corners[(k + 1) % 3]
+        bis = _unit(_unit(this - prev_) + _unit(this - next_))
+        outward[k] = bis
+        g1[k] = this - par.truncation * bis
+        # where the G1 line (through g1, normal bis) meets the two edges at this corner
+        for target, other in ((a, next_), (None, prev_)):
+            e = _unit(other - this)
+            t = -par.truncation / np.dot(e, bis)
+            if not 0 < t < np.linalg.norm(other - this) / 2:
+                raise GeometryError(f"tripod: truncation {par.truncation} mm cuts corner {k + 1} past "
+                                    "the middle of its edges; make it smaller")
+            if target is a:
+                a[k] = this + t * e
+            else:
+                b[k - 1] = this + t * e
+    return _Layout(corners, outward, g1, a, b, corners.mean(axis=0))
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def _leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters) -> NurbsCurve:
+    """Arc of ``radius`` through ``leg_angle`` from the G1 line, then straight to the ground."""
+    theta = np.radians(par.leg_angle)
+    drop = radius * (1 - np.cos(theta))
+    if drop >= par.height:
+        raise GeometryError(f"tripod leg {k + 1}: an arc of radius {radius:.4g} mm through "
+                            f"{par.leg_angle} deg drops {drop:.4g} mm, more than the height {par.height} mm")
+    bis, top = lay.outward[k], lay.g1[k]
+    centre = top - radius * _Z
+    arc = NurbsCurve.circular_arc(centre, radius, 0.0, theta, x_axis=_Z, y_axis=bis)
+    p0, p1, p2 = arc.poles
+    c = arc.weights[1]
+    tangent = np.cos(theta) * bis - np.sin(theta) * _Z
+    length = p2[2] / np.sin(theta)
+    ground = p2 + length * tangent
+    ground[2] = 0.0                              # exactly on the ground
+    # The line continues the arc as a rational quadratic span whose middle weight and pole make the
+    # *homogeneous* curve C1 at the joint: then the joint knot can be single and the leg surface is
+    # C1 (OCCT offsets only C1 surfaces into solids).
+    r = (length / radius) / theta                # parameter span of the line / of the arc
+    w_m = 1 + r * (1 - c)
+    p_m = p2 + (r * c / w_m) * (p2 - p1)
+    if np.dot(p_m - p2, tangent) >= length:
+        raise GeometryError(f"tripod leg {k + 1}: the straight part of the leg is too short for its arc")
+    span = r * theta
+    double = NurbsCurve(2, [0, 0, 0, theta, theta, theta + span] + [theta + span] * 2,
+                        np.vstack([p0, p1, p2, p_m, ground]), np.array([1.0, c, 1.0, w_m, 1.0]))
+    return fit_rational(lambda u: double.homogeneous(u)[0], lambda u: double.homogeneous(u)[1], 2,
+                        np.array([0, 0, 0, theta, theta + span, theta + span, theta + span]))
+
+
+def _apex(lay: _Layout, k: int, tilt_deg: float, par: TripodParameters, variant: str) -> np.ndarray:
+    a, b = lay.a[k], lay.b[k]
+    along = _unit(b - a)
+    out = np.cross(along, _Z)                    # outward normal of edge k (counter-clockwise top)
+    drop = par.height - (par.apex_height if variant == "basic" else 0.0)
+    mid = (a + b) / 2 + par.apex_shift * along
+    return mid + drop * np.tan(np.radians(tilt_deg)) * out - drop * _Z
+
+
+def _flat_apex(lay: _Layout, k: int, apex: np.ndarray) -> np.ndarray:
+    """P3 unfolded about its crease segment into the plane of the top (outside the top)."""
+    a, b = lay.a[k][:2], lay.b[k][:2]
+    ra, rb = np.linalg.norm(apex - lay.a[k]), np.linalg.norm(apex - lay.b[k])
+    d = np.linalg.norm(b - a)
+    x = (ra ** 2 - rb ** 2 + d ** 2) / (2 * d)
+    h = np.sqrt(max(ra ** 2 - x ** 2, 0.0))
+    ex = (b - a) / d
+    return a + x * ex + h * np.array([ex[1], -ex[0]])   # to the right of a→b: outside
+
+
+def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters) -> Panel:
+    directrix = _leg_directrix(lay, k, radius, par)
+    along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
+    width = np.linalg.norm(lay.a[k] - lay.b[k - 1]) * _WIDTH_MARGIN
+    p = directrix.with_poles(directrix.poles - 0.5 * width * along)
+    q = directrix.with_poles(directrix.poles + 0.5 * width * along)
+    patch = DevelopablePatch(p, q, name=f"leg {k + 1}")
+    u0 = patch.domain[0]
+    dev = patch.development.points([u0, u0], [0.0, 1.0])
+    placement, _ = rigid_fit(dev, np.array([p.poles[0][:2], q.poles[0][:2]]))
+    return Panel(patch, 0.0, 1.0, IDENTITY, placement, f"leg {k + 1}")
+
+
+def _v_on_top_ruling(panel: Panel, point: np.ndarray) -> float:
+    (p,), (e,) = panel.patch.rulings([panel.domain[0]])
+    return float(np.dot(point - p[0], e[0]) / np.dot(e[0], e[0]))
+
+
+# ---------------------------------------------------------------------------- closure
+def _crease_inputs(lay, legs, apices, k):
+    """For flap k: (leg panel, tangent input, 2D apex hint) of its two cones (a on leg k, b on k+1)."""
+    along = _unit(lay.b[k] - lay.a[k])
+    hint = _flat_apex(lay, k, apices[k])
+    leg_a, leg_b = legs[k], legs[(k + 1) % 3]
+    ta = ((leg_a.domain[0], _v_on_top_ruling(leg_a, lay.a[k])), -along)
+    tb = ((leg_b.domain[0], _v_on_top_ruling(leg_b, lay.b[k])), along)
+    return (leg_a, ta, hint), (leg_b, tb, hint)
+
+
+def _ground_points(lay, legs, apices):
+    """Per flap: the 2D apex and, on each of its legs, v* and the 2D crease point at the ground."""
+    out = []
+    for k in range(3):
+        sides = []
+        for leg, tangent, hint in _crease_inputs(lay, legs, apices, k):
+            gen = Cone(apices[k])
+            cands, p13, p12 = solutions_2d(leg, gen, tangent=tangent)
+            a2 = min(cands, key=lambda c: np.linalg.norm(c - hint))
+            ug = np.array([leg.domain[1]])
+            num, den, _ = crease_terms(leg, ug, gen, a2, p13, p12)
+            v = float(num[0] / den[0])
+            sides.append((v, leg.patch.development.points(ug, [v])[0] @ leg.placement.matrix.T
+                          + leg.placement.offset, a2))
+        out.append(sides)
+    return out
+
+
+def _closure(lay, par, radii, tilts):
+    legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
+    apices = [_apex(lay, k, tilts[k], par, "straight") for k in range(3)]
+    ground = _ground_points(lay, legs, apices)
+    res = []
+    for k in range(3):
+        # leg k carries crease k (side a of flap k) and crease k-1 (side b of flap k-1)
+        res.append(ground[k][0][0] - ground[k - 1][1][0])
+        (_, c_a, a2), (_, c_b, _) = ground[k]
+        da, db = c_a - a2, c_b - a2
+        res.append((da[0] * db[1] - da[1] * db[0]) / (np.linalg.norm(da) * np.linalg.norm(db)))
+    return np.array(res)
+
+
+def _solve_straight(lay, par):
+    x0 = np.r_[np.full(3, par.radius), np.full(3, par.tilt)]
+
+    def f(x):
+        try:
+            return _closure(lay, par, x[:3], x[3:])
+        except GeometryError:
+            return np.full(6, 10.0)
+
+    sol = least_squares(f, x0, x_scale=np.r_[np.full(3, par.radius), np.full(3, 10.0)],
+                        xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
+    residual = float(np.abs(f(sol.x)).max())
+    if residual > 1e-10:
+        raise GeometryError(f"tripod 'straight': the boundary cannot be closed into a triangle for "
+                            f"these proportions (closure residual {residual:.2g}); try another height, "
+                            "size, truncation or leg_angle")
+    return sol.x[:3], sol.x[3:], residual
+
+
+# ------------------------------------------------------------------------------- build
+def build_tripod(variant: str = "straight", parameters: TripodParameters | None = None,
+                 **overrides) -> Tripod:
+    """Build the tripod by method (b).
+
+    Examples
+    --------
+    >>> tri = build_tripod("plane")
+    >>> len(tri.model.creases), sorted({p.kind for p in tri.model.patches})
+    (9, ['cone', 'cylinder', 'plane'])
+    """
+    t0 = time.perf_counter()
+    if variant not in VARIANTS:
+        raise InputError(f"tripod variant {variant!r}: must be one of {', '.join(VARIANTS)}")
+    par = parameters or TripodParameters()
+    if overrides:
+        par = replace(par, **overrides)
+    lay = _layout(par)
+    if variant == "straight":
+        radii, tilts, closure = _solve_straight(lay, par)
+    else:
+        radii, tilts, closure = np.full(3, par.radius), np.full(3, par.tilt), 0.0
+    legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
+    apices = [_apex(lay, k, tilts[k], par, variant) for k in range(3)]
+    panels, creases, seams = [], [], []
+    leg_creases = {k: [] for k in range(3)}      # (construction, side index in the leg)
+    cones = []
+    for k in range(3):
+        for j, (leg_index, (leg, tangent, hint)) in enumerate(
+                zip((k, (k + 1) % 3), _crease_inputs(lay, legs, apices, k))):
+            c = construct(leg, Cone(apices[k]), tangent=tangent, choose=hint,
+                          name=f"cone {k + 1}{'ab'[j]}")
+            legs[leg_index] = c.input
+            leg_creases[leg_index].append(c)
+            cones.append((k, j, c))
+    # top: a fan of planar triangles around the centre; flaps: planar triangles down to P3
+    ring = []
+    for k in range(3):
+        ring += [("crease", k, lay.a[k], lay.b[k]), ("g1", (k + 1) % 3, lay.b[k], lay.a[(k + 1) % 3])]
+    fan = []
+    for kind, k, start, end in ring:
+        edge = NurbsCurve.line(start, end)
+        patch = DevelopablePatch(edge, edge.with_poles(np.tile(lay.centre, (2, 1))),
+                                 name=f"top {kind} {k + 1}")
+        fan.append((kind, k, Panel(patch, 0.0, 1.0, IDENTITY, _place_flat(patch), patch.name)))
+    flaps = []
+    for k in range(3):
+        edge = NurbsCurve.line(lay.a[k], lay.b[k])
+        patch = DevelopablePatch(edge.with_poles(np.tile(apices[k], (2, 1))), edge, name=f"flap {k + 1}")
+        a2 = cones[2 * k][2].apex_2d
+        dev = patch.development.points([0.0, 1.0, 0.0], [1.0, 1.0, 0.0])
+        placement, err = rigid_fit(dev, np.array([lay.a[k][:2], lay.b[k][:2], a2]))
+        flaps.append(Panel(patch, 0.0, 1.0, IDENTITY, placement, patch.name))
+    panels += [p for _, _, p in fan] + flaps + legs + [c.generated for _, _, c in cones]
+    # creases: straight segments (top | flap) and curved ones (leg | cone), re-attached to the
+    # final, twice-trimmed leg panels
+    for (kind, k, top), flap in zip([f for f in fan if f[0] == "crease"], flaps):
+        creases.append(Crease((top, flap), ("lower", "upper"), name=f"crease {k + 1} top"))
+    for k, j, c in cones:
+        leg = legs[k if j == 0 else (k + 1) % 3]
+        side = c.crease.sides[0]
+        creases.append(Crease((leg, c.generated), (side, c.crease.sides[1]),
+                              name=f"crease {k + 1} leg {'ab'[j]}"))
+    # smooth seams: around the fan, top | leg along the G1 lines, flap | cone along P3 rulings
+    for i in range(6):
+        seams.append(Seam(fan[i][2].patch, "end", fan[(i + 1) % 6][2].patch, "start"))
+    for kind, k, top in fan:
+        if kind == "g1":
+            seams.append(Seam(legs[k].patch, "start", top.patch, "lower"))
+    for k, j, c in cones:
+        cone = c.generated
+        flap_end = "start" if j == 0 else "end"
+        seams.append(Seam(flaps[k].patch, flap_end, cone.patch, "start",
+                          reversed=c.crease.sides[1] == "lower"))
+    model = FoldedModel(panels, creases, seams, name=f"tripod-b-{variant}")
+    return Tripod(model, variant, par, np.asarray(radii), np.asarray(tilts), closure,
+                  time.perf_counter() - t0)
+
+
+def _place_flat(patch: DevelopablePatch):
+    """Placement of a patch lying in the top plane: its development onto its own (x, y)."""
+    u = np.array(patch.domain)
+    src = patch.development.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])
+    dst = patch.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])[:, :2]
+    motion, _ = rigid_fit(src, dst)
+    return motion
