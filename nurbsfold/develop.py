@@ -24,7 +24,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .errors import GeometryError
-from .nurbs import NurbsCurve
+from .nurbs import Integral, NurbsCurve
 
 RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -200,10 +200,11 @@ def _develop_cylinder(patch) -> Development:
         return np.linalg.norm(dp - np.outer(dp @ d, d), axis=1)
 
     h0 = float(patch.p(patch.domain[0])[0] @ d)
+    unrolled = Integral(section, speed)
 
     def rulings(u):
         (p,), (e,) = patch.rulings(u)
-        x = section.arc_length_at(u, speed)
+        x = unrolled(u)
         return np.stack([x, p @ d - h0], axis=1), np.stack([np.zeros(len(u)), e @ d], axis=1)
 
     return Development(patch, "cylinder", rulings)
@@ -226,11 +227,13 @@ def _develop_cone(patch) -> Development:
     orient = _dot(np.cross(w, dw), patch.normals(u_mid))
     sign = 1.0 if orient[np.argmax(np.abs(orient))] > 0 else -1.0
 
+    angle = Integral(patch.p, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))
+
     def rulings(u):
         (p,), (e,) = patch.rulings(u)
         r = p - apex
         w = w_and_speed(u)[0]
-        phi = sign * patch.p.arc_length_at(u, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))
+        phi = sign * angle(u)
         radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
         r_signed = _dot(r, w)          # |p − A|, signed along w (0 where p is the apex)
         return r_signed[:, None] * radial, _dot(e, w)[:, None] * radial
@@ -248,16 +251,17 @@ def _develop_tangent(patch) -> Development:
         _, d1, d2 = base.derivatives(t, 2)
         return -side * np.linalg.norm(np.cross(d1, d2), axis=1) / _dot(d1, d1)
 
-    def theta(t):
-        return base.arc_length_at(t, turning)
+    theta = Integral(base, turning)
 
     def velocity(t, component):
         speed = np.linalg.norm(base.derivatives(t, 1)[1], axis=1)
         return speed * (np.cos(theta(t)) if component == 0 else np.sin(theta(t)))
 
+    x_of = Integral(base, lambda t: velocity(t, 0))
+    y_of = Integral(base, lambda t: velocity(t, 1))
+
     def rulings(u):
-        x = base.arc_length_at(u, lambda t: velocity(t, 0))
-        y = base.arc_length_at(u, lambda t: velocity(t, 1))
+        x, y = x_of(u), y_of(u)
         th = theta(u)
         tangent = np.stack([np.cos(th), np.sin(th)], axis=1)
         speed = np.linalg.norm(base.derivatives(u, 1)[1], axis=1)[:, None]

@@ -236,35 +236,15 @@ class NurbsCurve:
         return u, self(u)
 
     # ------------------------------------------------------------------------------ arc length
-    def _gauss_nodes(self, a: np.ndarray, b: np.ndarray):
-        """Gauss–Legendre nodes and weights on intervals [a_i, b_i], shapes (m, 16)."""
-        half = (b - a)[:, None] / 2
-        mid = (a + b)[:, None] / 2
-        return mid + half * _GL_X[None, :], half * _GL_W[None, :]
-
     def arc_length_at(self, u, speed=None) -> np.ndarray:
         """Arc length from the start of the domain to each parameter in ``u`` (vectorised).
 
         ``speed(u) -> (m,)`` replaces |C'(u)| when given (used for the arc length of a curve's
         spherical image).  Quadrature: 16-point Gauss–Legendre on 8 pieces per knot span, exact
-        to rounding for the smooth integrands met here.
+        to rounding for the smooth integrands met here.  For repeated queries of one integrand
+        keep an :class:`Integral` instead (it tabulates the pieces once).
         """
-        u = np.atleast_1d(np.asarray(u, dtype=float))
-        if speed is None:
-            def speed(t):
-                return np.linalg.norm(self.derivatives(t, 1)[1], axis=1)
-        bp = self.breakpoints
-        fine = np.concatenate(
-            [np.linspace(bp[i], bp[i + 1], _PIECES_PER_SPAN + 1)[:-1] for i in range(len(bp) - 1)]
-            + [bp[-1:]]
-        )
-        x, w = self._gauss_nodes(fine[:-1], fine[1:])
-        piece = (speed(x.ravel()).reshape(x.shape) * w).sum(axis=1)
-        cumulative = np.r_[0.0, np.cumsum(piece)]
-        idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
-        x, w = self._gauss_nodes(fine[idx], u)
-        partial = (speed(x.ravel()).reshape(x.shape) * w).sum(axis=1)
-        return cumulative[idx] + partial
+        return Integral(self, speed)(u)
 
     def length(self) -> float:
         """Total arc length."""
@@ -368,6 +348,41 @@ def common_basis(curves: list[NurbsCurve]) -> list[NurbsCurve]:
         inner += [b] * max(m, 1)
     knots = np.r_[[bps[0]] * (degree + 1), inner, [bps[-1]] * (degree + 1)]
     return [c if np.array_equal(c.knots, knots) else _refit(c, degree, knots) for c in lifted]
+
+
+class Integral:
+    """∫ f from the start of a curve's domain, for repeated vectorised queries.
+
+    ``f(u) -> (m,)`` defaults to the curve's speed |C'(u)| (arc length).  The integrals over
+    8 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each); a query
+    adds the partial piece up to ``u``.
+    """
+
+    def __init__(self, curve: NurbsCurve, f=None):
+        self.curve = curve
+        self.f = f if f is not None else (lambda t: np.linalg.norm(curve.derivatives(t, 1)[1], axis=1))
+        self._table = None
+
+    def _nodes(self, a, b):
+        half, mid = (b - a)[:, None] / 2, (a + b)[:, None] / 2
+        return mid + half * _GL_X[None, :], half * _GL_W[None, :]
+
+    def _tabulate(self):
+        bp = self.curve.breakpoints
+        fine = np.concatenate([np.linspace(bp[i], bp[i + 1], _PIECES_PER_SPAN + 1)[:-1]
+                               for i in range(len(bp) - 1)] + [bp[-1:]])
+        x, w = self._nodes(fine[:-1], fine[1:])
+        piece = (self.f(x.ravel()).reshape(x.shape) * w).sum(axis=1)
+        self._table = (fine, np.r_[0.0, np.cumsum(piece)])
+
+    def __call__(self, u) -> np.ndarray:
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        if self._table is None:
+            self._tabulate()
+        fine, cumulative = self._table
+        idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
+        x, w = self._nodes(fine[idx], u)
+        return cumulative[idx] + (self.f(x.ravel()).reshape(x.shape) * w).sum(axis=1)
 
 
 def product_knots(knots: np.ndarray, degree: int, factors: int = 2,

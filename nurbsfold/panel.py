@@ -110,7 +110,7 @@ class PlaneCut:
             return b_hat[:, None] * ph + a_hat[:, None] * eh, b_hat * w
 
         degree, knots = product_knots(patch.p.knots, patch.p.degree, 2)
-        return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
+        return _exact_or_fitted(patch, hom, degree, knots)
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,10 +135,26 @@ class SplineCut:
             return ph + t(u) * (qh - ph), w
 
         degree, knots = product_knots(patch.p.knots, patch.p.degree, other=(t.knots, t.degree))
-        return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
+        return _exact_or_fitted(patch, hom, degree, knots)
 
 
 Bound = float | PlaneCut | SplineCut
+
+#: Creases are exact NURBS up to this degree; beyond it (long chains of constructions multiply
+#: degrees) they are fitted by quintic B-splines to 1e-11 of the patch size.
+MAX_EXACT_DEGREE = 13
+
+
+def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray) -> NurbsCurve:
+    if degree <= MAX_EXACT_DEGREE:
+        return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
+    from .develop import fit_curve
+
+    def points(u):
+        num, w = hom(u)
+        return num / w[:, None]
+
+    return fit_curve(points, patch.p, 1e-11 * patch.size, degree=5)
 
 
 def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
@@ -157,6 +173,7 @@ class Panel:
     motion: Isometry = IDENTITY
     placement: Isometry = IDENTITY_2D
     name: str = ""
+    creased: tuple = ()      # which of "lower" / "upper" are creases (also where the bound is 0 or 1)
 
     @property
     def domain(self) -> tuple[float, float]:

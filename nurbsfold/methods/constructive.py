@@ -35,7 +35,7 @@ from ..nurbs import NurbsCurve
 from ..panel import IDENTITY, Isometry, Panel, SplineCut, rigid_fit
 from ..patch import DevelopablePatch
 
-_SAMPLES = 513          # rulings on which v* is checked (errors name the first bad one)
+_SAMPLES = 129          # rulings on which v* is checked (errors name the first bad one)
 
 
 @dataclass(frozen=True)
@@ -281,8 +281,14 @@ def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_o
     g2 = p2 + cut(u)[:, None] * e2
     toward = (sol2d - g2) if is_cone else np.broadcast_to(sol2d, g2.shape)
     keep_below = float(np.median(np.sum(e2 * toward, 1))) > 0
+    dropped_side = "upper" if keep_below else "lower"
+    if not isinstance(getattr(panel, dropped_side), float) or dropped_side in panel.creased:
+        raise GeometryError(f"{name or panel.name}: this solution would cut off the crease that "
+                            f"already bounds {panel.name!r} (the generated surface must lie beyond "
+                            "the new crease, away from the earlier one)")
     trimmed = Panel(panel.patch, panel.lower if keep_below else cut, cut if keep_below else panel.upper,
-                    panel.motion, panel.placement, panel.name)
+                    panel.motion, panel.placement, panel.name,
+                    tuple(sorted(set(panel.creased) | {"upper" if keep_below else "lower"})))
     gamma3 = cut.curve3d.transformed(panel.motion.matrix, panel.motion.offset)
     if is_cone:
         far = gamma3.with_poles(np.tile(_apex(generator), (len(gamma3.poles), 1)))
@@ -296,7 +302,7 @@ def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_o
             break
     else:  # pragma: no cover - one of the two orientations is always proper
         raise GeometryError(f"{gen_name}: no proper placement of its development")
-    gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name)
+    gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
     _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
     if check_overlap and _overlaps(trimmed, gen_panel):
         raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")

@@ -22,6 +22,8 @@ Examples
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..crease import Crease
@@ -45,7 +47,7 @@ def _plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
     return origin, normal / length
 
 
-def mirror_fold(model: FoldedModel, planes, *, name: str | None = None) -> FoldedModel:
+def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = None) -> FoldedModel:
     """Fold ``model`` by reflecting it in each plane of ``planes`` in turn.
 
     Parameters
@@ -54,6 +56,9 @@ def mirror_fold(model: FoldedModel, planes, *, name: str | None = None) -> Folde
         The sheet (e.g. :meth:`FoldedModel.from_patches`), folded or not.
     planes:
         Sequence of (origin, normal); the side the normal points to is reflected.
+    only:
+        Names of the panels the planes act on (a local fold, e.g. one reflected corner); the
+        others are kept as they are.  ``None``: the whole sheet.
 
     Raises
     ------
@@ -67,8 +72,12 @@ def mirror_fold(model: FoldedModel, planes, *, name: str | None = None) -> Folde
         raise InputError("planes: give at least one mirror plane")
     panels, creases = list(model.panels), list(model.creases)
     size = model.size
+    selected = None if only is None else set(only)
+    unknown = (selected or set()) - {p.name for p in panels}
+    if unknown:
+        raise InputError(f"only: no panel named {sorted(unknown)[0]!r} in the model")
     for k, (origin, normal) in enumerate(planes):
-        panels, new = _reflect(panels, origin, normal, k, size)
+        panels, new = _reflect(panels, origin, normal, k, size, selected)
         creases = [_moved(c, panels) for c in creases] + new
     return FoldedModel(panels, creases, model.seams, name=name or model.name, tolerance=model.tolerance)
 
@@ -82,10 +91,13 @@ def _moved(crease: Crease, panels: list[Panel]) -> Crease:
     return Crease(tuple(new), crease.sides, name=crease.name)
 
 
-def _reflect(panels, origin, normal, k: int, size: float):
+def _reflect(panels, origin, normal, k: int, size: float, selected=None):
     mirror = Isometry.reflection(origin, normal)
     out, creases, cut_any = [], [], False
     for panel in panels:
+        if selected is not None and panel.name.split(".")[0] not in selected:
+            out.append(panel)
+            continue
         u = np.linspace(*panel.domain, _RULING_SAMPLES)
         cut = PlaneCut(panel.patch, origin, normal, panel.motion)
         alpha, beta = cut.terms(u)
@@ -114,8 +126,11 @@ def _reflect(panels, origin, normal, k: int, size: float):
                 f"ruling u={u[i]:.6g}; it must cross every ruling of the panel it cuts"
             )
         cut_any = True
-        below = Panel(panel.patch, panel.lower, cut, panel.motion, panel.placement, f"{panel.name}.{k + 1}a")
-        above = Panel(panel.patch, cut, panel.upper, panel.motion, panel.placement, f"{panel.name}.{k + 1}b")
+        kept = set(panel.creased)
+        below = Panel(panel.patch, panel.lower, cut, panel.motion, panel.placement, f"{panel.name}.{k + 1}a",
+                      tuple(sorted((kept & {"lower"}) | {"upper"})))
+        above = Panel(panel.patch, cut, panel.upper, panel.motion, panel.placement, f"{panel.name}.{k + 1}b",
+                      tuple(sorted((kept & {"upper"}) | {"lower"})))
         if heights[1, 0] > 0:
             above = _with_motion(above, panel.motion.then(mirror))
         else:
@@ -129,4 +144,4 @@ def _reflect(panels, origin, normal, k: int, size: float):
 
 
 def _with_motion(panel: Panel, motion: Isometry) -> Panel:
-    return Panel(panel.patch, panel.lower, panel.upper, motion, panel.placement, panel.name)
+    return replace(panel, motion=motion)
