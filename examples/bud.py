@@ -16,9 +16,8 @@ import sys
 import numpy as np
 
 from nurbsfold import DevelopablePatch, NurbsCurve
-from nurbsfold.crease import Crease
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.methods.constructive import Cylinder, construct
+from nurbsfold.methods.constructive import Cylinder, Step, build_chain
 from nurbsfold.methods.mirror import mirror_fold
 from nurbsfold.model import FoldedModel
 
@@ -27,14 +26,11 @@ def build_bud() -> FoldedModel:
     directrix = NurbsCurve(3, [0, 0, 0, 0, 0.5, 1, 1, 1, 1],
                            np.array([[0, 0, 0], [30, 25, 0], [70, 30, 0], [110, 10, 0], [140, -15, 0]], float))
     petal = FoldedModel.from_patches([DevelopablePatch.cylinder(directrix, [0, 0, 90.0], name="petal")])
-    first = construct(petal.panels[0], Cylinder([-0.3, 0.9, 0.6], 50.0),
-                      through=[(0.1, 0.75), (0.9, 0.55)], name="sepal")
-    second = construct(first.generated, Cylinder([0.6, 0.0, -1.0], 40.0),
-                       through=[(0.1, 0.5), (0.9, 0.35)], name="tip")
-    # the first crease joins the petal to the sepal as the second step left it (trimmed)
-    crease_1 = Crease((first.input, second.input), first.crease.sides, name=first.crease.name)
-    chain = FoldedModel([first.input, second.input, second.generated], [crease_1, second.crease],
-                        name="bud")
+    panels, creases = build_chain(petal.panels[0], [
+        Step("sepal", "petal", Cylinder([-0.3, 0.9, 0.6], 50.0), through=((0.1, 0.75), (0.9, 0.55))),
+        Step("tip", "sepal", Cylinder([0.6, 0.0, -1.0], 40.0), through=((0.1, 0.5), (0.9, 0.35))),
+    ])
+    chain = FoldedModel(panels, creases, name="bud")
     # the petal's top edge, above the crease, is turned over by a tilted plane (method c)
     return mirror_fold(chain, [([0.0, 0.0, 85.0], [0.0, 0.2, 1.0])], only=["petal"], name="bud")
 

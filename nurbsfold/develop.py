@@ -129,21 +129,22 @@ def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du, dv: float = 5e-3) ->
 
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
-              degree: int = 3, max_spans: int = 4096) -> NurbsCurve:
+              degree: int = 3, max_spans: int = 4096, spans: int = 0) -> NurbsCurve:
     """A B-spline interpolating ``points(u)``, refined until the error between samples is below
     ``tolerance`` (absolute).
 
     ``basis`` is a :class:`NurbsCurve` whose knots the function inherits — its breakpoints become
     knots, with the multiplicity that lets the fit be as rough there as ``basis`` is (a C0 joint of
-    the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  Spans whose
-    error is too large are halved until the fit holds.
+    the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  ``spans`` adds
+    that many uniform spans to start from (``tolerance=np.inf`` then fixes the fit there, for
+    convergence studies).  Spans whose error is too large are halved until the fit holds.
     """
     if isinstance(basis, NurbsCurve):
         bp, counts = np.unique(basis.knots, return_counts=True)
         smooth = {float(b): basis.degree - int(m) for b, m in zip(bp[1:-1], counts[1:-1])}
     else:
         bp, smooth = np.asarray(basis, dtype=float), {}
-    knots_inner = bp
+    knots_inner = np.unique(np.r_[bp, np.linspace(bp[0], bp[-1], spans + 1)]) if spans else bp
     while True:
         spans = len(knots_inner) - 1
         # degree+2 samples per span, so the least-squares fit is well posed

@@ -213,7 +213,7 @@ def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2)
 
 
 def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
-              choose=None, tolerance: float = 1e-12, degree: int = 5,
+              choose=None, tolerance: float = 1e-12, degree: int = 5, spans: int = 0,
               name: str = "") -> Construction:
     """One constructive step on ``panel`` (see the module docstring).
 
@@ -234,6 +234,9 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
         Target of the fit of t(u) to v*(u), in units of v.
     degree:
         Degree of the B-spline t(u) (5: error O(h⁶); 3: O(h⁴)).
+    spans:
+        Start the fit of t(u) from this many uniform spans (with ``tolerance=np.inf``: exactly
+        these spans, for convergence studies).
     """
     cands, p1_3, p1_2 = solutions_2d(panel, generator, through=through, tangent=tangent)
     if choose is None:
@@ -245,14 +248,14 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     errors = []
     for k in order:
         try:
-            return _build(panel, generator, cands[k], p1_3, p1_2, tolerance, degree, name,
+            return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans), name,
                           check_overlap=choose is None)
         except GeometryError as exc:
             errors.append(exc)
     raise errors[0] if len(errors) == 1 else GeometryError(f"{errors[0]} (and the other solution: {errors[1]})")
 
 
-def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_overlap):
+def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap):
     is_cone = isinstance(generator, Cone)
     u = np.linspace(*panel.domain, _SAMPLES)
     num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2)
@@ -273,7 +276,8 @@ def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_o
         n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
         return (n / d_)[:, None]
 
-    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree)
+    tolerance, degree, spans = fit
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans)
     fit_error = float(np.abs(t(u)[:, 0] - v_star(u)[:, 0]).max())
     cut = SplineCut(panel.patch, t)
     _, _, p2, e2 = _folded_rulings(panel, u)
@@ -295,13 +299,14 @@ def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_o
     else:
         far = gamma3.with_poles(gamma3.poles + generator.length * _direction(generator))
     gen_name = name or f"{'cone' if is_cone else 'cylinder'} on {panel.name}"
-    for first, second, crease_side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
-        generated = DevelopablePatch(first, second, name=gen_name)
-        placement = _placement(generated, crease_side, g2, u, sol2d if is_cone else None)
-        if placement is not None:
-            break
-    else:  # pragma: no cover - one of the two orientations is always proper
-        raise GeometryError(f"{gen_name}: no proper placement of its development")
+    # of the two orientations of the generated patch, the one whose development lands on the crease
+    # by a proper motion is the one consistent with the sheet's side (the other needs a mirror)
+    options = []
+    for first, second, side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
+        patch = DevelopablePatch(first, second, name=gen_name)
+        motion, residual = _placement(patch, side, g2, u, sol2d if is_cone else None)
+        options.append((residual, side, patch, motion))
+    _, crease_side, generated, placement = min(options, key=lambda o: o[0])
     gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
     _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
     if check_overlap and _overlaps(trimmed, gen_panel):
@@ -313,17 +318,16 @@ def _build(panel, generator, sol2d, p1_3, p1_2, tolerance, degree, name, check_o
 
 
 def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
-               apex2d) -> Isometry | None:
-    """The proper 2D rigid motion putting the generated patch's development on the crease, or
-    ``None`` when only a mirrored one fits (the patch's orientation is then the wrong way)."""
+               apex2d) -> tuple[Isometry, float]:
+    """The proper 2D rigid motion putting the generated patch's development on the crease (and
+    its apex on A'), with the largest remaining distance."""
     s = 0.0 if crease_side == "lower" else 1.0
     src = generated.development.points(u, np.full(len(u), s))
     dst = g2
     if apex2d is not None:
         src = np.vstack([src, generated.development.points(u[:1], [1.0 - s])])
         dst = np.vstack([dst, apex2d])
-    motion, residual = rigid_fit(src, dst)
-    return motion if residual <= 1e-6 * generated.size else None
+    return rigid_fit(src, dst)
 
 
 def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
@@ -350,3 +354,62 @@ def _overlaps(a: Panel, b: Panel, samples: int = 24) -> bool:
     ub = np.linspace(*b.domain, samples)[1:-1]
     inner = b.points2d(ub, np.full(len(ub), 0.5))
     return bool(Path(loop).contains_points(inner).any())
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of a chain: generate ``generator`` on the panel called ``parent``."""
+
+    name: str
+    parent: str
+    generator: Cone | Cylinder
+    through: tuple | None = None
+    tangent: tuple | None = None
+    choose: object = None
+
+
+def build_chain(root: Panel, steps) -> tuple[list[Panel], list[Crease]]:
+    """Run constructive steps in dependency order, each on its parent's panel as left so far.
+
+    ``root`` is the first input panel (its name is the first parent); each step's generated panel
+    is called ``step.name`` and may be the parent of later steps.  A request whose parents form a
+    cycle (a patch generated from a patch generated from it) cannot be solved one construction
+    after another and is refused, naming the cycle; so is a parent nobody generates.
+
+    Returns the final panels (every panel once, trimmed by all its creases) and the creases.
+    """
+    steps = list(steps)
+    names = [root.name] + [s.name for s in steps]
+    if len(set(names)) != len(names):
+        raise InputError(f"chain: panel names must be unique, got {names}")
+    by_name = {s.name: s for s in steps}
+    for s in steps:
+        if s.parent not in by_name and s.parent != root.name:
+            raise InputError(f"chain step {s.name!r}: no panel called {s.parent!r}")
+    order, state = [], {}
+
+    def visit(name, path):
+        if state.get(name) == "done" or name == root.name:
+            return
+        if state.get(name) == "visiting":
+            cycle = path[path.index(name):] + [name]
+            raise GeometryError("chain: the patches form a cycle (" + " -> ".join(cycle) + "); a cycle "
+                                "cannot be built one construction after another — break it or "
+                                "use the isometry-enforcement method")
+        state[name] = "visiting"
+        visit(by_name[name].parent, path + [name])
+        state[name] = "done"
+        order.append(by_name[name])
+
+    for s in steps:
+        visit(s.name, [])
+    panels = {root.name: root}
+    edges = []            # (panel name a, side a, panel name b, side b, crease name)
+    for s in order:
+        c = construct(panels[s.parent], s.generator, through=s.through, tangent=s.tangent,
+                      choose=s.choose, name=s.name)
+        panels[s.parent] = c.input
+        panels[s.name] = c.generated
+        edges.append((s.parent, c.crease.sides[0], s.name, c.crease.sides[1], c.crease.name))
+    creases = [Crease((panels[a], panels[b]), (sa, sb), name=n) for a, sa, b, sb, n in edges]
+    return list(panels.values()), creases

@@ -1,0 +1,97 @@
+"""Benchmark: the tripod by method (b) — rebuild after a parameter change, exports, convergence.
+
+    python benchmarks/bench_tripod.py [--repeat N] [--no-export]
+
+1. Rebuild: change one parameter (the height, by a little each time) and rebuild the model
+   without exporting, per variant; median time, and the ratio to the 20 ms target and to a
+   baseline measured in the same run (building one leg patch and its development).
+2. Export: the time of every output of the default tripod (``write_outputs``).
+3. Convergence of the constructive crease: the isometry error of one cone construction (a leg of
+   the tripod) against the number of spans of the fitted t(u), for cubic and quintic fits, with
+   the observed order log(e1/e2) / log(h1/h2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from nurbsfold.designs import tripod as T
+from nurbsfold.export.bundle import write_outputs
+from nurbsfold.methods.constructive import Cone, construct
+
+
+def _median_time(fn, repeat: int) -> float:
+    times = []
+    for i in range(repeat):
+        t0 = time.perf_counter()
+        fn(i)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def rebuild(repeat: int) -> None:
+    par = T.TripodParameters()
+    lay = T._layout(par)
+    base = _median_time(lambda i: T._leg_panel(lay, 0, par.radius, par).patch.development.points([0.5], [0.5]),
+                        repeat)
+    print(f"rebuild after a parameter change (median of {repeat}); baseline = one leg patch "
+          f"+ development: {base * 1e3:.1f} ms")
+    print(f"{'variant':10s} {'ms':>8s} {'x target 20 ms':>15s} {'x baseline':>11s}")
+    for variant in T.VARIANTS:
+        t = _median_time(lambda i: T.build_tripod(variant, replace(par, height=par.height + 0.01 * i)), repeat)
+        print(f"{variant:10s} {t * 1e3:8.1f} {t / 0.020:15.1f} {t / base:11.1f}")
+
+
+def export() -> None:
+    tri = T.build_tripod("straight")
+    with tempfile.TemporaryDirectory() as tmp:
+        report = write_outputs(tri.model, tmp, "tripod-b-straight", thickness=1.0, method="b")
+    timings = report["timings_s"]
+    total = sum(timings.values())
+    print(f"\nexports of tripod-b-straight (one run; target all exports <= 1 s): total {total:.2f} s")
+    for k, v in timings.items():
+        print(f"  {k:14s} {v * 1e3:9.1f} ms {v / total:7.1%}")
+
+
+def convergence() -> None:
+    par = T.TripodParameters()
+    lay = T._layout(par)
+    legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
+    apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
+    (leg, tangent, hint), _ = T._crease_inputs(lay, legs, apices, 0)
+    print("\nconvergence of the constructive crease (leg 1, cone 1a): isometry error vs uniform spans"
+          " of t(u)")
+    print(f"{'degree':>6s} {'spans':>6s} {'error':>10s} {'order':>6s}")
+    for degree in (3, 5):
+        prev = None
+        for n in (2, 4, 8, 16, 32, 64):
+            c = construct(leg, Cone(apices[0]), tangent=tangent, choose=hint, tolerance=np.inf,
+                          degree=degree, spans=n)
+            spans = len(np.unique(c.crease.cut.t.knots)) - 1
+            err = c.isometry_error()
+            order = ""
+            if prev and spans != prev[0] and err < prev[1]:
+                order = f"{np.log(prev[1] / err) / np.log(spans / prev[0]):6.2f}"
+            print(f"{degree:6d} {spans:6d} {err:10.2e} {order:>6s}")
+            prev = (spans, err)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--no-export", action="store_true")
+    args = parser.parse_args(argv)
+    rebuild(args.repeat)
+    if not args.no_export:
+        export()
+    convergence()
+
+
+if __name__ == "__main__":
+    main()
