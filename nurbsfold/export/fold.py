@@ -71,7 +71,9 @@ def _adaptive_count(panel, tol: float) -> int:
         if ok.any():
             worst = max(worst, float(np.max(bend[ok] / speed[ok])))  # κ |c'|²
     if worst == 0.0:
-        return MIN_RULINGS
+        # a planar panel between straight edges is one face: two rulings, so that a seam along
+        # one of its straight edges meets the neighbour's ruling without T-junctions
+        return 2 if panel.patch.kind == "plane" else MIN_RULINGS
     step = np.sqrt(8.0 * tol / worst)
     return int(min(max(np.ceil((u1 - u0) / step) + 1, MIN_RULINGS), MAX_RULINGS))
 
