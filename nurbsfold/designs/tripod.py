@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..crease import Crease
-from ..errors import GeometryError, InputError
+from ..errors import GeometryError, InputError, NurbsfoldError
 from ..methods.constructive import Cone, construct, crease_terms, solutions_2d
 from ..model import FoldedModel, Seam
 from ..nurbs import NurbsCurve, fit_rational
@@ -91,8 +91,8 @@ class TripodParameters:
             raise InputError(f"tripod parameter leg_angle: must be in (0, 90] deg, got {self.leg_angle}")
         if not -60 < self.tilt < 80:
             raise InputError(f"tripod parameter tilt: must be in (-60, 80) deg, got {self.tilt}")
-        if not 0 <= self.apex_height < self.height:
-            raise InputError(f"tripod parameter apex_height: must be in [0, height), got {self.apex_height}")
+        if self.apex_height < 0:
+            raise InputError(f"tripod parameter apex_height: must be >= 0, got {self.apex_height}")
 
     @classmethod
     def with_overrides(cls, overrides: dict) -> "TripodParameters":
@@ -283,10 +283,13 @@ def _solve_straight(lay, par):
     def f(x):
         try:
             return _closure(lay, par, x[:3], x[3:])
-        except GeometryError:
+        except NurbsfoldError:
             return np.full(6, 10.0)
 
-    sol = least_squares(f, x0, x_scale=np.r_[np.full(3, par.radius), np.full(3, 10.0)],
+    lower = np.r_[np.full(3, 1e-3 * par.size), np.full(3, -59.0)]
+    upper = np.r_[np.full(3, np.inf), np.full(3, 79.0)]
+    sol = least_squares(f, np.clip(x0, lower + 1e-9, upper - 1e-9), bounds=(lower, upper),
+                        x_scale=np.r_[np.full(3, par.radius), np.full(3, 10.0)],
                         xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
     residual = float(np.abs(f(sol.x)).max())
     if residual > 1e-10:
@@ -313,6 +316,9 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
     par = parameters or TripodParameters()
     if overrides:
         par = replace(par, **overrides)
+    if variant == "basic" and par.apex_height >= par.height:
+        raise InputError(f"tripod parameter apex_height: {par.apex_height} mm must be below the "
+                         f"height {par.height} mm")
     lay = _layout(par)
     if variant == "straight":
         radii, tilts, closure = _solve_straight(lay, par)
