@@ -21,32 +21,26 @@ import os
 import tempfile
 
 import numpy as np
-from build123d import Face, Shape, Shell, Solid
-from OCP.BRep import BRep_Builder, BRep_Tool
+from build123d import Face
+from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
-from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse, BRepAlgoAPI_Splitter
 from OCP.BRepBuilderAPI import (
-    BRepBuilderAPI_Copy,
     BRepBuilderAPI_MakeEdge,
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakeWire,
     BRepBuilderAPI_NurbsConvert,
-    BRepBuilderAPI_Sewing,
-    BRepBuilderAPI_Transform,
 )
 from OCP.BRepCheck import BRepCheck_Analyzer, BRepCheck_ListOfStatus, BRepCheck_NoError
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepLProp import BRepLProp_SLProps
-from OCP.BRepOffset import BRepOffset_MakeOffset, BRepOffset_Skin
 from OCP.BRepTools import BRepTools
 from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Curve, Geom_Surface
 from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Curve
 from OCP.Geom2dConvert import Geom2dConvert
-from OCP.GeomAbs import GeomAbs_Arc
 from OCP.GeomConvert import GeomConvert
 from OCP.GProp import GProp_GProps
-from OCP.gp import gp_Ax2, gp_Dir, gp_Pln, gp_Pnt, gp_Pnt2d, gp_Trsf
+from OCP.gp import gp_Pnt, gp_Pnt2d
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.Interface import Interface_Static
 from OCP.ShapeFix import ShapeFix_Shape
@@ -57,7 +51,7 @@ from OCP.TopAbs import (
     TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE,
 )
 from OCP.TopExp import TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Shape, TopoDS_Shell
+from OCP.TopoDS import TopoDS, TopoDS_Shape
 from OCP.TopTools import TopTools_ListOfShape
 
 from .export._atomic import default_file_mode
@@ -470,162 +464,13 @@ def write_step(shape, path, *, check: bool = True) -> None:
             os.remove(tmp)
 
 
-# -------------------------------------------------------------------------------- operations
-def sew(faces, tolerance: float = 1e-7) -> Shell:
-    """Sew faces into one shell (BRepBuilderAPI_Sewing).
+# ------------------------------------------------------------------------------ operations
+from ._occ_ops import (  # noqa: E402  (re-exported: one import for the OCP boundary)
+    compound, fuse, mirror, sew, solid_from_faces, split_by_plane, thicken, transform,
+)
 
-    Raises
-    ------
-    GeometryError
-        If the faces do not sew into exactly one shell.
-    """
-    sewing = BRepBuilderAPI_Sewing(tolerance)
-    for f in faces:
-        sewing.Add(_ts(f))
-    sewing.Perform()
-    result = sewing.SewedShape()
-    shells = _sub_shapes(result, TopAbs_SHELL)
-    if len(shells) == 1:
-        return Shell(shells[0])
-    if not shells and len(_sub_shapes(result, TopAbs_FACE)) == 1:
-        shell, builder = TopoDS_Shell(), BRep_Builder()
-        builder.MakeShell(shell)
-        builder.Add(shell, _sub_shapes(result, TopAbs_FACE)[0])
-        return Shell(shell)
-    raise GeometryError(f"sew: the faces form {len(shells)} shells, not one connected sheet")
-
-
-def _apply_trsf(shape, trsf: gp_Trsf):
-    """``shape`` transformed by ``trsf`` (a copy, geometry rewritten), same build123d type."""
-    bt = BRepBuilderAPI_Transform(_ts(shape), trsf, True)
-    return Shape.cast(bt.Shape())  # the matching build123d class
-
-
-def mirror(shape, origin, normal):
-    """The reflection of ``shape`` in the plane through ``origin`` with normal ``normal``."""
-    n = np.asarray(normal, float)
-    if not np.linalg.norm(n) > 0:
-        raise InputError("normal: the mirror plane normal has zero length")
-    trsf = gp_Trsf()
-    trsf.SetMirror(gp_Ax2(gp_Pnt(*map(float, origin)), gp_Dir(*n)))
-    return _apply_trsf(shape, trsf)
-
-
-def transform(shape, matrix, offset):
-    """``shape`` mapped by x -> matrix @ x + offset, for an orthogonal ``matrix`` (det ±1).
-
-    A reflection (det -1) is stored by OCCT as scale -1 times a rotation; the result is checked
-    to keep face orientations consistent (solids keep a positive volume).
-    """
-    m = np.asarray(matrix, float)
-    t = np.asarray(offset, float)
-    if m.shape != (3, 3) or not np.allclose(m @ m.T, np.eye(3), atol=1e-12):
-        raise InputError("matrix: expected an orthogonal 3x3 matrix (a rotation or reflection)")
-    trsf = gp_Trsf()
-    trsf.SetValues(*(float(x) for x in np.hstack([m, t[:, None]]).ravel()))
-    return _apply_trsf(shape, trsf)
-
-
-def split_by_plane(shape, origin, normal, size: float) -> tuple[list[Face], list[Face]]:
-    """Split the faces of ``shape`` by a plane; return ``(near, far)`` lists of faces.
-
-    ``near`` holds the pieces on the side ``(x - origin) · normal < 0``. The tool is a square
-    planar face of half-width ``size`` centred on ``origin``. Each piece is classified by the
-    interior point (UV classified IN) farthest from the plane.
-    """
-    o = np.asarray(origin, float)
-    n = np.asarray(normal, float)
-    n = n / np.linalg.norm(n)
-    tool = BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(*o), gp_Dir(*n)), -size, size, -size, size).Face()
-    splitter = BRepAlgoAPI_Splitter()
-    splitter.SetArguments(_list_of_shapes([shape]))
-    splitter.SetTools(_list_of_shapes([tool]))
-    splitter.Build()
-    if not splitter.IsDone():
-        raise GeometryError("split_by_plane: the OCCT splitter failed")
-    near, far = [], []
-    for f in _sub_shapes(splitter.Shape(), TopAbs_FACE):
-        d = (_inner_points(f) - o) @ n
-        (near if d[np.argmax(np.abs(d))] < 0 else far).append(Face(f))
-    return near, far
-
-
-def thicken(shell_or_face, thickness: float) -> Solid:
-    """Offset a sheet into a solid of the given thickness.
-
-    The sheet is one face of the solid; the other is its offset by ``thickness`` along the face
-    normals (a negative thickness offsets to the other side). The input is copied first because
-    BRepOffset_MakeOffset modifies its argument. Mode Skin, join Arc, no intersection,
-    ``Thickening=True`` (without it OCCT returns only the offset shell, not a solid).
-
-    Raises
-    ------
-    ExportError
-        If OCCT fails or the result is not one valid solid.
-    """
-    copy = BRepBuilderAPI_Copy(_ts(shell_or_face), True, False).Shape()
-    maker = BRepOffset_MakeOffset()
-    maker.Initialize(copy, float(thickness), _TOL, BRepOffset_Skin, False, False, GeomAbs_Arc, True)
-    maker.MakeOffsetShape()
-    if not maker.IsDone():
-        raise ExportError(f"thicken: OCCT offset failed (error {maker.Error()})")
-    solids = _sub_shapes(maker.Shape(), TopAbs_SOLID)
-    if len(solids) != 1:
-        raise ExportError(f"thicken: the offset gave {len(solids)} solids, expected one")
-    if not is_valid(solids[0]):
-        raise ExportError(f"thicken: the offset solid is invalid ({_check_report(solids[0])})")
-    return Solid(solids[0])
-
-
-def fuse(solids) -> Solid | None:
-    """The union of ``solids`` (BRepAlgoAPI_Fuse); ``None`` unless it is one valid solid."""
-    solids = list(solids)
-    if len(solids) == 1:
-        return Solid(_ts(solids[0]))
-    op = BRepAlgoAPI_Fuse()
-    op.SetArguments(_list_of_shapes(solids[:1]))
-    op.SetTools(_list_of_shapes(solids[1:]))
-    op.Build()
-    if not op.IsDone():
-        return None
-    result = _sub_shapes(op.Shape(), TopAbs_SOLID)
-    if len(result) != 1 or not is_valid(result[0]):
-        return None
-    return Solid(result[0])
-
-
-def compound(shapes):
-    """A build123d Compound of ``shapes``."""
-    from build123d import Compound
-
-    return Compound([Shape.cast(_ts(s)) if not hasattr(s, "wrapped") else s for s in shapes])
-
-
-def solid_from_faces(faces, tolerance: float = 1e-6) -> Solid:
-    """A closed solid from faces that bound it (sewn, oriented outwards, checked).
-
-    Raises
-    ------
-    ExportError
-        If the faces do not close into one valid solid.
-    """
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
-    from OCP.ShapeFix import ShapeFix_Solid
-
-    sewing = BRepBuilderAPI_Sewing(tolerance)
-    for f in faces:
-        sewing.Add(_ts(f))
-    sewing.Perform()
-    shells = _sub_shapes(sewing.SewedShape(), TopAbs_SHELL)
-    if len(shells) != 1:
-        raise ExportError(f"solid: the faces sew into {len(shells)} shells, not one closed skin")
-    maker = BRepBuilderAPI_MakeSolid(shells[0])
-    if not maker.IsDone():
-        raise ExportError("solid: OCCT could not make a solid of the sewn skin")
-    fix = ShapeFix_Solid(maker.Solid())
-    fix.Perform()
-    solids = _sub_shapes(fix.Shape(), TopAbs_SOLID)
-    if len(solids) != 1 or not is_valid(solids[0]) or volume(solids[0]) <= 0:
-        report = _check_report(solids[0]) if solids else "no solid"
-        raise ExportError(f"solid: the closed skin is not a valid solid ({report})")
-    return Solid(solids[0])
+__all__ = ["curve_to_occ", "curve_from_occ", "surface_to_occ", "surface_from_occ", "face_from_surface",
+           "face_from_wire_on_surface", "uv_bounds", "face_surface_data", "point_in_face",
+           "gaussian_curvature", "is_valid", "area", "volume", "read_step_faces", "write_step",
+           "compound", "fuse", "mirror", "sew", "solid_from_faces", "split_by_plane", "thicken",
+           "transform"]

@@ -31,7 +31,6 @@ import numpy as np
 from ..crease import Crease
 from ..develop import fit_curve
 from ..errors import GeometryError, InputError
-from ..nurbs import NurbsCurve
 from ..panel import IDENTITY, Isometry, Panel, SplineCut, rigid_fit
 from ..patch import DevelopablePatch
 
