@@ -228,12 +228,13 @@ def fold_dict(model, *, rulings_per_panel: int | None = None) -> dict:
         keep = [0] + [j for j in range(1, len(u)) if verts[j] != verts[j - 1]]
         verts, params = [verts[j] for j in keep], u[keep]
         along = []
+        rho = np.degrees(crease.fold_angle((params[:-1] + params[1:]) / 2)) if len(params) > 1 else []
         for j, (a, b) in enumerate(zip(verts[:-1], verts[1:])):
             e = edge_of[(min(a, b), max(a, b))]
             if right[e] < 0:
                 raise GeometryError(f"crease {crease.name!r}: edge {e} has only one face")
             assignment[e] = crease.assignment
-            angle[e] = float(np.degrees(crease.fold_angle([(params[j] + params[j + 1]) / 2])[0]))
+            angle[e] = float(rho[j])
             along.append(e)
         entry = {"name": crease.name, "assignment": crease.assignment, "edges": along,
                  "vertices": verts, "parameters": _float_list(params)}
