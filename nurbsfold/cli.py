@@ -139,13 +139,20 @@ def _summary(report: dict, out_dir) -> None:
     print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line and exit code 2, like every other error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="nurbsfold", description="Exact curved-crease folding on B-rep NURBS.")
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"nurbsfold {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     mirror = sub.add_parser(
         "mirror", help="fold developable faces from a STEP file by mirror planes (method c)",
         description="Read developable faces (degree 1 in one direction) from a STEP file, reflect "

@@ -237,6 +237,10 @@ class FoldedModel:
                     continue
                 if self.is_seam_end(panel.patch, side):
                     continue
+                ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
+                middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
+                if max(np.linalg.norm(ends - middle, axis=1)) <= 1e-9 * panel.patch.size:
+                    continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
                 c = dev.curve(bound)
                 curves.append(PatternCurve(c.transformed(place.matrix, place.offset), "OUTLINE",
                                            f"{panel.name} {side} edge"))

@@ -62,6 +62,7 @@ class Construction:
     apex_2d: np.ndarray | None
     direction_2d: np.ndarray | None
     fit_error: float
+    direction: np.ndarray | None = None     # the cylinder's 3D direction, as d' is for 2D
 
     def isometry_error(self, samples: int = 2001) -> float:
         """max over a dense check grid of the 3D/2D mismatch of distances to the apex (cone) or
@@ -72,8 +73,7 @@ class Construction:
             apex = self.generated.patch.apex
             err = np.abs(np.linalg.norm(g3 - apex, axis=1) - np.linalg.norm(g2 - self.apex_2d, axis=1))
         else:
-            d = self.generated.patch.direction
-            h3, h2 = (g3 - g3[0]) @ d, (g2 - g2[0]) @ self.direction_2d
+            h3, h2 = (g3 - g3[0]) @ self.direction, (g2 - g2[0]) @ self.direction_2d
             err = np.abs(h3 - h2)
         return float(err.max()) / self.input.patch.size
 
@@ -86,9 +86,13 @@ def _image_of_tangent(panel: Panel, u: float, v: float, tangent3d) -> np.ndarray
     (_,), (e,) = panel.patch.rulings([u])
     e3 = e[0] @ panel.motion.matrix.T
     n = panel.normals([u])[0]
-    t = t - np.dot(t, n) * n                        # into the tangent plane
-    if np.linalg.norm(t) == 0:
-        raise InputError("tangent: the crease tangent is normal to the surface")
+    length = np.linalg.norm(t)
+    if not length > 0 or not np.all(np.isfinite(t)):
+        raise InputError(f"tangent: the crease tangent must be a finite non-zero vector, got {tangent3d!r}")
+    off = abs(float(np.dot(t, n))) / length
+    if off > 1e-9:
+        raise InputError(f"tangent: T leaves the tangent plane at (u={u:.6g}, v={v:.6g}) by "
+                         f"{np.degrees(np.arcsin(min(off, 1.0))):.3g} deg; a crease tangent lies on the surface")
     angle = np.arctan2(np.dot(np.cross(e3, t), n), np.dot(e3, t))
     u_ = np.array([u])
     e2 = panel.points2d(u_, [1.0])[0] - panel.points2d(u_, [0.0])[0]
@@ -313,7 +317,8 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap):
     crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
                     name=f"crease {panel.name} | {gen_name}")
     return Construction(trimmed, gen_panel, crease, sol2d if is_cone else None,
-                        None if is_cone else sol2d, fit_error)
+                        None if is_cone else sol2d, fit_error,
+                        None if is_cone else _direction(generator))
 
 
 def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
