@@ -84,9 +84,7 @@ def cmd_mirror(args) -> int:
     return 0
 
 
-def _overrides(pairs) -> dict:
-    from .designs.tripod import TripodParameters
-
+def _overrides(pairs, parameters_class) -> dict:
     out = {}
     for text in pairs or []:
         name, sep, value = text.partition("=")
@@ -97,23 +95,34 @@ def _overrides(pairs) -> dict:
         except ValueError:
             raise InputError(f"--set {text!r}: {value!r} is not a number") from None
         out[name.strip()] = number
-    TripodParameters.with_overrides(out)   # validates names and values
+    parameters_class.with_overrides(out)   # validates names and values
     return out
 
 
 def cmd_tripod(args) -> int:
-    from .designs.tripod import TripodParameters, build_tripod
     from .export.bundle import write_outputs
 
-    params = TripodParameters.with_overrides(_overrides(args.set))
-    tripod = build_tripod(args.variant, params)
-    name = f"tripod-{args.method}-{args.variant}"
-    progress = _Progress(9, args.quiet)
-    parameters = {"variant": args.variant, **params.as_dict(),
-                  "solved_radii_mm": tripod.radii.tolist(), "solved_tilts_deg": tripod.tilts.tolist(),
+    if args.method == "b":
+        from .designs.tripod import TripodParameters, build_tripod
+
+        variant = args.variant or "straight"
+        params = TripodParameters.with_overrides(_overrides(args.set, TripodParameters))
+        tripod = build_tripod(variant, params)
+        solved = {"solved_radii_mm": tripod.radii.tolist(), "solved_tilts_deg": tripod.tilts.tolist(),
                   "closure_residual": tripod.closure}
+        method = "b (constructive)"
+    else:
+        from .designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
+
+        variant = args.variant or "basic"
+        params = MirrorTripodParameters.with_overrides(_overrides(args.set, MirrorTripodParameters))
+        tripod = build_mirror_tripod(variant, params)
+        solved, method = {}, "c (mirror reflection)"
+    name = f"tripod-{args.method}-{variant}"
+    progress = _Progress(9, args.quiet)
+    parameters = {"variant": variant, **params.as_dict(), **solved}
     report = write_outputs(tripod.model, args.output, name, thickness=args.thickness, fuse=args.fuse,
-                           method=f"{args.method} (constructive)", parameters=parameters,
+                           method=method, parameters=parameters,
                            timings={"build": tripod.build_time}, progress=progress)
     progress.done()
     _summary(report, args.output)
@@ -122,11 +131,14 @@ def cmd_tripod(args) -> int:
 
 def _tripod_epilog() -> str:
     from .designs.tripod import TripodParameters
+    from .designs.tripod_mirror import MirrorTripodParameters
 
-    defaults = TripodParameters()
-    lines = ["parameters (--set NAME=VALUE):"]
-    for name, unit in TripodParameters.UNITS.items():
-        lines.append(f"  {name:12s} {getattr(defaults, name):>8g} {unit:4s} {TripodParameters.HELP[name]}")
+    lines = []
+    for title, cls in (("method b", TripodParameters), ("method c", MirrorTripodParameters)):
+        defaults = cls()
+        lines.append(f"parameters of {title} (--set NAME=VALUE):")
+        for name, unit in cls.UNITS.items():
+            lines.append(f"  {name:12s} {getattr(defaults, name):>8g} {unit:4s} {cls.HELP[name]}")
     return "\n".join(lines)
 
 
@@ -176,11 +188,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Build the curved-folded tripod (three curved creases around a triangular "
                     "top) and write tripod-METHOD-VARIANT.step, -surface.step, .dxf, .svg, .fold, "
                     ".png and .json into the output folder.")
-    tripod.add_argument("--method", choices=["b"], default="b",
-                        help="design method: b = constructive crease per ruling (default)")
-    tripod.add_argument("--variant", choices=["basic", "plane", "straight"], default="straight",
+    tripod.add_argument("--method", choices=["b", "c"], default="b",
+                        help="design method: b = constructive crease per ruling (default), "
+                             "c = mirror reflection")
+    tripod.add_argument("--variant", choices=["basic", "plane", "straight"], default=None,
                         help="basic; plane: boundary on the ground; straight: the sheet is a "
-                             "triangle (default)")
+                             "triangle (default for b; c allows basic only, its default)")
     tripod.add_argument("--set", action="append", metavar="NAME=VALUE",
                         help="change a parameter (repeatable); see the list below")
     tripod.add_argument("--thickness", type=_thickness, default=1.0, metavar="T",

@@ -70,17 +70,35 @@ class Crease:
         return fit_curve(self.points2d, self.patch.p, 1e-10 * self.patch.size)
 
     def fold_angle(self, u) -> np.ndarray:
-        """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0)."""
+        """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0).
+
+        |ρ| is the angle between the panels' sheet normals; the sign is that of −(n_a × n_b)·T
+        with T the crease tangent oriented so that panel a lies on its left in the flat pattern
+        (a valley bends the sheet towards its normal side) — robust also where a panel narrows to
+        nothing along the crease.
+        """
         u = np.atleast_1d(np.asarray(u, float))
         a, b = self.panels
         na, nb = a.normals(u), b.normals(u)
-        rho = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
-        # direction from the crease into panel b (the v-above side), in 3D
-        s_b = self._s(self.sides[1])
-        inward = 1e-3 if s_b == 0.0 else 1.0 - 1e-3
-        into_b = b.points3d(u, np.full(len(u), inward)) - self.points3d(u)
-        valley = np.einsum("ij,ij->i", na, into_b) > 0
-        return np.where(valley, rho, -rho)
+        cross = np.cross(na, nb)
+        rho = np.arctan2(np.linalg.norm(cross, axis=1), np.einsum("ij,ij->i", na, nb))
+        return -np.sign(np.einsum("ij,ij->i", cross, self._tangent(u))) * self._a_side * rho
+
+    def _tangent(self, u: np.ndarray) -> np.ndarray:
+        """The crease's 3D tangent direction at ``u`` (central differences of its points)."""
+        u0, u1 = self.domain
+        h = 1e-6 * (u1 - u0)
+        lo, hi = np.clip(u - h, u0, u1), np.clip(u + h, u0, u1)
+        return self.points3d(hi) - self.points3d(lo)
+
+    @cached_property
+    def _a_side(self) -> float:
+        """+1 if panel a lies to the left of the crease's 2D tangent (as u grows), else −1."""
+        u0, u1 = self.domain
+        u = np.linspace(u0, u1, 9)[1:-1]
+        t2 = self.points2d(u + 1e-6 * (u1 - u0)) - self.points2d(u - 1e-6 * (u1 - u0))
+        inner = self.panels[0].points2d(u, np.full(len(u), 0.5)) - self.points2d(u)
+        return float(np.sign(np.sum(t2[:, 0] * inner[:, 1] - t2[:, 1] * inner[:, 0])))
 
     @cached_property
     def assignment(self) -> str:

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .crease import Crease
-from .develop import interior_samples, metric_strain
+from .develop import fit_curve, interior_samples, metric_strain
 from .errors import GeometryError, InputError
 from .nurbs import NurbsCurve
 from .panel import Isometry, Panel
@@ -233,17 +233,21 @@ class FoldedModel:
             dev, place = panel.patch.development, panel.placement
             for side in ("lower", "upper"):
                 bound = getattr(panel, side)
-                if self.is_crease_edge(panel, side) or not isinstance(bound, float):
+                if self.is_crease_edge(panel, side) or side in panel.creased:
                     continue
-                if self.is_seam_end(panel.patch, side):
+                if isinstance(bound, float) and self.is_seam_end(panel.patch, side):
                     continue
                 ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
                 middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
                 if max(np.linalg.norm(ends - middle, axis=1)) <= 1e-9 * panel.patch.size:
                     continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
-                c = dev.curve(bound)
-                curves.append(PatternCurve(c.transformed(place.matrix, place.offset), "OUTLINE",
-                                           f"{panel.name} {side} edge"))
+                if isinstance(bound, float):
+                    c = dev.curve(bound).transformed(place.matrix, place.offset)
+                else:       # a boundary given by a curve on the patch (not a crease)
+                    s_side = 0.0 if side == "lower" else 1.0
+                    c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
+                                  panel.patch.p, 1e-10 * panel.patch.size)
+                curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
                 if not self.is_seam_end(panel.patch, end):
                     a, b = panel.points2d([u, u], [0.0, 1.0])

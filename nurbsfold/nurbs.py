@@ -431,3 +431,36 @@ def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,
         mids = (bp[:-1] + bp[1:]) / 2
         knots = np.sort(np.r_[knots, mids])
     raise InputError("fit_rational: the denominator changes sign (no positive NURBS weights exist)")
+
+
+def split_curve(curve: NurbsCurve, u: float) -> tuple[NurbsCurve, NurbsCurve]:
+    """The two pieces of ``curve`` on either side of the parameter ``u`` (exact: Boehm knot
+    insertion on the homogeneous poles until ``u`` has full multiplicity)."""
+    u0, u1 = curve.domain
+    if not u0 < u < u1:
+        raise InputError(f"split: parameter {u} is not inside the domain ({u0}, {u1})")
+    k = curve.degree
+    w = np.ones(len(curve.poles)) if curve.weights is None else curve.weights
+    pw = np.hstack([curve.poles * w[:, None], w[:, None]])
+    knots = curve.knots.copy()
+    while np.sum(np.isclose(knots, u, rtol=0, atol=0)) < k:
+        span = int(np.searchsorted(knots, u, side="right") - 1)
+        new = np.empty((len(pw) + 1, pw.shape[1]))
+        for i in range(len(new)):
+            if i <= span - k:
+                new[i] = pw[i]
+            elif i > span:
+                new[i] = pw[i - 1]
+            else:
+                a = (u - knots[i]) / (knots[i + k] - knots[i])
+                new[i] = (1 - a) * pw[i - 1] + a * pw[i]
+        pw, knots = new, np.insert(knots, span + 1, u)
+    cut = int(np.searchsorted(knots, u, side="left"))       # first of the k copies of u
+    left_knots = np.r_[knots[:cut + k], u]
+    right_knots = np.r_[u, knots[cut:]]
+    n_left = len(left_knots) - k - 1
+    pieces = []
+    for kn, ctrl in ((left_knots, pw[:n_left]), (right_knots, pw[n_left - 1:])):
+        weights = None if curve.weights is None else ctrl[:, -1]
+        pieces.append(NurbsCurve(k, kn, ctrl[:, :-1] / ctrl[:, -1:], weights))
+    return pieces[0], pieces[1]

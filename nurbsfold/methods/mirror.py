@@ -118,7 +118,8 @@ def _reflect(panels, origin, normal, k: int, size: float, selected=None):
                 f"plane {k + 1}: ruling u={u[j]:.6g} of {panel.name!r} is parallel to the plane "
                 f"(sin = {sin_angle[j]:.2g}) where the crease must cross it"
             )
-        crosses = heights[0] * heights[1] < 0
+        # a crease may end in a corner of the panel (it meets the boundary exactly on a ruling)
+        crosses = (heights[0] * heights[1] < 0) | (np.abs(heights).min(axis=0) <= 1e-9 * size)
         if not np.all(crosses):
             i = int(np.argmin(crosses))
             raise GeometryError(

@@ -1,0 +1,121 @@
+"""The tripod by mirror reflection (method c): exact folding of a preliminary surface."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import ezdxf
+import numpy as np
+import pytest
+
+from gmsh_reader import read_step_gmsh
+from nurbsfold.cli import main
+from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
+from nurbsfold.errors import GeometryError, InputError
+
+
+@pytest.fixture(scope="module")
+def tripod():
+    return build_mirror_tripod("basic")
+
+
+@pytest.fixture(scope="module")
+def metrics(tripod):
+    return tripod.model.metrics()
+
+
+def test_accuracy(tripod, metrics):
+    # The strain measure itself floors at ~2e-12 on these rational leg patches: the unfolded
+    # preliminary sheet measures the same, so the folding adds nothing measurable.
+    sheet = tripod.sheet.metrics()
+    assert metrics.isometry <= max(1.2 * sheet.isometry, 1e-12) and metrics.isometry <= 5e-12
+    assert metrics.developability <= 1e-12 and metrics.g1 <= 1e-12 and metrics.seam_gap <= 1e-12
+    assert metrics.crease_gap <= 1e-12 and metrics.crease_length <= 1e-10
+
+
+def test_nine_planar_creases_mountain(tripod, metrics):
+    assert len(tripod.model.creases) == 9
+    assert all(c["planarity"] <= 1e-12 for c in metrics.creases)
+    # the straight segments on the flat top and the curves on the legs, all mountains seen from above
+    assert {c["assignment"] for c in metrics.creases} == {"M"}
+    top = [c for c in metrics.creases if " top " in c["name"]]
+    assert len(top) == 3
+    # fold angle 2γ with cos γ = |n_top · n_plane| = sin(tilt)
+    gamma = np.arccos(np.sin(np.radians(tripod.parameters.tilt)))
+    for c in top:
+        assert np.allclose(np.abs(c["fold_angle_deg"]), np.degrees(2 * gamma), atol=1e-9)
+
+
+def test_rulings_straight_across_creases_in_the_pattern(tripod):
+    """Fuchs–Tabachnikov: a planar crease has the rulings of its two sides collinear in 2D."""
+    for crease in tripod.model.creases:
+        u = np.linspace(*crease.domain, 21)[1:-1]
+        dirs = []
+        for panel in crease.panels:
+            d = panel.points2d(u, np.ones_like(u)) - panel.points2d(u, np.zeros_like(u))
+            dirs.append(d / np.linalg.norm(d, axis=1, keepdims=True))
+        cross = dirs[0][:, 0] * dirs[1][:, 1] - dirs[0][:, 1] * dirs[1][:, 0]
+        assert np.abs(cross).max() <= 1e-12, crease.name
+
+
+def test_folding_moves_panels_rigidly(tripod):
+    """Each folded panel is its preliminary panel moved by a rotation or a reflection."""
+    sheet = {p.patch: p for p in tripod.sheet.panels}
+    for panel in tripod.model.panels:
+        u = np.linspace(*panel.domain, 7)
+        uu, ss = np.meshgrid(u, [0.1, 0.5, 0.9], indexing="ij")
+        x = panel.points3d(uu, ss).reshape(-1, 3)
+        y = panel.patch.points(uu, panel.v(uu, ss)).reshape(-1, 3)      # before folding
+        dx = np.linalg.norm(x[:, None] - x[None], axis=-1)
+        dy = np.linalg.norm(y[:, None] - y[None], axis=-1)
+        assert np.abs(dx - dy).max() <= 1e-12 * tripod.model.size
+        assert panel.patch in sheet            # the patches are those of the preliminary sheet
+
+
+def test_flat_pattern_is_the_sheet_development(tripod):
+    """The pattern of the folded tripod is the development of the unfolded sheet, unchanged."""
+    for panel in tripod.model.panels:
+        original = next(p for p in tripod.sheet.panels if p.patch is panel.patch)
+        u = np.linspace(*panel.domain, 9)
+        v = panel.v(u, np.full(len(u), 0.5))
+        a = panel.placement(panel.patch.development.points(u, v))
+        b = original.placement(original.patch.development.points(u, v))
+        assert np.abs(a - b).max() == 0.0
+
+
+@pytest.mark.parametrize("variant, reason", [("straight", "planar preliminary surface"),
+                                             ("plane", "not planar")])
+def test_impossible_variants_refused(tmp_path, variant, reason):
+    with pytest.raises(GeometryError, match=reason):
+        build_mirror_tripod(variant)
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "nurbsfold", "tripod", "--method", "c", "--variant",
+                           variant, "-o", str(out)], capture_output=True, text=True)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and reason in proc.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"reach": 1.5}, "reach"), ({"tilt": 95.0}, "tilt"), ({"truncation": 300.0}, "truncation"),
+    ({"truncation": 200.0, "size": 600.0, "height": 30.0, "radius": 10.0}, "reaches the ground"),
+    ({"height": 5.0}, "more than the height"),
+])
+def test_bad_parameters(overrides, message):
+    with pytest.raises((InputError, GeometryError), match=message):
+        build_mirror_tripod("basic", MirrorTripodParameters.with_overrides(overrides))
+
+
+def test_cli_outputs(tmp_path):
+    out = tmp_path / "out"
+    assert main(["tripod", "--method", "c", "-o", str(out), "-q"]) == 0
+    report = json.loads((out / "tripod-c-basic.json").read_text())
+    assert len(report["files"]) == 7 and all((out / f).exists() for f in report["files"])
+    solid = read_step_gmsh(str(out / "tripod-c-basic.step"))
+    assert solid["n_solids"] >= 1 and min(solid["volumes"]) > 0
+    doc = ezdxf.readfile(out / "tripod-c-basic.dxf")
+    auditor = doc.audit()
+    assert not auditor.has_errors and not auditor.has_fixes
+    creases = [e for e in doc.modelspace() if e.dxf.layer in ("MOUNTAIN", "VALLEY")]
+    assert len(creases) == 9
