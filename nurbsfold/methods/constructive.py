@@ -307,7 +307,7 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap):
     options = []
     for first, second, side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
         patch = DevelopablePatch(first, second, name=gen_name)
-        motion, residual = _placement(patch, side, g2, u, sol2d if is_cone else None)
+        motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
         options.append((residual, side, patch, motion))
     _, crease_side, generated, placement = min(options, key=lambda o: o[0])
     gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
