@@ -148,14 +148,13 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     while True:
         spans = len(knots_inner) - 1
         # degree+2 samples per span, so the least-squares fit is well posed
-        u = np.concatenate([np.linspace(knots_inner[i], knots_inner[i + 1], degree + 2)[:-1]
-                            for i in range(spans)] + [knots_inner[-1:]])
+        a, h = knots_inner[:-1, None], np.diff(knots_inner)[:, None]
+        u = np.r_[(a + h * np.linspace(0.0, 1.0, degree + 2)[None, :-1]).ravel(), knots_inner[-1]]
         inner = np.concatenate([[b] * max(1, degree - smooth.get(float(b), degree - 1))
                                 for b in knots_inner[1:-1]]) if spans > 1 else []
         knots = np.r_[[knots_inner[0]] * (degree + 1), inner, [knots_inner[-1]] * (degree + 1)]
         curve = NurbsCurve.interpolate(u, points(u), degree, knots)
-        mids = np.concatenate([np.linspace(knots_inner[i], knots_inner[i + 1], 2 * degree + 3)[1:-1]
-                               for i in range(spans)])
+        mids = (a + h * np.linspace(0.0, 1.0, 2 * degree + 3)[None, 1:-1]).ravel()
         err = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
         bad = err > tolerance
         if not bad.any():
