@@ -21,13 +21,14 @@ from ._occ import _TOL, _check_report, _inner_points, _list_of_shapes, _sub_shap
 from .errors import ExportError, GeometryError, InputError
 
 # -------------------------------------------------------------------------------- operations
-def sew(faces, tolerance: float = 1e-7) -> Shell:
-    """Sew faces into one shell (BRepBuilderAPI_Sewing).
+def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
+    """Sew faces into one shell (BRepBuilderAPI_Sewing); with ``allow_many`` a sheet of separate
+    components comes back as a Compound of its shells.
 
     Raises
     ------
     GeometryError
-        If the faces do not sew into exactly one shell.
+        If the faces do not sew into exactly one shell (and ``allow_many`` is not set).
     """
     sewing = BRepBuilderAPI_Sewing(tolerance)
     for f in faces:
@@ -42,6 +43,8 @@ def sew(faces, tolerance: float = 1e-7) -> Shell:
         builder.MakeShell(shell)
         builder.Add(shell, _sub_shapes(result, TopAbs_FACE)[0])
         return Shell(shell)
+    if allow_many and shells:
+        return compound([Shell(s) for s in shells])
     raise GeometryError(f"sew: the faces form {len(shells)} shells, not one connected sheet")
 
 

@@ -77,7 +77,7 @@ class Development:
         """Largest strain between the 3D patch and this development (see :func:`metric_strain`)."""
         u, du = interior_samples(self.patch.p.breakpoints, nu)
         v = np.linspace(0.0, 1.0, nv)
-        return metric_strain(self.patch.points, self.points, u, v, du)
+        return metric_strain(self.patch.points, self.points, u, v, du, 0.1)
 
 
 def interior_samples(breakpoints: np.ndarray, count: int, margin: float = 0.02):

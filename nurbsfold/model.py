@@ -188,7 +188,8 @@ class FoldedModel:
         for panel in self.panels:
             u, du = interior_samples(panel.patch.p.breakpoints, samples)
             s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
-            m.isometry = max(m.isometry, metric_strain(panel.points3d, panel.points2d, u, s, du, 1e-3))
+            # panels are linear along their rulings: a long v step costs no accuracy, only rounding
+            m.isometry = max(m.isometry, metric_strain(panel.points3d, panel.points2d, u, s, du, 0.1))
             uu, ss = np.meshgrid(u, s, indexing="ij")
             uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
             k = _occ.gaussian_curvature(panel.face(), uv)
@@ -269,10 +270,11 @@ class FoldedModel:
         return [panel.face() for panel in self.panels]
 
     def shell(self):
-        """The folded sheet as one sewn build123d Shell."""
+        """The folded sheet sewn into a build123d Shell (a Compound of shells when the model has
+        separate components)."""
         from . import _occ
 
-        return _occ.sew(self.faces())
+        return _occ.sew(self.faces(), allow_many=True)
 
     def __repr__(self) -> str:
         return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"

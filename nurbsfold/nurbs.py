@@ -121,7 +121,8 @@ class NurbsCurve:
         """An exact rational quadratic arc of a circle (split into spans of at most 90 degrees).
 
         The arc lies in the plane through ``center`` spanned by the orthonormal ``x_axis`` and
-        ``y_axis``; the parameter domain is the angle interval itself.
+        ``y_axis``; the parameter domain is the angle interval itself (for a clockwise arc,
+        ``end_angle < start_angle``, it is the negated angle, so that knots increase).
         """
         if not radius > 0:
             raise InputError(f"radius: must be positive, got {radius}")
@@ -129,6 +130,8 @@ class NurbsCurve:
         if sweep == 0 or abs(sweep) > 2 * np.pi + 1e-15:
             raise InputError(f"end_angle: the sweep must be in (0, 2 pi], got {sweep}")
         c, x, y = (np.asarray(a, dtype=float) for a in (center, x_axis, y_axis))
+        if sweep < 0:       # clockwise: the same arc, parametrised by the negated angle
+            return cls.circular_arc(c, radius, -start_angle, -end_angle, x, -y)
         spans = int(np.ceil(abs(sweep) / (np.pi / 2) - 1e-12))
         half = sweep / spans / 2
         poles, weights, knots = [], [], [start_angle] * 3

@@ -58,20 +58,20 @@ def panel_solid(panel, thickness: float):
     lo_off, hi_off = offset_curve(lower), offset_curve(upper)
     u0, u1 = panel.domain
     faces = [panel.face(), _ruled_face(lo_mid, lo_off), _ruled_face(hi_mid, hi_off)]
+    # end faces and the offset face's loop from the fitted curves' own end points, so that every
+    # wire closes exactly (the fits' ends differ from the exact points by up to the fit tolerance)
     loop = [lo_off]
     for u_end, forward in ((u1, True), (u0, False)):
-        a, b = folded(np.array([u_end, u_end]), np.array([lower(np.array([u_end]))[0], upper(np.array([u_end]))[0]]))
-        n = thickness * normal([u_end])[0]
+        at = np.array([u_end])
+        a, b, a_off, b_off = (c(at)[0] for c in (lo_mid, hi_mid, lo_off, hi_off))
         if np.linalg.norm(b - a) > 1e-9 * size:
-            quad = [NurbsCurve.line(a, b), NurbsCurve.line(b, b + n), NurbsCurve.line(b + n, a + n),
-                    NurbsCurve.line(a + n, a)]
-            plane = _occ.surface_to_occ(np.array([[a, b], [a + n, b + n]]), None, [0, 0, 1, 1], [0, 0, 1, 1], 1, 1)
-            faces.append(_occ.face_from_wire_on_surface(plane, quad))
+            bilinear = _occ.surface_to_occ(np.array([[a, b], [a_off, b_off]]), None, [0, 0, 1, 1],
+                                           [0, 0, 1, 1], 1, 1)
+            faces.append(_occ.face_from_surface(bilinear))
         if forward:
-            loop.append(NurbsCurve.line(a + n, b + n))
-            loop.append(hi_off.reversed())
+            loop += [NurbsCurve.line(a_off, b_off), hi_off.reversed()]
         else:
-            loop.append(NurbsCurve.line(b + n, a + n))
+            loop.append(NurbsCurve.line(b_off, a_off))
     loop = [c for c in loop if _length(c) > 1e-9 * size]
     faces.append(_occ.face_from_wire_on_surface(surface, loop))
     try:

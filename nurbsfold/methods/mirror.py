@@ -57,8 +57,9 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     planes:
         Sequence of (origin, normal); the side the normal points to is reflected.
     only:
-        Names of the panels the planes act on (a local fold, e.g. one reflected corner); the
-        others are kept as they are.  ``None``: the whole sheet.
+        Names of the panels the planes act on (a local fold, e.g. one reflected corner): a name
+        selects that panel and the panels split from it by earlier planes ("leg 1" also selects
+        "leg 1.1a"); the others are kept as they are.  ``None``: the whole sheet.
 
     Raises
     ------
@@ -73,7 +74,7 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     panels, creases = list(model.panels), list(model.creases)
     size = model.size
     selected = None if only is None else set(only)
-    unknown = (selected or set()) - {p.name for p in panels}
+    unknown = (selected or set()) - {p.name for p in panels} - {p.name.split(".")[0] for p in panels}
     if unknown:
         raise InputError(f"only: no panel named {sorted(unknown)[0]!r} in the model")
     for k, (origin, normal) in enumerate(planes):
@@ -95,7 +96,7 @@ def _reflect(panels, origin, normal, k: int, size: float, selected=None):
     mirror = Isometry.reflection(origin, normal)
     out, creases, cut_any = [], [], False
     for panel in panels:
-        if selected is not None and panel.name.split(".")[0] not in selected:
+        if selected is not None and panel.name not in selected and panel.name.split(".")[0] not in selected:
             out.append(panel)
             continue
         u = np.linspace(*panel.domain, _RULING_SAMPLES)

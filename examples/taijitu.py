@@ -1,0 +1,91 @@
+"""A tangent developable folded along a planar crease, in the spirit of Foschi's *Taijitu*.
+
+The edge of regression is a helix-like space curve (a quintic Bézier fitted to half a turn of a
+helix: no inflection, so its tangent surface does not fold back on itself).  The sheet is a strip
+of its tangent lines, beginning a little off the edge of regression; a mirror plane fitted across
+the middle of the strip (method c) turns the outer half of every tangent line back, so the sheet
+curls like one half of the yin-yang.  The tangent developable has an exact closed-form development
+(the edge of regression develops to the plane curve with the same curvature), and the mirror crease
+is planar, so the rulings run straight across it in the flat pattern.
+
+    python examples/taijitu.py OUT_DIR
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from nurbsfold import DevelopablePatch, NurbsCurve
+from nurbsfold.export.bundle import write_outputs
+from nurbsfold.methods.mirror import mirror_fold
+from nurbsfold.model import FoldedModel
+
+RADIUS = 40.0        # mm, radius of the helix
+RISE = 40.0          # mm, its rise over half a turn
+START, STOP = 0.1, 0.9   # the strip along each tangent, in units of the curve's parameter speed
+CREASE = 0.45        # where the mirror plane crosses the tangents, same units
+
+
+def edge_of_regression() -> NurbsCurve:
+    """Half a turn of a helix, as one polynomial quintic span (u in [0, 1])."""
+    t = np.linspace(0.0, 1.0, 41)
+    angle = -np.pi / 2 + np.pi * t
+    points = np.stack([RADIUS * np.cos(angle), RADIUS * np.sin(angle), RISE * t], axis=1)
+    return NurbsCurve.interpolate(t, points, 5, knots=[0.0] * 6 + [1.0] * 6)
+
+
+def tangent_strip() -> DevelopablePatch:
+    return DevelopablePatch.tangent_developable(edge_of_regression(), START, STOP, name="taijitu")
+
+
+def mirror_plane(patch: DevelopablePatch) -> tuple[np.ndarray, np.ndarray]:
+    """The plane fitted (least squares) to the strip's points at CREASE along every tangent; its
+    normal points to the outer end of the tangents (the side that is reflected)."""
+    u = np.linspace(*patch.domain, 101)
+    points = patch.points(u, np.full_like(u, (CREASE - START) / (STOP - START)))
+    origin = points.mean(axis=0)
+    normal = np.linalg.svd(points - origin)[2][2]
+    ruling = patch.rulings([np.mean(patch.domain)])[1][0][0]
+    return origin, normal * np.sign(normal @ ruling)
+
+
+def build_taijitu() -> FoldedModel:
+    patch = tangent_strip()
+    sheet = FoldedModel.from_patches([patch], name="taijitu")
+    return mirror_fold(sheet, [mirror_plane(patch)], name="taijitu")
+
+
+def ruling_misalignment(model: FoldedModel, samples: int = 33) -> float:
+    """Largest angle (rad) between the flat-pattern rulings of a crease's two panels at one u."""
+    worst = 0.0
+    for crease in model.creases:
+        u = np.linspace(*crease.domain, samples)
+        d = [p.points2d(u, np.ones_like(u)) - p.points2d(u, np.zeros_like(u)) for p in crease.panels]
+        d = [x / np.linalg.norm(x, axis=1, keepdims=True) for x in d]
+        cross = d[0][:, 0] * d[1][:, 1] - d[0][:, 1] * d[1][:, 0]
+        worst = max(worst, float(np.max(np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1))))))
+    return worst
+
+
+def main(out_dir=".") -> dict:
+    model = build_taijitu()
+    m = model.metrics()
+    assert [p.kind for p in model.patches] == ["tangent"], [p.kind for p in model.patches]
+    assert m.isometry <= 1e-12 and m.developability <= 1e-12, m
+    planarity = max(c["planarity"] for c in m.creases)
+    assert planarity <= 1e-12, planarity
+    misalignment = ruling_misalignment(model)
+    assert misalignment <= 1e-12, misalignment
+    report = write_outputs(model, out_dir, "taijitu", thickness=0.5, method="c",
+                           parameters={"radius": RADIUS, "rise": RISE, "start": START, "stop": STOP,
+                                       "crease": CREASE})
+    print(f"taijitu: {len(model.panels)} panels, {len(model.creases)} creases, isometry {m.isometry:.1e}, "
+          f"developability {m.developability:.1e}, crease planarity {planarity:.1e}, "
+          f"ruling misalignment {misalignment:.1e} rad")
+    return report
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else ".")
