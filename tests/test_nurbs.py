@@ -207,3 +207,14 @@ def test_product_knots_of_different_spaces():
     u = np.linspace(0, 1, 1001)
     prod = fit_rational(lambda t: f(t) * g(t), lambda t: np.ones(len(t)), degree, knots)
     np.testing.assert_allclose(prod(u), f(u) * g(u), rtol=0, atol=1e-12)
+
+
+def test_clockwise_arc_is_the_same_circle():
+    cw = NurbsCurve.circular_arc([0, -60, 0], 60.0, np.pi / 2, np.pi / 2 - np.pi / 3)
+    u = np.linspace(*cw.domain, 101)
+    pts = cw(u)
+    assert np.abs(np.linalg.norm(pts - [0, -60, 0], axis=1) - 60.0).max() <= 1e-12
+    np.testing.assert_allclose(pts[0], [0, 0, 0], atol=1e-12)                 # starts at 90 deg
+    end = np.pi / 2 - np.pi / 3
+    np.testing.assert_allclose(pts[-1], [60 * np.cos(end), -60 + 60 * np.sin(end), 0], atol=1e-12)
+    assert cw.length() == pytest.approx(60.0 * np.pi / 3, rel=1e-13)

@@ -15,7 +15,7 @@ from OCP.gp import gp_Pln, gp_Pnt
 
 from gmsh_reader import read_step_gmsh
 from nurbsfold import _occ
-from nurbsfold.errors import ExportError, FileFormatError
+from nurbsfold.errors import ExportError, FileFormatError, GeometryError
 from nurbsfold.nurbs import NurbsCurve
 
 R, THETA, H = 2.0, 1.2, 3.0
@@ -316,3 +316,14 @@ def test_build123d_and_cadquery_share_one_ocp():
     site = os.path.dirname(os.path.dirname(OCP.__file__))
     assert os.path.dirname(os.path.dirname(bd.__file__)) == site
     assert os.path.dirname(os.path.dirname(cq.__file__)) == site
+
+
+def test_sew_separate_components():
+    from nurbsfold import DevelopablePatch, NurbsCurve
+
+    a = DevelopablePatch.ruled(NurbsCurve.line([0, 0, 0], [1, 0, 0]), NurbsCurve.line([0, 1, 0], [1, 1, 0]))
+    b = a.transformed(np.eye(3), [5.0, 0, 0])
+    with pytest.raises(GeometryError, match="2 shells"):
+        _occ.sew([a.to_face(), b.to_face()])
+    both = _occ.sew([a.to_face(), b.to_face()], allow_many=True)
+    assert _occ.area(both) == pytest.approx(2.0, rel=1e-12)
