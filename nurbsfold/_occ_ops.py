@@ -35,17 +35,23 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
         sewing.Add(_ts(f))
     sewing.Perform()
     result = sewing.SewedShape()
-    shells = _sub_shapes(result, TopAbs_SHELL)
+    shells = [Shell(s) for s in _sub_shapes(result, TopAbs_SHELL)]
+    in_shells = sum(len(_sub_shapes(s, TopAbs_FACE)) for s in shells)
+    if in_shells < len(_sub_shapes(result, TopAbs_FACE)):
+        # faces that sewing left on their own (a component of one face) get a shell each
+        loose = _sub_shapes(result, TopAbs_FACE) if not shells else [
+            f for f in _sub_shapes(result, TopAbs_FACE)
+            if not any(f.IsSame(g) for s in shells for g in _sub_shapes(s, TopAbs_FACE))]
+        for face in loose:
+            shell, builder = TopoDS_Shell(), BRep_Builder()
+            builder.MakeShell(shell)
+            builder.Add(shell, face)
+            shells.append(Shell(shell))
     if len(shells) == 1:
-        return Shell(shells[0])
-    if not shells and len(_sub_shapes(result, TopAbs_FACE)) == 1:
-        shell, builder = TopoDS_Shell(), BRep_Builder()
-        builder.MakeShell(shell)
-        builder.Add(shell, _sub_shapes(result, TopAbs_FACE)[0])
-        return Shell(shell)
+        return shells[0]
     if allow_many and shells:
-        return compound([Shell(s) for s in shells])
-    raise GeometryError(f"sew: the faces form {len(shells)} shells, not one connected sheet")
+        return compound(shells)
+    raise GeometryError(f"sew: the faces form {len(shells)} separate pieces, not one connected sheet")
 
 
 def _apply_trsf(shape, trsf: gp_Trsf):

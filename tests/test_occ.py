@@ -323,7 +323,7 @@ def test_sew_separate_components():
 
     a = DevelopablePatch.ruled(NurbsCurve.line([0, 0, 0], [1, 0, 0]), NurbsCurve.line([0, 1, 0], [1, 1, 0]))
     b = a.transformed(np.eye(3), [5.0, 0, 0])
-    with pytest.raises(GeometryError, match="2 shells"):
+    with pytest.raises(GeometryError, match="2 separate pieces"):
         _occ.sew([a.to_face(), b.to_face()])
     both = _occ.sew([a.to_face(), b.to_face()], allow_many=True)
     assert _occ.area(both) == pytest.approx(2.0, rel=1e-12)
