@@ -44,11 +44,11 @@ def test_closed_forms_are_isometric(name):
 
 
 def test_tangent_closed_form_is_isometric():
-    # 1.4e-12 measured: this is the rounding floor of the difference gauge on this patch (the
-    # ODE path measures the same, and halving the step makes it larger, not smaller)
+    # 6.5e-13 measured (with the long step along the rulings; 1.4e-12 with a 5e-3 step, which is
+    # rounding of the gauge, not of the development)
     dev = tangent_patch().development
     assert dev.method == "tangent"
-    assert dev.isometry_error() <= 3e-12
+    assert dev.isometry_error() <= 1e-12
 
 
 def test_skew_cone_isometric_with_a_finer_gauge():
