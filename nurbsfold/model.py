@@ -63,7 +63,9 @@ class Metrics:
     """Measured accuracy of a model; lengths relative to the model size, angles in radians.
 
     ``isometry`` is the largest strain between every folded panel and its flat image (first
-    fundamental forms, :func:`nurbsfold.develop.metric_strain`); ``crease_gap`` the largest 2D
+    fundamental forms, :func:`nurbsfold.develop.metric_strain`, evaluated on the patch moved near
+    the origin to keep the gauge's rounding down, together with how far the panel's 3D motion and
+    2D placement are from rigid); ``crease_gap`` the largest 2D
     distance between the images of a crease seen from its two panels; ``crease_length`` the largest
     relative 2D/3D length mismatch of a crease; ``developability`` the largest |K|·L² over the
     B-rep faces, from OCCT's surface evaluation; ``g1`` the largest angle between the normals of
@@ -188,8 +190,7 @@ class FoldedModel:
         for panel in self.panels:
             u, du = interior_samples(panel.patch.p.breakpoints, samples)
             s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
-            # panels are linear along their rulings: a long v step costs no accuracy, only rounding
-            m.isometry = max(m.isometry, metric_strain(panel.points3d, panel.points2d, u, s, du, 0.1))
+            m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
             uu, ss = np.meshgrid(u, s, indexing="ij")
             uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
             k = _occ.gaussian_curvature(panel.face(), uv)
@@ -281,6 +282,27 @@ class FoldedModel:
 
 
 # ------------------------------------------------------------------------------- helpers
+def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) -> float:
+    """Strain between a panel's surface and its development, plus the non-rigidity of its motion
+    and placement (strain is invariant under rigid motions, so the patch is evaluated moved to
+    the origin: rounding in the difference gauge scales with the coordinates' magnitude)."""
+    patch = panel.patch
+    local = patch.transformed(np.eye(3), -patch.poles.reshape(-1, 3).mean(axis=0))
+    dev = local.development
+
+    def f3(uu, ss):
+        return local.points(uu, panel.v(uu, ss))
+
+    def f2(uu, ss):
+        return dev.points(uu, panel.v(uu, ss))
+
+    # panels are linear along their rulings: a long v step costs no accuracy, only rounding
+    strain = metric_strain(f3, f2, u, s, du, 0.1)
+    rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
+                for m in (panel.motion, panel.placement))
+    return max(strain, rigid)
+
+
 def _shift(dx: float) -> Isometry:
     return Isometry(np.eye(2), np.array([dx, 0.0]))
 

@@ -27,10 +27,10 @@ def metrics(tripod):
 
 
 def test_accuracy(tripod, metrics):
-    # The strain measure itself floors at ~2e-12 on these rational leg patches: the unfolded
-    # preliminary sheet measures the same, so the folding adds nothing measurable.
+    # the method is exact but for floating point: the folded tripod measures what its unfolded
+    # preliminary sheet measures (4e-13), within the bound
     sheet = tripod.sheet.metrics()
-    assert metrics.isometry <= max(1.2 * sheet.isometry, 1e-12) and metrics.isometry <= 5e-12
+    assert metrics.isometry <= 1e-12 and abs(metrics.isometry - sheet.isometry) <= 1e-13
     assert metrics.developability <= 1e-12 and metrics.g1 <= 1e-12 and metrics.seam_gap <= 1e-12
     assert metrics.crease_gap <= 1e-12 and metrics.crease_length <= 1e-10
 
