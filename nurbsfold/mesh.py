@@ -29,6 +29,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
 from .errors import FileFormatError, InputError
@@ -210,6 +212,80 @@ class FoldMesh:
                 raise InputError(f"{path2d}: the planar twin's faces differ from those of {path3d}")
             v2 = v2[:, :2]
         return cls(v3, faces, v2)
+
+
+# --- flattening and ordering helpers (vectorised) ---------------------------------------------
+def conformal_map(v3: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Least-squares conformal map of triangles ``(t, 3)`` to the plane (Lévy et al. 2002), two far
+    vertices pinned; exact up to a similarity on a developable mesh.  Returns ``(n, 2)``."""
+    p0, p1, p2 = (v3[tris[:, k]] for k in range(3))
+    e1, l1 = _unit_rows(p1 - p0)
+    nrm = np.cross(e1, p2 - p0)
+    e2 = np.cross(_unit_rows(nrm)[0], e1)
+    q = np.stack([np.zeros((len(tris), 2)), np.stack([l1, np.zeros_like(l1)], 1),
+                  np.stack([np.sum((p2 - p0) * e1, 1), np.sum((p2 - p0) * e2, 1)], 1)], 1)
+    area2 = q[:, 1, 0] * q[:, 2, 1] - q[:, 1, 1] * q[:, 2, 0]
+    # gradient of the hat function of corner k: perp(q[k+2] - q[k+1]) / (2A), perp(a, b) = (-b, a)
+    d = q[:, [2, 0, 1]] - q[:, [1, 2, 0]]
+    gx, gy = -d[..., 1], d[..., 0]
+    s = 1.0 / np.sqrt(area2)[:, None]
+    n, t = len(v3), len(tris)
+    rows = np.repeat(np.arange(2 * t), 6)
+    cu, cv = 2 * tris, 2 * tris + 1
+    # Cauchy–Riemann: du/dx - dv/dy = 0, du/dy + dv/dx = 0
+    cols = np.concatenate([np.concatenate([cu, cv], 1), np.concatenate([cu, cv], 1)], 1).reshape(-1)
+    vals = np.concatenate([np.concatenate([gx * s, -gy * s], 1), np.concatenate([gy * s, gx * s], 1)], 1).reshape(-1)
+    M = sp.csr_matrix((vals, (rows, cols)), shape=(2 * t, 2 * n))
+    a = int(np.argmax(np.linalg.norm(v3 - v3[0], axis=1)))
+    b = int(np.argmax(np.linalg.norm(v3 - v3[a], axis=1)))
+    pinned = np.array([2 * a, 2 * a + 1, 2 * b, 2 * b + 1])
+    values = np.array([0.0, 0.0, np.linalg.norm(v3[b] - v3[a]), 0.0])
+    free = np.setdiff1d(np.arange(2 * n), pinned)
+    Mf = M[:, free]
+    rhs = -(M[:, pinned] @ values)
+    z = np.zeros(2 * n)
+    z[pinned] = values
+    A = (Mf.T @ Mf).tocsr()
+    perm = nested_dissection(A, np.repeat(v3, 2, axis=0)[free])
+    lu = spla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                   options={"SymmetricMode": True})
+    zf = np.empty(len(free))
+    zf[perm] = lu.solve((Mf.T @ rhs)[perm])
+    z[free] = zf
+    return z.reshape(n, 2)
+
+
+def _unit_rows(v):
+    n = np.linalg.norm(v, axis=1)
+    return v / n[:, None], n
+
+
+def nested_dissection(A, pos: np.ndarray, leaf: int = 64) -> np.ndarray:
+    """Geometric nested dissection of the symmetric pattern of ``A`` (a fill-reducing order for
+    the factorisation): split the unknowns at the median of their points' widest axis, the
+    unknowns of one half coupled to the other half form the separator, ordered last."""
+    A = sp.csr_matrix(A)
+    side = np.zeros(A.shape[0], np.int8)
+    out, todo = [], [(np.arange(A.shape[0]), 0)]
+    while todo:
+        ids, depth = todo.pop()
+        if depth < 0:
+            out.append(ids)
+            continue
+        p = pos[ids]
+        axis = int(np.argmax(np.ptp(p, axis=0))) if len(ids) > leaf else 0
+        right = p[:, axis] > np.median(p[:, axis]) if len(ids) > leaf else np.zeros(len(ids), bool)
+        if not right.any() or right.all():
+            out.append(ids)
+            continue
+        side[ids[~right]], side[ids[right]] = 1, 2
+        left = ids[~right]
+        sub = A[left]
+        coupled = np.bincount(np.repeat(np.arange(len(left)), np.diff(sub.indptr)),
+                              side[sub.indices] == 2, minlength=len(left)) > 0
+        side[ids] = 0
+        todo += [(left[coupled], -1), (ids[right], depth + 1), (left[~coupled], depth + 1)]
+    return np.concatenate(out)
 
 
 # --- OBJ --------------------------------------------------------------------------------------

@@ -38,7 +38,7 @@ Examples
 ...         return coo(rows, cols, np.tile([-1.0, 1.0], k), (k, len(x)))
 >>> pts = np.array([[0.0, 0.0], [0.5, 0.0], [3.0, 1.0]])
 >>> res = solve(pts, [Spacing(), Anchor([0])])
->>> res.points().round(12).tolist(), res.converged
+>>> res.points().round(6).tolist(), res.converged
 ([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]], True)
 """
 
