@@ -1,10 +1,11 @@
-"""A tangent developable folded along a planar crease, in the spirit of Foschi's *Taijitu*.
+"""Tangent developables folded along planar creases, in the spirit of Foschi's *Taijitu*.
 
 The edge of regression is a helix-like space curve (a quintic Bézier fitted to half a turn of a
-helix: no inflection, so its tangent surface does not fold back on itself).  The sheet is a strip
+helix: no inflection, so its tangent surface does not fold back on itself).  Each sheet is a strip
 of its tangent lines, beginning a little off the edge of regression; a mirror plane fitted across
 the middle of the strip (method c) turns the outer half of every tangent line back, so the sheet
-curls like one half of the yin-yang.  The tangent developable has an exact closed-form development
+curls like one half of the yin-yang — and its twin, turned half a turn about the axis, is the
+other half (two sheets, cut side by side from one pattern).  The tangent developable has an exact closed-form development
 (the edge of regression develops to the plane curve with the same curvature), and the mirror crease
 is planar, so the rulings run straight across it in the flat pattern.
 
@@ -36,8 +37,11 @@ def edge_of_regression() -> NurbsCurve:
     return NurbsCurve.interpolate(t, points, 5, knots=[0.0] * 6 + [1.0] * 6)
 
 
-def tangent_strip() -> DevelopablePatch:
-    return DevelopablePatch.tangent_developable(edge_of_regression(), START, STOP, name="taijitu")
+def tangent_strip(name: str = "yin") -> DevelopablePatch:
+    return DevelopablePatch.tangent_developable(edge_of_regression(), START, STOP, name=name)
+
+
+HALF_TURN = np.diag([-1.0, -1.0, 1.0])      # about the z axis: the yin-yang's point symmetry
 
 
 def mirror_plane(patch: DevelopablePatch) -> tuple[np.ndarray, np.ndarray]:
@@ -52,9 +56,13 @@ def mirror_plane(patch: DevelopablePatch) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_taijitu() -> FoldedModel:
-    patch = tangent_strip()
-    sheet = FoldedModel.from_patches([patch], name="taijitu")
-    return mirror_fold(sheet, [mirror_plane(patch)], name="taijitu")
+    yin = tangent_strip("yin")
+    yang = yin.transformed(HALF_TURN)
+    yang.name = "yang"
+    model = FoldedModel.from_patches([yin, yang], name="taijitu")
+    for patch in (yin, yang):
+        model = mirror_fold(model, [mirror_plane(patch)], only=[patch.name], name="taijitu")
+    return model
 
 
 def ruling_misalignment(model: FoldedModel, samples: int = 33) -> float:
@@ -72,7 +80,8 @@ def ruling_misalignment(model: FoldedModel, samples: int = 33) -> float:
 def main(out_dir=".") -> dict:
     model = build_taijitu()
     m = model.metrics()
-    assert [p.kind for p in model.patches] == ["tangent"], [p.kind for p in model.patches]
+    assert [p.kind for p in model.patches] == ["tangent", "tangent"], [p.kind for p in model.patches]
+    assert len(model.creases) == 2
     assert m.isometry <= 1e-12 and m.developability <= 1e-12, m
     planarity = max(c["planarity"] for c in m.creases)
     assert planarity <= 1e-12, planarity

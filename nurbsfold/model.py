@@ -118,11 +118,11 @@ class FoldedModel:
         tol = 1e-7 * size
         placed: dict[int, Isometry] = {}
         seams: list[Seam] = []
-        x_shift = 0.0
+        x_shift, done = None, set()
         for root in range(len(patches)):
             if root in placed:
                 continue
-            placed[root] = _shift(x_shift)
+            placed[root] = _shift(0.0)
             queue = [root]
             while queue:
                 i = queue.pop(0)
@@ -146,10 +146,15 @@ class FoldedModel:
                     placed[j] = _align(patches[i], ui, placed[i], patches[j], uj)
                     seams.append(Seam(patches[i], end_i, patches[j], end_j))
                     queue.append(j)
-            comp = [k for k in placed if k >= root]
-            xs = np.concatenate([placed[k](patches[k].development.points(*patches[k].grid(9)[:2])).reshape(-1, 2)[:, 0]
-                                 for k in comp])
-            x_shift = float(xs.max()) + 0.1 * size
+            comp = [k for k in placed if k not in done]
+            done.update(comp)
+            # lay this component to the right of the previous ones (its own extent decides where)
+            xs = np.concatenate([placed[k](patches[k].development.points(*patches[k].grid(33)[:2]))
+                                 .reshape(-1, 2)[:, 0] for k in comp])
+            dx = x_shift - float(xs.min()) if x_shift is not None else 0.0
+            for k in comp:
+                placed[k] = placed[k].then(_shift(dx))
+            x_shift = float(xs.max()) + dx + 0.1 * size
         panels = [Panel(p, 0.0, 1.0, placement=placed[k], name=p.name or f"patch {k}")
                   for k, p in enumerate(patches)]
         return cls(panels, [], seams, name=name, tolerance=tolerance)

@@ -110,3 +110,16 @@ def test_flat_rulings_collinear_across_every_crease(written, name):
         off = np.abs(da[:, 0] * (b1 - a0)[:, 1] - da[:, 1] * (b1 - a0)[:, 0]) / size
         print(f"{name}: {crease.name}: direction {turn.max():.1e} rad, off-line {off.max():.1e}")
         assert turn.max() <= 1e-12 and off.max() <= 1e-12
+
+
+def test_separate_sheets_do_not_overlap_in_the_pattern():
+    """The taijitu's two sheets are separate components: laid side by side, never overlapping."""
+    model = _build("taijitu")
+    boxes = {}
+    for panel in model.panels:
+        u = np.linspace(*panel.domain, 65)
+        pts = np.vstack([panel.points2d(u, np.zeros_like(u)), panel.points2d(u, np.ones_like(u))])
+        lo, hi = boxes.get(panel.patch.name, (np.full(2, np.inf), np.full(2, -np.inf)))
+        boxes[panel.patch.name] = (np.minimum(lo, pts.min(0)), np.maximum(hi, pts.max(0)))
+    (lo_a, hi_a), (lo_b, hi_b) = boxes.values()
+    assert hi_a[0] < lo_b[0] or hi_b[0] < lo_a[0]
