@@ -67,14 +67,7 @@ def build_kissing_cones() -> FoldedModel:
 
 def ruling_misalignment(model: FoldedModel, samples: int = 33) -> float:
     """Largest angle (rad) between the flat-pattern rulings of a crease's two panels at one u."""
-    worst = 0.0
-    for crease in model.creases:
-        u = np.linspace(*crease.domain, samples)
-        d = [p.points2d(u, np.ones_like(u)) - p.points2d(u, np.zeros_like(u)) for p in crease.panels]
-        d = [x / np.linalg.norm(x, axis=1, keepdims=True) for x in d]
-        cross = d[0][:, 0] * d[1][:, 1] - d[0][:, 1] * d[1][:, 0]
-        worst = max(worst, float(np.max(np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1))))))
-    return worst
+    return max(float(c.ruling_angle(np.linspace(*c.domain, samples)).max()) for c in model.creases)
 
 
 def main(out_dir=".") -> dict:

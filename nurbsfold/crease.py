@@ -100,6 +100,14 @@ class Crease:
         inner = self.panels[0].points2d(u, np.full(len(u), 0.5)) - self.points2d(u)
         return float(np.sign(np.sum(t2[:, 0] * inner[:, 1] - t2[:, 1] * inner[:, 0])))
 
+    def ruling_angle(self, u) -> np.ndarray:
+        """Angle (rad) between the flat-pattern rulings of the two panels at ``u``: zero along a
+        planar crease, where the rulings run straight across it (Fuchs–Tabachnikov)."""
+        u = np.atleast_1d(np.asarray(u, float))
+        d = [p.points2d(u, np.ones_like(u)) - p.points2d(u, np.zeros_like(u)) for p in self.panels]
+        cross = d[0][:, 0] * d[1][:, 1] - d[0][:, 1] * d[1][:, 0]
+        return np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1)))
+
     @cached_property
     def assignment(self) -> str:
         """``"V"`` (valley) or ``"M"`` (mountain), from the sign of the fold angle along it."""

@@ -27,7 +27,7 @@ top triangle (``angle_1``, ``angle_2``) or a shifted apex (``apex_shift``).
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -39,6 +39,7 @@ from ..model import FoldedModel, Seam
 from ..nurbs import NurbsCurve, fit_rational
 from ..panel import IDENTITY, Panel, rigid_fit
 from ..patch import DevelopablePatch
+from .parameters import DesignParameters
 
 VARIANTS = ("basic", "plane", "straight")
 _Z = np.array([0.0, 0.0, 1.0])
@@ -46,7 +47,7 @@ _WIDTH_MARGIN = 1.6      # leg patch width relative to its G1 line (the creases 
 
 
 @dataclass(frozen=True)
-class TripodParameters:
+class TripodParameters(DesignParameters):
     """Parameters of the tripod, with defaults that give a pleasing model.
 
     ``radius`` and ``tilt`` are starting values that the ``straight`` variant solves for.
@@ -76,11 +77,10 @@ class TripodParameters:
         "angle_1": "first corner angle of the top triangle", "angle_2": "second corner angle",
     }
 
+    METHOD = "b"
+
     def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not isinstance(value, (int, float)) or not np.isfinite(value):
-                raise InputError(f"tripod parameter {f.name}: must be a finite number, got {value!r}")
+        self._check_finite()
         for name in ("size", "height", "truncation", "radius", "leg_angle", "angle_1", "angle_2"):
             if getattr(self, name) <= 0:
                 raise InputError(f"tripod parameter {name}: must be positive, got {getattr(self, name)}")
@@ -93,17 +93,6 @@ class TripodParameters:
             raise InputError(f"tripod parameter tilt: must be in (-60, 80) deg, got {self.tilt}")
         if self.apex_height < 0:
             raise InputError(f"tripod parameter apex_height: must be >= 0, got {self.apex_height}")
-
-    @classmethod
-    def with_overrides(cls, overrides: dict) -> "TripodParameters":
-        names = {f.name for f in fields(cls)}
-        for key in overrides:
-            if key not in names:
-                raise InputError(f"tripod parameter {key!r}: unknown (known: {', '.join(sorted(names))})")
-        return replace(cls(), **overrides)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 @dataclass

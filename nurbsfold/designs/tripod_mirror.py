@@ -23,7 +23,7 @@ curves — which lie on the cylinders and are not planar — to be mirrored into
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -34,6 +34,7 @@ from ..model import FoldedModel, Seam
 from ..nurbs import Integral, NurbsCurve, split_curve
 from ..panel import IDENTITY, Panel, SplineCut, rigid_fit
 from ..patch import DevelopablePatch
+from .parameters import DesignParameters
 from .tripod import TripodParameters, _layout, _leg_directrix, _place_flat, _unit
 
 VARIANTS = ("basic",)
@@ -47,7 +48,7 @@ _Z = np.array([0.0, 0.0, 1.0])
 
 
 @dataclass(frozen=True)
-class MirrorTripodParameters:
+class MirrorTripodParameters(DesignParameters):
     """Parameters of the tripod by method (c), with defaults that give a pleasing model."""
 
     size: float = 160.0          # mm: side length of the sheet's triangle
@@ -67,11 +68,12 @@ class MirrorTripodParameters:
             "tilt": "tilt of each mirror plane from the vertical, about its axis",
             "reach": "fraction of a leg's boundary where its crease meets it (0..1)"}
 
+    METHOD = "c"
+
     def __post_init__(self):
+        self._check_finite()
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, (int, float)) or not np.isfinite(value):
-                raise InputError(f"tripod parameter {f.name}: must be a finite number, got {value!r}")
             if value <= 0:
                 raise InputError(f"tripod parameter {f.name}: must be positive, got {value}")
         if not self.reach < 1:
@@ -80,18 +82,6 @@ class MirrorTripodParameters:
             raise InputError(f"tripod parameter tilt: must be in (0, 90) deg, got {self.tilt}")
         if not self.leg_angle <= 90:
             raise InputError(f"tripod parameter leg_angle: must be in (0, 90] deg, got {self.leg_angle}")
-
-    @classmethod
-    def with_overrides(cls, overrides: dict) -> "MirrorTripodParameters":
-        names = {f.name for f in fields(cls)}
-        for key in overrides:
-            if key not in names:
-                raise InputError(f"tripod parameter {key!r}: unknown for method c "
-                                 f"(known: {', '.join(sorted(names))})")
-        return replace(cls(), **overrides)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
     def _as_b(self) -> TripodParameters:
         return TripodParameters(size=self.size, height=self.height, truncation=self.truncation,
