@@ -147,6 +147,11 @@ class DevelopablePatch:
 
         name = kw.pop("name", "face")
         data = _occ.face_surface_data(face)
+        if not data["natural_bounds_match"]:
+            raise InputError(
+                f"{name}: the face is trimmed by curves other than its parameter rectangle; "
+                "nurbsfold reads patches bounded by their two boundary curves and end rulings "
+                "(untrim or split the face first)")
         poles, weights = np.asarray(data["poles"]), data["weights"]
         ku, kv, du, dv = data["knots_u"], data["knots_v"], data["degree_u"], data["degree_v"]
         if dv == 1 and poles.shape[1] == 2:

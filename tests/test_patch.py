@@ -236,3 +236,12 @@ def test_ode_path_on_the_tangent_developable_agrees_with_its_closed_form():
     patch = tangent_patch()
     assert develop(patch).method == "tangent"
     assert develop(patch, "ode").isometry_error() <= 1e-10
+
+
+def test_trimmed_face_is_refused():
+    """A disc cut out of a plane is not a patch bounded by its parameter rectangle."""
+    import build123d as bd
+
+    disc = bd.Circle(10.0).faces()[0]
+    with pytest.raises(InputError, match="trimmed"):
+        DevelopablePatch.from_face(disc)
