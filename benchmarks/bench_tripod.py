@@ -46,6 +46,10 @@ def rebuild(repeat: int) -> None:
     for variant in T.VARIANTS:
         t = _median_time(lambda i: T.build_tripod(variant, replace(par, height=par.height + 0.01 * i)), repeat)
         print(f"{variant:10s} {t * 1e3:8.1f} {t / 0.020:15.1f} {t / base:11.1f}")
+    previous = T.build_tripod("straight", par)
+    t = _median_time(lambda i: T.build_tripod("straight", replace(par, height=par.height + 0.01 * (i + 1)),
+                                              start=previous), repeat)
+    print(f"{'straight, warm start':10s} {t * 1e3:8.1f} {t / 0.020:15.1f} {t / base:11.1f}")
 
 
 def export() -> None:

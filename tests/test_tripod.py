@@ -252,3 +252,11 @@ def test_cli_unknown_variant(tmp_path, capsys):
     assert info.value.code == 2
     assert len(err.strip().splitlines()) == 1 and "invalid choice: 'nosuch'" in err
     assert not out.exists()
+
+
+def test_warm_start_gives_the_same_straight_tripod(tripods):
+    """Seeding the closure solve with a previous solution changes nothing but the time."""
+    first = tripods["straight"][0]
+    again = build_tripod("straight", first.parameters, start=first)
+    assert np.abs(again.radii - first.radii).max() <= 1e-9 * first.parameters.size
+    assert np.abs(again.tilts - first.tilts).max() <= 1e-9 and again.closure <= 1e-10

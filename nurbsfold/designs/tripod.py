@@ -266,8 +266,9 @@ def _closure(lay, par, radii, tilts):
     return np.array(res)
 
 
-def _solve_straight(lay, par):
-    x0 = np.r_[np.full(3, par.radius), np.full(3, par.tilt)]
+def _solve_straight(lay, par, start=None):
+    x0 = np.r_[np.full(3, par.radius), np.full(3, par.tilt)] if start is None else \
+        np.r_[start.radii, start.tilts]
 
     def f(x):
         try:
@@ -290,8 +291,11 @@ def _solve_straight(lay, par):
 
 # ------------------------------------------------------------------------------- build
 def build_tripod(variant: str = "straight", parameters: TripodParameters | None = None,
-                 **overrides) -> Tripod:
+                 start: "Tripod | None" = None, **overrides) -> Tripod:
     """Build the tripod by method (b).
+
+    ``start`` (a previously built tripod) seeds the ``straight`` variant's closure solve with its
+    solved radii and tilts — the interactive case, rebuilding after a small parameter change.
 
     Examples
     --------
@@ -310,7 +314,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
                          f"height {par.height} mm")
     lay = _layout(par)
     if variant == "straight":
-        radii, tilts, closure = _solve_straight(lay, par)
+        radii, tilts, closure = _solve_straight(lay, par, start)
     else:
         radii, tilts, closure = np.full(3, par.radius), np.full(3, par.tilt), 0.0
     legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
