@@ -65,11 +65,6 @@ def build_kissing_cones() -> FoldedModel:
     return mirror_fold(sheet, mirror_planes(), name="kissing-cones")
 
 
-def ruling_misalignment(model: FoldedModel, samples: int = 33) -> float:
-    """Largest angle (rad) between the flat-pattern rulings of a crease's two panels at one u."""
-    return max(float(c.ruling_angle(np.linspace(*c.domain, samples)).max()) for c in model.creases)
-
-
 def main(out_dir=".") -> dict:
     model = build_kissing_cones()
     m = model.metrics()
@@ -78,7 +73,7 @@ def main(out_dir=".") -> dict:
     assert m.isometry <= 1e-12 and m.developability <= 1e-12, m
     planarity = max(c["planarity"] for c in m.creases)
     assert planarity <= 1e-12, planarity
-    misalignment = ruling_misalignment(model)
+    misalignment = max(c["ruling_angle_rad"] for c in m.creases)
     assert misalignment <= 1e-12, misalignment
     report = write_outputs(model, out_dir, "kissing-cones", thickness=0.5, method="c",
                            parameters={"radius": RADIUS, "sweep_rad": SWEEP, "apex": APEX, "height": HEIGHT,

@@ -213,6 +213,7 @@ class FoldedModel:
             m.creases.append({
                 "name": crease.name, "assignment": crease.assignment, "length_3d": l3,
                 "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
+                "ruling_angle_rad": float(crease.ruling_angle(u).max()),
                 "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
             })
         t = np.linspace(0.0, 1.0, 9)

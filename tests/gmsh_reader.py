@@ -6,7 +6,24 @@ the STEP tests meaningful.
 
 from __future__ import annotations
 
+import contextlib
+
 import gmsh
+
+
+@contextlib.contextmanager
+def _opened(path, name: str):
+    """gmsh with the STEP file at ``path`` imported (loose faces kept next to solids)."""
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add(name)
+        # highestDimOnly=False: keep loose faces next to solids (the default drops them)
+        gmsh.model.occ.importShapes(str(path), highestDimOnly=False)
+        gmsh.model.occ.synchronize()
+        yield
+    finally:
+        gmsh.finalize()
 
 
 def read_step_gmsh(path) -> dict:
@@ -17,17 +34,9 @@ def read_step_gmsh(path) -> dict:
     dict
         ``volumes`` (one per solid), ``areas`` (one per face), ``n_faces``, ``n_solids``.
     """
-    gmsh.initialize()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("read_step")
-        # highestDimOnly=False: keep loose faces next to solids (the default drops them)
-        gmsh.model.occ.importShapes(str(path), highestDimOnly=False)
-        gmsh.model.occ.synchronize()
+    with _opened(path, "read_step"):
         volumes = [gmsh.model.occ.getMass(3, tag) for _, tag in gmsh.model.getEntities(3)]
         areas = [gmsh.model.occ.getMass(2, tag) for _, tag in gmsh.model.getEntities(2)]
-    finally:
-        gmsh.finalize()
     return dict(volumes=volumes, areas=areas, n_faces=len(areas), n_solids=len(volumes))
 
 
@@ -44,12 +53,7 @@ def panel_areas_gmsh(path, panels, order: int = 24) -> list[float]:
     import numpy as np
 
     x, w = np.polynomial.legendre.leggauss(order)
-    gmsh.initialize()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("areas")
-        gmsh.model.occ.importShapes(str(path), highestDimOnly=False)
-        gmsh.model.occ.synchronize()
+    with _opened(path, "areas"):
         tags = [tag for _, tag in gmsh.model.getEntities(2)]
         out = []
         for panel in panels:
@@ -70,6 +74,4 @@ def panel_areas_gmsh(path, panels, order: int = 24) -> list[float]:
                 jac = np.linalg.norm(np.cross(d[:, :3], d[:, 3:]), axis=1)
                 total += wi * (b - a) / 2 * float(np.dot(w, jac))
             out.append(total)
-    finally:
-        gmsh.finalize()
     return out
