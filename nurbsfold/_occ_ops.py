@@ -1,4 +1,5 @@
-"""OCCT operations on shapes for nurbsfold: sewing, moving, splitting, offsetting, fusing, solids.
+"""OCCT operations on shapes for nurbsfold: sewing, moving, splitting, offsetting, fusing, solids,
+planar polygon faces and prisms.
 
 Part of the OCP boundary with :mod:`nurbsfold._occ` (which re-exports every function here).
 """
@@ -9,11 +10,12 @@ import numpy as np
 from build123d import Face, Shape, Shell, Solid
 from OCP.BRep import BRep_Builder
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse, BRepAlgoAPI_Splitter
-from OCP.BRepBuilderAPI import (BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_Sewing,
-                                BRepBuilderAPI_Transform)
+from OCP.BRepBuilderAPI import (BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon,
+                                BRepBuilderAPI_Sewing, BRepBuilderAPI_Transform)
 from OCP.BRepOffset import BRepOffset_MakeOffset, BRepOffset_Skin
+from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
 from OCP.GeomAbs import GeomAbs_Arc
-from OCP.gp import gp_Ax2, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf
+from OCP.gp import gp_Ax2, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
 from OCP.TopoDS import TopoDS_Shell
 
@@ -187,4 +189,64 @@ def solid_from_faces(faces, tolerance: float = 1e-6) -> Solid:
     if len(solids) != 1 or not is_valid(solids[0]) or volume(solids[0]) <= 0:
         report = _check_report(solids[0]) if solids else "no solid"
         raise ExportError(f"solid: the closed skin is not a valid solid ({report})")
+    return Solid(solids[0])
+
+
+def polygon_face(points) -> Face:
+    """The planar face bounded by the closed polygon through ``points``.
+
+    Parameters
+    ----------
+    points : (k, 3) array_like
+        The corners in order, k >= 3, the closing edge implied; the face normal follows the
+        right-hand rule of that order.
+
+    Returns
+    -------
+    build123d.Face
+        A face on a plane (BRepBuilderAPI_MakePolygon + BRepBuilderAPI_MakeFace, planes only).
+
+    Raises
+    ------
+    InputError
+        If ``points`` is not a (k, 3) array with k >= 3.
+    GeometryError
+        If OCCT cannot make the face: the corners are not coplanar to about OCCT's tolerance
+        (1e-7 mm), or the polygon is degenerate.
+    """
+    p = np.asarray(points, float)
+    if p.ndim != 2 or p.shape[1] != 3 or len(p) < 3:
+        raise InputError(f"polygon_face: expected (k, 3) corners with k >= 3, got shape {p.shape}")
+    poly = BRepBuilderAPI_MakePolygon()
+    for x, y, z in p.tolist():
+        poly.Add(gp_Pnt(x, y, z))
+    poly.Close()
+    if not poly.IsDone():
+        raise GeometryError(f"polygon_face: OCCT could not make a polygon of {len(p)} corners "
+                            "(coincident corners?)")
+    maker = BRepBuilderAPI_MakeFace(poly.Wire(), True)
+    if not maker.IsDone():
+        raise GeometryError(f"polygon_face: the {len(p)} corners do not bound a planar face "
+                            f"({str(maker.Error()).split('_')[-1]})")
+    return Face(maker.Face())
+
+
+def prism(face, vector) -> Solid:
+    """The solid swept by a planar ``face`` translated along ``vector`` (BRepPrimAPI_MakePrism).
+
+    Raises
+    ------
+    ExportError
+        If OCCT fails or the prism is not a valid solid of positive volume (BRepCheck).
+    """
+    v = np.asarray(vector, float)
+    if v.shape != (3,) or not np.linalg.norm(v) > 0:
+        raise InputError(f"prism: expected a non-zero 3D vector, got {vector!r}")
+    maker = BRepPrimAPI_MakePrism(_ts(face), gp_Vec(*v.tolist()), True)
+    if not maker.IsDone():
+        raise ExportError("prism: OCCT could not sweep the face")
+    solids = _sub_shapes(maker.Shape(), TopAbs_SOLID)
+    if len(solids) != 1 or not is_valid(solids[0]) or volume(solids[0]) <= 0:
+        report = _check_report(solids[0]) if solids else f"{len(solids)} solids"
+        raise ExportError(f"prism: the swept face is not one valid solid ({report})")
     return Solid(solids[0])

@@ -61,13 +61,16 @@ def curve_bounds(curve: NurbsCurve) -> tuple[np.ndarray, np.ndarray]:
 
     Dense sampling locates each extreme; a bounded scalar minimisation between the neighbouring
     samples then refines it (to ~1e-10 of the parameter range), so the box is tight also for
-    large arcs.
+    large arcs.  A degree-1 curve is the polyline through its poles: its box is theirs, exactly.
 
     Returns
     -------
     (numpy.ndarray, numpy.ndarray)
         ``lo`` and ``hi``, each of shape ``(dim,)``.
     """
+    if curve.degree == 1:
+        poles = np.asarray(curve.poles, dtype=float)
+        return poles.min(axis=0), poles.max(axis=0)
     u = _dense_parameters(curve, _BOUNDS_SAMPLES_PER_SPAN)
     pts = curve(u)
     lo, hi = pts.min(axis=0), pts.max(axis=0)

@@ -31,6 +31,26 @@ def _preview_data(model, samples: int = 33):
     return panels, creases
 
 
+def report_header(name: str, method: str, parameters: dict | None) -> dict:
+    """The first entries of every JSON report: name, method, versions, parameters."""
+    return {"name": name, "method": method, "nurbsfold": __version__,
+            "python": platform.python_version(), "parameters": parameters or {}}
+
+
+def timed_steps(timings: dict, progress=None):
+    """A ``step(label, fn)`` that calls ``progress(label)``, runs ``fn()``, stores its wall time
+    in ``timings[label]`` (seconds) and returns its result."""
+    def step(label, fn):
+        if progress:
+            progress(label)
+        t0 = time.perf_counter()
+        out = fn()
+        timings[label] = time.perf_counter() - t0
+        return out
+
+    return step
+
+
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
                   progress=None) -> dict:
@@ -40,17 +60,9 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     ``out_dir`` only if all of them were written; a failure leaves the folder as it was.
     """
     timings = dict(timings or {})
-    report: dict = {"name": name, "method": method, "nurbsfold": __version__,
-                    "python": platform.python_version(), "parameters": parameters or {}}
+    report = report_header(name, method, parameters)
+    step = timed_steps(timings, progress)
     with atomic_bundle(out_dir) as stage:
-        def step(label, fn):
-            if progress:
-                progress(label)
-            t0 = time.perf_counter()
-            out = fn()
-            timings[label] = time.perf_counter() - t0
-            return out
-
         shell = step("shell", model.shell)
         solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
         step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
@@ -62,17 +74,36 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
                                           title=f"{name} ({method})" if method else name))
         metrics = step("metrics", model.metrics)
         report["metrics"] = metrics.as_dict()
-        report["solid"] = {"thickness_mm": thickness, "construction": solid.how,
-                           "solids": solid.solids, "volume_mm3": solid.volume}
+        report["solid"] = solid_report(solid, thickness)
         report["model"] = {"panels": len(model.panels), "creases": len(model.creases),
                            "seams": len(model.seams), "size_mm": model.size,
                            "patch_kinds": sorted({p.kind for p in model.patches})}
         report["timings_s"] = timings
         report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
-        with atomic_write(stage / f"{name}.json") as fh:
-            json.dump(report, fh, indent=2, sort_keys=True, default=float)
-            fh.write("\n")
+        write_report(report, stage / f"{name}.json")
     return report
+
+
+def solid_report(solid, thickness: float) -> dict:
+    """The ``solid`` entry of a report, from a :class:`~nurbsfold.export.step.SheetSolid`."""
+    return {"thickness_mm": thickness, "construction": solid.how,
+            "solids": solid.solids, "volume_mm3": solid.volume}
+
+
+def _json_default(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.integer):
+        return int(value)
+    return float(value)
+
+
+def write_report(report: dict, path) -> Path:
+    """Write a JSON report (sorted keys, indented; numpy arrays and scalars as JSON), atomically."""
+    with atomic_write(path) as fh:
+        json.dump(report, fh, indent=2, sort_keys=True, default=_json_default)
+        fh.write("\n")
+    return Path(path)
 
 
 def output_paths(out_dir, name: str) -> list[Path]:

@@ -2,13 +2,15 @@
 
 The drawing is DXF R2010 in millimetres (``$INSUNITS = 4``, metric linetypes).  Curves keep
 their exact NURBS definition: a two-pole degree-1 curve becomes a ``LINE``, a longer degree-1
-curve an ``LWPOLYLINE`` (the same point set, exactly), every other curve a ``SPLINE`` whose
+curve an ``LWPOLYLINE`` (the same point set, exactly; closed when its last pole repeats its
+first, e.g. a mesh outline loop), every other curve a ``SPLINE`` whose
 degree, knots, control points and weights are those of the :class:`~nurbsfold.nurbs.NurbsCurve`
 unchanged (2D poles at ``z = 0``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import io
 from pathlib import Path
 
@@ -45,6 +47,8 @@ def _add_curve(msp, curve: NurbsCurve, layer: str) -> None:
     if curve.degree == 1:
         if len(poles) == 2:
             msp.add_line(tuple(poles[0]), tuple(poles[1]), dxfattribs=attribs)
+        elif len(poles) > 3 and np.array_equal(poles[0], poles[-1]):
+            msp.add_lwpolyline([tuple(p) for p in poles[:-1]], format="xy", close=True, dxfattribs=attribs)
         else:
             msp.add_lwpolyline([tuple(p) for p in poles], format="xy", dxfattribs=attribs)
         return
@@ -94,7 +98,19 @@ def build_dxf(pattern: FlatPattern, *, rulings: bool = True):
     return doc
 
 
-def write_dxf(pattern: FlatPattern, path, *, rulings: bool = True) -> Path:
+@contextlib.contextmanager
+def _fixed_metadata(on: bool):
+    """While active (and ``on``), ezdxf writes fixed metadata: dates 2000-01-01, constant GUIDs
+    and marker strings instead of time stamps, so the same drawing gives the same bytes."""
+    previous = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = bool(on) or previous
+    try:
+        yield
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = previous
+
+
+def write_dxf(pattern: FlatPattern, path, *, rulings: bool = True, deterministic: bool = False) -> Path:
     """Write ``pattern`` as a DXF R2010 file in mm, atomically.
 
     Parameters
@@ -105,6 +121,10 @@ def write_dxf(pattern: FlatPattern, path, *, rulings: bool = True) -> Path:
         The output file.
     rulings:
         Include the ``RULINGS`` layer (grey, colour 8) and its curves.
+    deterministic:
+        Write fixed metadata instead of the current time and random GUIDs (``$TDCREATE``,
+        ``$TDUPDATE``, ``$VERSIONGUID``, ``$FINGERPRINTGUID``, ezdxf's marker), so that the same
+        pattern gives the same bytes.
 
     Returns
     -------
@@ -116,9 +136,10 @@ def write_dxf(pattern: FlatPattern, path, *, rulings: bool = True) -> Path:
     ExportError
         If the file cannot be written.
     """
-    doc = build_dxf(pattern, rulings=rulings)
     buffer = io.StringIO()
-    doc.write(buffer)
+    with _fixed_metadata(deterministic):      # ezdxf stamps the document when created and written
+        build_dxf(pattern, rulings=rulings).write(buffer)
+    text = buffer.getvalue()
     with atomic_write(path, "w") as fh:
-        fh.write(buffer.getvalue())
+        fh.write(text)
     return Path(path)

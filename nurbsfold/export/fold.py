@@ -241,28 +241,62 @@ def fold_dict(model, *, rulings_per_panel: int | None = None) -> dict:
         creases2d.append({**entry, "curve": _curve(crease.curve2d)})
         creases3d.append({**entry, "curve": _curve(crease.curve3d)})
 
+    return fold_document(model.name, v2, v3, faces, edges, assignment, angle,
+                         pattern_extra={"nurbsfold:creases": creases2d},
+                         folded_extra={"nurbsfold:creases": creases3d})
+
+
+def fold_document(title: str, vertices2d, vertices3d, faces, edges, assignment, angles, *,
+                  pattern_extra: dict | None = None, folded_extra: dict | None = None) -> dict:
+    """A two-frame FOLD 1.2 object: the crease pattern (key frame) and the folded form.
+
+    Parameters
+    ----------
+    title : str
+        ``file_title``.
+    vertices2d : (V, 2) array_like
+        The crease pattern's ``vertices_coords`` (mm).
+    vertices3d : (V, 3) array_like
+        The folded form's ``vertices_coords`` (mm), same vertex order.
+    faces : list of lists of int
+        ``faces_vertices``, counter-clockwise in 2D.
+    edges : (E, 2) array_like of int
+        ``edges_vertices``.
+    assignment : sequence of str
+        ``edges_assignment`` (``"B"``, ``"M"``, ``"V"``, ``"F"`` ...), one per edge.
+    angles : (E,) array_like
+        ``edges_foldAngle`` in degrees (valley > 0).
+    pattern_extra, folded_extra : dict, optional
+        Further (namespaced) properties of the key frame, written after ``edges_foldAngle``,
+        and of the folded frame, written after its ``vertices_coords``.
+
+    Returns
+    -------
+    dict
+        JSON-ready; the folded frame has ``frame_parent 0`` and ``frame_inherit true``.
+    """
     return {
         "file_spec": 1.2,
         "file_creator": "nurbsfold",
-        "file_title": model.name,
+        "file_title": title,
         "file_classes": ["singleModel"],
         "frame_classes": ["creasePattern"],
         "frame_attributes": ["2D"],
         "frame_unit": "mm",
-        "vertices_coords": _float_list(v2),
-        "faces_vertices": faces,
-        "edges_vertices": edges,
-        "edges_assignment": assignment,
-        "edges_foldAngle": _float_list(angle),
-        "nurbsfold:creases": creases2d,
+        "vertices_coords": _float_list(vertices2d),
+        "faces_vertices": [[int(v) for v in f] for f in faces],
+        "edges_vertices": np.asarray(edges, dtype=int).reshape(-1, 2).tolist(),
+        "edges_assignment": [str(a) for a in assignment],
+        "edges_foldAngle": _float_list(angles),
+        **(pattern_extra or {}),
         "file_frames": [{
             "frame_classes": ["foldedForm"],
             "frame_attributes": ["3D"],
             "frame_unit": "mm",
             "frame_parent": 0,
             "frame_inherit": True,
-            "vertices_coords": _float_list(v3),
-            "nurbsfold:creases": creases3d,
+            "vertices_coords": _float_list(vertices3d),
+            **(folded_extra or {}),
         }],
     }
 
@@ -302,7 +336,24 @@ def write_fold(model, path, *, rulings_per_panel: int | None = None) -> Path:
     ExportError
         If the file cannot be written.
     """
-    text = _dumps(fold_dict(model, rulings_per_panel=rulings_per_panel)) + "\n"
+    return write_fold_document(fold_dict(model, rulings_per_panel=rulings_per_panel), path)
+
+
+def fold_text(data: dict) -> str:
+    """The text of a FOLD object: one key per line, lists of lists one item per line, floats in
+    full ``repr``; deterministic (same object, same text)."""
+    return _dumps(data) + "\n"
+
+
+def write_fold_document(data: dict, path) -> Path:
+    """Write a FOLD object (e.g. from :func:`fold_document`) to ``path``, atomically.
+
+    Raises
+    ------
+    ExportError
+        If the file cannot be written.
+    """
+    text = fold_text(data)
     with atomic_write(path, "w") as fh:
         fh.write(text)
     return Path(path)

@@ -51,8 +51,33 @@ def _facecolors(g: np.ndarray) -> np.ndarray:
     return np.concatenate([rgb, np.ones(rgb.shape[:2] + (1,))], axis=2)
 
 
-def _draw_folded(ax, panels, creases) -> None:
+def _facet_colors(facets: list) -> np.ndarray:
+    """The same two-sided Lambert shading for planar polygons (Newell normals)."""
+    n = np.array([np.cross(f, np.roll(f, -1, axis=0)).sum(axis=0) for f in facets]).reshape(-1, 3)
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
+    rgb = np.clip((0.6 + 0.4 * np.abs(n @ _LIGHT))[:, None] * _PAPER, 0, 1)
+    return np.concatenate([rgb, np.ones((len(rgb), 1))], axis=1)
+
+
+def _check_facets(facets) -> list:
+    out = []
+    for i, f in enumerate(facets):
+        p = np.asarray(f, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 3 or len(p) < 3:
+            raise InputError(f"facets[{i}]: expected a (k, 3) polygon with k >= 3, got shape {p.shape}")
+        out.append(p)
+    return out
+
+
+def _draw_folded(ax, panels, creases, facets=()) -> None:
     pts = []
+    if len(facets):
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        ax.add_collection3d(Poly3DCollection(facets, facecolors=_facet_colors(facets), linewidths=0.2,
+                                             edgecolors=(0.5, 0.45, 0.35, 0.3)))
+        pts += facets
     for g in panels:
         ax.plot_surface(g[..., 0], g[..., 1], g[..., 2], facecolors=_facecolors(g), shade=False,
                         rstride=1, cstride=1, linewidth=0.2, edgecolor=(0.5, 0.45, 0.35, 0.3),
@@ -98,12 +123,12 @@ def _draw_flat(ax, pattern: FlatPattern) -> None:
         ax.legend(loc="best", fontsize="small")
 
 
-def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "") -> bytes:
+def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "", *, facets=()) -> bytes:
     """Render the preview PNG into memory.
 
     Parameters
     ----------
-    pattern, panels_3d, creases_3d, title:
+    pattern, panels_3d, creases_3d, title, facets:
         As for :func:`write_preview`.
 
     Returns
@@ -115,10 +140,11 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "")
     from matplotlib.figure import Figure
 
     panels = [_check_grid(i, g) for i, g in enumerate(panels_3d)]
+    polygons = _check_facets(facets)
     fig = Figure(figsize=_SIZE, dpi=_DPI)
     FigureCanvasAgg(fig)
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    _draw_folded(ax3, panels, list(creases_3d))
+    _draw_folded(ax3, panels, list(creases_3d), polygons)
     _draw_flat(fig.add_subplot(1, 2, 2), pattern)
     if title:
         fig.suptitle(title)
@@ -128,7 +154,8 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "")
     return buffer.getvalue()
 
 
-def write_preview(path, pattern: FlatPattern, panels_3d, creases_3d, title: str = "") -> Path:
+def write_preview(path, pattern: FlatPattern, panels_3d, creases_3d, title: str = "", *,
+                  facets=()) -> Path:
     """Write a PNG with the folded 3D view beside the flat pattern, atomically.
 
     Parameters
@@ -144,6 +171,9 @@ def write_preview(path, pattern: FlatPattern, panels_3d, creases_3d, title: str 
         ``"VALLEY"`` blue.
     title:
         Figure title (optional).
+    facets:
+        Folded planar polygons, each a ``(k, 3)`` array (a mesh's faces), drawn shaded like the
+        panels; use with or instead of ``panels_3d``.
 
     Returns
     -------
@@ -153,11 +183,11 @@ def write_preview(path, pattern: FlatPattern, panels_3d, creases_3d, title: str 
     Raises
     ------
     InputError
-        If a grid or polyline has the wrong shape or a layer is unknown.
+        If a grid, polygon or polyline has the wrong shape or a layer is unknown.
     ExportError
         If the file cannot be written.
     """
-    data = render_preview(pattern, panels_3d, creases_3d, title)
+    data = render_preview(pattern, panels_3d, creases_3d, title, facets=facets)
     with atomic_write(path, "wb") as fh:
         fh.write(data)
     return Path(path)

@@ -27,12 +27,17 @@ class SheetSolid:
     solids: int
 
 
+def check_thickness(thickness) -> None:
+    """Raise :class:`InputError` unless ``thickness`` is a non-zero number of mm (not NaN)."""
+    if not (isinstance(thickness, (int, float)) and thickness == thickness) or thickness == 0:
+        raise InputError(f"thickness: must be a non-zero number of mm, got {thickness!r}")
+
+
 def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
     """Thicken ``model``'s sheet into valid solids, one per panel (:func:`panel_solid`), written
     as one compound; with ``fuse=True`` they are fused into one solid where OCCT's boolean manages
     it (which takes minutes on a model like the tripod: 18 panels, 300 s here)."""
-    if not (isinstance(thickness, (int, float)) and thickness == thickness) or thickness == 0:
-        raise InputError(f"thickness: must be a non-zero number of mm, got {thickness!r}")
+    check_thickness(thickness)
     parts = [panel_solid(panel, thickness) for panel in model.panels]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
