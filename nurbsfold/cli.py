@@ -52,14 +52,22 @@ def _plane(text: str, index: int):
     return values[:3], values[3:]
 
 
-def _thickness(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a positive number of mm, got {text!r}")
-    return value
+def _number(kind, accept, rule: str):
+    """An argparse type: ``kind(text)`` that ``accept`` takes, else the ``rule`` it breaks."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not {'a whole number' if kind is int else 'a number'}: {text!r}") from None
+        if not (math.isfinite(value) and accept(value)):
+            raise argparse.ArgumentTypeError(f"must be {rule}, got {text!r}")
+        return value
+    return parse
+
+
+_thickness = _number(float, lambda v: v > 0, "a positive number of mm")
+_count = _number(int, lambda v: v >= 2, "2 or more")
+_distance = _number(float, lambda v: v >= 0, "a distance >= 0 mm")
 
 
 def cmd_mirror(args) -> int:
@@ -99,9 +107,63 @@ def _overrides(pairs, parameters_class) -> dict:
     return out
 
 
+class _SolveProgress:
+    """Solver iterations on one line of stderr: ``equalize: iteration k, residual r``."""
+
+    def __init__(self, quiet: bool):
+        self.quiet, self.tty = quiet, sys.stderr.isatty()
+
+    def __call__(self, step: str, iteration: int, residual: float):
+        if self.quiet:
+            return
+        line = f"{step}: iteration {iteration}, largest residual {residual:.2e}"
+        sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
+        sys.stderr.flush()
+
+
+def cmd_tripod_a(args) -> int:
+    from .designs.tripod import TripodParameters
+    from .designs.tripod_isometry import DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod, solve_report
+    from .export.mesh_outputs import MESH_STEPS, write_mesh_outputs
+    from .methods.strip_fit import fit_strips
+
+    if args.fuse:
+        raise InputError("--fuse applies to --method b and c (method a writes one prism per mesh face)")
+    args.resolution = args.resolution or DEFAULT_RESOLUTION
+    args.guess = DEFAULT_GUESS if args.guess is None else args.guess
+    variant = args.variant or "straight"
+    params = TripodParameters.with_overrides(_overrides(args.set, TripodParameters))
+    tri = build_isometry_tripod(variant, params, resolution=args.resolution, guess=args.guess,
+                                method=args.solver, progress=_SolveProgress(args.quiet))
+    if not args.quiet and sys.stderr.isatty():
+        sys.stderr.write("\n")
+    t0 = time.perf_counter()
+    fit = fit_strips(tri.mesh_model)
+    name = f"tripod-a-{variant}"
+    progress = _Progress(MESH_STEPS, args.quiet)
+    report = write_mesh_outputs(
+        tri.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
+        parameters={"variant": variant, **params.as_dict(), "resolution": args.resolution,
+                    "guess_mm": args.guess, "solver": args.solver},
+        timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
+        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()})
+    progress.done()
+    m = report["metrics"]
+    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
+          f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
+          f"({args.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
+          f"{fit.facet_distance:.1e}")
+    print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")
+    return 0
+
+
 def cmd_tripod(args) -> int:
     from .export.bundle import write_outputs
 
+    if args.method == "a":
+        return cmd_tripod_a(args)
+    if args.resolution is not None or args.solver != "newton" or args.guess is not None:
+        raise InputError("--resolution, --solver and --guess apply to --method a only")
     if args.method == "b":
         from .designs.tripod import TripodParameters, build_tripod
 
@@ -188,9 +250,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Build the curved-folded tripod (three curved creases around a triangular "
                     "top) and write tripod-METHOD-VARIANT.step, -surface.step, .dxf, .svg, .fold, "
                     ".png and .json into the output folder.")
-    tripod.add_argument("--method", choices=["b", "c"], default="b",
-                        help="design method: b = constructive crease per ruling (default), "
-                             "c = mirror reflection")
+    tripod.add_argument("--method", choices=["a", "b", "c"], default="b",
+                        help="design method: a = isometry enforcement on a guessed ruling mesh, "
+                             "b = constructive crease per ruling (default), c = mirror reflection")
     tripod.add_argument("--variant", choices=["basic", "plane", "straight"], default=None,
                         help="basic; plane: boundary on the ground; straight: the sheet is a "
                              "triangle (default for b; c allows basic only, its default)")
@@ -202,6 +264,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help="fuse the panel solids into one solid (slow: minutes)")
     tripod.add_argument("-o", "--output", default="out", metavar="DIR",
                         help="output folder (default: out)")
+    tripod.add_argument("--resolution", type=_count, default=None, metavar="N",
+                        help="method a: strips per curved panel (default 16)")
+    tripod.add_argument("--solver", choices=["newton", "relax"], default="newton",
+                        help="method a: newton (sparse Levenberg-Marquardt, default) or relax "
+                             "(Kangaroo-style dynamic relaxation)")
+    tripod.add_argument("--guess", type=_distance, default=None, metavar="MM",
+                        help="method a: how far the guessed creases are off, in mm (default 2)")
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=cmd_tripod)
     return parser

@@ -406,13 +406,21 @@ class Planarize(Goal):
 
 class Rod(Goal):
     """Bending stiffness along vertex polylines: the turning vector ``t_i - t_(i-1)`` of the unit
-    edge tangents at every interior vertex → 0.  Decays by default (``decay=True``): it steers the
-    solve and its weight reaches zero before the end, so it leaves no residual."""
+    edge tangents at every interior vertex → its rest value.  Decays by default (``decay=True``):
+    it steers the solve and its weight reaches zero before the end, so it leaves no residual.
+
+    ``rest="straight"`` (default) bends the polylines towards straight lines (with
+    ``decay=False``: keeps them straight); ``rest="start"`` resists any change of their turning
+    from the start, which keeps a guessed crease fair without pulling it straight."""
 
     units = "angle"
 
-    def __init__(self, polylines, decay: bool = True, **kw):
+    def __init__(self, polylines, decay: bool = True, rest: str = "straight", **kw):
         super().__init__(decay=decay, **kw)
+        if rest not in ("straight", "start"):
+            raise InputError(f"{self.name}: rest must be 'straight' or 'start', got {rest!r}")
+        self.rest = rest
+        self._rest = 0.0
         triples = []
         for n_line, line in enumerate(polylines):
             line = np.asarray(line, dtype=np.int64).ravel()
@@ -426,6 +434,10 @@ class Rod(Goal):
     def bind(self, layout, x0):
         super().bind(layout, x0)
         _check_range(self, self.triples[:, :3])
+        self._rest = 0.0
+        if self.rest == "start":
+            t0, _, t1, _ = self._tangents(x0)
+            self._rest = (t1 - t0).ravel()
 
     def _tangents(self, x):
         p = self.points(x)
@@ -435,7 +447,7 @@ class Rod(Goal):
 
     def residuals(self, x):
         t0, _, t1, _ = self._tangents(x)
-        return (t1 - t0).ravel()
+        return (t1 - t0).ravel() - self._rest
 
     def jacobian(self, x):
         t0, n0, t1, n1 = self._tangents(x)

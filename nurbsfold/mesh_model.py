@@ -1,0 +1,221 @@
+"""Mesh models for method (a): a folded mesh with its planar twin, labelled by panels and creases.
+
+:func:`ruling_mesh` samples a :class:`~nurbsfold.model.FoldedModel` along its rulings (seed
+Figure 3): every curved panel becomes a strip of quads between ``rulings + 1`` rulings, each ruling
+cut into ``segments`` edges; a planar panel gets ``segments`` strips (it needs no more to be
+exact).  Panels are welded where their samples coincide in 3D and in the flat pattern, quads that
+collapse at a cone's apex become triangles (the seed's "cone fans"), and the creases become vertex
+polylines.  Samples match across creases (both sides share u) and along seams when every seam
+joins rulings or a planar panel's edge to a ruling; a mismatch (a T-junction) is refused.
+
+A :class:`MeshModel` is what method (a) works on and returns: the :class:`~nurbsfold.mesh.FoldMesh`
+(3D and 2D), which panel each face belongs to, the rulings and the creases as vertex lists.
+:meth:`MeshModel.metrics` measures it (:mod:`nurbsfold.mesh_metrics`).
+
+Examples
+--------
+>>> from nurbsfold.designs.tripod import build_tripod
+>>> mm = ruling_mesh(build_tripod("plane").model, rulings=8)
+>>> mm.mesh.n_vertices, len(mm.creases), len(mm.mesh.boundary_edges) > 0
+(58, 9, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from .errors import GeometryError, InputError
+from .mesh import FoldMesh
+
+_WELD = 1e-8        # relative to the model size: samples closer than this are one vertex
+
+
+@dataclass
+class MeshModel:
+    """A folded mesh and its planar twin, with the panels, rulings and creases it came from.
+
+    Attributes
+    ----------
+    mesh : FoldMesh
+        ``vertices3d``, ``vertices2d`` (the flat pattern), triangles and quads.
+    face_panel : (F,) int array
+        The panel of every face (index into ``panel_names`` / ``panel_kinds``).
+    rulings : list of (panel, int array)
+        The vertex indices along every sampled ruling, from the panel's lower to its upper bound.
+    creases : list of int arrays
+        Every crease as a vertex polyline; ``crease_names`` names them.
+    history : dict
+        The solver results of the steps that made it (``"flatten"``, ``"equalize"``), if any.
+    """
+
+    mesh: FoldMesh
+    name: str
+    face_panel: np.ndarray
+    panel_names: list
+    panel_kinds: list
+    rulings: list
+    creases: list
+    crease_names: list
+    history: dict = field(default_factory=dict)
+
+    def with_mesh(self, mesh: FoldMesh, **changes) -> "MeshModel":
+        """The same labels on new coordinates (same faces)."""
+        if len(mesh.faces) != len(self.mesh.faces) or mesh.n_vertices != self.mesh.n_vertices:
+            raise InputError("with_mesh: the new mesh must have the same vertices and faces")
+        return replace(self, mesh=mesh, **changes)
+
+    @property
+    def crease_edges(self) -> np.ndarray:
+        """``(k, 2)`` sorted vertex pairs of every crease edge."""
+        if not self.creases:
+            return np.zeros((0, 2), dtype=np.int64)
+        return np.sort(np.concatenate([np.stack([c[:-1], c[1:]], 1) for c in self.creases]), axis=1)
+
+    def panel_faces(self, panel: int) -> np.ndarray:
+        return np.flatnonzero(self.face_panel == panel)
+
+    def panel_vertices(self, names) -> np.ndarray:
+        """Vertex indices of every face of the panels whose name starts with one of ``names``."""
+        names = (names,) if isinstance(names, str) else tuple(names)
+        ids = [k for k, n in enumerate(self.panel_names) if n.startswith(names)]
+        if not ids:
+            raise InputError(f"no panel named {', '.join(map(repr, names))}*; panels: {', '.join(self.panel_names)}")
+        faces = np.flatnonzero(np.isin(self.face_panel, ids))
+        return np.unique(np.concatenate([self.mesh.faces[f] for f in faces]))
+
+    def metrics(self):
+        """Measured accuracy of the mesh (:class:`nurbsfold.mesh_metrics.MeshMetrics`)."""
+        from .mesh_metrics import measure
+
+        return measure(self)
+
+    def __repr__(self) -> str:
+        return (f"<MeshModel {self.name!r}: {self.mesh.n_vertices} vertices, {len(self.mesh.faces)} faces, "
+                f"{len(self.panel_names)} panels, {len(self.creases)} creases>")
+
+
+def _panel_counts(model, rulings: int, segments: int) -> list[int]:
+    """Rulings per panel: ``rulings`` on curved panels and on any panel creased to one."""
+    index = {id(p): k for k, p in enumerate(model.panels)}
+    nu = [rulings if p.patch.kind != "plane" else segments for p in model.panels]
+    changed = True
+    while changed:
+        changed = False
+        for c in model.creases:
+            a, b = index[id(c.panels[0])], index[id(c.panels[1])]
+            m = max(nu[a], nu[b])
+            if nu[a] != m or nu[b] != m:
+                nu[a] = nu[b] = m
+                changed = True
+    return nu
+
+
+def _weld(p3: np.ndarray, p2: np.ndarray, size: float) -> np.ndarray:
+    """Representative index of every sample (samples within ``_WELD`` in 3D and 2D are one)."""
+    pairs = cKDTree(np.hstack([p3, p2]) / size).query_pairs(_WELD, output_type="ndarray")
+    n = len(p3)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(graph, directed=False)[1]
+
+
+def _collapse(face) -> list[int]:
+    """Drop cyclically repeated vertices (a quad whose two corners met at an apex)."""
+    out = [v for k, v in enumerate(face) if v != face[k - 1]]
+    return out if len(set(out)) == len(out) else list(dict.fromkeys(out))
+
+
+def _check_conforming(mesh: FoldMesh) -> None:
+    """Refuse T-junctions: a boundary vertex inside another boundary edge."""
+    be = mesh.boundary_edges
+    if not len(be):
+        return
+    v, tol = mesh.vertices3d, 1e-9 * mesh.size
+    a, b = v[be[:, 0]], v[be[:, 1]]
+    on_boundary = np.unique(be)
+    tree = cKDTree(v[on_boundary])
+    mids, half = (a + b) / 2, np.linalg.norm(b - a, axis=1) / 2
+    for e, (m, r) in enumerate(zip(mids, half)):
+        for j in tree.query_ball_point(m, r * (1 - 1e-9)):
+            w = on_boundary[j]
+            if w in be[e]:
+                continue
+            d = v[w] - a[e]
+            t = np.dot(d, b[e] - a[e]) / (4 * r * r)
+            if 0 < t < 1 and np.linalg.norm(d - t * (b[e] - a[e])) <= tol:
+                raise GeometryError(f"ruling_mesh: vertex {w} lies inside boundary edge {tuple(be[e].tolist())}: "
+                                    "the panels' samples do not match along a seam (a T-junction); "
+                                    "sample the panels with matching counts")
+
+
+def ruling_mesh(model, rulings: int = 16, segments: int = 1, name: str | None = None) -> MeshModel:
+    """Sample a folded model along its rulings into a welded quad/triangle mesh with its twin.
+
+    Parameters
+    ----------
+    model : FoldedModel
+    rulings : int
+        Strips per curved panel (``rulings + 1`` rulings, the panel's end rulings included).
+    segments : int
+        Edges per ruling (1: every quad spans the whole ruling, so rulings are straight by
+        construction); planar panels get ``segments`` strips.
+    name : str, optional
+        Default: the model's name.
+    """
+    for what, val in (("rulings", rulings), ("segments", segments)):
+        if int(val) != val or val < 1:
+            raise InputError(f"ruling_mesh: {what} must be a positive integer, got {val!r}")
+    rulings, segments = int(rulings), int(segments)
+    nu = _panel_counts(model, rulings, segments)
+    ns = segments + 1
+    p3, p2, grids = [], [], []
+    offset = 0
+    for panel, n in zip(model.panels, nu):
+        _, _, g3, g2 = panel.grid(n + 1, ns)
+        p3.append(g3.reshape(-1, 3)); p2.append(g2.reshape(-1, 2))
+        grids.append(offset + np.arange((n + 1) * ns).reshape(n + 1, ns))
+        offset += (n + 1) * ns
+    p3, p2 = np.concatenate(p3), np.concatenate(p2)
+    size = model.size
+    rep = _weld(p3, p2, size)
+    _, first, remap = np.unique(rep, return_index=True, return_inverse=True)
+    v3, v2 = p3[first], p2[first]
+    faces, face_panel, ruling_rows = [], [], []
+    for k, g in enumerate(grids):
+        w = remap[g]
+        quads = np.stack([w[:-1, :-1], w[1:, :-1], w[1:, 1:], w[:-1, 1:]], -1).reshape(-1, 4)
+        a, b, c = (v2[quads[:, i]] for i in range(3))
+        d = v2[quads[:, 3]]
+        area = (_cross2(b - a, c - a) + _cross2(c - a, d - a)).sum()
+        if area < 0:
+            quads = quads[:, ::-1]
+        for q in quads.tolist():
+            f = _collapse(q)
+            if len(f) >= 3:
+                faces.append(f)
+                face_panel.append(k)
+        for row in w:
+            ruling_rows.append((k, np.array(_dedupe(row.tolist()))))
+    index = {id(p): k for k, p in enumerate(model.panels)}
+    creases, crease_names = [], []
+    for c in model.creases:
+        k = index[id(c.panels[0])]
+        col = 0 if c.sides[0] == "lower" else ns - 1
+        creases.append(np.array(_dedupe(remap[grids[k][:, col]].tolist())))
+        crease_names.append(c.name)
+    mesh = FoldMesh(v3, faces, v2)
+    _check_conforming(mesh)
+    return MeshModel(mesh, name or model.name, np.array(face_panel), [p.name for p in model.panels],
+                     [p.patch.kind for p in model.panels], ruling_rows, creases, crease_names)
+
+
+def _dedupe(seq: list) -> list:
+    return [v for k, v in enumerate(seq) if k == 0 or v != seq[k - 1]]
+
+
+def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]

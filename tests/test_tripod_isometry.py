@@ -1,0 +1,168 @@
+"""The tripod by method (a): guess, flatten, equalize — and its outputs re-read independently."""
+
+from __future__ import annotations
+
+import json
+
+import ezdxf
+import numpy as np
+import pytest
+
+from nurbsfold.cli import main
+from nurbsfold.designs.tripod_isometry import DEFAULT_RESOLUTION, build_isometry_tripod, guess_mesh
+from nurbsfold.errors import InputError
+from nurbsfold.mesh_metrics import angle_defects
+from nurbsfold.methods.strip_fit import fit_strip, fit_strips
+
+from fold_reader import read_fold
+from gmsh_reader import read_step_gmsh
+
+
+@pytest.fixture(scope="module", params=["basic", "plane", "straight"])
+def tripod(request):
+    return build_isometry_tripod(request.param)
+
+
+def _face_sides(points, faces):
+    """Every pairwise vertex distance within each face (also the quad diagonal no goal uses)."""
+    out = []
+    for f in faces:
+        p = points[list(f)]
+        out.append(np.linalg.norm(p[:, None] - p[None], axis=2)[np.triu_indices(len(f), 1)])
+    return np.concatenate(out)
+
+
+def test_default_resolution_reaches_the_bounds(tripod):
+    mm = tripod.mesh_model
+    m = mm.metrics()
+    assert tripod.equalize.converged and tripod.equalize.method == "newton"
+    assert tripod.resolution == DEFAULT_RESOLUTION
+    assert m.isometry <= 1e-10 and m.planarity <= 1e-10
+    # independent of the goals' own residuals: every face congruent in 3D and 2D
+    mesh = mm.mesh
+    gap = np.abs(_face_sides(mesh.vertices3d, mesh.faces) - _face_sides(mesh.vertices2d, mesh.faces))
+    assert gap.max() <= 1e-10 * mesh.size
+    # quads flat by their smallest singular value
+    q = mesh.vertices3d[mesh.quads] - mesh.vertices3d[mesh.quads].mean(axis=1, keepdims=True)
+    assert np.linalg.svd(q, compute_uv=False)[:, 2].max() <= 1e-10 * mesh.size
+    assert angle_defects(mesh).max() <= 1e-9
+
+
+def test_the_guess_was_not_developable_and_the_solve_did_the_work(tripod):
+    assert tripod.guess_defect > 1e-3
+    assert tripod.equalize.iterations >= 3
+    hist = tripod.equalize.history[:, 0]
+    assert hist[-1] < 1e-12 < hist[0]
+
+
+def test_rod_decays_to_zero_and_the_top_stays_anchored(tripod):
+    res = tripod.equalize
+    assert res.residuals["rod creases"] == 0.0
+    guess = guess_mesh(tripod.variant, tripod.parameters)
+    top = guess.panel_vertices("top")
+    assert np.array_equal(tripod.mesh_model.mesh.vertices3d[top], guess.mesh.vertices3d[top])
+
+
+def test_boundary_on_the_ground_and_straight_sheet_edges(tripod):
+    mesh = tripod.mesh_model.mesh
+    b = np.unique(mesh.boundary_edges)
+    z = mesh.vertices3d[b, 2]
+    if tripod.variant == "basic":                 # the legs stand on the ground, the apices above it
+        assert np.sum(z > 1.0) == 3 and np.abs(z[z <= 1.0]).max() <= 1e-10 * mesh.size
+        return
+    assert np.abs(z).max() <= 1e-10 * mesh.size
+    if tripod.variant == "straight":
+        # corners of the 2D outline: exactly three turns, the sheet is a triangle
+        loop = _loop(mesh.boundary_edges)
+        p = mesh.vertices2d[loop]
+        d1, d2 = p - np.roll(p, 1, axis=0), np.roll(p, -1, axis=0) - p
+        cross = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / (np.linalg.norm(d1, axis=1) * np.linalg.norm(d2, axis=1))
+        assert np.sum(np.abs(cross) > 1e-8) == 3
+
+
+def _loop(edges):
+    nxt = {}
+    for a, b in edges.tolist():
+        nxt.setdefault(a, []).append(b)
+        nxt.setdefault(b, []).append(a)
+    loop, prev = [int(edges[0, 0])], None
+    while len(loop) < len(nxt):
+        cur = loop[-1]
+        step = [w for w in nxt[cur] if w != prev][0]
+        prev = cur
+        loop.append(step)
+    return np.array(loop)
+
+
+def test_relax_backend_on_the_same_goals():
+    a = build_isometry_tripod("plane", resolution=4)
+    with pytest.raises(Exception) as info:       # relax stalls above 1e-12 on this budget ...
+        build_isometry_tripod("plane", resolution=4, method="relax")
+    assert "relax" in str(info.value)
+    assert a.equalize.converged                   # ... where newton converges
+
+
+def test_nurbs_fit_converges_with_resolution():
+    coarse = fit_strips(build_isometry_tripod("plane", resolution=8, guess=0).mesh_model)
+    fine = fit_strips(build_isometry_tripod("plane", resolution=32, guess=0).mesh_model)
+    assert len(coarse.strips) == len(fine.strips) == 9
+    assert fine.gaussian < coarse.gaussian / 10
+    assert fine.facet_distance < coarse.facet_distance / 4
+    assert fine.defect < coarse.defect
+
+
+def test_fit_strip_interpolates_the_ruling_ends():
+    t = np.linspace(0, 1.5, 9)
+    p = np.stack([np.cos(t), np.sin(t), 0 * t], 1) * 10
+    q = p + [0, 0, 5.0]
+    patch = fit_strip(p, q)
+    u = np.r_[0.0, np.cumsum(2 * np.linalg.norm(np.diff(p, axis=0), axis=1) / 2)]
+    u /= u[-1]
+    assert np.allclose(patch.points(u, np.zeros_like(u)), p, atol=1e-12)
+    assert np.allclose(patch.points(u, np.ones_like(u)), q, atol=1e-12)
+    assert patch.defect < 1e-12                    # a cylinder through cylinder rulings
+    with pytest.raises(InputError, match="coincide"):
+        fit_strip(np.r_[p[:1], p], np.r_[q[:1], q])
+
+
+def test_bad_parameters():
+    with pytest.raises(InputError, match="resolution"):
+        build_isometry_tripod("plane", resolution=1)
+    with pytest.raises(InputError, match="guess"):
+        build_isometry_tripod("plane", guess=float("nan"))
+    with pytest.raises(InputError, match="variant"):
+        build_isometry_tripod("flat")
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tripod-a")
+    assert main(["tripod", "--method", "a", "--variant", "straight", "--resolution", "8", "-q", "-o", str(out)]) == 0
+    return out
+
+
+def test_cli_outputs_reread(written):
+    name = "tripod-a-straight"
+    report = json.loads((written / f"{name}.json").read_text())
+    assert report["metrics"]["isometry"] <= 1e-10
+    assert report["solve"]["equalize"]["converged"] and report["nurbs_fit"]["strips"] == 9
+    # the folded surface (gmsh) has the area of the flat pattern (ezdxf): an isometry
+    surf = read_step_gmsh(written / f"{name}-surface.step")
+    doc = ezdxf.readfile(written / f"{name}.dxf")
+    outline = [e for e in doc.modelspace() if e.dxf.layer == "OUTLINE"]
+    assert len(outline) == 1
+    xy = np.array([p[:2] for p in outline[0].get_points("xy")])
+    area2d = 0.5 * abs(np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - xy[:, 1] * np.roll(xy[:, 0], -1)))
+    assert sum(surf["areas"]) == pytest.approx(area2d, rel=1e-9)
+    # FOLD: every edge as long in the crease pattern as in the folded form
+    fold = read_fold(written / f"{name}.fold")
+    e = fold.edges
+    l2 = np.linalg.norm(fold.vertices2d[e[:, 0], :2] - fold.vertices2d[e[:, 1], :2], axis=1)
+    l3 = np.linalg.norm(fold.vertices3d[e[:, 0]] - fold.vertices3d[e[:, 1]], axis=1)
+    assert np.abs(l2 - l3).max() <= 1e-9 * l3.max()
+    assert fold.assignment.count("B") == len(xy) and set(fold.assignment) <= {"B", "M", "V", "F"}
+
+
+def test_cli_refuses_method_a_options_elsewhere(capsys):
+    assert main(["tripod", "--method", "b", "--resolution", "8"]) == 2
+    assert "method a" in capsys.readouterr().err
