@@ -273,6 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="method a: how far the guessed creases are off, in mm (default 2)")
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=cmd_tripod)
+    from . import cli_compare
+
+    cli_compare.register(sub)
     return parser
 
 
