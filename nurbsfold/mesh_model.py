@@ -1,9 +1,9 @@
 """Mesh models for method (a): a folded mesh with its planar twin, labelled by panels and creases.
 
 :func:`ruling_mesh` samples a :class:`~nurbsfold.model.FoldedModel` along its rulings (seed
-Figure 3): every curved panel becomes a strip of quads between ``rulings + 1`` rulings, each ruling
-cut into ``segments`` edges; a planar panel gets ``segments`` strips (it needs no more to be
-exact).  Panels are welded where their samples coincide in 3D and in the flat pattern, quads that
+Figure 3): every curved panel becomes a strip of quads between ``rulings + 1`` rulings, spaced by
+equal turning of the sheet plus equal length, each ruling cut into ``segments`` edges; a planar
+panel gets ``segments`` strips (it needs no more to be exact).  Panels are welded where their samples coincide in 3D and in the flat pattern, quads that
 collapse at a cone's apex become triangles (the seed's "cone fans"), and the creases become vertex
 polylines.  Samples match across creases (both sides share u) and along seams when every seam
 joins rulings or a planar panel's edge to a ruling; a mismatch (a T-junction) is refused.
@@ -32,6 +32,9 @@ from scipy.spatial import cKDTree
 from .errors import GeometryError, InputError
 from .mesh import FoldMesh
 
+#: How far ruling samples follow the sheet's turning (0: uniform in u, 1: equal turning plus
+#: length per strip); halfway keeps tight bends resolved without crowding thin strips.
+ADAPT = 0.5
 _WELD = 1e-8        # relative to the model size: samples closer than this are one vertex
 
 
@@ -99,20 +102,44 @@ class MeshModel:
                 f"{len(self.panel_names)} panels, {len(self.creases)} creases>")
 
 
-def _panel_counts(model, rulings: int, segments: int) -> list[int]:
-    """Rulings per panel: ``rulings`` on curved panels and on any panel creased to one."""
+def _crease_groups(model) -> np.ndarray:
+    """Group label of every panel: panels joined by creases share their u samples."""
     index = {id(p): k for k, p in enumerate(model.panels)}
-    nu = [rulings if p.patch.kind != "plane" else segments for p in model.panels]
-    changed = True
-    while changed:
-        changed = False
-        for c in model.creases:
-            a, b = index[id(c.panels[0])], index[id(c.panels[1])]
-            m = max(nu[a], nu[b])
-            if nu[a] != m or nu[b] != m:
-                nu[a] = nu[b] = m
-                changed = True
-    return nu
+    n = len(model.panels)
+    pairs = np.array([[index[id(c.panels[0])], index[id(c.panels[1])]] for c in model.creases]).reshape(-1, 2)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(graph, directed=False)[1]
+
+
+def _samples(model, rulings: int, segments: int) -> list[np.ndarray]:
+    """The u of every panel's rulings: ``rulings + 1`` on curved panels and on any panel creased
+    to one, spaced halfway (:data:`ADAPT`) between uniform in u and equal turning of the sheet plus
+    equal length (a tight bend gets more strips than a long flat run); ``segments + 1`` uniform
+    ones on the other planar panels."""
+    groups = _crease_groups(model)
+    out: list = [None] * len(model.panels)
+    for g in np.unique(groups):
+        members = [model.panels[k] for k in np.flatnonzero(groups == g)]
+        domain = members[0].domain
+        if all(p.patch.kind == "plane" for p in members):
+            u = np.linspace(*domain, segments + 1)
+        elif any(not np.allclose(p.domain, domain) for p in members):
+            u = np.linspace(*domain, rulings + 1)
+        else:
+            dense = np.linspace(*domain, 16 * rulings + 1)
+            measure = np.zeros(len(dense) - 1)
+            for p in members:
+                n = p.normals(dense)
+                mid = p.points3d(dense, np.full(len(dense), 0.5))
+                turn = np.arccos(np.clip(np.einsum("ij,ij->i", n[1:], n[:-1]), -1.0, 1.0))
+                measure += turn + np.linalg.norm(np.diff(mid, axis=0), axis=1) / max(p.patch.size, 1e-300)
+            cum = np.r_[0.0, np.cumsum(measure)]
+            u = np.interp(np.linspace(0.0, cum[-1], rulings + 1), cum, dense)
+            u = ADAPT * u + (1 - ADAPT) * np.linspace(*domain, rulings + 1)
+            u[0], u[-1] = domain
+        for k in np.flatnonzero(groups == g):
+            out[k] = u
+    return out
 
 
 def _weld(p3: np.ndarray, p2: np.ndarray, size: float) -> np.ndarray:
@@ -170,15 +197,14 @@ def ruling_mesh(model, rulings: int = 16, segments: int = 1, name: str | None = 
         if int(val) != val or val < 1:
             raise InputError(f"ruling_mesh: {what} must be a positive integer, got {val!r}")
     rulings, segments = int(rulings), int(segments)
-    nu = _panel_counts(model, rulings, segments)
     ns = segments + 1
     p3, p2, grids = [], [], []
     offset = 0
-    for panel, n in zip(model.panels, nu):
-        _, _, g3, g2 = panel.grid(n + 1, ns)
-        p3.append(g3.reshape(-1, 3)); p2.append(g2.reshape(-1, 2))
-        grids.append(offset + np.arange((n + 1) * ns).reshape(n + 1, ns))
-        offset += (n + 1) * ns
+    for panel, u in zip(model.panels, _samples(model, rulings, segments)):
+        uu, ss = np.meshgrid(u, np.linspace(0.0, 1.0, ns), indexing="ij")
+        p3.append(panel.points3d(uu, ss).reshape(-1, 3)); p2.append(panel.points2d(uu, ss).reshape(-1, 2))
+        grids.append(offset + np.arange(len(u) * ns).reshape(len(u), ns))
+        offset += len(u) * ns
     p3, p2 = np.concatenate(p3), np.concatenate(p2)
     size = model.size
     rep = _weld(p3, p2, size)

@@ -36,6 +36,7 @@ from ..patch import DevelopablePatch
 from ..tolerances import Tolerance
 
 _ANY = Tolerance(developable=np.inf)
+_SHORT = 1e-2        # rulings shorter than this fraction of the panel's longest are left out
 
 
 @dataclass
@@ -51,6 +52,7 @@ class StripFit:
 @dataclass
 class StripFits:
     strips: list = field(default_factory=list)
+    failures: list = field(default_factory=list)   # panels whose strip could not be fitted, why
 
     @property
     def defect(self) -> float:
@@ -65,7 +67,7 @@ class StripFits:
         return max((s.facet_distance for s in self.strips), default=0.0)
 
     def as_dict(self) -> dict:
-        return {"strips": len(self.strips), "developability_defect": self.defect,
+        return {"strips": len(self.strips), "failures": self.failures, "developability_defect": self.defect,
                 "gaussian_curvature_KL2": self.gaussian, "facet_distance": self.facet_distance,
                 "per_strip": [{"panel": s.panel, "rulings": s.rulings, "defect": s.defect,
                                "gaussian_curvature_KL2": s.gaussian, "facet_distance": s.facet_distance}
@@ -112,8 +114,10 @@ def _facet_distance(patch: DevelopablePatch, quads: np.ndarray, v3: np.ndarray, 
 def fit_strips(mm, *, degree: int = 3, curvature_samples: int = 7) -> StripFits:
     """Fit every curved panel of a ruling mesh model with a 1×n B-spline strip and measure it.
 
-    Planar panels need no fit (they are exact as they are).  Rulings shrunk to a point (a leg's
-    tip) are left out of the fit.
+    Planar panels need no fit (they are exact as they are).  Rulings shorter than 1 % of the
+    panel's longest (a leg's tip, where they shrink to a point) are left out of the fit; a panel
+    whose interpolating strip would have crossing rulings is listed in ``failures`` with the
+    reason.
     """
     v3 = mm.mesh.vertices3d
     size = mm.mesh.size
@@ -122,12 +126,17 @@ def fit_strips(mm, *, degree: int = 3, curvature_samples: int = 7) -> StripFits:
         if kind == "plane":
             continue
         rows = [r for panel, r in mm.rulings if panel == k]
-        rows = [r for r in rows if np.linalg.norm(v3[r[-1]] - v3[r[0]]) > 1e-9 * size]
+        length = np.array([np.linalg.norm(v3[r[-1]] - v3[r[0]]) for r in rows])
+        rows = [r for r, n in zip(rows, length) if n > _SHORT * length.max()]
         if len(rows) < 2:
             continue
         p = np.array([v3[r[0]] for r in rows])
         q = np.array([v3[r[-1]] for r in rows])
-        patch = fit_strip(p, q, degree=degree, name=f"{name} fit")
+        try:
+            patch = fit_strip(p, q, degree=degree, name=f"{name} fit")
+        except InputError as exc:            # the interpolants' rulings cross: no smooth strip
+            out.failures.append(f"{name}: {exc}")
+            continue
         u = _parameters(p, q)
         quads = np.array([[rows[i][0], rows[i + 1][0], rows[i + 1][-1], rows[i][-1]] for i in range(len(rows) - 1)])
         g = np.linspace(0.02, 0.98, curvature_samples)
