@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -273,8 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="method a: how far the guessed creases are off, in mm (default 2)")
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=cmd_tripod)
-    from . import cli_compare
+    from . import cli_analysis, cli_compare
 
+    cli_analysis.register(sub)
     cli_compare.register(sub)
     return parser
 
@@ -290,6 +292,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("nurbsfold: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:            # the reader went away (``nurbsfold analyze F | head``)
+        sys.stderr = open(os.devnull, "w")
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover
