@@ -23,7 +23,7 @@ import numpy as np
 
 from nurbsfold.designs import tripod as T
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.methods.constructive import Cone, construct
+from nurbsfold.compare import convergence as study
 
 
 def _median_time(fn, repeat: int) -> float:
@@ -35,7 +35,8 @@ def _median_time(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
-def rebuild(repeat: int) -> None:
+def rebuild(repeat: int) -> dict:
+    """Median rebuild time per variant (s), printed against the 20 ms target and a baseline."""
     par = T.TripodParameters()
     lay = T._layout(par)
     base = _median_time(lambda i: T._leg_panel(lay, 0, par.radius, par).patch.development.points([0.5], [0.5]),
@@ -43,16 +44,21 @@ def rebuild(repeat: int) -> None:
     print(f"rebuild after a parameter change (median of {repeat}); baseline = one leg patch "
           f"+ development: {base * 1e3:.1f} ms")
     print(f"{'variant':10s} {'ms':>8s} {'x target 20 ms':>15s} {'x baseline':>11s}")
+    out = {"baseline": base}
     for variant in T.VARIANTS:
-        t = _median_time(lambda i: T.build_tripod(variant, replace(par, height=par.height + 0.01 * i)), repeat)
-        print(f"{variant:10s} {t * 1e3:8.1f} {t / 0.020:15.1f} {t / base:11.1f}")
+        out[variant] = _median_time(lambda i: T.build_tripod(variant, replace(par, height=par.height + 0.01 * i)),
+                                    repeat)
     previous = T.build_tripod("straight", par)
-    t = _median_time(lambda i: T.build_tripod("straight", replace(par, height=par.height + 0.01 * (i + 1)),
-                                              start=previous), repeat)
-    print(f"{'straight, warm start':10s} {t * 1e3:8.1f} {t / 0.020:15.1f} {t / base:11.1f}")
+    out["straight, warm start"] = _median_time(
+        lambda i: T.build_tripod("straight", replace(par, height=par.height + 0.01 * (i + 1)), start=previous), repeat)
+    for name, t in out.items():
+        if name != "baseline":
+            print(f"{name:10s} {t * 1e3:8.1f} {t / 0.020:15.1f} {t / base:11.1f}")
+    return out
 
 
-def export() -> None:
+def export() -> dict:
+    """Time of every export step of tripod-b-straight (s)."""
     tri = T.build_tripod("straight")
     with tempfile.TemporaryDirectory() as tmp:
         report = write_outputs(tri.model, tmp, "tripod-b-straight", thickness=1.0, method="b")
@@ -61,29 +67,25 @@ def export() -> None:
     print(f"\nexports of tripod-b-straight (one run; target all exports <= 1 s): total {total:.2f} s")
     for k, v in timings.items():
         print(f"  {k:14s} {v * 1e3:9.1f} ms {v / total:7.1%}")
+    return timings
 
 
-def convergence() -> None:
-    par = T.TripodParameters()
-    lay = T._layout(par)
-    legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
-    apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
-    (leg, tangent, hint), _ = T._crease_inputs(lay, legs, apices, 0)
+def convergence() -> dict:
+    """Isometry error of the constructive crease vs spans of t(u); returns degree -> last order."""
     print("\nconvergence of the constructive crease (leg 1, cone 1a): isometry error vs uniform spans"
           " of t(u)")
     print(f"{'degree':>6s} {'spans':>6s} {'error':>10s} {'order':>6s}")
-    for degree in (3, 5):
+    orders = {}
+    for degree, (spans, errors) in study().items():
         prev = None
-        for n in (2, 4, 8, 16, 32, 64):
-            c = construct(leg, Cone(apices[0]), tangent=tangent, choose=hint, tolerance=np.inf,
-                          degree=degree, spans=n)
-            spans = len(np.unique(c.crease.cut.t.knots)) - 1
-            err = c.isometry_error()
+        for n, err in zip(spans, errors):
             order = ""
-            if prev and spans != prev[0] and err < prev[1]:
-                order = f"{np.log(prev[1] / err) / np.log(spans / prev[0]):6.2f}"
-            print(f"{degree:6d} {spans:6d} {err:10.2e} {order:>6s}")
-            prev = (spans, err)
+            if prev and n != prev[0] and err < prev[1]:
+                orders[degree] = np.log(prev[1] / err) / np.log(n / prev[0])
+                order = f"{orders[degree]:6.2f}"
+            print(f"{degree:6d} {n:6d} {err:10.2e} {order:>6s}")
+            prev = (n, err)
+    return orders
 
 
 def main(argv=None) -> None:

@@ -284,3 +284,69 @@ def test_bad_inputs():
     v3, quads, _ = cylinder()
     with pytest.raises(InputError, match="no planar twin"):
         equalize(FoldMesh(v3, quads))
+
+
+def test_linear_solver_backends_agree(monkeypatch):
+    """CHOLMOD (cholespy) and the SuperLU fallback reach the same converged mesh along the same
+    iterations; a failing factorisation falls back to the next."""
+    from nurbsfold.methods import sparse_solve
+
+    v3, quads, v2 = cylinder(12, 9)
+    mesh = FoldMesh(smooth_bump(v3, 0.01) + 1e-3 * np.random.default_rng(5).normal(size=v3.shape), quads, v2)
+    size = np.linalg.norm(np.ptp(v3, axis=0))
+    results = {}
+    for backends in [("cholmod", "superlu"), ("superlu",)]:
+        if backends[0] == "cholmod":
+            pytest.importorskip("cholespy")
+        monkeypatch.setattr(sparse_solve, "BACKENDS", backends)
+        res = equalize(mesh, anchors=[0])
+        assert res.converged and res.linear_solver == backends[0]
+        results[backends[0]] = res
+    ref = results["superlu"]
+    for name, res in results.items():
+        assert res.iterations == ref.iterations, name
+        assert np.max(np.abs(res.mesh.vertices3d - ref.mesh.vertices3d)) < 1e-9 * size, name
+        assert quad_defects(res.mesh.vertices3d, v2, quads)[0] < 1e-10
+
+    def not_positive(self, lam):
+        raise sparse_solve.NotPositiveDefinite("forced")
+
+    monkeypatch.setattr(sparse_solve, "BACKENDS", ("cholmod", "superlu"))
+    monkeypatch.setattr(sparse_solve.NormalSolver, "_factor_cholmod", not_positive)
+    res = equalize(mesh, anchors=[0])
+    assert res.converged and res.linear_solver == "superlu"
+    assert np.max(np.abs(res.mesh.vertices3d - ref.mesh.vertices3d)) < 1e-9 * size
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_normal_solver_matches_dense(seed):
+    """(JᵀJ + λI) dy = b by every backend against numpy, on random sparse Jacobians with 3 columns
+    per point, coincident points, unused columns and two uncoupled clusters (empty separators)."""
+    import scipy.sparse as sp
+    from nurbsfold.methods.sparse_solve import NormalSolver
+
+    rng = np.random.default_rng(seed)
+    npts = int(rng.integers(20, 160))
+    pts = np.concatenate([rng.normal(size=(npts // 2, 3)), 10 + rng.normal(size=(npts - npts // 2, 3))])
+    pts[1] = pts[0]
+    rows, cols, vals = [], [], []
+    for r in range(2 * npts):
+        a = int(rng.integers(npts))
+        near = np.argsort(np.linalg.norm(pts - pts[a], axis=1))[1:5]
+        cs = np.unique(np.r_[3 * a + rng.choice(3, 2), 3 * rng.choice(near) + rng.choice(3, 2)])
+        rows += [r] * len(cs)
+        cols += list(cs)
+        vals += list(rng.normal(size=len(cs)))
+    J = sp.csr_matrix((vals, (rows, cols)), shape=(2 * npts, 3 * npts + 2))   # two columns unused
+    pos = np.concatenate([np.repeat(pts, 3, axis=0), [[0.0, 0, 0], [0, 0, 0]]])
+    A = (J.T @ J).toarray()
+    b = rng.normal(size=J.shape[1])
+    for backends in [("cholmod",), ("superlu",)]:
+        if backends[0] == "cholmod":
+            pytest.importorskip("cholespy")
+        s = NormalSolver(J, pos, leaf=int(rng.integers(2, 30)), backends=backends)
+        s.assemble(J)
+        s.factor(0.05)
+        assert s.backend == backends[0]
+        x = s.solve(b)
+        assert np.max(np.abs((A + 0.05 * np.eye(len(b))) @ x - b)) < 1e-9 * np.max(np.abs(b))

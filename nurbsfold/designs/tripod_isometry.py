@@ -156,6 +156,30 @@ def _boundary_loop(edges: np.ndarray) -> list[int]:
     return loop
 
 
+def equalize_goals(guessed: MeshModel, mesh: FoldMesh, variant: str, *, rod_weight: float = 1e-2,
+                   stay: float = 1e-2) -> list:
+    """The goals of step 3 on the flattened ``mesh`` of the ``guessed`` tripod (see the module
+    docstring); the benchmarks solve the same goals with either backend."""
+    size = mesh.size
+    goals = [EqualLength(mesh.bracing_edges),
+             Anchor(guessed.panel_vertices("top"), name="anchor top"),
+             Anchor(np.arange(mesh.n_vertices), weight=stay, decay=True, name="near guess")]
+    if len(mesh.quads):
+        goals.append(Planarize(mesh.quads))
+    curved = [c for c in guessed.creases if len(c) >= 3]
+    if curved:
+        goals.append(Rod(curved, weight=rod_weight, rest="start", name="rod creases"))
+    inner = [row for _, row in guessed.rulings if len(row) >= 3]
+    if inner:
+        goals += [Rod(inner, decay=False, name="straight rulings"),
+                  Rod(inner, decay=False, frame="2d", name="straight rulings 2d")]
+    ground = _ground(guessed, size)          # the guess moves creases horizontally: z is kept
+    goals.append(OnPlane(ground, normal=(0, 0, 1), name="ground"))
+    if variant == "straight":
+        goals.append(Rod(_sheet_edges(guessed, ground), decay=False, frame="2d", name="straight edges"))
+    return goals
+
+
 def build_isometry_tripod(variant: str = "straight", parameters: TripodParameters | None = None, *,
                           resolution: int = DEFAULT_RESOLUTION, segments: int = 1, guess: float = DEFAULT_GUESS,
                           method: str = "newton", tol: float = 1e-12, rod_weight: float = 1e-2, stay: float = 1e-2, progress=None,
@@ -201,23 +225,7 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
 
     flat = flatten(guessed.mesh, method=method, tol=tol, progress=report("flatten"))
     mesh = flat.mesh
-    size = mesh.size
-    goals = [EqualLength(mesh.bracing_edges),
-             Anchor(guessed.panel_vertices("top"), name="anchor top"),
-             Anchor(np.arange(mesh.n_vertices), weight=stay, decay=True, name="near guess")]
-    if len(mesh.quads):
-        goals.append(Planarize(mesh.quads))
-    curved = [c for c, name in zip(guessed.creases, guessed.crease_names) if len(c) >= 3]
-    if curved:
-        goals.append(Rod(curved, weight=rod_weight, rest="start", name="rod creases"))
-    inner = [row for _, row in guessed.rulings if len(row) >= 3]
-    if inner:
-        goals += [Rod(inner, decay=False, name="straight rulings"),
-                  Rod(inner, decay=False, frame="2d", name="straight rulings 2d")]
-    ground = _ground(guessed, size)          # the guess moves creases horizontally: z is kept
-    goals.append(OnPlane(ground, normal=(0, 0, 1), name="ground"))
-    if variant == "straight":
-        goals.append(Rod(_sheet_edges(guessed, ground), decay=False, frame="2d", name="straight edges"))
+    goals = equalize_goals(guessed, mesh, variant, rod_weight=rod_weight, stay=stay)
     result = solve(mesh, goals, method, tol=tol, fix=None, progress=report("equalize"))
     mm = guessed.with_mesh(result.mesh, history={"flatten": flat, "equalize": result})
     return IsometryTripod(mm, variant, par, int(resolution), defect, flat, result, time.perf_counter() - t0)

@@ -4,7 +4,8 @@
 backends over the same goals:
 
 - ``"newton"`` (default): Levenberg–Marquardt on the stacked weighted residuals, each goal's
-  residuals normalised (lengths by the mesh size), normal equations factorised by SuperLU, damping
+  residuals normalised (lengths by the mesh size), normal equations factorised by a sparse
+  Cholesky (:mod:`~nurbsfold.methods.sparse_solve`; symbolic analysis once per pattern), damping
   ``λ = μ|r|`` (Fan–Yuan) adapted by the gain ratio.  The damping vanishes with the residual, so the
   convergence is quadratic, also where the solution is not isolated (rigid motions, the planar
   twin's free placement).
@@ -36,12 +37,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
 from ..errors import GeometryError, InputError
-from ..mesh import FoldMesh, conformal_map, nested_dissection
+from ..mesh import FoldMesh, conformal_map
 from .goals import Anchor, EqualLength, Frame, Goal, Layout, Length, Planarize, Rod
+from .sparse_solve import NormalSolver
 
 __all__ = ["solve", "SolveResult", "flatten", "equalize"]
 
@@ -70,6 +71,10 @@ class SolveResult:
         Whether every acting goal is within ``tol``.
     mesh : FoldMesh or None
         For a mesh input: the mesh with the solved coordinates.
+    linear_solver : str
+        ``newton``: the backend(s) of :class:`~nurbsfold.methods.sparse_solve.NormalSolver`
+        that factorised the normal equations (``"cholmod"``, ``"superlu"``;
+        joined by ``+`` after a fallback).
     """
 
     x: np.ndarray
@@ -83,6 +88,7 @@ class SolveResult:
     message: str = ""
     mesh: FoldMesh | None = None
     goals: list = field(default_factory=list, repr=False)
+    linear_solver: str = ""
 
     def points(self, frame=None) -> np.ndarray:
         """The solved points of one frame (``"3d"``, ``"2d"``; default the first)."""
@@ -146,6 +152,7 @@ class _Problem:
             self.position[f.offset:f.offset + f.dim * f.count] = np.repeat(pts, f.dim, axis=0)
         self.soft = [g for g in self.goals if g.fixed() is None]
         self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
+        self._jac = None
 
     def weights(self, it, horizon):
         return [g.weight_at(it, horizon) for g in self.soft]
@@ -164,17 +171,27 @@ class _Problem:
         return (np.concatenate(parts) if parts else np.zeros(0)), worst
 
     def jacobian(self, x, weights):
-        blocks = []
+        """The stacked weighted Jacobian over the free coordinates, CSR; the conversion is
+        cached while the goals' patterns repeat."""
+        rows, cols, vals, m = [], [], [], 0
         for g, w, s in zip(self.soft, weights, self.scale):
             if w > 0:
                 J = g.jacobian(x).tocoo()
                 if J.shape[1] != len(x):
                     raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
-                keep = self.colmap[J.col] >= 0
-                scale = np.sqrt(w) * self.size / s
-                blocks.append(sp.csr_matrix((J.data[keep] * scale, (J.row[keep], self.colmap[J.col[keep]])),
-                                            shape=(J.shape[0], len(self.free))))
-        return sp.vstack(blocks, format="csr")
+                rows.append(J.row + m)
+                cols.append(J.col)
+                vals.append(J.data * (np.sqrt(w) * self.size / s))
+                m += J.shape[0]
+        rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
+        nf, c = len(self.free), self._jac
+        if c is None or c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)):
+            keep = self.colmap[cols] >= 0
+            key, where = np.unique(rows[keep].astype(np.int64) * nf + self.colmap[cols[keep]], return_inverse=True)
+            indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
+            c = self._jac = (m, rows, cols, keep, where, key % max(nf, 1), indptr)
+        data = np.bincount(c[4], vals[c[3]], minlength=len(c[5]))
+        return sp.csr_matrix((data, c[5].copy(), c[6].copy()), shape=(m, nf))
 
     def report(self, x, weights):
         res, meas = {}, {}
@@ -215,10 +232,10 @@ class _Problem:
 
 def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
     x, history, mu, slow = p.x.copy(), [], 1e-3, 0
-    it, converged, stalled, order = 0, False, False, {}
+    it, converged, stalled, solvers, used, known = 0, False, False, {}, [], None
     for it in range(max_iter + 1):
         w = p.weights(it, horizon)
-        r, worst = p.residuals(x, w)
+        r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
         history.append((worst, time.perf_counter() - t0))
         if progress is not None:
             progress(it, worst)
@@ -228,27 +245,26 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
         if it == max_iter or stalled:
             break
         J = p.jacobian(x, w)
-        g, A, cost = J.T @ r, (J.T @ J).tocsr(), float(r @ r)
         key = tuple(wi > 0 for wi in w)
-        if key not in order:                       # the pattern changes only when a goal fades out
-            order[key] = nested_dissection(A, p.position[p.free])
-        perm = order[key]
-        A = A[perm][:, perm].tocsc()
-        floor = 1e-12 * max(float(A.diagonal().mean()), 1e-300)
-        eye = sp.identity(A.shape[0], format="csc")
+        if key not in solvers:                     # the pattern changes only when a goal fades out
+            solvers[key] = NormalSolver(J, p.position[p.free])
+        solver = solvers[key]
+        solver.assemble(J)
+        g, cost = J.T @ r, float(r @ r)
+        floor = 1e-12 * max(solver.diagonal_mean(), 1e-300)
         for _ in range(40):
             lam = mu * np.sqrt(cost) + floor
-            lu = spla.splu(A + lam * eye, permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                           options={"SymmetricMode": True})
-            dy = np.empty(len(perm))
-            dy[perm] = lu.solve(-g[perm])
+            solver.factor(lam)
+            if solver.backend not in used:
+                used.append(solver.backend)
+            dy = solver.solve(-g)
             x_try = x.copy()
             x_try[p.free] += dy * p.size
-            r_try, _ = p.residuals(x_try, w)
+            r_try, worst_try = p.residuals(x_try, w)
             actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + J @ dy) ** 2))
             if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
                 mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
-                x = x_try
+                x, known = x_try, (w, (r_try, worst_try))       # the next iteration's residuals, if w stays
                 break
             mu *= 4
         else:
@@ -256,7 +272,7 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
             continue
         slow = slow + 1 if actual <= 1e-10 * cost or np.max(np.abs(dy), initial=0) <= 1e-14 else 0
         stalled = slow >= 3 and not p.decaying(w)
-    return x, it, np.array(history), converged
+    return x, it, np.array(history), converged, "+".join(used)
 
 
 def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol):
@@ -362,9 +378,10 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     p = _Problem(x0, layout, goals, fix, size)
     t0 = time.perf_counter()
     if method == "newton":
-        x, it, hist, ok = _newton(p, tol, int(max_iter), decay_iterations, progress, t0)
+        x, it, hist, ok, linear = _newton(p, tol, int(max_iter), decay_iterations, progress, t0)
     else:
         x, it, hist, ok = _relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol)
+        linear = ""
     w = p.weights(it, decay_iterations)
     final = p.residuals(x, w)[1]
     if not ok and final <= tol and not p.decaying(w):      # relax: settled on the manifold
@@ -379,7 +396,7 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if mesh is not None:
         f2 = layout.frames.get("2d")
         out_mesh = mesh.with_vertices(layout.frames["3d"].points(x), None if f2 is None else f2.points(x))
-    return SolveResult(x, layout, method, it, hist, res, meas, ok, message, out_mesh, p.goals)
+    return SolveResult(x, layout, method, it, hist, res, meas, ok, message, out_mesh, p.goals, linear)
 
 
 def flatten(mesh: FoldMesh, *, method: str = "newton", unfold: bool = False, tol: float = 1e-10,
