@@ -29,11 +29,16 @@ from nurbsfold.methods.isometry import flatten, solve
 _TOL = 1e-12
 
 
+#: (strips per curved panel, edges per ruling) for the benchmark sizes: whole-ruling strips at 1k,
+#: rulings cut into segments above (whole-ruling strips of 10k vertices are ~600:1 slivers)
+SHAPES = {1000: (164, 1), 10000: (120, 8), 100000: (400, 26)}
+
+
 def tripod_mesh(n_vertices: int, variant: str = "plane"):
-    """The guessed and flattened tripod with about ``n_vertices`` vertices (``6 × strips`` + a few)."""
-    strips = max(4, int(round(n_vertices / 6.1)))
-    guessed = guess_mesh(variant, resolution=strips)
-    flat = flatten(guessed.mesh, tol=_TOL, max_iter=8)
+    """The guessed and flattened tripod with about ``n_vertices`` vertices."""
+    strips, segments = SHAPES.get(n_vertices, (max(4, int(round(n_vertices / 6.1))), 1))
+    guessed = guess_mesh(variant, resolution=strips, segments=segments)
+    flat = flatten(guessed.mesh, tol=_TOL, max_iter=20)
     return guessed, flat.mesh
 
 

@@ -223,7 +223,9 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
     def report(step):
         return None if progress is None else (lambda it, r: progress(step, it, r))
 
-    flat = flatten(guessed.mesh, method=method, tol=tol, progress=report("flatten"))
+    # the guess is not developable: the twin is a least-squares one, settled within a few steps
+    flat = flatten(guessed.mesh, method=method, tol=tol, max_iter=20 if method == "newton" else None,
+                   progress=report("flatten"))
     mesh = flat.mesh
     goals = equalize_goals(guessed, mesh, variant, rod_weight=rod_weight, stay=stay)
     result = solve(mesh, goals, method, tol=tol, fix=None, progress=report("equalize"))
