@@ -17,6 +17,7 @@ Conventions
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 
@@ -167,8 +168,10 @@ def curve_from_occ(geom_curve) -> NurbsCurve:
     else:
         raise InputError(f"curve_from_occ: not an OCCT curve: {type(geom_curve).__name__}")
     if bs.IsPeriodic():
+        first, last = bs.FirstParameter(), bs.LastParameter()
         bs = bs.Copy()
         bs.SetNotPeriodic()
+        bs.Segment(first, last)   # SetNotPeriodic leaves the knot vector unclamped
     poles = np.array([_points(bs.Pole(i)) for i in range(1, bs.NbPoles() + 1)])
     weights = (np.array([bs.Weight(i) for i in range(1, bs.NbPoles() + 1)])
                if bs.IsRational() else None)
@@ -226,9 +229,11 @@ def surface_from_occ(geom_surface) -> dict:
         geom_surface = GeomConvert.SurfaceToBSplineSurface_s(geom_surface)
     s = geom_surface
     if s.IsUPeriodic() or s.IsVPeriodic():
+        bounds = s.Bounds()
         s = s.Copy()
         s.SetUNotPeriodic()
         s.SetVNotPeriodic()
+        s.Segment(*bounds)        # SetNotPeriodic leaves the knot vectors unclamped
     nu, nv = s.NbUPoles(), s.NbVPoles()
     poles = np.array([[_points(s.Pole(i, j)) for j in range(1, nv + 1)] for i in range(1, nu + 1)])
     weights = None
@@ -403,6 +408,45 @@ def volume(shape) -> float:
 
 
 # -------------------------------------------------------------------------------------- STEP
+@contextlib.contextmanager
+def _failure_messages():
+    """Collect OCCT's failure messages (the STEP parser's syntax errors, which it would print on
+    stdout) into the yielded list, filled when the block ends: one cleaned line per message."""
+    from OCP.Message import Message, Message_Gravity, Message_PrinterOStream
+
+    messages: list[str] = []
+    try:
+        fd, log = tempfile.mkstemp(prefix="nurbsfold-occt-", suffix=".log")
+        os.close(fd)
+    except OSError:                 # no temporary folder: OCCT prints as it always does
+        yield messages
+        return
+    messenger = Message.DefaultMessenger_s()
+    saved = list(messenger.Printers())
+    printer = Message_PrinterOStream(log, False)
+    printer.SetTraceLevel(Message_Gravity.Message_Fail)
+    for other in saved:
+        messenger.RemovePrinter(other)
+    messenger.AddPrinter(printer)
+    try:
+        yield messages
+    finally:
+        messenger.RemovePrinter(printer)
+        del printer                 # closes (and flushes) the log file
+        for other in saved:
+            messenger.AddPrinter(other)
+        try:
+            with open(log, encoding="utf-8", errors="replace") as fh:
+                text = fh.read()
+            os.remove(log)
+        except OSError:
+            text = ""
+        for line in text.splitlines():
+            line = line.replace("****", "").replace("ERR StepFile :", "").replace("Undefined Parsing:", "")
+            if line.strip():
+                messages.append(" ".join(line.split()))
+
+
 def read_step_faces(path) -> list[Face]:
     """All faces of a STEP file, as build123d Faces.
 
@@ -412,11 +456,16 @@ def read_step_faces(path) -> list[Face]:
         If the file is missing, unreadable or broken, has no faces, or contains solids.
     """
     path = os.fspath(path)
+    if os.path.isdir(path):
+        raise FileFormatError(f"{path}: is a folder, not a STEP file")
     if not os.path.isfile(path):
         raise FileFormatError(f"{path}: no such file")
     reader = STEPControl_Reader()
-    if reader.ReadFile(path) != IFSelect_RetDone:
-        raise FileFormatError(f"{path}: not a readable STEP file")
+    with _failure_messages() as messages:
+        status = reader.ReadFile(path)
+    if status != IFSelect_RetDone:
+        detail = f" ({messages[0]})" if messages else ""
+        raise FileFormatError(f"{path}: not a readable STEP file{detail}")
     if reader.TransferRoots() == 0:
         raise FileFormatError(f"{path}: the STEP file holds no transferable geometry")
     shape = reader.OneShape()

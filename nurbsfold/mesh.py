@@ -209,9 +209,19 @@ class FoldMesh:
         if path2d is not None:
             v2, faces2 = read_obj(path2d)
             if [tuple(f) for f in faces2] != [tuple(f) for f in faces]:
-                raise InputError(f"{path2d}: the planar twin's faces differ from those of {path3d}")
+                k = next((k for k, (a, b) in enumerate(zip(faces, faces2)) if list(a) != list(b)),
+                         min(len(faces), len(faces2)))
+                what = (f"{len(faces2)} faces against {len(faces)}" if k == min(len(faces), len(faces2))
+                        else f"face {k + 1} (counted from 1) is {[i + 1 for i in faces2[k]]} against "
+                             f"{[i + 1 for i in faces[k]]}")
+                raise InputError(f"{path2d}: the planar twin's faces differ from those of {path3d}: {what}")
             v2 = v2[:, :2]
-        return cls(v3, faces, v2)
+        try:
+            return cls(v3, faces, v2)
+        except InputError as exc:
+            # name the file (the twin's for its own coordinates); OBJ counts from 1, the mesh from 0
+            where = path2d if path2d is not None and str(exc).startswith("vertices2d") else path3d
+            raise InputError(f"{where}: {exc} (vertex and face indices counted from 0)") from None
 
 
 # --- flattening and ordering helpers (vectorised) ---------------------------------------------

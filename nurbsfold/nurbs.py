@@ -29,9 +29,14 @@ from scipy.interpolate import BSpline, make_lsq_spline
 
 from .errors import InputError
 
-# Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 8 pieces per knot span.
+# Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 8 pieces per knot span
+# (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
+# curve that nearly stops).
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+_GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
 _PIECES_PER_SPAN = 8
+_REFINE_TOL = 1e-13          # relative to the integral of |f| over the domain
+_REFINE_LEVELS = 40
 
 
 def _as_float_array(name: str, value, ndim: int) -> np.ndarray:
@@ -357,8 +362,9 @@ class Integral:
     """∫ f from the start of a curve's domain, for repeated vectorised queries.
 
     ``f(u) -> (m,)`` defaults to the curve's speed |C'(u)| (arc length).  The integrals over
-    8 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each); a query
-    adds the partial piece up to ``u``.
+    8 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each; a piece
+    where the 8-point rule differs by more than 1e-13 of the whole integral is halved, until
+    they agree); a query adds the partial piece up to ``u``.
     """
 
     def __init__(self, curve: NurbsCurve, f=None):
@@ -370,13 +376,39 @@ class Integral:
         half, mid = (b - a)[:, None] / 2, (a + b)[:, None] / 2
         return mid + half * _GL_X[None, :], half * _GL_W[None, :]
 
+    def _pieces(self, a, b):
+        """16-point integrals over the pieces [a, b] and their differences to 8-point ones."""
+        half, mid = (b - a)[:, None] / 2, (a + b)[:, None] / 2
+        x = np.hstack([mid + half * _GL_X[None, :], mid + half * _GL8_X[None, :]])
+        fx = self.f(x.ravel()).reshape(x.shape)
+        i16 = (fx[:, :16] * half * _GL_W[None, :]).sum(axis=1)
+        i8 = (fx[:, 16:] * half * _GL8_W[None, :]).sum(axis=1)
+        return i16, np.abs(i16 - i8)
+
     def _tabulate(self):
         bp = self.curve.breakpoints
         fine = np.concatenate([np.linspace(bp[i], bp[i + 1], _PIECES_PER_SPAN + 1)[:-1]
                                for i in range(len(bp) - 1)] + [bp[-1:]])
-        x, w = self._nodes(fine[:-1], fine[1:])
-        piece = (self.f(x.ravel()).reshape(x.shape) * w).sum(axis=1)
-        self._table = (fine, np.r_[0.0, np.cumsum(piece)])
+        a, b = fine[:-1], fine[1:]
+        value, error = self._pieces(a, b)
+        scale = float(np.abs(value).sum())
+        done_a, done_v = [], []
+        for _ in range(_REFINE_LEVELS):
+            bad = error > _REFINE_TOL * scale
+            done_a.append(a[~bad])
+            done_v.append(value[~bad])
+            if not bad.any():
+                break
+            a, b = a[bad], b[bad]
+            m = (a + b) / 2
+            a, b = np.r_[a, m], np.r_[m, b]
+            value, error = self._pieces(a, b)
+        else:                             # a singular integrand: keep the finest pieces as they are
+            done_a.append(a)
+            done_v.append(value)
+        a, value = np.concatenate(done_a), np.concatenate(done_v)
+        order = np.argsort(a, kind="stable")
+        self._table = (np.r_[a[order], bp[-1]], np.r_[0.0, np.cumsum(value[order])])
 
     def __call__(self, u) -> np.ndarray:
         u = np.atleast_1d(np.asarray(u, dtype=float))

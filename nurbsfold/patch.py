@@ -29,6 +29,7 @@ from .tolerances import DEFAULT, Tolerance
 
 KINDS = ("plane", "cylinder", "cone", "tangent", "general")
 _CHECK_SAMPLES = 201
+_SHORTEST_RULING = 1e-6      # relative to the patch size: e = q - p keeps ~10 digits of its direction
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -72,6 +73,7 @@ class DevelopablePatch:
         self._regression = regression
         self._check_rulings()
         self.defect = self._check_developable()
+        self._check_regular()
         self.kind, self.apex, self.direction = self._classify()
 
     # ------------------------------------------------------------------------- constructors
@@ -121,10 +123,19 @@ class DevelopablePatch:
             raise InputError("curve: a straight curve has no tangent developable (degree >= 2 needed)")
         if not np.isfinite(start) or not np.isfinite(stop) or start == stop:
             raise InputError(f"start, stop: need two different finite values, got {start}, {stop}")
+        if start * stop < 0:
+            raise InputError(f"start, stop: {start} and {stop} lie on both sides of the edge of regression "
+                             "(the curve itself, at 0): the surface would have a cuspidal edge inside; "
+                             "keep both on one side")
         u = np.linspace(*curve.domain, _CHECK_SAMPLES)
         _, d1, d2 = curve.derivatives(u, 2)
+        speed = np.linalg.norm(d1, axis=1)
+        if speed.min() <= 1e-9 * speed.max():
+            i = int(np.argmin(speed))
+            raise InputError(f"curve: its speed vanishes near u={u[i]:.6g} (a cusp or repeated poles): "
+                             "its tangent developable has no ruling there")
         binormal = np.cross(d1, d2)
-        kappa = np.linalg.norm(binormal, axis=1) / np.linalg.norm(d1, axis=1) ** 3
+        kappa = np.linalg.norm(binormal, axis=1) / speed ** 3
         i = int(np.argmin(kappa))
         # a zero of the curvature between two samples shows as a binormal flipping its direction
         flips = np.flatnonzero(np.einsum("ij,ij->i", binormal[:-1], binormal[1:]) < 0)
@@ -163,7 +174,8 @@ class DevelopablePatch:
         else:
             raise NotDevelopableError(
                 f"{name}: surface of degree ({du}, {dv}) with {poles.shape[0]}×{poles.shape[1]} poles "
-                "is not ruled: a developable patch must be degree 1 with two poles in one direction"
+                "is not given as a ruled surface: a developable patch must be degree 1 with two poles "
+                "in one direction (rebuild the face as a ruled surface)"
             )
         w0 = w1 = None
         if weights is not None:
@@ -262,6 +274,11 @@ class DevelopablePatch:
                 f"patch {self.name or '(unnamed)'}: ruling at u={u[i]:.6g} has zero length "
                 "(the two boundary curves touch)"
             )
+        if length[i] <= _SHORTEST_RULING * self.size:
+            raise InputError(
+                f"patch {self.name or '(unnamed)'}: ruling at u={u[i]:.6g} is {length[i] / self.size:.3g} of the "
+                f"patch size long, below {_SHORTEST_RULING:g} (the two boundary curves nearly touch): "
+                "rulings this short lose their direction to rounding")
 
     def _check_developable(self) -> float:
         """Largest developability defect over the sampled rulings; raises if above tolerance."""
@@ -269,9 +286,12 @@ class DevelopablePatch:
         (_, dp), (e, de) = self.rulings(u, 1)
         dq = dp + de
         det = np.einsum("ij,ij->i", np.cross(dp, dq), e)
-        scale = np.linalg.norm(e, axis=1) * np.maximum(
-            np.linalg.norm(dp, axis=1), np.linalg.norm(dq, axis=1)) ** 2
-        defect = np.abs(det) / np.where(scale > 0, scale, 1.0)
+        speed = np.maximum(np.linalg.norm(dp, axis=1), np.linalg.norm(dq, axis=1))
+        scale = np.linalg.norm(e, axis=1) * speed ** 2
+        # where both boundary curves stop (p' = q' = 0) the defect is rounding over rounding: such a
+        # ruling is singular, refused as such by _check_regular
+        moving = speed > 1e-9 * speed.max()
+        defect = np.where(moving, np.abs(det) / np.where(scale > 0, scale, 1.0), 0.0)
         i = int(np.argmax(defect))
         if defect[i] > self.tolerance.developable:
             raise NotDevelopableError(
@@ -280,6 +300,37 @@ class DevelopablePatch:
                 f"> tolerance {self.tolerance.developable:.3g}"
             )
         return float(defect[i])
+
+    def _check_regular(self):
+        """Refuse singular patches.  X_u × X_v = (p' + v e') × e is linear in v; along a developable
+        ruling it keeps its direction (the normal) and may vanish at one v: the apex of a cone or
+        the edge of regression of a tangent developable, allowed on the boundary (v = 0 or 1) but
+        not inside, where the rulings cross.  Where it vanishes on a whole ruling (the boundary
+        curves stop, or run along the ruling) the surface has no normal there and, typically, folds
+        back on itself: its normal reverses."""
+        u = self._samples()
+        (_, dp), (e, de) = self.rulings(u, 1)
+        c0, c1 = np.cross(dp, e), np.cross(dp + de, e)
+        scale = np.maximum(np.linalg.norm(dp, axis=1), np.linalg.norm(dp + de, axis=1)) * np.linalg.norm(e, axis=1)
+        tiny = 1e-9 * scale.max()
+        n0, n1 = np.linalg.norm(c0, axis=1), np.linalg.norm(c1, axis=1)
+        crossing = (np.einsum("ij,ij->i", c0, c1) < 0) & (n0 > tiny) & (n1 > tiny)
+        if crossing.any():
+            i = int(np.argmax(crossing))
+            v = float(n0[i] / (n0[i] + n1[i]))
+            raise InputError(
+                f"patch {self.name or '(unnamed)'}: the rulings cross inside the patch (an apex or edge "
+                f"of regression at v={v:.6g} on ruling u={u[i]:.6g}); it must lie on the boundary or beyond")
+        mid = c0 + c1
+        length = np.linalg.norm(mid, axis=1)
+        flat = length <= 2 * tiny
+        flips = np.einsum("ij,ij->i", mid[:-1], mid[1:]) < 0
+        if flat.any() or flips.any():
+            i = int(np.argmax(flat)) if flat.any() else int(np.argmax(flips))
+            raise InputError(
+                f"patch {self.name or '(unnamed)'} is singular near ruling u={u[i]:.6g}: X_u × X_v vanishes "
+                "along it (the boundary curves stop or run along the ruling there), so the surface has no "
+                "normal there or folds back on itself")
 
     def _classify(self):
         tol, size = self.tolerance.kind, self.size

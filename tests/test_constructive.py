@@ -229,13 +229,13 @@ def test_vanishing_denominator(sheet):
 def test_generated_rulings_cross():
     """No public input was found that reaches this check: on a cylinder or cone input a generated
     ruling tangent to the crease makes the denominator vanish on every ruling (or puts v* at the
-    input's apex).  So the check is exercised on a planar fan whose edge turns back as seen from
-    its apex, and on one whose edge does not."""
+    input's apex).  A planar fan whose edge turns back as seen from its apex folds back on itself:
+    the patch itself refuses it now (a generated patch doing so is a GeometryError of the
+    construction); the check passes a fan whose edge does not."""
     edge = NurbsCurve(3, [0, 0, 0, 0, 0.5, 1, 1, 1, 1],
                       np.array([[10, 0, 0], [10, 6, 0], [12, 8, 0], [14, 3, 0], [16, 1, 0]], float))
     u = np.linspace(0, 1, 101)
-    fan = Panel(DevelopablePatch.cone(edge, [0, 0, 0], 0.8))
-    with pytest.raises(GeometryError, match=r"fan: generated rulings cross near u=0\.\d"):
-        _check_rulings_do_not_cross(fan, "lower", u, "fan")
+    with pytest.raises(InputError, match=r"singular near ruling u=0\.\d.*folds back on itself"):
+        DevelopablePatch.cone(edge, [0, 0, 0], 0.8, name="fan")
     good = Panel(DevelopablePatch.cone(NurbsCurve.line([10, 0, 0], [0, 10, 0]), [0, 0, 0], 0.8))
     _check_rulings_do_not_cross(good, "lower", u, "good")

@@ -230,7 +230,30 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
     goals = equalize_goals(guessed, mesh, variant, rod_weight=rod_weight, stay=stay)
     result = solve(mesh, goals, method, tol=tol, fix=None, progress=report("equalize"))
     mm = guessed.with_mesh(result.mesh, history={"flatten": flat, "equalize": result})
+    _refuse_folded_quads(mm, variant)
     return IsometryTripod(mm, variant, par, int(resolution), defect, flat, result, time.perf_counter() - t0)
+
+
+def _refuse_folded_quads(mm: MeshModel, variant: str) -> None:
+    """Refuse a solve that folded a quad through itself along its diagonal: the quad keeps its
+    edges, its diagonal and its planarity, but its two halves face opposite ways in 3D while they
+    face the same way in the pattern (a bow-tie: a 180 deg fold that no length goal sees)."""
+    mesh = mm.mesh
+    if not len(mesh.quads):
+        return
+    q = mesh.quads
+    v3, v2 = mesh.vertices3d, np.c_[mesh.vertices2d, np.zeros(mesh.n_vertices)]
+    signs = []
+    for v in (v3, v2):
+        a, b, c, d = (v[q[:, k]] for k in range(4))
+        signs.append(np.einsum("ij,ij->i", np.cross(b - a, c - a), np.cross(c - a, d - a)))
+    bad = np.flatnonzero(np.sign(signs[0]) != np.sign(signs[1]))
+    if len(bad):
+        f = int(mesh.quad_ids[bad[0]])
+        raise GeometryError(
+            f"tripod (a) {variant!r}: the solve folded quad {list(mesh.faces[f])} of "
+            f"{mm.panel_names[mm.face_panel[f]]!r} through itself along its diagonal ({len(bad)} such "
+            "quads): try a smaller guess or another resolution")
 
 
 def solve_report(tri: IsometryTripod) -> dict:

@@ -125,11 +125,16 @@ def atomic_bundle(out_dir) -> Iterator[Path]:
     file system to fail between two renames in one folder, can leave some files moved).
     """
     out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ExportError(f"cannot write to folder {str(out)!r}: it is a file, not a folder")
     created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=out))
     except OSError as exc:
+        if created:
+            with contextlib.suppress(OSError):
+                out.rmdir()  # the folder made just now (only succeeds when empty)
         raise ExportError(_message("write to folder", out, exc)) from exc
 
     def discard() -> None:

@@ -57,7 +57,9 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
     ``progress(step_name)`` is called before each step (the CLI prints it).  Files appear in
-    ``out_dir`` only if all of them were written; a failure leaves the folder as it was.
+    ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
+    DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with
+    fixed metadata); the STEP files differ only in their time stamps.
     """
     timings = dict(timings or {})
     report = report_header(name, method, parameters)
@@ -67,7 +69,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
         step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
-        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf"))
+        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
         step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
         step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
         step("png", lambda: write_preview(stage / f"{name}.png", pattern, *_preview_data(model),

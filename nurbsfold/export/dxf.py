@@ -79,6 +79,11 @@ def build_dxf(pattern: FlatPattern, *, rulings: bool = True):
         An R2010 drawing with the pattern layers and entities.
     """
     doc = ezdxf.new("R2010", setup=["linetypes"], units=_INSUNITS_MM)
+    # ezdxf writes one CLASS per entity type in use, in the order of a set of type names (which
+    # follows the process's string hash seed): give it the types sorted, so that the CLASSES
+    # section, and the file, is the same from one process to the next
+    db = doc.entitydb
+    db.dxf_types_in_use = lambda: sorted({entity.dxftype() for entity in db.values()})
     doc.header["$INSUNITS"] = _INSUNITS_MM
     doc.header["$MEASUREMENT"] = 1
     doc.header["$LTSCALE"] = 1.0

@@ -63,6 +63,7 @@ class Construction:
     direction_2d: np.ndarray | None
     fit_error: float
     direction: np.ndarray | None = None     # the cylinder's 3D direction, as d' is for 2D
+    apex: np.ndarray | None = None          # the cone's 3D apex, as A' is for 2D
 
     def isometry_error(self, samples: int = 2001) -> float:
         """max over a dense check grid of the 3D/2D mismatch of distances to the apex (cone) or
@@ -70,7 +71,8 @@ class Construction:
         u = np.linspace(*self.crease.domain, samples)
         g3, g2 = self.crease.points3d(u), self.crease.points2d(u, 0)
         if self.apex_2d is not None:
-            apex = self.generated.patch.apex
+            # the generator's apex: a cone over a straight crease is a planar patch (no apex kind)
+            apex = self.apex if self.apex is not None else self.generated.patch.apex
             err = np.abs(np.linalg.norm(g3 - apex, axis=1) - np.linalg.norm(g2 - self.apex_2d, axis=1))
         else:
             h3, h2 = (g3 - g3[0]) @ self.direction, (g2 - g2[0]) @ self.direction_2d
@@ -82,7 +84,10 @@ class Construction:
 def _image_of_tangent(panel: Panel, u: float, v: float, tangent3d) -> np.ndarray:
     """The flat image of a 3D tangent vector at (u, v): same length, same signed angle to the
     ruling (measured about the sheet normal)."""
-    t = np.asarray(tangent3d, float)
+    try:
+        t = np.asarray(tangent3d, float).reshape(3)
+    except (TypeError, ValueError):
+        raise InputError(f"tangent: T must be a 3D vector, got {tangent3d!r}") from None
     (_,), (e,) = panel.patch.rulings([u])
     e3 = e[0] @ panel.motion.matrix.T
     n = panel.normals([u])[0]
@@ -158,14 +163,12 @@ def _folded_rulings(panel: Panel, u):
 def solutions_2d(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None):
     """The two candidate 2D apices A' (cone) or unit directions d' (cylinder) for the input,
     with the first crease point P1 in 3D and 2D: ``(candidates, P1, P1')``."""
-    if (through is None) == (tangent is None):
-        raise InputError("construct: give exactly one of through=(P1, P2) or tangent=(P1, T)")
-    points = [np.asarray(x, float) for x in (through if through is not None else [tangent[0]])]
-    for i, (u, v) in enumerate(points):
-        if not (panel.domain[0] <= u <= panel.domain[1]) or not np.isfinite(v):
-            raise InputError(f"P{i + 1}: parameter (u={u}, v={v}) is outside the input patch")
-    uv = np.array(points)
+    uv = _crease_points(panel, through, tangent)
     p3 = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
+    if through is not None and np.linalg.norm(p3[1] - p3[0]) <= 1e-9 * panel.patch.size:
+        raise InputError(f"through: the two crease points P1 (u={uv[0, 0]:.6g}, v={uv[0, 1]:.6g}) and "
+                         f"P2 (u={uv[1, 0]:.6g}, v={uv[1, 1]:.6g}) coincide on {panel.name!r}: "
+                         "two distinct points are needed to place the crease")
     p2 = panel.placement(panel.patch.development.points(uv[:, 0], uv[:, 1]))
     if tangent is not None:
         t3 = np.asarray(tangent[1], float)
@@ -183,6 +186,51 @@ def solutions_2d(panel: Panel, generator: Cone | Cylinder, *, through=None, tang
             return _unit_solutions(p2[1] - p2[0], float(np.dot(p3[1] - p3[0], d)), "through"), p3[0], p2[0]
         return _unit_solutions(t2, float(np.dot(t3, d)), "tangent"), p3[0], p2[0]
     raise InputError(f"generator: expected Cone or Cylinder, got {type(generator).__name__}")
+
+
+def _on_tangent_plane(panel: Panel, uv: np.ndarray, rulings: np.ndarray, what: str) -> str | None:
+    """Why generated rulings (from each input crease point P towards the apex, or along the
+    direction) that lie in the input surface's tangent plane at P cannot fold there, or None."""
+    n = panel.normals(uv[:, 0])
+    length = np.linalg.norm(rulings, axis=1)
+    if not np.all(length > 1e-12 * panel.patch.size):
+        return None                 # the apex on the point itself: refused as "no 2D apex"
+    sin = np.abs(np.einsum("ij,ij->i", n, rulings)) / length
+    for i in np.flatnonzero(sin <= 1e-9):
+        return (f"{what} lies on the input surface's tangent plane at P{i + 1} (u={uv[i, 0]:.6g}, "
+                f"v={uv[i, 1]:.6g}) of {panel.name!r}: the generated surface would not fold there "
+                "(fold angle 0 or 180 deg)")
+    return None
+
+
+def _crease_points(panel: Panel, through, tangent) -> np.ndarray:
+    """The parameter points (u, v) of input (1) (P1, P2) or input (2) (P1), checked to be
+    finite and inside ``panel``: shape (2, 2) or (1, 2)."""
+    if (through is None) == (tangent is None):
+        raise InputError("construct: give exactly one of through=(P1, P2) or tangent=(P1, T)")
+    if through is not None:
+        raw, form = through, "through: expected two points ((u1, v1), (u2, v2))"
+    else:
+        if not (isinstance(tangent, (tuple, list)) and len(tangent) == 2):
+            raise InputError(f"tangent: expected ((u1, v1), T), got {tangent!r}")
+        raw, form = [tangent[0]], "tangent: expected ((u1, v1), T)"
+    try:
+        uv = np.array(raw, dtype=float)
+    except (TypeError, ValueError):
+        uv = None
+    if uv is None or uv.shape != (2 if through is not None else 1, 2):
+        raise InputError(f"{form}, got {raw!r}")
+    for i, (u, v) in enumerate(uv):
+        where = f"u in [{panel.domain[0]:.6g}, {panel.domain[1]:.6g}]"
+        inside = bool(np.isfinite(u) and panel.domain[0] <= u <= panel.domain[1])
+        if inside:
+            lo, hi = sorted((float(panel.v([u], [0.0])[0]), float(panel.v([u], [1.0])[0])))
+            where += f", v in [{lo:.6g}, {hi:.6g}] at u={u:.6g}"
+            inside = bool(lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo))
+        if not inside:
+            raise InputError(f"P{i + 1}: parameter (u={u:.6g}, v={v:.6g}) is outside the input patch "
+                             f"{panel.name!r} ({where})")
+    return uv
 
 
 def _apex(generator: Cone) -> np.ndarray:
@@ -248,31 +296,41 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
         order = [int(np.argmin([np.linalg.norm(c - np.asarray(choose, float)) for c in cands]))]
     else:
         order = [int(choose)]
+    uv = _crease_points(panel, through, tangent)
     errors = []
     for k in order:
         try:
             return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans), name,
-                          check_overlap=choose is None)
+                          check_overlap=choose is None, uv=uv)
         except GeometryError as exc:
             errors.append(exc)
     raise errors[0] if len(errors) == 1 else GeometryError(f"{errors[0]} (and the other solution: {errors[1]})")
 
 
-def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap):
+def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     is_cone = isinstance(generator, Cone)
     u = np.linspace(*panel.domain, _SAMPLES)
     num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2)
     bad = np.abs(den) <= 1e-10 * scale
+    points = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
+    flat = _on_tangent_plane(panel, uv, _apex(generator) - points if is_cone else
+                             np.tile(_direction(generator), (len(points), 1)), "the apex" if is_cone else "the direction")
     if bad.any():
         i = int(np.argmax(bad))
-        raise GeometryError(f"no crease on ruling u={u[i]:.6g} of {panel.name!r}: the denominator of v* vanishes")
+        raise GeometryError(f"no crease on ruling u={u[i]:.6g} of {panel.name!r}: the denominator of v* vanishes"
+                            + (f" ({flat})" if flat else ""))
+    if flat:
+        raise GeometryError(flat)
     v = num / den            # the patch parameter of the crease on each ruling
     lo, hi = panel.v(u, np.zeros_like(u)), panel.v(u, np.ones_like(u))
     slack = 1e-9 * (hi - lo)
     inside = (v >= lo - slack) & (v <= hi + slack)
     if not inside.all():
         i = int(np.argmin(inside))
-        raise GeometryError(f"the crease leaves {panel.name!r} at ruling u={u[i]:.6g} (v*={v[i]:.6g} "
+        side = "lower" if v[i] < lo[i] else "upper"
+        how = (f"crosses the earlier crease that bounds {panel.name!r}" if side in panel.creased
+               else f"leaves {panel.name!r}")
+        raise GeometryError(f"the crease {how} at ruling u={u[i]:.6g} (v*={v[i]:.6g} "
                             f"outside [{lo[i]:.6g}, {hi[i]:.6g}])")
 
     def v_star(uq):
@@ -306,7 +364,10 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap):
     # by a proper motion is the one consistent with the sheet's side (the other needs a mirror)
     options = []
     for first, second, side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
-        patch = DevelopablePatch(first, second, name=gen_name)
+        try:
+            patch = DevelopablePatch(first, second, name=gen_name)
+        except InputError as exc:          # a generated patch that folds back on itself
+            raise GeometryError(f"{gen_name}: generated rulings cross ({exc})") from None
         motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
         options.append((residual, side, patch, motion))
     _, crease_side, generated, placement = min(options, key=lambda o: o[0])
@@ -316,9 +377,10 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap):
         raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
     crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
                     name=f"crease {panel.name} | {gen_name}")
+    _check_fold(crease, u, gen_name, "apex" if is_cone else "direction")
     return Construction(trimmed, gen_panel, crease, sol2d if is_cone else None,
                         None if is_cone else sol2d, fit_error,
-                        None if is_cone else _direction(generator))
+                        None if is_cone else _direction(generator), _apex(generator) if is_cone else None)
 
 
 def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
@@ -347,6 +409,33 @@ def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, n
     if bad.any():
         i = int(np.argmax(bad))
         raise GeometryError(f"{name}: generated rulings cross near u={u[i]:.6g}")
+
+
+_FLAT = 1e-8       # rad: a fold angle this close to 0 or 180 deg has no reliable sign
+
+
+def _check_fold(crease: Crease, u: np.ndarray, name: str, what: str):
+    """The generated panel must fold against the input along the crease: refused when its fold
+    angle is 0 all along (no fold) or changes sign between two rulings, which happens where the
+    generated rulings cross the input's tangent plane (the cone's apex or the cylinder's direction
+    on that plane there): through 0 mountain and valley swap, through 180 deg the generated
+    surface folds through the input.  A fold angle touching 180 deg at one ruling (folded flat
+    there, as a mirror plane perpendicular to the sheet makes it) is accepted."""
+    rho = crease.fold_angle(u)
+    margin = np.minimum(np.abs(rho), np.pi - np.abs(rho))
+    if (np.abs(rho) <= _FLAT).all():
+        raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane all along "
+                            f"the crease on {crease.panels[0].name!r}: the fold angle is 0 (no fold)")
+    ok = np.flatnonzero(margin > _FLAT)
+    flips = np.flatnonzero(np.sign(rho[ok][1:]) != np.sign(rho[ok][:-1]))
+    if not len(flips):
+        return
+    i, j = ok[flips[0]], ok[flips[0] + 1]
+    zero = abs(rho[i]) + abs(rho[j]) < np.pi
+    effect = ("the fold angle passes through 0 there (mountain and valley swap)" if zero else
+              "the fold angle passes through 180 deg there (the generated surface folds through the input)")
+    raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane between rulings "
+                        f"u={u[i]:.6g} and u={u[j]:.6g} of {crease.panels[0].name!r}: {effect}")
 
 
 def _overlaps(a: Panel, b: Panel, samples: int = 24) -> bool:
