@@ -72,7 +72,7 @@ def isometry(quick: bool) -> dict:
     sizes = [1000] if quick else [1000, 10000]
     print(f"\nmethod (a): newton vs relax on tripod meshes ({', '.join(map(str, sizes))} vertices; "
           "100k: bench_isometry.py --huge)")
-    return bench_isometry.main(["--sizes", *map(str, sizes), "--budget", "60"])
+    return bench_isometry.main(["--sizes", *map(str, sizes)])     # relax gets 10x newton's time, <= 120 s
 
 
 def main(argv=None) -> None:
