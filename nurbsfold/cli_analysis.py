@@ -12,7 +12,7 @@ import math
 import sys
 from pathlib import Path
 
-from .errors import InputError, NurbsfoldError
+from .errors import InputError
 
 DESCRIPTION = (
     "Analyse a folded sheet: a STEP file of faces, an OBJ mesh or a FOLD file (its folded form). "
@@ -80,14 +80,9 @@ def cmd_analyze(args) -> int:
 
 def main(argv=None) -> int:
     """``nurbsfold analyze`` on its own: ``main(["FILE", "--json", "out.json"])``."""
-    parser = argparse.ArgumentParser(prog="nurbsfold")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["analyze", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.func(args)
-    except NurbsfoldError as exc:
-        print(f"nurbsfold: error: {exc}", file=sys.stderr)
-        return 2
+    from .cli import main as cli_main
+
+    return cli_main(["analyze", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -12,12 +12,11 @@ two commands on their own (the same errors: one line on stderr, exit code 2).
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
 
-from .errors import InputError, NurbsfoldError
+from .errors import InputError
 
 
 def register(subparsers) -> None:
@@ -98,14 +97,9 @@ def cmd_compare(args) -> int:
 def main(argv=None) -> int:
     """Run ``advise`` or ``compare`` alone (the ``nurbsfold`` parser wires them in through
     :func:`register`)."""
-    parser = argparse.ArgumentParser(prog="nurbsfold")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except NurbsfoldError as exc:
-        print(f"nurbsfold: error: {exc}", file=sys.stderr)
-        return 2
+    from .cli import main as cli_main
+
+    return cli_main(argv)
 
 
 if __name__ == "__main__":  # pragma: no cover

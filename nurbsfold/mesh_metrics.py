@@ -87,8 +87,8 @@ def quad_planarity(points: np.ndarray, quads: np.ndarray) -> np.ndarray:
     return np.abs(det) / (np.linalg.norm(c - a, axis=1) * np.linalg.norm(d - b, axis=1))
 
 
-def angle_defects(mesh) -> np.ndarray:
-    """|2π − Σ corner angles| at every interior vertex of the folded mesh (rad)."""
+def angle_sums(mesh) -> np.ndarray:
+    """Σ corner angles of the folded mesh's faces at every vertex (rad)."""
     p, n = mesh.vertices3d, mesh.n_vertices
     total = np.zeros(n)
     for arr in (mesh.triangles, mesh.quads):
@@ -100,9 +100,14 @@ def angle_defects(mesh) -> np.ndarray:
             e1, e2 = p[a] - p[v], p[b] - p[v]
             cos = np.einsum("ij,ij->i", e1, e2) / (np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1))
             total += np.bincount(v, np.arccos(np.clip(cos, -1, 1)), minlength=n)
-    interior = np.ones(n, bool)
+    return total
+
+
+def angle_defects(mesh) -> np.ndarray:
+    """|2π − Σ corner angles| at every interior vertex of the folded mesh (rad)."""
+    interior = np.ones(mesh.n_vertices, bool)
     interior[np.unique(mesh.boundary_edges)] = False
-    return np.abs(2 * np.pi - total[interior])
+    return np.abs(2 * np.pi - angle_sums(mesh)[interior])
 
 
 def polyline_planarity(points: np.ndarray) -> float:

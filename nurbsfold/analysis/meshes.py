@@ -27,7 +27,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..errors import GeometryError
-from ..mesh_metrics import fold_angles
+from ..mesh_metrics import angle_sums, fold_angles
 from .creases import CreaseSamples, chains, crease_report, kinked
 from .fits import common_direction, common_point, extent, unit
 from .options import AnalysisOptions
@@ -63,19 +63,12 @@ def face_geometry(mesh):
 
 def vertex_curvature(mesh, areas):
     """Angle defect (rad) and Gaussian curvature estimate at every vertex (NaN on the boundary)."""
-    p, n = mesh.vertices3d, mesh.n_vertices
-    total, area = np.zeros(n), np.zeros(n)
+    n = mesh.n_vertices
+    area = np.zeros(n)
     for arr, ids in ((mesh.triangles, mesh.triangle_ids), (mesh.quads, mesh.quad_ids)):
-        if not len(arr):
-            continue
-        s = arr.shape[1]
-        for k in range(s):
-            v, a, b = arr[:, k], arr[:, (k - 1) % s], arr[:, (k + 1) % s]
-            e1, e2 = p[a] - p[v], p[b] - p[v]
-            cos = np.einsum("ij,ij->i", e1, e2) / (np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1))
-            total += np.bincount(v, np.arccos(np.clip(cos, -1, 1)), minlength=n)
-            area += np.bincount(v, areas[ids] / s, minlength=n)
-    defect = 2 * np.pi - total
+        if len(arr):
+            area += np.bincount(arr.ravel(), np.repeat(areas[ids] / arr.shape[1], arr.shape[1]), minlength=n)
+    defect = 2 * np.pi - angle_sums(mesh)
     defect[np.unique(mesh.boundary_edges)] = np.nan
     return defect, defect / np.where(area > 0, area, np.inf)
 
