@@ -77,7 +77,7 @@ def cli_refuses(capsys, argv, out: Path, *messages, name: str = "x") -> str:
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert code == 2, err
-    assert len(lines) == 1 and re.match(r"nurbsfold( tripod| mirror)?: error: ", lines[0]), err
+    assert len(lines) == 1 and re.match(r"nurbsfold( tripod| mirror| construct| isometry)?: error: ", lines[0]), err
     assert "Traceback" not in err
     for message in messages:
         assert message in lines[0], lines[0]
@@ -366,8 +366,9 @@ GEOMETRY_CASES = [  # (method, variant, --set, API call, what the line must say)
     ("b", "plane", ["tilt=-30", "leg_angle=40"],
      lambda: build_tripod("plane", TripodParameters(tilt=-30, leg_angle=40)),
      ["crosses the earlier crease", "'leg 2'"]),
-    ("b", "basic", ["tilt=70"], lambda: build_tripod("basic", TripodParameters(tilt=70)),
-     ["the crease leaves 'leg 1' at ruling u="]),
+    ("b", "basic", ["radius=1000", "leg_angle=90"],     # (tilt=70 once left the legs: now they widen)
+     lambda: build_tripod("basic", TripodParameters(radius=1000, leg_angle=90)),
+     ["tripod leg 1: an arc of radius 1000 mm", "more than the height 60.0 mm"]),
     ("c", "basic", ["reach=0.9", "tilt=40"],
      lambda: build_mirror_tripod("basic", MirrorTripodParameters(reach=0.9, tilt=40)),
      ["plane 1: the crease would leave 'leg 1+ upper' through a boundary curve near ruling u="]),

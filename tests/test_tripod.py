@@ -71,6 +71,28 @@ def test_non_symmetric_builds(skewed, variant):
         assert np.ptp(tripod.radii) > 1e-3 * np.mean(tripod.radii)   # one radius per leg
 
 
+# Its creases spread 0.3 % of the leg's width past a fixed-width leg (1.6 G1 lines): refused once
+WIDE = dict(size=198.0, height=53.0, truncation=47.0, radius=217.0, leg_angle=31.0, tilt=18.0,
+            apex_height=19.0, apex_shift=-7.0, angle_1=57.0, angle_2=65.0)
+
+
+@pytest.mark.parametrize("variant, params", [("basic", WIDE), ("straight", {})], ids=["wide", "default"])
+def test_legs_fit_their_creases(variant, params):
+    """Each leg is as wide as its two creases need: both creases lie inside the leg patch, and the
+    leg reaches past the outer one by a margin (0.1 G1 lines), not more."""
+    tripod, m = _build(variant, **params)
+    _check(tripod, m, variant)
+    for k in range(3):
+        leg = next(p for p in tripod.model.panels if p.name == f"leg {k + 1}")
+        u = np.linspace(*leg.domain, 401)
+        lower, upper = leg.v(u, np.zeros_like(u)), leg.v(u, np.ones_like(u))
+        g1 = 1.0 / (upper[0] - lower[0])       # the creases start at the G1 line's ends
+        print(f"leg {k + 1}: v in [{lower.min():.4f}, {upper.max():.4f}], G1 line {1 / g1:.3f} of the width")
+        assert lower.min() > 0 and upper.max() < 1
+        margins = np.array([lower.min(), 1 - upper.max()]) * g1    # in G1 widths
+        assert np.all(margins > 0.099) and np.all(margins < 0.101)
+
+
 @pytest.mark.parametrize("params", [SKEW, dict(leg_angle=45.0)], ids=["skew-55-65", "leg-angle-45"])
 def test_straight_solver_closes_or_says_so(params):
     """Either the boundary closes (within the bounds) or the build says it cannot (both measured:

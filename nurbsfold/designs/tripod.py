@@ -43,7 +43,9 @@ from .parameters import DesignParameters
 
 VARIANTS = ("basic", "plane", "straight")
 _Z = np.array([0.0, 0.0, 1.0])
-_WIDTH_MARGIN = 1.6      # leg patch width relative to its G1 line (the creases stay inside)
+_WIDTH_MARGIN = 1.6      # first leg patch width relative to its G1 line (then fitted to the creases)
+_EXTENT_MARGIN = 0.1     # the fitted leg reaches this far (in G1 widths) past its creases
+_EXTENT_LIMIT = 50.0     # creases farther out (in G1 widths) are left to construct() to refuse
 
 
 @dataclass(frozen=True)
@@ -205,17 +207,49 @@ def _flat_apex(lay: _Layout, k: int, apex: np.ndarray) -> np.ndarray:
     return a + x * ex + h * np.array([ex[1], -ex[0]])   # to the right of a→b: outside
 
 
-def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters) -> Panel:
+def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
+               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN)) -> Panel:
+    """Leg k, the cylinder over its directrix; ``extent`` is the span of its rulings across the
+    directrix, in units of the G1 line's width (counter-clockwise positive)."""
     directrix = _leg_directrix(lay, k, radius, par)
     along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
-    width = np.linalg.norm(lay.a[k] - lay.b[k - 1]) * _WIDTH_MARGIN
-    p = directrix.with_poles(directrix.poles - 0.5 * width * along)
-    q = directrix.with_poles(directrix.poles + 0.5 * width * along)
+    width = np.linalg.norm(lay.a[k] - lay.b[k - 1])
+    p = directrix.with_poles(directrix.poles + extent[0] * width * along)
+    q = directrix.with_poles(directrix.poles + extent[1] * width * along)
     patch = DevelopablePatch(p, q, name=f"leg {k + 1}")
     u0 = patch.domain[0]
     dev = patch.development.points([u0, u0], [0.0, 1.0])
     placement, _ = rigid_fit(dev, np.array([p.poles[0][:2], q.poles[0][:2]]))
     return Panel(patch, 0.0, 1.0, IDENTITY, placement, f"leg {k + 1}")
+
+
+def _fitted_legs(lay, par, radii, apices) -> list[Panel]:
+    """The legs, each just wide enough for its two creases (plus a margin): the creases' closed
+    forms v*(u) on a first, nominal leg give their reach across it.  A crease that runs off far
+    (a ruling nearly parallel to it) keeps the nominal width, so construct() names the ruling."""
+    legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
+    reach = [[-0.5, 0.5] for _ in range(3)]     # the G1 line, where both creases start
+    lo, hi = -0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN
+    for k in range(3):
+        for leg_index, (leg, tangent, hint) in zip((k, (k + 1) % 3), _crease_inputs(lay, legs, apices, k)):
+            try:
+                v, _ = _crease_v(leg, Cone(apices[k]), tangent, hint, np.linspace(*leg.domain, 257))
+            except NurbsfoldError:
+                continue
+            offset = lo + v * (hi - lo)
+            if np.all(np.isfinite(offset)) and np.abs(offset).max() < _EXTENT_LIMIT:
+                reach[leg_index] += [offset.min(), offset.max()]
+    return [_leg_panel(lay, k, radii[k], par, (min(reach[k]) - _EXTENT_MARGIN, max(reach[k]) + _EXTENT_MARGIN))
+            for k in range(3)]
+
+
+def _crease_v(leg: Panel, cone: Cone, tangent, hint, u: np.ndarray):
+    """(v*(u), A') of the crease that ``cone`` makes across ``leg``, with the 2D apex A' the
+    solution nearest ``hint``."""
+    cands, p13, p12 = solutions_2d(leg, cone, tangent=tangent)
+    a2 = min(cands, key=lambda c: np.linalg.norm(c - hint))
+    num, den, _ = crease_terms(leg, u, cone, a2, p13, p12)
+    return num / den, a2
 
 
 def _v_on_top_ruling(panel: Panel, point: np.ndarray) -> float:
@@ -240,12 +274,9 @@ def _ground_points(lay, legs, apices):
     for k in range(3):
         sides = []
         for leg, tangent, hint in _crease_inputs(lay, legs, apices, k):
-            gen = Cone(apices[k])
-            cands, p13, p12 = solutions_2d(leg, gen, tangent=tangent)
-            a2 = min(cands, key=lambda c: np.linalg.norm(c - hint))
             ug = np.array([leg.domain[1]])
-            num, den, _ = crease_terms(leg, ug, gen, a2, p13, p12)
-            v = float(num[0] / den[0])
+            v, a2 = _crease_v(leg, Cone(apices[k]), tangent, hint, ug)
+            v = float(v[0])
             sides.append((v, leg.patch.development.points(ug, [v])[0] @ leg.placement.matrix.T
                           + leg.placement.offset, a2))
         out.append(sides)
@@ -317,8 +348,8 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
         radii, tilts, closure = _solve_straight(lay, par, start)
     else:
         radii, tilts, closure = np.full(3, par.radius), np.full(3, par.tilt), 0.0
-    legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
     apices = [_apex(lay, k, tilts[k], par, variant) for k in range(3)]
+    legs = _fitted_legs(lay, par, radii, apices)
     panels, creases, seams = [], [], []
     leg_creases = {k: [] for k in range(3)}      # (construction, side index in the leg)
     cones = []
