@@ -75,3 +75,22 @@ def panel_areas_gmsh(path, panels, order: int = 24) -> list[float]:
                 total += wi * (b - a) / 2 * float(np.dot(w, jac))
             out.append(total)
     return out
+
+
+def boundary_bounds_gmsh(path, samples: int = 257):
+    """Bounding box ``(2, 3)`` of every curve of the file, sampled through gmsh's own evaluation.
+
+    gmsh's ``getBoundingBox`` is that of the control nets (loose on B-spline faces); the curves
+    evaluated over their exact parameter ranges give the box of the boundary, which is the box of
+    a ruled sheet (every ruling is a segment between two boundary curves).
+    """
+    import numpy as np
+
+    with _opened(path, "bounds"):
+        points = []
+        for _, tag in gmsh.model.getEntities(1):
+            lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+            t = np.linspace(lo[0], hi[0], samples)
+            points.append(np.array(gmsh.model.getValue(1, tag, list(t))).reshape(-1, 3))
+    points = np.concatenate(points)
+    return np.array([points.min(axis=0), points.max(axis=0)])

@@ -98,8 +98,11 @@ def build_dxf(pattern: FlatPattern, *, rulings: bool = True):
         _add_curve(msp, item.curve, item.layer)
     if pattern.curves:
         xmin, ymin, xmax, ymax = pattern.bounds()
-        doc.header["$EXTMIN"] = (xmin, ymin, 0.0)
-        doc.header["$EXTMAX"] = (xmax, ymax, 0.0)
+        # ezdxf copies the modelspace layout's extents into $EXTMIN/$EXTMAX when it writes the
+        # file (its "empty" default 1e20 / -1e20 otherwise): set them there, and in the header
+        # for the document in memory
+        msp.dxf.extmin = doc.header["$EXTMIN"] = (xmin, ymin, 0.0)
+        msp.dxf.extmax = doc.header["$EXTMAX"] = (xmax, ymax, 0.0)
     return doc
 
 
