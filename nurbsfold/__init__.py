@@ -1,4 +1,21 @@
-"""nurbsfold: exact, parametric curved-crease folding on B-rep NURBS."""
+"""nurbsfold: exact, parametric curved-crease folding on B-rep NURBS.
+
+The names users script with are importable from the package itself (``from nurbsfold import
+construct, mirror_fold, solve``); they are listed in ``__all__`` and documented, with a runnable
+example each, in ``docs/api.md``.  Only the errors, :class:`NurbsCurve`, :class:`DevelopablePatch`
+and :class:`Tolerance` are imported with the package: every other name is loaded from its module
+on first use (PEP 562), so ``import nurbsfold`` stays light and loads OpenCascade only when a name
+that needs it is used.
+
+Examples
+--------
+>>> import nurbsfold
+>>> nurbsfold.mirror_fold.__module__
+'nurbsfold.methods.mirror'
+>>> from nurbsfold import Cone, construct
+>>> construct is nurbsfold.methods.constructive.construct
+True
+"""
 
 from .errors import (ExportError, FileFormatError, GeometryError, InputError,
                      NotDevelopableError, NurbsfoldError)
@@ -7,5 +24,105 @@ from .patch import DevelopablePatch
 from .tolerances import DEFAULT as DEFAULT_TOLERANCE, Tolerance
 
 __version__ = "0.2.0"
+
+# Every public name -> "module:attribute" (modules relative to the package), grouped by topic as
+# in docs/api.md (tools/api-doc reads the groups).  The names not imported above are loaded from
+# their module on first use.  A public name must not be the name of a submodule: importing the
+# submodule would rebind the package attribute to it, so nurbsfold.develop.develop and
+# nurbsfold.compare.compare are not exported as ``develop`` and ``compare`` (the latter is
+# ``compare_methods``; a patch's development is ``patch.development``).
+_PUBLIC = {
+    "Geometry": {
+        "NurbsCurve": "nurbs:NurbsCurve",
+        "DevelopablePatch": "patch:DevelopablePatch",
+        "Development": "develop:Development",
+        "Panel": "panel:Panel",
+        "Crease": "crease:Crease",
+        "FoldedModel": "model:FoldedModel",
+        "Metrics": "model:Metrics",
+        "Tolerance": "tolerances:Tolerance",
+        "DEFAULT_TOLERANCE": "tolerances:DEFAULT",
+    },
+    "Method (b): constructive": {
+        "construct": "methods.constructive:construct",
+        "Cone": "methods.constructive:Cone",
+        "Cylinder": "methods.constructive:Cylinder",
+        "Construction": "methods.constructive:Construction",
+        "Step": "methods.constructive:Step",
+        "build_chain": "methods.constructive:build_chain",
+    },
+    "Method (c): mirror reflection": {
+        "mirror_fold": "methods.mirror:mirror_fold",
+    },
+    "Method (a): isometry enforcement": {
+        "FoldMesh": "mesh:FoldMesh",
+        "read_obj": "mesh:read_obj",
+        "write_obj": "mesh:write_obj",
+        "solve": "methods.isometry:solve",
+        "flatten": "methods.isometry:flatten",
+        "equalize": "methods.isometry:equalize",
+        "SolveResult": "methods.isometry:SolveResult",
+        "Goal": "methods.goals:Goal",
+        "Length": "methods.goals:Length",
+        "EqualLength": "methods.goals:EqualLength",
+        "Anchor": "methods.goals:Anchor",
+        "OnPlane": "methods.goals:OnPlane",
+        "Hinge": "methods.goals:Hinge",
+        "Planarize": "methods.goals:Planarize",
+        "Rod": "methods.goals:Rod",
+        "MeshModel": "mesh_model:MeshModel",
+        "ruling_mesh": "mesh_model:ruling_mesh",
+        "MeshMetrics": "mesh_metrics:MeshMetrics",
+        "measure": "mesh_metrics:measure",
+        "fit_strips": "methods.strip_fit:fit_strips",
+    },
+    "Designs: the tripod": {
+        "TripodParameters": "designs.tripod:TripodParameters",
+        "build_tripod": "designs.tripod:build_tripod",
+        "build_isometry_tripod": "designs.tripod_isometry:build_isometry_tripod",
+        "MirrorTripodParameters": "designs.tripod_mirror:MirrorTripodParameters",
+        "build_mirror_tripod": "designs.tripod_mirror:build_mirror_tripod",
+    },
+    "Reading and writing files": {
+        "read_sheet": "io:read_sheet",
+        "read_patches": "io:read_patches",
+        "write_outputs": "export.bundle:write_outputs",
+        "write_mesh_outputs": "export.mesh_outputs:write_mesh_outputs",
+    },
+    "Reading models: analysis, advisor, comparison": {
+        "analyze": "analysis:analyze",
+        "advise": "advisor:advise",
+        "describe": "advisor:describe",
+        "compare_methods": "compare:compare",
+    },
+    "Errors": {
+        "NurbsfoldError": "errors:NurbsfoldError",
+        "InputError": "errors:InputError",
+        "NotDevelopableError": "errors:NotDevelopableError",
+        "GeometryError": "errors:GeometryError",
+        "FileFormatError": "errors:FileFormatError",
+        "ExportError": "errors:ExportError",
+    },
+}
+_TARGETS = {name: target for group in _PUBLIC.values() for name, target in group.items()}
+# the names imported above spelt out (for static tools: pyflakes, IDEs), then the lazy ones
 __all__ = ["NurbsCurve", "DevelopablePatch", "Tolerance", "DEFAULT_TOLERANCE", "NurbsfoldError",
            "InputError", "NotDevelopableError", "GeometryError", "FileFormatError", "ExportError"]
+__all__ += [name for name in _TARGETS if name not in __all__]
+
+
+def __getattr__(name: str):
+    """Load a public name from its module on first use (PEP 562) and keep it here."""
+    target = _TARGETS.get(name)
+    if target is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    module, attr = target.split(":")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

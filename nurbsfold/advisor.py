@@ -280,6 +280,23 @@ def describe(model, *, planar_tol: float = 1e-9, straight_tol: float = 1e-6) -> 
     ------
     InputError
         For anything else.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
+    >>> from nurbsfold import advise, build_tripod, describe
+    >>> d = describe(wall)
+    >>> [(c.name, c.sides, c.planar, c.curved) for c in d.creases], d.cycle, d.representation
+    ([('crease 1 on patch 0', (('cylinder', 'cylinder'),), True, True)], False, 'smooth NURBS')
+    >>> advise(d).applicable                                   # a planar crease: all three methods
+    ('a', 'b', 'c')
+    >>> tripod = describe(build_tripod("plane"))                # a design is described by its model
+    >>> tripod.design, tripod.planar_boundary, len(tripod.creases), advise(tripod).applicable
+    ('tripod', True, 3, ('a', 'b'))
     """
     from .mesh_model import MeshModel
     from .model import FoldedModel

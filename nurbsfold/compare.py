@@ -227,6 +227,22 @@ def compare(out_dir, quick: bool = False, progress=None) -> Comparison:
     Returns
     -------
     Comparison
+
+    Exported as ``nurbsfold.compare_methods`` (``nurbsfold.compare`` is this module).
+
+    Examples
+    --------
+    Even the quick comparison builds seven tripods and draws four figures (about 20 s), too slow
+    for a doctest, so the run is skipped here; tests/test_compare.py runs it and checks its output.
+
+    >>> import tempfile
+    >>> from nurbsfold import compare_methods
+    >>> with tempfile.TemporaryDirectory() as out:              # doctest: +SKIP
+    ...     result = compare_methods(out, quick=True)
+    >>> result.ordering["holds"], sorted(result.refused), result.files[:2]  # doctest: +SKIP
+    (True, ['c-plane', 'c-straight'], ['comparison.md', 'comparison.json'])
+    >>> [(r.method, r.variant) for r in result.rows if r.method != "a"]  # doctest: +SKIP
+    [('b', 'basic'), ('b', 'plane'), ('b', 'straight'), ('c', 'basic')]
     """
     from .export._atomic import atomic_bundle
 

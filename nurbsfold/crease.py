@@ -25,6 +25,25 @@ class Crease:
     panels are parametrised by the same u along it.  A mirror crease joins two panels of one
     patch (the ``upper`` bound of the one below and the ``lower`` bound of the one above); a
     constructive crease joins an input panel to the patch generated on it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> crease = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])]).creases[0]
+    >>> crease.name, crease.assignment, [p.name for p in crease.panels]
+    ('crease 1 on patch 0', 'M', ['patch 0.1a', 'patch 0.1b'])
+    >>> np.degrees(crease.fold_angle([0.0, np.pi / 4])).round(6).tolist()   # mountain: negative
+    [-109.471221, -70.528779]
+    >>> crease.curve3d.degree, crease.curve3d.is_rational               # a plane section: exact NURBS
+    (4, True)
+    >>> u = np.linspace(*crease.domain, 9)                               # one crease in the pattern,
+    >>> float(np.abs(crease.points2d(u, 0) - crease.points2d(u, 1)).max()) < 1e-9   # seen from both panels
+    True
+    >>> round(crease.curve3d.length(), 6), round(crease.curve2d.length(), 6)
+    (91.138922, 91.138922)
     """
 
     panels: tuple[Panel, Panel]

@@ -46,6 +46,26 @@ class Development:
         The developed :class:`~nurbsfold.patch.DevelopablePatch`.
     method:
         ``"plane"``, ``"cylinder"``, ``"cone"``, ``"tangent"`` (closed forms) or ``"ode"``.
+
+    A patch's development is :attr:`DevelopablePatch.development` (the closed form for its kind);
+    :func:`nurbsfold.develop.develop` makes one on purpose (``"ode"``: the general path).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NurbsCurve
+    >>> from nurbsfold.develop import develop
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> dev = DevelopablePatch.cylinder(arc, [0, 0, 5.0]).development
+    >>> dev.method, dev.points([0.0, np.pi / 2], [0.0, 1.0]).round(9).tolist()   # unrolled
+    ('cylinder', [[0.0, 0.0], [15.707963268, 5.0]])
+    >>> edge = dev.curve(1.0)                          # the developed top edge as a 2D B-spline
+    >>> edge.dim, round(edge.length(), 9), dev.isometry_error() < 1e-12
+    (2, 15.707963268, True)
+    >>> ode = develop(dev.patch, "ode")                # the general path agrees, up to a rigid motion
+    >>> a, b = ode.points([0.0, np.pi / 2], [0.0, 1.0])
+    >>> ode.method, round(float(np.linalg.norm(b - a)), 9), round(float(np.hypot(5 * np.pi, 5)), 9)
+    ('ode', 16.484541547, 16.484541547)
     """
 
     def __init__(self, patch, method: str, rulings: RulingMap):
@@ -334,6 +354,15 @@ def develop(patch, method: str | None = None) -> Development:
     """The development of ``patch``: the closed form for its kind, else the ODE path.
 
     ``method="ode"`` forces the general path (used to cross-check the closed forms).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> cone = DevelopablePatch.cone(arc, [0, 0, 20.0], reach=0.5)
+    >>> [(d.method, d.isometry_error() < 1e-10) for d in (develop(cone), develop(cone, "ode"))]
+    [('cone', True), ('ode', True)]
     """
     if method == "ode" or (method is None and patch.kind not in _CLOSED):
         return develop_general(patch)

@@ -69,6 +69,25 @@ class FoldMesh:
     ------
     InputError
         On any validation failure; the message names the vertex, face or edge index.
+
+    Examples
+    --------
+    Two quads folded along their shared edge, and the planar twin :func:`flatten` makes:
+
+    >>> from nurbsfold import FoldMesh, InputError, flatten
+    >>> m = FoldMesh([[0, 0, 0], [1, 0, 0], [1, 1, 1], [0, 1, 1], [0, 2, 0], [1, 2, 0]],
+    ...              [[0, 1, 2, 3], [3, 2, 5, 4]])
+    >>> m
+    FoldMesh(6 vertices, 0 triangles, 2 quads, 7 edges, without planar twin)
+    >>> m.interior_edges.tolist(), m.hinges.tolist(), len(m.bracing_edges)   # edges + a diagonal per quad
+    ([[2, 3]], [[3, 2, 5, 0]], 9)
+    >>> flatten(m).mesh
+    FoldMesh(6 vertices, 0 triangles, 2 quads, 7 edges, with planar twin)
+    >>> try:
+    ...     FoldMesh([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0, 1, 2]])
+    ... except InputError as exc:
+    ...     print(exc)
+    vertices3d: face 0 [0, 1, 2] is degenerate (zero area)
     """
 
     def __init__(self, vertices3d, faces, vertices2d=None):
@@ -321,6 +340,18 @@ def read_obj(path) -> tuple[np.ndarray, list[list[int]]]:
     ------
     FileFormatError
         If the file cannot be read or a line is not OBJ (the message names the line number).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from nurbsfold import read_obj
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "quad.obj"
+    ...     _ = path.write_text("# a unit square\\nv 0 0 0\\nv 1 0 0\\nv 1 1 0\\nv 0 1 0\\nvt 0 0\\nf 1/1 2 3 -1\\n")
+    ...     vertices, faces = read_obj(path)
+    >>> vertices.shape, faces
+    ((4, 3), [[0, 1, 2, 3]])
     """
     path = Path(path)
     try:
@@ -380,6 +411,22 @@ def write_obj(path, vertices, faces, comment: str | None = None) -> None:
         If ``vertices`` is not an (n, 2) or (n, 3) array.
     ExportError
         If the file cannot be written (nothing is left behind).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from pathlib import Path
+    >>> from nurbsfold import read_obj, write_obj
+    >>> v = np.array([[0.0, 0.0], [1.0, 0.0], [0.1, np.sqrt(2)]])        # 2D: written with z = 0
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     write_obj(Path(tmp) / "tri.obj", v, [[0, 1, 2]], comment="one triangle")
+    ...     text = (Path(tmp) / "tri.obj").read_text()
+    ...     back, faces = read_obj(Path(tmp) / "tri.obj")
+    >>> text.splitlines()[0], text.splitlines()[-1]
+    ('# one triangle', 'f 1 2 3')
+    >>> bool(np.array_equal(back[:, :2], v)), faces          # the coordinates come back exactly
+    (True, [[0, 1, 2]])
     """
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] not in (2, 3):

@@ -40,6 +40,29 @@ class CreaseReport:
 
 @dataclass
 class MeshMetrics:
+    """Measured accuracy of a mesh model (see the module docstring for each figure).
+
+    ``isometry``, ``planarity`` and ``straightness`` are relative to the mesh size,
+    ``angle_defect`` is in radians, ``facet_fold_deg`` in degrees; ``creases`` holds a
+    :class:`CreaseReport` per crease (fold angle range, planarity, length mismatch, M/V).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, ruling_mesh
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
+    >>> m = ruling_mesh(wall, rulings=8).metrics()
+    >>> m.vertices, m.faces, m.pleats, m.planarity < 1e-12, m.angle_defect < 1e-12
+    (27, 16, 0, True, True)
+    >>> c = m.creases[0]
+    >>> c.name, c.assignment, np.round(c.fold_angle_deg, 3).tolist()
+    ('crease 1 on patch 0', 'M', [-102.058, -71.358])
+    >>> m.worst == max(m.isometry, m.planarity, m.straightness), sorted(m.as_dict())[:3]
+    (True, ['angle_defect', 'creases', 'faces'])
+    """
+
     isometry: float = 0.0
     planarity: float = 0.0
     angle_defect: float = 0.0
@@ -165,7 +188,18 @@ def _pleats(mm, angles: np.ndarray, crease: np.ndarray) -> int:
 
 
 def measure(mm) -> MeshMetrics:
-    """The :class:`MeshMetrics` of a :class:`~nurbsfold.mesh_model.MeshModel`."""
+    """The :class:`MeshMetrics` of a :class:`~nurbsfold.mesh_model.MeshModel`.
+
+    The same as ``mm.metrics()``.
+
+    Examples
+    --------
+    >>> from nurbsfold import build_isometry_tripod, measure
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model     # method (a), solved
+    >>> m = measure(mm)
+    >>> m.isometry < 1e-10, m.planarity < 1e-10, len(m.creases), m == mm.metrics()
+    (True, True, 9, True)
+    """
     m = mm.mesh
     size = m.size
     e = m.bracing_edges

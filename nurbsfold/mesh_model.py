@@ -54,6 +54,21 @@ class MeshModel:
         Every crease as a vertex polyline; ``crease_names`` names them.
     history : dict
         The solver results of the steps that made it (``"flatten"``, ``"equalize"``), if any.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, ruling_mesh
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
+    >>> mm = ruling_mesh(wall, rulings=8, name="wall")
+    >>> mm, mm.panel_names, mm.panel_kinds
+    (<MeshModel 'wall': 27 vertices, 16 faces, 2 panels, 1 creases>, ['patch 0.1a', 'patch 0.1b'], ['cylinder', 'cylinder'])
+    >>> mm.crease_names, mm.creases[0].tolist() == sorted(mm.creases[0].tolist()), len(mm.rulings)
+    (['crease 1 on patch 0'], True, 18)
+    >>> len(mm.panel_faces(0)), mm.mesh.vertices2d.shape                # faces of a panel; the twin
+    (8, (27, 2))
     """
 
     mesh: FoldMesh
@@ -192,6 +207,22 @@ def ruling_mesh(model, rulings: int = 16, segments: int = 1, name: str | None = 
         construction); planar panels get ``segments`` strips.
     name : str, optional
         Default: the model's name.
+
+    Examples
+    --------
+    Sampling is exact on the rulings; the faces are chords of the curved panels, so the mesh is
+    isometric to its twin only up to O(h²):
+
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, ruling_mesh
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
+    >>> coarse, fine = ruling_mesh(wall, rulings=8), ruling_mesh(wall, rulings=32)
+    >>> coarse.mesh, fine.mesh.n_vertices
+    (FoldMesh(27 vertices, 0 triangles, 16 quads, 42 edges, with planar twin), 99)
+    >>> f"{coarse.metrics().isometry:.1e}", f"{fine.metrics().isometry:.1e}"
+    ('2.0e-04', '3.2e-06')
     """
     for what, val in (("rulings", rulings), ("segments", segments)):
         if int(val) != val or val < 1:

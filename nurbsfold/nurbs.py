@@ -64,6 +64,21 @@ class NurbsCurve:
         Control points, shape ``(n, dim)``.
     weights:
         Positive weights, shape ``(n,)``; ``None`` for a polynomial (non-rational) curve.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)    # exact quarter circle
+    >>> arc.degree, arc.is_rational, len(arc.poles)
+    (2, True, 3)
+    >>> round(arc.length(), 12) == round(5 * np.pi, 12)                     # arc length, to rounding
+    True
+    >>> np.round(arc([np.pi / 4]), 9).tolist()                              # the parameter is the angle
+    [[7.071067812, 7.071067812, 0.0]]
+    >>> cubic = NurbsCurve(3, [0, 0, 0, 0, 1, 1, 1, 1], [[0, 0], [1, 2], [3, 2], [4, 0]])
+    >>> cubic.dim, cubic(0.5).tolist(), cubic.derivatives(0.0, 1)[1].tolist()
+    (2, [[2.0, 1.5]], [[3.0, 6.0]])
     """
 
     degree: int

@@ -165,7 +165,25 @@ def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
 
 @dataclass(eq=False)
 class Panel:
-    """A region of one patch, placed in 3D (``motion``) and in the flat pattern (``placement``)."""
+    """A region of one patch, placed in 3D (``motion``) and in the flat pattern (``placement``).
+
+    ``lower`` and ``upper`` bound v: numbers, or the curves (:class:`PlaneCut`, :class:`SplineCut`)
+    that mirror_fold and construct trim panels with; ``creased`` names the bounds that are creases.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NurbsCurve, Panel
+    >>> from nurbsfold.panel import Isometry
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> band = Panel(DevelopablePatch.cylinder(arc, [0, 0, 5.0]), lower=0.25, upper=0.75, name="band")
+    >>> u, s = [0.0, np.pi / 2], [0.0, 1.0]                   # panel coordinates: s runs lower..upper
+    >>> band.points3d(u, s).round(9).tolist(), band.points2d(u, s).round(9).tolist()
+    ([[10.0, 0.0, 1.25], [0.0, 10.0, 3.75]], [[0.0, 1.25], [15.707963268, 3.75]])
+    >>> band.motion = Isometry.reflection([0, 0, 0], [1, 0, 0])  # mirrored in the plane x = 0
+    >>> band.points3d([0.0], [0.0]).round(9).tolist(), round(float(band.normals([0.0])[0, 0]), 9)
+    ([[-10.0, 0.0, 1.25]], 1.0)
+    """
 
     patch: object
     lower: Bound = 0.0

@@ -61,6 +61,25 @@ class DevelopablePatch:
         The cone's apex (``kind == "cone"``), else ``None``.
     direction:
         The unit ruling direction of a cylinder (``kind == "cylinder"``), else ``None``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NotDevelopableError, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> cone = DevelopablePatch.cone(arc, [0, 0, 20.0], reach=0.5)   # halfway up to the apex
+    >>> cone
+    <DevelopablePatch cone, degree 1x2, 3 poles>
+    >>> np.round(cone.apex, 9).tolist(), np.round(cone.points([0.0], [1.0]), 9).tolist()
+    ([0.0, 0.0, 20.0], [[5.0, 0.0, 10.0]])
+    >>> round(float(cone.development.isometry_error()), 9)               # its exact flat image
+    0.0
+    >>> twisted = NurbsCurve.line([0, 0, 0], [1, 0, 0]), NurbsCurve.line([0, 0, 1], [0, 1, 1])
+    >>> try:
+    ...     DevelopablePatch.ruled(*twisted)                 # a hyperbolic paraboloid is refused
+    ... except NotDevelopableError as exc:
+    ...     print(exc)
+    patch (unnamed) is not developable: worst ruling at u=0 (ruling 0 of 201) has det[p', q', q-p] defect 1 > tolerance 1e-08
     """
 
     def __init__(self, p: NurbsCurve, q: NurbsCurve, *, tolerance: Tolerance = DEFAULT,

@@ -78,6 +78,23 @@ def analyze(source, options: AnalysisOptions | None = None, *, name: str | None 
         option is invalid, or ``source`` is of an unknown type.
     GeometryError
         A face too degenerate to sample.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
+    >>> from nurbsfold import analyze
+    >>> report = analyze(wall, name="wall")
+    >>> report.kinds(), report.verdict["developable"], report.verdict["twin_plausible"]
+    ({'cylinder': 2}, True, True)
+    >>> crease = report.creases[0]
+    >>> crease.assignment, crease.planar, crease.pieces[0]["conic"], crease.fuchs_tabachnikov["aligned"]
+    ('M', True, 'ellipse', True)
+    >>> print(report.text().splitlines()[0])
+    nurbsfold analysis of wall (FoldedModel, 2 patches), size 86.7948 mm
     """
     from .sources import BrepInput, file_kind, from_object, read_input
 

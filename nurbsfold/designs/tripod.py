@@ -53,6 +53,21 @@ class TripodParameters(DesignParameters):
     """Parameters of the tripod, with defaults that give a pleasing model.
 
     ``radius`` and ``tilt`` are starting values that the ``straight`` variant solves for.
+
+    Examples
+    --------
+    >>> from nurbsfold import InputError, TripodParameters, build_tripod
+    >>> par = TripodParameters(height=50.0)                 # the defaults, one changed
+    >>> par.height, par.UNITS["height"], par.as_dict()["truncation"]
+    (50.0, 'mm', 45.0)
+    >>> tri = build_tripod("basic", par)
+    >>> tri.parameters is par, len(tri.model.panels), len(tri.model.creases)
+    (True, 18, 9)
+    >>> try:
+    ...     TripodParameters.with_overrides({"heigth": 50.0})
+    ... except InputError as exc:
+    ...     print(exc)
+    tripod parameter 'heigth': unknown for method b (known: angle_1, angle_2, apex_height, apex_shift, height, leg_angle, radius, size, tilt, truncation)
     """
 
     size: float = 160.0          # mm: side length of the top triangle (before truncation)

@@ -370,6 +370,19 @@ def write_mesh_outputs(mm, out_dir, name: str, *, thickness: float = 1.0, method
     ExportError, GeometryError
         If an output cannot be built or written; the files appear in ``out_dir`` only if all of
         them were written, a failure leaves the folder as it was.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from nurbsfold import build_isometry_tripod, write_mesh_outputs
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_mesh_outputs(mm, out, "tripod-a-plane")
+    ...     files = sorted(os.listdir(out))
+    >>> files
+    ['tripod-a-plane-surface.step', 'tripod-a-plane.dxf', 'tripod-a-plane.fold', 'tripod-a-plane.json', 'tripod-a-plane.png', 'tripod-a-plane.step', 'tripod-a-plane.svg']
+    >>> report["mesh"]["creases"], report["solid"]["construction"], report["metrics"]["isometry"] < 1e-10
+    (9, 'per-face prisms', True)
     """
     _twin(mm)
     check_thickness(thickness)

@@ -39,14 +39,42 @@ _SAMPLES = 129          # rulings on which v* is checked (errors name the first 
 
 @dataclass(frozen=True)
 class Cone:
-    """Generate a cone with this 3D apex."""
+    """Generate a cone with this 3D apex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, construct
+    >>> step = construct(sheet.panels[0], Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)])
+    >>> step.generated.patch.kind, np.round(step.generated.patch.apex, 9).tolist()
+    ('cone', [0.0, 0.0, 130.0])
+    """
 
     apex: tuple
 
 
 @dataclass(frozen=True)
 class Cylinder:
-    """Generate a generalised cylinder with this 3D ruling direction, ``length`` mm long."""
+    """Generate a generalised cylinder with this 3D ruling direction, ``length`` mm long.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cylinder, construct
+    >>> tangent = [-np.sin(1.0), np.cos(1.0), 0.2]          # the crease's 3D tangent at (u, v) = (1, 0.5)
+    >>> step = construct(sheet.panels[0], Cylinder([0, 0.3, 1.0], 50.0), tangent=((1.0, 0.5), tangent))
+    >>> step.generated.patch.kind, step.crease.assignment, step.isometry_error() < 1e-10
+    ('cylinder', 'V', True)
+    >>> d = step.generated.patch.direction                   # unit, along the generator's direction
+    >>> round(abs(float(d @ [0, 0.3, 1.0])) / float(np.linalg.norm([0, 0.3, 1.0])), 12)
+    1.0
+    """
 
     direction: tuple
     length: float
@@ -54,7 +82,28 @@ class Cylinder:
 
 @dataclass
 class Construction:
-    """The result of one constructive step: the trimmed input, the generated panel, the crease."""
+    """The result of one constructive step: the trimmed input, the generated panel, the crease.
+
+    ``apex_2d`` (cone) or ``direction_2d`` (cylinder) is the generator's image in the flat pattern;
+    ``fit_error`` the error of the crease's spline fit t(u) to v*(u) (in units of v).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, construct
+    >>> step = construct(sheet.panels[0], Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)],
+    ...                  name="cone")
+    >>> step.input.name, step.generated.name, step.crease.sides, step.crease.assignment
+    ('patch 0', 'cone', ('lower', 'upper'), 'M')
+    >>> step.isometry_error() < 1e-11, step.fit_error < 1e-12
+    (True, True)
+    >>> model = FoldedModel([step.input, step.generated], [step.crease])     # a model of the step
+    >>> model
+    <FoldedModel 'model': 2 panels, 1 creases>
+    """
 
     input: Panel
     generated: Panel
@@ -288,6 +337,35 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     spans:
         Start the fit of t(u) from this many uniform spans (with ``tolerance=np.inf``: exactly
         these spans, for convergence studies).
+
+    Raises
+    ------
+    InputError
+        On malformed inputs (coincident points, a tangent off the surface, an apex on the
+        tangent plane).
+    GeometryError
+        When neither 2D solution gives a valid crease (it leaves the panel, rulings cross, the
+        generated panel folds through the input), naming the ruling.
+
+    Examples
+    --------
+    Input (1), two points the crease passes through, on a cylinder sheet:
+
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, construct
+    >>> step = construct(sheet.panels[0], Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)])
+    >>> step.generated.patch.kind, step.isometry_error() < 1e-11
+    ('cone', True)
+    >>> x = sheet.panels[0].patch.points([0.2], [0.5])               # the crease passes (u, v)
+    >>> float(np.linalg.norm(step.crease.points3d([0.2]) - x)) < 1e-9
+    True
+    >>> g3 = step.crease.points3d([1.0])[0]                          # |γ − A| = |γ̃ − A'|: isometric
+    >>> g2 = step.crease.points2d([1.0])[0]
+    >>> abs(float(np.linalg.norm(g3 - [0, 0, 130.0]) - np.linalg.norm(g2 - step.apex_2d))) < 1e-9
+    True
     """
     cands, p1_3, p1_2 = solutions_2d(panel, generator, through=through, tangent=tangent)
     if choose is None:
@@ -451,7 +529,19 @@ def _overlaps(a: Panel, b: Panel, samples: int = 24) -> bool:
 
 @dataclass(frozen=True)
 class Step:
-    """One step of a chain: generate ``generator`` on the panel called ``parent``."""
+    """One step of a chain: generate ``generator`` on the panel called ``parent``.
+
+    ``through``, ``tangent`` and ``choose`` are :func:`construct`'s; ``name`` names the generated
+    panel (the parent of later steps).
+
+    Examples
+    --------
+    >>> from nurbsfold import Cone, Cylinder, Step
+    >>> chain = [Step("cone", "patch 0", Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)]),
+    ...          Step("cyl", "cone", Cylinder([0, 0.3, 1.0], 40.0), through=[(0.3, 0.5), (1.7, 0.5)])]
+    >>> [(s.name, s.parent, type(s.generator).__name__) for s in chain]
+    [('cone', 'patch 0', 'Cone'), ('cyl', 'cone', 'Cylinder')]
+    """
 
     name: str
     parent: str
@@ -470,6 +560,30 @@ def build_chain(root: Panel, steps) -> tuple[list[Panel], list[Crease]]:
     after another and is refused, naming the cycle; so is a parent nobody generates.
 
     Returns the final panels (every panel once, trimmed by all its creases) and the creases.
+
+    Examples
+    --------
+    cylinder → cone → cylinder, each generated patch the input of the next:
+
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, Cylinder, GeometryError, Step, build_chain
+    >>> root = sheet.panels[0]
+    >>> panels, creases = build_chain(root, [
+    ...     Step("cone", root.name, Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)]),
+    ...     Step("cyl", "cone", Cylinder([0, 0.3, 1.0], 40.0), through=[(0.3, 0.5), (1.7, 0.5)])])
+    >>> [(p.name, p.patch.kind) for p in panels], [c.name for c in creases]
+    ([('patch 0', 'cylinder'), ('cone', 'cone'), ('cyl', 'cylinder')], ['crease patch 0 | cone', 'crease cone | cyl'])
+    >>> u = np.linspace(*creases[1].domain, 9)           # each crease fits both its panels' patterns
+    >>> float(np.abs(creases[1].points2d(u, 0) - creases[1].points2d(u, 1)).max()) < 1e-9
+    True
+    >>> try:                                            # a cycle of patches is refused
+    ...     build_chain(root, [Step("a", "b", Cone([0, 0, 130.0])), Step("b", "a", Cone([0, 0, 130.0]))])
+    ... except GeometryError as exc:
+    ...     print(exc)
+    chain: the patches form a cycle (a -> b -> a); a cycle cannot be built one construction after another — break it or use the isometry-enforcement method
     """
     steps = list(steps)
     names = [root.name] + [s.name for s in steps]

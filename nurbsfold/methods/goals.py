@@ -108,6 +108,28 @@ class Goal:
     decay : bool
         Fade the weight linearly to zero over the solver's ``decay_iterations``, so the goal shapes
         the path but leaves no residual (Kangaroo's trick for :class:`Rod` and starting hinges).
+
+    Examples
+    --------
+    A goal of one's own: the points' centroid at the origin (two residuals, one per coordinate).
+
+    >>> import numpy as np
+    >>> from nurbsfold import Goal, Length, solve
+    >>> from nurbsfold.methods.goals import coo
+    >>> class Centroid(Goal):
+    ...     units = "length"
+    ...     def residuals(self, x):
+    ...         return self.points(x).mean(axis=0)
+    ...     def jacobian(self, x):
+    ...         n, d = self.points(x).shape
+    ...         rows = np.tile(np.arange(d), n)             # row k: coordinate k of every point
+    ...         return coo(rows, self.cols(np.arange(n)).ravel(), np.full(n * d, 1.0 / n), (d, len(x)))
+    >>> pts = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 0.0]])
+    >>> res = solve(pts, [Centroid(), Length([[0, 1], [1, 2], [0, 2]])])   # moved, not deformed
+    >>> res.converged, Centroid(), bool(np.abs(res.points().mean(axis=0)).max() < 1e-12)
+    (True, Centroid(name='centroid', weight=1), True)
+    >>> (res.points() - res.points()[0]).round(9).tolist()
+    [[0.0, 0.0], [2.0, 2.0], [4.0, -2.0]]
     """
 
     units = "length"
@@ -177,6 +199,16 @@ class Length(Goal):
     """Edges ``(i, j)`` to target lengths: ``r = |p_i - p_j| - L`` (elastic when soft).
 
     ``target``: scalar or ``(k,)``; ``None`` keeps the lengths at the start of the solve.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, Length, solve
+    >>> chain = np.array([[0.0, 0.0], [1.0, 1.0], [3.0, 1.0]])
+    >>> res = solve(chain, [Length([[0, 1], [1, 2]], target=[1.0, 3.0]), Anchor([0])])
+    >>> p = res.points()
+    >>> np.round(np.linalg.norm(p[1:] - p[:-1], axis=1), 9).tolist()
+    [1.0, 3.0]
     """
 
     def __init__(self, edges, target=None, **kw):
@@ -211,6 +243,23 @@ class EqualLength(Goal):
 
     ``frames=("3d", "2d")`` couples the folded mesh and its planar twin; keep one frame still
     (``solve(..., fix="2d")``) to move only the other.
+
+    Examples
+    --------
+    Two folded quads stretched off their planar twin, pulled back to it (the twin kept still):
+
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, EqualLength, FoldMesh, Planarize, flatten, solve
+    >>> m = FoldMesh([[0, 0, 0], [1, 0, 0], [1, 1, 1], [0, 1, 1], [0, 2, 0], [1, 2, 0]],
+    ...              [[0, 1, 2, 3], [3, 2, 5, 4]])
+    >>> twin = flatten(m).mesh
+    >>> stretched = twin.with_vertices(twin.vertices3d * [1, 1, 1.2])
+    >>> e = stretched.bracing_edges
+    >>> res = solve(stretched, [EqualLength(e), Anchor([0, 1]), Planarize(stretched.quads)], fix="2d")
+    >>> v3, v2 = res.mesh.vertices3d, res.mesh.vertices2d
+    >>> lengths = [np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1) for v in (v3, v2)]
+    >>> res.converged, float(np.abs(lengths[0] - lengths[1]).max()) < 1e-9
+    (True, True)
     """
 
     def __init__(self, edges, frames=("3d", "2d"), **kw):
@@ -244,7 +293,20 @@ class EqualLength(Goal):
 class Anchor(Goal):
     """Vertices held at targets (default: where they start).  ``weight=inf`` (default) locks them
     exactly: the solvers remove their coordinates from the unknowns; a finite weight makes a soft
-    spring ``r = p - t`` (one row per coordinate)."""
+    spring ``r = p - t`` (one row per coordinate).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, Length, solve
+    >>> pts = np.array([[0.0, 0.0], [3.0, 0.0]])
+    >>> solve(pts, [Anchor([1], targets=[[2.0, 0.0]])]).points().tolist()     # moved to its target
+    [[0.0, 0.0], [2.0, 0.0]]
+    >>> goals = [Length([[0, 1]], target=1.0), Anchor([0]), Anchor([1], targets=[[2.0, 0.0]], weight=1.0)]
+    >>> res = solve(pts, goals, check=False)       # a soft spring against a length: they meet halfway
+    >>> res.converged, res.points().round(6).tolist()
+    (False, [[0.0, 0.0], [1.5, 0.0]])
+    """
 
     def __init__(self, vertices, targets=None, weight: float = np.inf, **kw):
         super().__init__(weight=weight, **kw)
@@ -274,7 +336,19 @@ class Anchor(Goal):
 
 
 class OnPlane(Goal):
-    """3D vertices onto the plane ``n·(p - o) = 0`` (default all vertices, ``z = 0``)."""
+    """3D vertices onto the plane ``n·(p - o) = 0`` (default all vertices, ``z = 0``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import OnPlane, solve
+    >>> pts = np.array([[0.0, 0, 1], [1, 0, 2], [0, 1, 3]])
+    >>> solve(pts, [OnPlane()]).points().round(9).tolist()                    # onto z = 0
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    >>> res = solve(pts, [OnPlane([1, 2], origin=(0, 0, 1), normal=(1, 1, 1))])
+    >>> bool(np.allclose((res.points()[1:] - [0, 0, 1]) @ [1, 1, 1], 0)), res.points()[0].tolist()
+    (True, [0.0, 0.0, 1.0])
+    """
 
     def __init__(self, vertices=None, origin=(0, 0, 0), normal=(0, 0, 1), **kw):
         super().__init__(**kw)
@@ -309,6 +383,21 @@ class Hinge(Goal):
     ``hinges``: ``(k, 4)`` rows ``(i, j, k, l)`` — the edge, a vertex of the face that walks
     ``i -> j`` and one of the other face (:attr:`FoldMesh.hinges`).  The angle is the torsion
     angle of ``k, i, j, l`` minus π, with its analytic gradient.
+
+    Examples
+    --------
+    Unfolding two quads along their hinge: the fold angle to 0, edges and planarity kept.
+
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, FoldMesh, Hinge, Length, Planarize, solve
+    >>> m = FoldMesh([[0, 0, 0], [1, 0, 0], [1, 1, 1], [0, 1, 1], [0, 2, 0], [1, 2, 0]],
+    ...              [[0, 1, 2, 3], [3, 2, 5, 4]])
+    >>> hinge = Hinge(m.hinges, target=0.0)
+    >>> res = solve(m.vertices3d, [hinge, Length(m.bracing_edges), Planarize(m.quads), Anchor([0, 1, 2, 3])])
+    >>> res.converged, (res.points()[4:].round(9) + 0.0).tolist()             # the second quad, unfolded
+    (True, [[0.0, 2.0, 2.0], [1.0, 2.0, 2.0]])
+    >>> round(float(np.degrees(np.abs(hinge.angles(m.vertices3d.ravel()))[0])), 6)   # the fold it had
+    90.0
     """
 
     units = "angle"
@@ -365,6 +454,15 @@ class Planarize(Goal):
 
     The residual is the distance between the two diagonals' lines times the sine of their angle:
     a length, zero exactly when the quad is planar, smooth, scale-covariant.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, Planarize, solve
+    >>> quad = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0.2], [0, 1, 0]])      # one corner lifted
+    >>> res = solve(quad, [Planarize([[0, 1, 2, 3]]), Anchor([0, 1, 3])])
+    >>> res.converged, round(float(res.points()[2, 2]), 9)                   # back in the plane z = 0
+    (True, 0.0)
     """
 
     def __init__(self, quads, **kw):
@@ -411,7 +509,17 @@ class Rod(Goal):
 
     ``rest="straight"`` (default) bends the polylines towards straight lines (with
     ``decay=False``: keeps them straight); ``rest="start"`` resists any change of their turning
-    from the start, which keeps a guessed crease fair without pulling it straight."""
+    from the start, which keeps a guessed crease fair without pulling it straight.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, Rod, solve
+    >>> line = np.array([[0.0, 0], [1, 0.3], [2, -0.2], [3, 0]])
+    >>> res = solve(line, [Rod([[0, 1, 2, 3]], decay=False), Anchor([0, 3])])   # kept straight
+    >>> res.converged, bool(np.abs(res.points()[:, 1]).max() < 1e-9)
+    (True, True)
+    """
 
     units = "angle"
 

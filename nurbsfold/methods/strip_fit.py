@@ -118,6 +118,23 @@ def fit_strips(mm, *, degree: int = 3, curvature_samples: int = 7) -> StripFits:
     panel's longest (a leg's tip, where they shrink to a point) are left out of the fit; a panel
     whose interpolating strip would have crossing rulings is listed in ``failures`` with the
     reason.
+
+    Examples
+    --------
+    The strips through a fine ruling mesh of a folded cylinder wall: developable to rounding,
+    the mesh's faces within 2e-4 of the mesh size from them.
+
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, ruling_mesh
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
+    >>> from nurbsfold import fit_strips
+    >>> fit = fit_strips(ruling_mesh(wall, rulings=32))
+    >>> [(s.panel, s.rulings, s.patch.kind) for s in fit.strips], fit.failures
+    ([('patch 0.1a', 33, 'cylinder'), ('patch 0.1b', 33, 'cylinder')], [])
+    >>> fit.defect < 1e-12, fit.gaussian < 1e-12, f"{fit.facet_distance:.1e}"
+    (True, True, '1.9e-04')
     """
     v3 = mm.mesh.vertices3d
     size = mm.mesh.size
