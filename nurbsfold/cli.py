@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -215,7 +216,13 @@ def _summary(report: dict, out_dir) -> None:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with usage errors as one line and exit code 2, like every other error."""
+    """argparse with usage errors as one line and exit code 2, like every other error; a value
+    that starts with a minus and a digit (``--plane -5,0,0,1,0,0``) is a value, not an option."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        # argparse's own test takes only single numbers (-5, -.5) for values
+        self._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+-]*$")
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -274,8 +281,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="method a: how far the guessed creases are off, in mm (default 2)")
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=cmd_tripod)
-    from . import cli_analysis, cli_compare
+    from . import cli_analysis, cli_compare, cli_methods
 
+    cli_methods.register(sub)
     cli_analysis.register(sub)
     cli_compare.register(sub)
     return parser

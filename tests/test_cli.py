@@ -145,3 +145,24 @@ def test_missing_and_broken_input(tmp_path):
                                "0,0,1,0,0,1", "-o", str(tmp_path / "o")], capture_output=True, text=True)
         assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
         assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("argv, option, value", [
+    (["mirror", "s.step", "--plane", "-5,0,0,1,0,0"], "plane", ["-5,0,0,1,0,0"]),
+    (["mirror", "s.step", "--plane", "-.5,-1e-3,0,-1,0,0"], "plane", ["-.5,-1e-3,0,-1,0,0"]),
+    (["construct", "s.step", "--apex", "-9.2,38.9,33", "--through", "-1,0.5", "--through", "0.5,0.5"],
+     "through", ["-1,0.5", "0.5,0.5"]),
+])
+def test_values_starting_with_a_minus(argv, option, value):
+    """Comma-separated values may start with a minus without an equals sign."""
+    from nurbsfold.cli import build_parser
+
+    assert getattr(build_parser().parse_args(argv), option) == value
+
+
+def test_a_minus_word_is_still_an_option(capsys):
+    from nurbsfold.cli import build_parser
+
+    with pytest.raises(SystemExit) as info:
+        build_parser().parse_args(["mirror", "s.step", "--plane", "-x"])
+    assert info.value.code == 2 and "--plane: expected one argument" in capsys.readouterr().err

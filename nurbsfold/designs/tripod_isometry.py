@@ -36,6 +36,7 @@ from ..mesh_metrics import angle_defects
 from ..mesh_model import MeshModel, ruling_mesh
 from ..methods.goals import Anchor, EqualLength, OnPlane, Planarize, Rod
 from ..methods.isometry import SolveResult, flatten, solve
+from ..methods.mesh_isometry import folded_quads
 from .tripod import TripodParameters, build_tripod
 
 DEFAULT_RESOLUTION = 16      # strips per curved panel
@@ -239,15 +240,7 @@ def _refuse_folded_quads(mm: MeshModel, variant: str) -> None:
     edges, its diagonal and its planarity, but its two halves face opposite ways in 3D while they
     face the same way in the pattern (a bow-tie: a 180 deg fold that no length goal sees)."""
     mesh = mm.mesh
-    if not len(mesh.quads):
-        return
-    q = mesh.quads
-    v3, v2 = mesh.vertices3d, np.c_[mesh.vertices2d, np.zeros(mesh.n_vertices)]
-    signs = []
-    for v in (v3, v2):
-        a, b, c, d = (v[q[:, k]] for k in range(4))
-        signs.append(np.einsum("ij,ij->i", np.cross(b - a, c - a), np.cross(c - a, d - a)))
-    bad = np.flatnonzero(np.sign(signs[0]) != np.sign(signs[1]))
+    bad = folded_quads(mesh)
     if len(bad):
         f = int(mesh.quad_ids[bad[0]])
         raise GeometryError(

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..errors import InputError
 from ._atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
@@ -20,6 +21,8 @@ from .svg import write_svg
 
 #: The suffixes written for a model called ``name``: ``name.step``, ``name-surface.step``, ...
 OUTPUTS = (".step", "-surface.step", ".dxf", ".svg", ".fold", ".png", ".json")
+_REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model",
+                "timings_s", "files"}
 
 
 def _preview_data(model, samples: int = 33):
@@ -53,14 +56,36 @@ def timed_steps(timings: dict, progress=None):
 
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
-                  progress=None) -> dict:
+                  progress=None, extra_report: dict | None = None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
-    ``progress(step_name)`` is called before each step (the CLI prints it).  Files appear in
+    ``progress(step_name)`` is called before each step (the CLI prints it).  ``extra_report`` is
+    merged into the report's top level (e.g. a construction's figures); its keys must not be
+    the report's own (:class:`InputError`).  Files appear in
     ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
     DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with
     fixed metadata); the STEP files differ only in their time stamps.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, write_outputs
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_outputs(wall, out, "wall", thickness=1.0)
+    ...     files = sorted(os.listdir(out))
+    >>> files
+    ['wall-surface.step', 'wall.dxf', 'wall.fold', 'wall.json', 'wall.png', 'wall.step', 'wall.svg']
+    >>> report["model"]["creases"], report["solid"]["solids"], report["metrics"]["isometry"] < 1e-10
+    (1, 2, True)
     """
+    extra = dict(extra_report or {})
+    clash = sorted(set(extra) & _REPORT_KEYS)
+    if clash:
+        raise InputError(f"extra_report: the keys {clash} are the report's own")
     timings = dict(timings or {})
     report = report_header(name, method, parameters)
     step = timed_steps(timings, progress)
@@ -82,6 +107,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
                            "patch_kinds": sorted({p.kind for p in model.patches})}
         report["timings_s"] = timings
         report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
+        report.update(extra)
         write_report(report, stage / f"{name}.json")
     return report
 

@@ -75,6 +75,20 @@ class SolveResult:
         ``newton``: the backend(s) of :class:`~nurbsfold.methods.sparse_solve.NormalSolver`
         that factorised the normal equations (``"cholmod"``, ``"superlu"``;
         joined by ``+`` after a fallback).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import Anchor, Length, solve
+    >>> tri = np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0]])
+    >>> res = solve(tri, [Length([[0, 1], [1, 2], [0, 2]], target=1.0), Anchor([0])])
+    >>> res.converged, res.method, res.message, sorted(res.residuals)
+    (True, 'newton', 'converged', ['anchor', 'length'])
+    >>> res.history.shape == (res.iterations + 1, 2), bool(res.history[-1, 0] < 1e-10)   # residual, time
+    (True, True)
+    >>> p = res.points()                               # the solved triangle: equilateral, vertex 0 held
+    >>> np.round(np.linalg.norm(p - np.roll(p, 1, axis=0), axis=1), 9).tolist(), p[0].tolist()
+    ([1.0, 1.0, 1.0], [0.0, 0.0, 0.0])
     """
 
     x: np.ndarray
@@ -242,7 +256,7 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
         if worst <= tol and not p.decaying(w):
             converged = True
             break
-        if it == max_iter or stalled:
+        if it == max_iter or stalled or not len(p.free):       # every coordinate locked: nothing to move
             break
         J = p.jacobian(x, w)
         key = tuple(wi > 0 for wi in w)
@@ -301,7 +315,7 @@ def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol
         if worst <= tol and not p.decaying(w):
             x, converged = xp, True
             break
-        if it == max_iter:
+        if it == max_iter or not nf:
             x = xp
             break
         delta = np.divide(sum_wm, sum_w, out=np.zeros(nf), where=sum_w > 0)
@@ -476,6 +490,23 @@ def equalize(mesh: FoldMesh, anchors=None, rods=None, *, joint: bool = False, pl
     -------
     SolveResult
         ``.mesh`` has the solved coordinates.  ``**options`` go to :func:`solve`.
+
+    Examples
+    --------
+    A strip of a cylinder, flattened, then pushed off its twin and equalized back:
+
+    >>> import numpy as np
+    >>> from nurbsfold import FoldMesh, equalize, flatten
+    >>> th, z = np.meshgrid(np.linspace(0, 2, 7), [0.0, 1.0, 2.0], indexing="ij")
+    >>> v3 = np.stack([np.cos(th), np.sin(th), z], -1).reshape(-1, 3)
+    >>> quads = [[3 * i + j, 3 * i + 3 + j, 3 * i + 4 + j, 3 * i + 1 + j] for i in range(6) for j in range(2)]
+    >>> mesh = flatten(FoldMesh(v3, quads)).mesh
+    >>> bumped = mesh.with_vertices(v3 + 0.01 * np.sin(np.arange(63.0)).reshape(21, 3))
+    >>> res = equalize(bumped, anchors=[0])            # the twin stays, the 3D mesh moves
+    >>> res.converged, sorted(res.residuals), res.residuals["equallength"] < 1e-10
+    (True, ['anchor', 'equallength', 'planarize'], True)
+    >>> bool(np.array_equal(res.mesh.vertices2d, mesh.vertices2d)), bool(np.allclose(res.mesh.vertices3d[0], bumped.vertices3d[0]))
+    (True, True)
     """
     if mesh.vertices2d is None:
         raise InputError("equalize: the mesh has no planar twin (vertices2d); make one with flatten()")
