@@ -515,11 +515,12 @@ def write_step(shape, path, *, check: bool = True) -> None:
 
 # ------------------------------------------------------------------------------ operations
 from ._occ_ops import (  # noqa: E402  (re-exported: one import for the OCP boundary)
-    compound, fuse, mirror, polygon_face, prism, sew, solid_from_faces, split_by_plane, thicken, transform,
+    compound, fuse, mirror, polygon_face, prism, self_intersections, sew, solid_from_faces, split_by_plane,
+    thicken, transform,
 )
 
 __all__ = ["curve_to_occ", "curve_from_occ", "surface_to_occ", "surface_from_occ", "face_from_surface",
            "face_from_wire_on_surface", "uv_bounds", "face_surface_data", "point_in_face",
            "gaussian_curvature", "is_valid", "area", "volume", "read_step_faces", "write_step",
            "compound", "fuse", "mirror", "polygon_face", "prism", "sew", "solid_from_faces",
-           "split_by_plane", "thicken", "transform"]
+           "split_by_plane", "thicken", "transform", "self_intersections"]

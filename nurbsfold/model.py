@@ -70,6 +70,24 @@ class Metrics:
     relative 2D/3D length mismatch of a crease; ``developability`` the largest |K|·L² over the
     B-rep faces, from OCCT's surface evaluation; ``g1`` the largest angle between the normals of
     two patches along a smooth seam; ``seam_gap`` the largest 2D gap along a seam.
+
+    ``creases`` lists, per crease, its name, assignment, 3D and 2D lengths, planarity, ruling
+    angle across it and fold angle range (degrees).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> m = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])]).metrics()   # uses OCCT for K
+    >>> m.worst() < 1e-10, m.isometry < 1e-10, m.developability < 1e-10
+    (True, True, True)
+    >>> crease = m.creases[0]
+    >>> crease["assignment"], np.round(crease["fold_angle_deg"], 3).tolist()
+    ('M', [-109.471, -70.529])
+    >>> sorted(m.as_dict())[:3]
+    ['crease_gap', 'crease_length', 'creases']
     """
 
     isometry: float = 0.0
@@ -90,7 +108,31 @@ class Metrics:
 
 
 class FoldedModel:
-    """Panels, creases and seams of one folded sheet."""
+    """Panels, creases and seams of one folded sheet.
+
+    Build one from patches (:meth:`from_patches`, a flat-laid sheet to fold with
+    :func:`~nurbsfold.methods.mirror.mirror_fold`), from the panels and creases of constructive
+    steps (:func:`~nurbsfold.methods.constructive.construct`, ``build_chain``), or take one from a
+    design (``build_tripod(...).model``).  :meth:`metrics` measures it, :meth:`flat_pattern` is its
+    pattern, :meth:`faces` / :meth:`shell` its B-rep, ``write_outputs`` writes all of them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> wall = DevelopablePatch.cylinder(arc, [0, 0, 40.0], name="wall")
+    >>> flap = DevelopablePatch.plane_region(NurbsCurve.line([50, 0, 0], [50, -30, 0]),
+    ...                                      NurbsCurve.line([50, 0, 40], [50, -30, 40]), name="flap")
+    >>> sheet = FoldedModel.from_patches([flap, wall], name="sheet")   # joined along their ruling
+    >>> sheet, len(sheet.seams), [p.kind for p in sheet.patches]
+    (<FoldedModel 'sheet': 2 panels, 0 creases>, 1, ['plane', 'cylinder'])
+    >>> round(sheet.size, 6)                   # the diagonal of its bounding box, mm
+    102.469508
+    >>> layers = [c.layer for c in sheet.flat_pattern(rulings=0).curves]
+    >>> layers.count("OUTLINE")            # two long edges per panel, the two free end rulings
+    6
+    """
 
     def __init__(self, panels: list[Panel], creases: list[Crease] = (), seams: list[Seam] = (),
                  *, name: str = "model", tolerance: Tolerance = DEFAULT):
@@ -282,6 +324,17 @@ class FoldedModel:
         from . import _occ
 
         return _occ.sew(self.faces(), allow_many=True)
+
+    def self_intersections(self) -> list[tuple[str, str]]:
+        """Pairs of panels, by name, that pass through each other: OCCT's Boolean self-interference
+        check on the sewn sheet, panels that share a corner, crease or seam excepted (see
+        :func:`nurbsfold._occ_ops.self_intersections`).  Empty for a sheet that folds without
+        colliding.  It takes about 1 s for the mirror tripod's 25 panels, but up to a minute for
+        sheets of many tangent-continuous spline faces, so models do not run it unasked;
+        :func:`nurbsfold.methods.mirror.mirror_fold` does."""
+        from . import _occ
+
+        return [(self.panels[i].name, self.panels[j].name) for i, j in _occ.self_intersections(self.faces())]
 
     def __repr__(self) -> str:
         return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"

@@ -46,8 +46,9 @@ def _plane_through(patch, v: float, tilt: float, sign: float):
 
 
 # Plane 1 reflects the v = 0 end of the sheet, plane 2 the v = 1 end; both cross every ruling, and
-# plane 2 leaves the panel plane 1 reflected wholly on its near side (no crease leaves a panel).
-PLANES = {"cylinder": [([0, 0, 15.0], [0.2, 0.2, -1.0]), ([0, 0, 45.0], [0.25, 0.15, 1.0])],
+# plane 2 leaves the panel plane 1 reflected wholly on its near side (no crease leaves a panel);
+# the two reflected ends stay 12 mm apart (at z = 15 and 45 they passed through each other).
+PLANES = {"cylinder": [([0, 0, 10.0], [0.2, 0.2, -1.0]), ([0, 0, 50.0], [0.25, 0.15, 1.0])],
           "cone": [([0, 0, 1.0], [0.05, 0.05, -1.0]), ([0, 0, 3.6], [0.1, 0.05, 1.0])]}
 
 

@@ -15,9 +15,12 @@ impossible variants and its short legs (``test_tripod_mirror``); FoldMesh valida
 (``test_isometry.test_mesh_validation_names_the_index``) and OBJ syntax (``test_isometry``);
 atomic writes into read-only or file-blocked folders (``test_export_2d``).
 
-The CLI has no command that reads meshes or runs a single constructive step, so OBJ meshes and
-constructive inputs are refused through the API only; the constructive method is reached through
-the CLI by the tripod (b) (creases that cross).
+OBJ meshes (non-manifold edges, duplicate vertices, a twin with other faces or vertices, a missing
+file) and single constructive steps (an apex on the input's tangent plane, P1 = P2, NaN and
+malformed vectors, a non-developable face, a missing file) are refused here through the API and
+through the CLI in ``test_cli_methods`` (``nurbsfold isometry`` and ``nurbsfold construct``, with
+this file's :func:`cli_refuses` and :func:`api_refuses`); the constructive method is also reached
+through the CLI by the tripod (b) (creases that cross).
 """
 
 from __future__ import annotations
@@ -138,6 +141,7 @@ def steps(tmp_path_factory) -> dict:
         "box": bd.Solid.make_box(10, 10, 10),
         "sheet_and_solid": _occ.compound([_arc_patch().to_face(), bd.Solid.make_box(5, 5, 5).wrapped]),
         "empty": _empty_compound(),
+        "strip": DevelopablePatch.cylinder(NurbsCurve.line([0, 0, 0], [0, 20, 0]), [100.0, 0, 0]).to_face(),
     }
     paths = {}
     for name, shape in shapes.items():
@@ -247,6 +251,17 @@ def test_nan_in_a_mirror_plane(steps, tmp_path, capsys):
     from nurbsfold.methods.mirror import mirror_fold
 
     api_refuses(lambda: mirror_fold(sheet, [([0, 0, NAN], [0, 0, 1])]), InputError, "plane 1", "non-finite")
+
+
+def test_mirror_planes_that_fold_the_sheet_through_itself(steps, tmp_path, capsys):
+    """The Z-fold of ``test_mirror.test_a_sheet_folded_through_itself_is_refused``, from a file."""
+    from nurbsfold.methods.mirror import mirror_fold
+
+    planes = [([30.0, 0.0, 0.0], [1.0, 0.0, 0.15]), ([10.87, 0.0, -5.87], [-1.456, 0.0, -1.159])]
+    message = "passes through itself: panels 'face 1.1a.2b' and 'face 1.1b.2b' intersect"
+    api_refuses(lambda: mirror_fold(read_sheet(steps["strip"]), planes), GeometryError, message)
+    argv = ["mirror", str(steps["strip"])] + [f"--plane={','.join(map(str, o + n))}" for o, n in planes]
+    cli_refuses(capsys, argv, tmp_path / "out", "'strip' folded by 2 planes " + message, name="strip")
 
 
 @pytest.mark.parametrize("thickness", [0.0, NAN, "1"])

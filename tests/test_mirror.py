@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from OCP.BRep import BRep_Tool
@@ -37,8 +39,8 @@ def _plane_through(patch, v: float, tilt: float):
 def _config(name: str):
     """(patch, [plane 1, plane 2]): plane 1 reflects the v = 0 end, plane 2 the v = 1 end."""
     if name == "cylinder":
-        return circular_cylinder(10.0, np.pi / 2, 60.0), [([0, 0, 15.0], [0.2, 0.2, -1.0]),
-                                                          ([0, 0, 45.0], [0.25, 0.15, 1.0])]
+        return circular_cylinder(10.0, np.pi / 2, 60.0), [([0, 0, 10.0], [0.2, 0.2, -1.0]),   # folds apart
+                                                          ([0, 0, 50.0], [0.25, 0.15, 1.0])]
     if name == "cone":   # apex (0, 0, 8); the patch spans z in [0, 4.8]
         return circular_cone(6.0, 8.0, 1.5, 0.6), [([0, 0, 1.0], [0.05, 0.05, -1.0]),
                                                    ([0, 0, 3.6], [0.1, 0.05, 1.0])]
@@ -312,3 +314,49 @@ def test_errors(planes, error, match):
 def test_leave_error_names_the_ruling():
     with pytest.raises(GeometryError, match=r"ruling u=\d"):
         mirror_fold(_cyl_sheet(), [([0, 0, 30.0], [1, 0, 0.1])])
+
+
+# ----------------------------------------------------------------------------- collisions
+def _z_fold(s: float):
+    """A 100 × 20 mm strip along x folded at x = 30 (the far part turned back and down), then at
+    s mm along the turned part so that what is left heads up at 60°.  Returns the two planes and,
+    in closed form (everything is extruded along y), whether the last part crosses the first
+    (the flat part x in [0, 30], z = 0) — or stops short of it, or passes beyond its end x = 0."""
+    n1 = np.array([1.0, 0.0, 0.15])
+    d2 = np.array([1.0, 0.0, 0.0]) - 2 * n1[0] * n1 / (n1 @ n1)        # the turned part's direction
+    p = np.array([30.0, 0.0, 0.0]) + s * d2
+    d3 = np.array([np.cos(np.pi / 3), 0.0, np.sin(np.pi / 3)])
+    t = -p[2] / d3[2]                                                   # where it meets z = 0
+    crosses = t <= 70.0 - s and 0.0 < p[0] + t * d3[0] < 30.0
+    return [([30.0, 0.0, 0.0], list(n1)), (list(p), list(d2 - d3))], crosses
+
+
+@pytest.mark.parametrize("s, crosses", [(20.0, True), (30.0, True), (40.0, False), (65.0, False)],
+                         ids=["crosses", "crosses-further", "passes-beyond-the-end", "stops-short"])
+def test_a_sheet_folded_through_itself_is_refused(s, crosses):
+    planes, expected = _z_fold(s)
+    assert expected == crosses                          # the closed form agrees with the case's name
+    sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(NurbsCurve.line([0, 0, 0], [0, 20, 0]),
+                                                                [100.0, 0, 0])])
+    if crosses:
+        # the flat part is 'patch 0.1a', or its piece 'patch 0.1a.2b' when plane 2 cuts it too
+        with pytest.raises(GeometryError, match=r"passes through itself: panels 'patch 0\.1a(\.2b)?' and "
+                                                r"'patch 0\.1b\.2b' intersect away from their creases"):
+            mirror_fold(sheet, planes)
+        model = mirror_fold(sheet, planes, check_collisions=False)
+        flat = next(p.name for p in model.panels if p.name.startswith("patch 0.1a") and
+                    np.allclose(p.motion.matrix, np.eye(3)) and np.allclose(p.motion.offset, 0))
+        assert model.self_intersections() == [(flat, "patch 0.1b.2b")]
+    else:
+        model = mirror_fold(sheet, planes)
+        assert model.self_intersections() == []
+    assert model.metrics().isometry <= 1e-9          # the fold itself is exact either way
+    # a second oracle, OCCT's exact distance between faces: 0 for the colliding pair, and every
+    # pair of panels that share no crease is apart when none collide
+    faces = {p.name: p.face().wrapped for p in model.panels}
+    apart = [(a.name, b.name) for a, b in itertools.combinations(model.panels, 2)
+             if not any({a, b} == set(c.panels) for c in model.creases)]
+    for a, b in apart:
+        distance = BRepExtrema_DistShapeShape(faces[a], faces[b])
+        distance.Perform()
+        assert (distance.Value() <= 1e-9) == ((a, b) in model.self_intersections()), (a, b, distance.Value())

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import GeometryError, InputError
-from ..methods.mirror import mirror_fold
+from ..methods.mirror import mirror_fold, require_no_collisions
 from ..model import FoldedModel, Seam
 from ..nurbs import Integral, NurbsCurve, split_curve
 from ..panel import IDENTITY, Panel, SplineCut, rigid_fit
@@ -49,7 +49,17 @@ _Z = np.array([0.0, 0.0, 1.0])
 
 @dataclass(frozen=True)
 class MirrorTripodParameters(DesignParameters):
-    """Parameters of the tripod by method (c), with defaults that give a pleasing model."""
+    """Parameters of the tripod by method (c), with defaults that give a pleasing model.
+
+    Examples
+    --------
+    >>> from nurbsfold import MirrorTripodParameters, build_mirror_tripod
+    >>> par = MirrorTripodParameters.with_overrides({"tilt": 30.0})
+    >>> par.tilt, par.UNITS["tilt"], par.HELP["tilt"]
+    (30.0, 'deg', 'tilt of each mirror plane from the vertical, about its axis')
+    >>> build_mirror_tripod(parameters=par).model
+    <FoldedModel 'tripod-c-basic': 25 panels, 9 creases>
+    """
 
     size: float = 160.0          # mm: side length of the sheet's triangle
     height: float = 60.0         # mm: height of the flat top above the ground
@@ -148,7 +158,29 @@ def _perimeter_bound(patch: DevelopablePatch, flipped: bool, arc: Integral, trun
 
 def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParameters | None = None,
                         **overrides) -> MirrorTripod:
-    """Build the tripod by method (c) (see the module docstring)."""
+    """Build the tripod by method (c) (see the module docstring).
+
+    ``**overrides`` replace single fields of ``parameters``.
+
+    Raises
+    ------
+    GeometryError
+        For the ``plane`` and ``straight`` variants, with the geometric reason.
+
+    Examples
+    --------
+    >>> from nurbsfold import GeometryError, build_mirror_tripod
+    >>> tri = build_mirror_tripod(radius=35.0)
+    >>> tri.model, tri.sheet                               # folded, and its preliminary surface
+    (<FoldedModel 'tripod-c-basic': 25 panels, 9 creases>, <FoldedModel 'tripod-c-sheet': 16 panels, 0 creases>)
+    >>> sorted({p.kind for p in tri.model.patches}), {c.assignment for c in tri.model.creases}
+    (['cylinder', 'plane'], {'M'})
+    >>> try:
+    ...     build_mirror_tripod("straight")
+    ... except GeometryError as exc:
+    ...     print(exc)
+    tripod by method c, variant 'straight': a straight boundary needs a planar preliminary surface, which leaves no curved crease: the straight variant is impossible by mirror reflection (use --method b)
+    """
     t0 = time.perf_counter()
     if variant in _REASONS:
         raise GeometryError(f"tripod by method c, variant {variant!r}: {_REASONS[variant]}")
@@ -195,9 +227,10 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
         j = (k + 1) % 3
         before = len(model.creases)
         model = mirror_fold(model, [plane], only=[f"top {k + 1}", f"leg {k + 1}+ upper", f"leg {j + 1}- upper"],
-                            name=f"tripod-c-{variant}")
+                            name=f"tripod-c-{variant}", check_collisions=False)
         for crease in model.creases[before:]:
             crease.name = crease.name.replace("crease 1 on", f"crease {k + 1} on")
+    require_no_collisions(model, "folded at its three corners")
     return MirrorTripod(model, sheet, variant, par, time.perf_counter() - t0)
 
 

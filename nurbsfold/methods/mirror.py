@@ -47,7 +47,8 @@ def _plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
     return origin, normal / length
 
 
-def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = None) -> FoldedModel:
+def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = None,
+                check_collisions: bool = True) -> FoldedModel:
     """Fold ``model`` by reflecting it in each plane of ``planes`` in turn.
 
     Parameters
@@ -60,13 +61,37 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
         Names of the panels the planes act on (a local fold, e.g. one reflected corner): a name
         selects that panel and the panels split from it by earlier planes ("leg 1" also selects
         "leg 1.1a"); the others are kept as they are.  ``None``: the whole sheet.
+    check_collisions:
+        Refuse a folded sheet that passes through itself (:meth:`FoldedModel.self_intersections`;
+        about 0.1 s for a few panels, 1 s for two dozen).  ``False`` skips it, e.g. for the
+        intermediate steps of a design checked once at its end.
 
     Raises
     ------
     GeometryError
         When a plane misses the sheet, when a ruling the crease must cross is parallel to the
         plane, or when a crease would leave its face through a boundary curve (it must cross
-        every ruling of the panels it cuts) — each naming the plane, the panel and the ruling.
+        every ruling of the panels it cuts) — each naming the plane, the panel and the ruling;
+        and when the folded sheet passes through itself, naming two panels that collide.
+
+    Examples
+    --------
+    A cylinder wall with its top reflected in an oblique plane (the side its normal points to):
+
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, GeometryError, NurbsCurve, mirror_fold
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> folded = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])], name="wall")
+    >>> folded, [p.name for p in folded.panels], [p.motion.orientation for p in folded.panels]
+    (<FoldedModel 'wall': 2 panels, 1 creases>, ['patch 0.1a', 'patch 0.1b'], [1.0, -1.0])
+    >>> [(c.name, c.assignment, type(c.cut).__name__) for c in folded.creases]   # an exact plane section
+    [('crease 1 on patch 0', 'M', 'PlaneCut')]
+    >>> try:
+    ...     mirror_fold(sheet, [([0, 0, 100.0], [0, 0, 1])])
+    ... except GeometryError as exc:
+    ...     print(exc)
+    plane 1 (origin [0.0, 0.0, 100.0], normal [0.0, 0.0, 1.0]) misses the sheet: it crosses none of its panels, so it makes no crease
     """
     planes = [_plane(i, pl) for i, pl in enumerate(planes)]
     if not planes:
@@ -80,7 +105,20 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     for k, (origin, normal) in enumerate(planes):
         panels, new = _reflect(panels, origin, normal, k, size, selected)
         creases = [_moved(c, panels) for c in creases] + new
-    return FoldedModel(panels, creases, model.seams, name=name or model.name, tolerance=model.tolerance)
+    folded = FoldedModel(panels, creases, model.seams, name=name or model.name, tolerance=model.tolerance)
+    if check_collisions:
+        require_no_collisions(folded, f"folded by {len(planes)} plane{'s' * (len(planes) > 1)}")
+    return folded
+
+
+def require_no_collisions(model: FoldedModel, how: str) -> None:
+    """Raise GeometryError naming two panels of ``model`` that pass through each other."""
+    pairs = model.self_intersections()
+    if pairs:
+        more = f" (and {len(pairs) - 1} more pair{'s' * (len(pairs) > 2)})" if len(pairs) > 1 else ""
+        raise GeometryError(f"{model.name!r} {how} passes through itself: panels {pairs[0][0]!r} and "
+                            f"{pairs[0][1]!r} intersect away from their creases{more}; fold less "
+                            "far, or move the plane")
 
 
 def _moved(crease: Crease, panels: list[Panel]) -> Crease:
