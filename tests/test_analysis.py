@@ -365,3 +365,53 @@ def test_cli_error_is_one_line_exit_2(folder, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("nurbsfold: error:") and "bad.obj" in err[0]
     assert not (folder / "never").exists()
+
+
+# ----------------------------------------------------------- FOLD polygons with straight corners
+def _shoelace(p: np.ndarray) -> float:
+    return 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+
+
+@pytest.mark.parametrize("outline", [
+    [(0, 0), (1, 0), (2, 0), (3, 0), (3, 1), (3, 2), (1.5, 2), (0, 2), (0, 1)],     # straight corners
+    [(0, 0), (4, 0), (4, 1), (1, 1), (1, 3), (0.5, 3), (0, 3), (0, 1.5)],            # an L, reflex corner
+], ids=["rectangle-with-side-points", "L-shape"])
+def test_ear_clipping_never_makes_a_degenerate_triangle(outline):
+    from nurbsfold.analysis.sources import ear_clip
+
+    pts = np.array(outline, float)
+    tilt = np.array([[1, 0, 0], [0, 0.6, 0.8]], float)        # the polygon in a tilted plane in 3D
+    for vertices in (pts, pts @ tilt):
+        tris = ear_clip(vertices, list(range(len(pts))))
+        assert len(tris) == len(pts) - 2
+        areas = [_shoelace(pts[t]) for t in tris]
+        assert min(areas) > 1e-3 and sum(areas) == pytest.approx(_shoelace(pts), rel=1e-12)
+
+
+def test_ear_clipping_refuses_a_bow_tie():
+    from nurbsfold.analysis.sources import ear_clip
+
+    with pytest.raises(InputError, match=r"face \[0, 1, 2, 3\]: not a simple polygon"):
+        ear_clip(np.array([(0, 0), (1, 1), (1, 0), (0, 1)], float), [0, 1, 2, 3])
+
+
+def test_fold_of_the_mirror_tripod_reads_back(folder):
+    """Its FOLD export closes T-junctions with polygons whose sides hold their neighbours' seam
+    vertices; the reader cuts them into triangles and the analysis sees the whole sheet."""
+    from nurbsfold.export.fold import write_fold
+
+    model = build_mirror_tripod("basic").model
+    path = write_fold(model, folder / "tripod-c-basic.fold")
+    result = analyze(path)
+    kinds = [p.kind for p in result.patches]
+    assert set(kinds) == {"plane", "cylinder"} and len(result.creases) == 3
+    assert all(c.assignment == "M" for c in result.creases) or all(c.assignment == "V" for c in result.creases)
+    # the folded mesh's area (the analysis) is the crease pattern's (the file's own 2D faces), but
+    # for the chords of the tight leg bends, which differ in the two frames by ~1.5e-6
+    data = json.loads(path.read_text())
+    flat = np.array(data["vertices_coords"])
+    pattern_area = sum(_shoelace(flat[f]) for f in data["faces_vertices"])
+    assert sum(p.area for p in result.patches) == pytest.approx(pattern_area, rel=2e-6)
+    # three crease lines, each the model's leg | top | leg pieces chained
+    total = sum(c.length for c in result.creases)
+    assert total == pytest.approx(sum(c.curve3d.length() for c in model.creases), rel=5e-6)   # chords, sag <= 1e-6·size

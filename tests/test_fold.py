@@ -51,7 +51,16 @@ def _two_patches():
     return mirror_fold(sheet, [([0, 0, 20.0], [0.1, 0.2, 1.0])])
 
 
-BUILDERS = {"cylinder": _cylinder, "cone": _cone, "tangent": _tangent, "two_patches": _two_patches}
+def _tripod_c():
+    """The mirror tripod: panels meet along seams sampled differently on their two sides (a ruling
+    of one, a boundary curve of the other), which the export must join without T-junctions."""
+    from nurbsfold.designs.tripod_mirror import build_mirror_tripod
+
+    return build_mirror_tripod("basic").model
+
+
+BUILDERS = {"cylinder": _cylinder, "cone": _cone, "tangent": _tangent, "two_patches": _two_patches,
+            "tripod_c": _tripod_c}
 _CACHE: dict = {}
 
 
@@ -95,8 +104,12 @@ def edge_faces(f: FoldFile) -> dict:
 
 
 def face_normal(f: FoldFile, fi: int) -> np.ndarray:
+    """Newell's normal: robust for polygons with collinear runs (faces with T-junctions closed)."""
     p = f.vertices3d[f.faces[fi]]
-    n = np.cross(p[1] - p[0], p[2] - p[0]) if len(p) == 3 else np.cross(p[2] - p[0], p[3] - p[1])
+    q = np.roll(p, -1, axis=0)
+    n = np.array([np.sum((p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2])),
+                  np.sum((p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0])),
+                  np.sum((p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1]))])
     return n / np.linalg.norm(n)
 
 
@@ -130,7 +143,8 @@ def test_header_and_frames(case):
 
 
 def _assert_planar(f: FoldFile, size: float):
-    assert {len(p) for p in f.faces} <= {3, 4}
+    # triangles, quads, and (where T-junctions were closed) polygons with collinear runs
+    assert min(len(p) for p in f.faces) >= 3
     for poly in f.faces:
         p = f.vertices3d[poly]
         centred = p - p.mean(axis=0)
@@ -159,12 +173,29 @@ def test_faces_counterclockwise_in_2d(case):
 
 
 def test_edge_lengths_equal_in_both_frames(case):
-    _, _, f = case
+    model, _, f = case
     e = f.edges
     l2 = np.linalg.norm(f.vertices2d[e[:, 0]] - f.vertices2d[e[:, 1]], axis=1)
     l3 = np.linalg.norm(f.vertices3d[e[:, 0]] - f.vertices3d[e[:, 1]], axis=1)
     assert l3.min() > 0
-    assert np.max(np.abs(l2 - l3) / l3) <= 1e-6
+    # chords of a curved boundary differ in the two frames by about κ·size·3e-7 (module docstring
+    # of nurbsfold.export.fold): the tripod's legs bend tighter than the other sheets
+    assert np.max(np.abs(l2 - l3) / l3) <= max(1e-6, 3e-7 * _curvature_size(model))
+
+
+def _curvature_size(model) -> float:
+    """Largest curvature of the panels' boundary curves in 3D, times the model size."""
+    worst = 0.0
+    for panel in model.panels:
+        u = np.linspace(*panel.domain, 257)
+        for side in ("lower", "upper"):
+            _, d1, d2 = panel.edge_curve3d(side).derivatives(u, 2)
+            speed = np.linalg.norm(d1, axis=1)
+            ok = speed > 1e-12 * model.size
+            if not ok.any():
+                continue                        # an edge shrunk to a point (a cone's apex)
+            worst = max(worst, float(np.max(np.linalg.norm(np.cross(d1, d2), axis=1)[ok] / speed[ok] ** 3)))
+    return worst * model.size
 
 
 def test_topology_consistent(case):
@@ -181,6 +212,19 @@ def test_topology_consistent(case):
     used = np.zeros(len(f.vertices2d), bool)
     used[f.edges.ravel()] = True
     assert used.all()
+
+
+def test_no_t_junctions(case):
+    """No vertex lies inside an edge it does not end (so every edge is shared where faces meet)."""
+    model, _, f = case
+    tol = 1e-9 * model.size
+    a, b = f.vertices3d[f.edges[:, 0]], f.vertices3d[f.edges[:, 1]]
+    for k in range(len(f.edges)):
+        d = b[k] - a[k]
+        t = (f.vertices3d - a[k]) @ d / (d @ d)
+        off = np.linalg.norm(f.vertices3d - a[k] - t[:, None] * d, axis=1)
+        inside = (t > 1e-9) & (t < 1 - 1e-9) & (off <= tol)
+        assert not inside.any(), f"edge {k} {f.edges[k].tolist()} passes through vertices {np.flatnonzero(inside)}"
 
 
 def test_boundary_edges(case):
@@ -288,12 +332,14 @@ def test_default_sampling_sag(case):
     model, _, f = case
     size = model.size
     for panel, u in zip(model.panels, ruling_parameters(model)):
-        assert len(u) >= 16
+        straight = panel.patch.kind == "plane" and _curvature_size(FoldedModel([panel], [], [])) == 0.0
+        assert len(u) == 2 if straight else len(u) >= 16   # a planar panel between straight edges: one face
         mid = (u[:-1] + u[1:]) / 2
         for s in (0.0, 1.0):
             a, b = panel.points3d(u[:-1], np.full(len(mid), s)), panel.points3d(u[1:], np.full(len(mid), s))
             m = panel.points3d(mid, np.full(len(mid), s))
-            t = (b - a) / np.linalg.norm(b - a, axis=1, keepdims=True)
+            chord = np.linalg.norm(b - a, axis=1, keepdims=True)
+            t = (b - a) / np.where(chord > 0, chord, 1.0)       # an edge shrunk to a point: no sag
             r = m - a
             sag = np.linalg.norm(r - np.einsum("ij,ij->i", r, t)[:, None] * t, axis=1)
             assert sag.max() <= 1.05 * SAG * size

@@ -87,20 +87,85 @@ def read_input(path):
         from ..mesh import read_obj
 
         vertices, faces = read_obj(p)
-        return MeshInput(_mesh(p, vertices, _triangulate(faces)), "obj")
+        return MeshInput(_mesh(p, vertices, _triangulate(faces, vertices)), "obj")
     return _read_fold(p)
 
 
-def _triangulate(faces) -> list:
-    """Polygons with more than four corners become triangle fans (FoldMesh takes 3 and 4)."""
-    out = []
+def _triangulate(faces, vertices) -> list:
+    """Faces for FoldMesh (triangles and quads): a polygon with more than four corners, or with a
+    straight corner (a vertex inside one of its sides, as where a FOLD export closed a
+    T-junction), is cut into triangles by ear clipping, no triangle degenerate."""
+    out, n = [], len(vertices)
     for f in faces:
-        f = list(f)
-        if len(f) <= 4:
+        try:
+            f = [int(i) for i in f]
+        except (TypeError, ValueError):
+            f = None
+        if f is None or len(f) < 3 or not all(0 <= i < n for i in f):
+            out.append(f)                          # FoldMesh names what is wrong with it
+        elif len(f) == 3 or (len(f) == 4 and not _straight_corners(vertices[f]).any()):
             out.append(f)
         else:
-            out += [[f[0], f[k], f[k + 1]] for k in range(1, len(f) - 1)]
+            out += ear_clip(vertices, f)
     return out
+
+
+def _plane_coordinates(points: np.ndarray) -> np.ndarray:
+    """The polygon's corners in 2D coordinates of its own plane, counter-clockwise (Newell)."""
+    from ..mesh import newell_vectors
+
+    normal = newell_vectors(points, [np.arange(len(points))])[0]
+    size = np.linalg.norm(normal)
+    if size == 0:
+        return np.zeros((len(points), 2))
+    normal /= size
+    x = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    rel = points - points.mean(axis=0)
+    return np.stack([rel @ x, rel @ np.cross(normal, x)], axis=1)
+
+
+def _straight_corners(points: np.ndarray, rel: float = 1e-9) -> np.ndarray:
+    p = _plane_coordinates(points)
+    a, c = np.roll(p, 1, axis=0) - p, np.roll(p, -1, axis=0) - p
+    cross = a[:, 0] * c[:, 1] - a[:, 1] * c[:, 0]
+    return np.abs(cross) <= rel * np.linalg.norm(a, axis=1) * np.linalg.norm(c, axis=1)
+
+
+def ear_clip(vertices: np.ndarray, face: list[int], rel: float = 1e-9) -> list[list[int]]:
+    """Triangles of the simple planar polygon ``face`` (vertex ids into ``vertices``, 3D or 2D),
+    by ear clipping in the polygon's plane: only strictly convex corners whose triangle holds no
+    other corner are cut, so straight corners never make a degenerate triangle.
+
+    Raises
+    ------
+    InputError
+        If the polygon is not simple (no ear left to cut).
+    """
+    pts = np.asarray(vertices, float)[face]
+    p = _plane_coordinates(np.c_[pts, np.zeros(len(pts))] if pts.shape[1] == 2 else pts)
+    left = list(range(len(face)))
+    tris = []
+
+    def cross(i, j, k):
+        return (p[j, 0] - p[i, 0]) * (p[k, 1] - p[i, 1]) - (p[j, 1] - p[i, 1]) * (p[k, 0] - p[i, 0])
+
+    scale = float(np.ptp(p, axis=0).max()) ** 2 or 1.0
+    while len(left) > 3:
+        for n in range(len(left)):
+            a, b, c = left[n - 1], left[n], left[(n + 1) % len(left)]
+            if cross(a, b, c) <= rel * scale:
+                continue                           # reflex or straight: not an ear
+            if any(cross(a, b, d) >= -rel * scale and cross(b, c, d) >= -rel * scale and
+                   cross(c, a, d) >= -rel * scale for d in left if d not in (a, b, c)):
+                continue                           # another corner in or on the triangle
+            tris.append([face[a], face[b], face[c]])
+            left.pop(n)
+            break
+        else:
+            raise InputError(f"face {face}: not a simple polygon (no corner can be cut off)")
+    tris.append([face[i] for i in left])
+    return tris
 
 
 def _mesh(path, vertices, faces, vertices2d=None):
@@ -170,12 +235,12 @@ def _read_fold(path: Path) -> MeshInput:
         v2 = c[:, :2] if c.shape[1] >= 2 and (c.shape[1] == 2 or np.allclose(c[:, 2:], 0)) else None
     warnings = []
     try:
-        mesh = _mesh(path, v3, _triangulate(faces), v2)
+        mesh = _mesh(path, v3, _triangulate(faces, v3), v2)
     except InputError as exc:
         if v2 is None or "vertices2d" not in str(exc):
             raise
         warnings.append(f"the crease pattern was not usable ({exc}); analysed without it")
-        mesh = _mesh(path, v3, _triangulate(faces))
+        mesh = _mesh(path, v3, _triangulate(faces, v3))
     pairs = None
     edges, assignment = folded.get("edges_vertices"), folded.get("edges_assignment")
     if isinstance(edges, list) and isinstance(assignment, list) and len(edges) == len(assignment):

@@ -48,6 +48,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..errors import GeometryError, InputError
+from ..mesh import newell_vectors
 from ._atomic import atomic_write
 
 MIN_RULINGS = 16
@@ -130,11 +131,37 @@ def _merge(x3: np.ndarray, x2: np.ndarray, tol: float):
     return new_id[labels], first[order]
 
 
-def _newell(pts: np.ndarray) -> np.ndarray:
-    """Unit normals of planar polygons ``pts`` (m, k, 3), counter-clockwise -> right-handed."""
-    rel = pts - pts[:, :1]
-    n = np.cross(rel, np.roll(rel, -1, axis=1)).sum(axis=1)
-    return n / np.linalg.norm(n, axis=1, keepdims=True)
+def _close_t_junctions(faces: list[list[int]], v3: np.ndarray, v2: np.ndarray, tol: float) -> list[list[int]]:
+    """Insert into each face's outline the vertices that lie inside one of its unshared edges, in
+    3D and in 2D (within ``tol``): where panels meet along a seam sampled differently on its two
+    sides (a ruling of one, a boundary curve of the other), the faces then share their edges and
+    the mesh is manifold.  The inserted vertices are on the edge, so faces stay planar."""
+    count: dict[tuple[int, int], int] = {}
+    for poly in faces:
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            key = (min(a, b), max(a, b))
+            count[key] = count.get(key, 0) + 1
+    tree = cKDTree(v3)
+    out = []
+    for poly in faces:
+        new = []
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            new.append(a)
+            if count[(min(a, b), max(a, b))] > 1:
+                continue
+            d3, d2 = v3[b] - v3[a], v2[b] - v2[a]
+            length = float(np.linalg.norm(d3))
+            near = np.array(tree.query_ball_point((v3[a] + v3[b]) / 2, length / 2 + tol), dtype=int)
+            near = near[(near != a) & (near != b)]
+            if not len(near) or length <= tol:
+                continue
+            t = (v3[near] - v3[a]) @ d3 / length ** 2
+            off3 = np.linalg.norm(v3[near] - v3[a] - t[:, None] * d3, axis=1)
+            off2 = np.linalg.norm(v2[near] - v2[a] - t[:, None] * d2, axis=1)
+            inside = (t * length > tol) & ((1 - t) * length > tol) & (off3 <= tol) & (off2 <= tol)
+            new += near[inside][np.argsort(t[inside], kind="stable")].tolist()
+        out.append(new)
+    return out
 
 
 def _float_list(a) -> list:
@@ -191,6 +218,7 @@ def fold_dict(model, *, rulings_per_panel: int | None = None) -> dict:
             if len(poly) >= 3:
                 faces.append(poly)
 
+    faces = _close_t_junctions(faces, v3, v2, MERGE * size)
     edge_of: dict[tuple[int, int], int] = {}
     edges, left, right = [], [], []
     for f, poly in enumerate(faces):
@@ -206,12 +234,8 @@ def fold_dict(model, *, rulings_per_panel: int | None = None) -> dict:
 
     assignment = ["F" if r >= 0 else "B" for r in right]
     angle = [0.0] * len(edges)
-    normals = [None] * len(faces)
-    for k in (3, 4):
-        sel = [f for f, poly in enumerate(faces) if len(poly) == k]
-        if sel:
-            for f, n in zip(sel, _newell(v3[np.array([faces[f] for f in sel])])):
-                normals[f] = n
+    vectors = newell_vectors(v3, faces)
+    normals = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
     for e, (a, b) in enumerate(edges):
         if right[e] >= 0:
             n1, n2 = normals[left[e]], normals[right[e]]

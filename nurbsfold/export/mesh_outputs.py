@@ -34,6 +34,7 @@ import numpy as np
 
 from .. import _occ
 from ..errors import GeometryError, InputError
+from ..mesh import newell_vectors
 from ..mesh_metrics import fold_angles, quad_planarity
 from ..nurbs import NurbsCurve
 from ..pattern import FlatPattern, PatternCurve
@@ -255,22 +256,9 @@ def mesh_polygons(mesh, planarity: float = PLANARITY) -> list[np.ndarray]:
     return out
 
 
-def _newell(points: np.ndarray, polygons: list[np.ndarray]) -> np.ndarray:
-    """Newell vectors of planar polygons, ``(P, 3)``: the right-hand normal times twice the area."""
-    p = points if points.shape[1] == 3 else np.c_[points, np.zeros(len(points))]
-    out = np.zeros((len(polygons), 3))
-    sizes = np.array([len(q) for q in polygons])
-    for k in np.unique(sizes):
-        sel = np.flatnonzero(sizes == k)
-        rel = p[np.array([polygons[i] for i in sel])]
-        rel = rel - rel[:, :1]
-        out[sel] = np.cross(rel, np.roll(rel, -1, axis=1)).sum(axis=1)
-    return out
-
-
 def polygon_areas(points: np.ndarray, polygons: list[np.ndarray]) -> np.ndarray:
     """Areas of planar polygons (vertex index arrays into 3D or 2D ``points``), ``(P,)``."""
-    return np.linalg.norm(_newell(points, polygons), axis=1) / 2
+    return np.linalg.norm(newell_vectors(points, polygons), axis=1) / 2
 
 
 def mesh_faces(mm, polygons: list[np.ndarray] | None = None) -> list:
@@ -312,7 +300,7 @@ def mesh_solid(mm, thickness: float, faces: list | None = None,
     check_thickness(thickness)
     polygons = polygons if polygons is not None else mesh_polygons(mm.mesh)
     faces = faces if faces is not None else mesh_faces(mm, polygons)
-    normals = _newell(mm.mesh.vertices3d, polygons)
+    normals = newell_vectors(mm.mesh.vertices3d, polygons)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     solids = [_occ.prism(f, thickness * n) for f, n in zip(faces, normals)]
     return SheetSolid(_occ.compound(solids), "per-face prisms", float(sum(_occ.volume(s) for s in solids)),
