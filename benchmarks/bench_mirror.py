@@ -2,9 +2,10 @@
 
     python benchmarks/bench_mirror.py [--repeat N]
 
-Builds the wave sheet of ``examples/wave_sheet.py``, folds it by two planes (method c) and writes
-every output, ``--repeat`` times; prints the median time of each step, its share of the total,
-and its ratio to the baseline measured in the same run (reading the STEP sheet).
+Builds the wave sheet of ``examples/wave_sheet.py``, folds it by two planes (method c), checks
+that it does not pass through itself, and writes every output, ``--repeat`` times; prints the
+median time of each step, its share of the total, and its ratio to the baseline measured in the
+same run (reading the STEP sheet).
 """
 
 from __future__ import annotations
@@ -33,8 +34,11 @@ def run_once(folder: Path) -> dict:
     sheet = read_sheet(folder / "wave.step")
     times["read STEP sheet"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    model = mirror_fold(sheet, PLANES)
+    model = mirror_fold(sheet, PLANES, check_collisions=False)
     times["mirror fold (2 planes)"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    assert not model.self_intersections()          # what mirror_fold checks by default
+    times["collision check"] = time.perf_counter() - t0
     report = write_outputs(model, folder / "out", "wave", thickness=1.5, method="c")
     times.update({f"export: {k}": v for k, v in report["timings_s"].items()})
     return times
