@@ -68,10 +68,18 @@ class Development:
     ('ode', 16.484541547, 16.484541547)
     """
 
-    def __init__(self, patch, method: str, rulings: RulingMap):
+    def __init__(self, patch, method: str, rulings: RulingMap, derivatives: RulingMap | None = None):
         self.patch = patch
         self.method = method
         self._rulings = rulings
+        self._derivatives = derivatives
+
+    def ruling_derivatives(self, u) -> tuple[np.ndarray, np.ndarray] | None:
+        """p̃′(u) and ẽ′(u), each shape (m, 2), in closed form where the development has one
+        (planes, cylinders, cones), else ``None`` (then :func:`ruled_strain` differentiates)."""
+        if self._derivatives is None:
+            return None
+        return self._derivatives(np.atleast_1d(np.asarray(u, dtype=float)))
 
     def rulings(self, u) -> tuple[np.ndarray, np.ndarray]:
         """Developed base point p̃(u) and ruling ẽ(u), each shape (m, 2)."""
@@ -97,7 +105,7 @@ class Development:
         """Largest strain between the 3D patch and this development (see :func:`metric_strain`)."""
         u, du = interior_samples(self.patch.p.breakpoints, nu)
         v = np.linspace(0.0, 1.0, nv)
-        return metric_strain(self.patch.points, self.points, u, v, du, 0.1)
+        return ruled_strain(self.patch, self, u, np.broadcast_to(v, (len(u), len(v))), du)
 
 
 def interior_samples(breakpoints: np.ndarray, count: int, margin: float = 0.02):
@@ -142,6 +150,50 @@ def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du, dv: float = 5e-3) ->
 
     g3 = form(*tangents(f3))
     g2 = form(*tangents(f2))
+    weights = np.array([1.0, 2.0, 1.0])  # F appears twice in the 2x2 form
+    diff = np.sqrt(np.sum(weights * (g3 - g2) ** 2, -1))
+    norm = np.sqrt(np.sum(weights * g3 ** 2, -1))
+    return float(np.max(diff / norm))
+
+
+def ruled_strain(patch, development: "Development", u: np.ndarray, v: np.ndarray, du) -> float:
+    """Largest relative difference ‖g₃ − g₂‖ / ‖g₃‖ of the first fundamental forms of a ruled
+    patch X = p + v·e and its development X̃ = p̃ + v·ẽ, in the patch's own (u, v), at the points
+    (u_i, v_ij) (``v`` of shape ``(len(u), k)``: e.g. across a trimmed panel).
+
+    The 3D tangents are exact (X_u = p′ + v·e′ from the B-spline derivatives, X_v = e), and so
+    is X̃_v = ẽ; p̃′ and ẽ′ are the development's closed forms
+    (:meth:`Development.ruling_derivatives`: planes, cylinders, cones), else Richardson-
+    extrapolated central differences of step ``du`` along u (error O(h⁶), inside the knot span
+    when ``u`` and ``du`` come from :func:`interior_samples`; the quadrature's rounding, divided
+    by the step, leaves about 1e-10).  Unlike :func:`metric_strain` of a trimmed panel's (u, s) map, no
+    derivative of the trimming curves enters, so a sliver of a panel (its width going to zero) is
+    measured as accurately as the rest.
+    """
+    u = np.asarray(u, float)
+    v = np.asarray(v, float).reshape(len(u), -1)
+    du = np.broadcast_to(np.asarray(du, float), u.shape)
+    (_, dp), (e, de) = patch.rulings(u, 1)
+
+    def d(h):
+        (pa, ea), (pb, eb) = development.rulings(u + h), development.rulings(u - h)
+        return (pa - pb) / (2 * h[:, None]), (ea - eb) / (2 * h[:, None])
+
+    exact = development.ruling_derivatives(u)
+    if exact is not None:
+        dp2, de2 = exact
+    else:
+        (d1p, d1e), (d2p, d2e), (d4p, d4e) = d(du), d(du / 2), d(du / 4)
+        dp2 = (16 * (4 * d4p - d2p) / 3 - (4 * d2p - d1p) / 3) / 15
+        de2 = (16 * (4 * d4e - d2e) / 3 - (4 * d2e - d1e) / 3) / 15
+    _, e2 = development.rulings(u)
+
+    def form(xu, xv):          # xu (n, k, dim), xv (n, dim)
+        xv = np.broadcast_to(xv[:, None, :], xu.shape)
+        return np.stack([np.sum(xu * xu, -1), np.sum(xu * xv, -1), np.sum(xv * xv, -1)], -1)
+
+    g3 = form(dp[:, None, :] + v[..., None] * de[:, None, :], e)
+    g2 = form(dp2[:, None, :] + v[..., None] * de2[:, None, :], e2)
     weights = np.array([1.0, 2.0, 1.0])  # F appears twice in the 2x2 form
     diff = np.sqrt(np.sum(weights * (g3 - g2) ** 2, -1))
     norm = np.sqrt(np.sum(weights * g3 ** 2, -1))
@@ -206,7 +258,11 @@ def _develop_plane(patch) -> Development:
         (p,), (e,) = patch.rulings(u)
         return proj(p), e @ frame.T
 
-    dev = Development(patch, "plane", rulings)
+    def derivatives(u):
+        (_, dp), (_, de) = patch.rulings(u, 1)
+        return dp @ frame.T, de @ frame.T
+
+    dev = Development(patch, "plane", rulings, derivatives)
     dev._plane_frame = proj
     return dev
 
@@ -227,7 +283,11 @@ def _develop_cylinder(patch) -> Development:
         x = unrolled(u)
         return np.stack([x, p @ d - h0], axis=1), np.stack([np.zeros(len(u)), e @ d], axis=1)
 
-    return Development(patch, "cylinder", rulings)
+    def derivatives(u):        # the unrolled length's derivative is the section's speed
+        (_, dp), (_, de) = patch.rulings(u, 1)
+        return np.stack([speed(u), dp @ d], axis=1), np.stack([np.zeros(len(u)), de @ d], axis=1)
+
+    return Development(patch, "cylinder", rulings, derivatives)
 
 
 def _develop_cone(patch) -> Development:
@@ -258,7 +318,17 @@ def _develop_cone(patch) -> Development:
         r_signed = _dot(r, w)          # |p − A|, signed along w (0 where p is the apex)
         return r_signed[:, None] * radial, _dot(e, w)[:, None] * radial
 
-    return Development(patch, "cone", rulings)
+    def derivatives(u):        # of (r·w) R(φ) and (e·w) R(φ), with φ′ = ±|w′|
+        (p, dp), (e, de) = patch.rulings(u, 1)
+        w, dw = w_and_speed(u)
+        phi = sign * angle(u)
+        radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        turn = (sign * np.linalg.norm(dw, axis=1))[:, None] * np.stack([-np.sin(phi), np.cos(phi)], axis=1)
+        r = p - apex
+        return ((_dot(dp, w) + _dot(r, dw))[:, None] * radial + _dot(r, w)[:, None] * turn,
+                (_dot(de, w) + _dot(e, dw))[:, None] * radial + _dot(e, w)[:, None] * turn)
+
+    return Development(patch, "cone", rulings, derivatives)
 
 
 def _develop_tangent(patch) -> Development:

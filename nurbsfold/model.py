@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .crease import Crease
-from .develop import fit_curve, interior_samples, metric_strain
+from .develop import fit_curve, interior_samples, ruled_strain
 from .errors import GeometryError, InputError
 from .nurbs import NurbsCurve
 from .panel import Isometry, Panel
@@ -63,7 +63,7 @@ class Metrics:
     """Measured accuracy of a model; lengths relative to the model size, angles in radians.
 
     ``isometry`` is the largest strain between every folded panel and its flat image (first
-    fundamental forms, :func:`nurbsfold.develop.metric_strain`, evaluated on the patch moved near
+    fundamental forms, :func:`nurbsfold.develop.ruled_strain`, evaluated on the patch moved near
     the origin to keep the gauge's rounding down, together with how far the panel's 3D motion and
     2D placement are from rigid); ``crease_gap`` the largest 2D
     distance between the images of a crease seen from its two panels; ``crease_length`` the largest
@@ -342,21 +342,14 @@ class FoldedModel:
 
 # ------------------------------------------------------------------------------- helpers
 def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) -> float:
-    """Strain between a panel's surface and its development, plus the non-rigidity of its motion
-    and placement (strain is invariant under rigid motions, so the patch is evaluated moved to
-    the origin: rounding in the difference gauge scales with the coordinates' magnitude)."""
+    """Strain between a panel's surface and its development (:func:`nurbsfold.develop.ruled_strain`
+    at the points (u, v(u, s)) of the panel), plus the non-rigidity of its motion and placement
+    (strain is invariant under rigid motions, so the patch is evaluated moved to the origin:
+    rounding in the difference gauge scales with the coordinates' magnitude)."""
     patch = panel.patch
     local = patch.transformed(np.eye(3), -patch.poles.reshape(-1, 3).mean(axis=0))
-    dev = local.development
-
-    def f3(uu, ss):
-        return local.points(uu, panel.v(uu, ss))
-
-    def f2(uu, ss):
-        return dev.points(uu, panel.v(uu, ss))
-
-    # panels are linear along their rulings: a long v step costs no accuracy, only rounding
-    strain = metric_strain(f3, f2, u, s, du, 0.1)
+    uu, ss = np.meshgrid(u, s, indexing="ij")
+    strain = ruled_strain(local, local.development, u, panel.v(uu, ss), du)
     rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
                 for m in (panel.motion, panel.placement))
     return max(strain, rigid)

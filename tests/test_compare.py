@@ -62,7 +62,8 @@ def test_two_kinds_of_accuracy_and_their_order(run):
     # the seed's ordering on the smooth-surface accuracy, on the measured numbers
     assert max(err["c"]) < min(err["b"]) and max(err["b"]) < min(err["a"])
     assert max(err["c"]) < 1e-12                           # (c): exact to floating point
-    assert 1e-13 < min(err["b"]) and max(err["b"]) < 1e-9  # (b): nearly
+    assert max(err["b"]) < 1e-12                           # (b): its panels exact too (to rounding) ...
+    assert all(rows[f"tripod-b-{v}"]["constraint"] > max(err["c"]) for v in C.VARIANTS)  # ... its crease fit not
     assert min(err["a"]) > 1e-5                            # (a): limited by its faces ...
     for v in C.VARIANTS:
         a = rows[f"tripod-a-{v}"]

@@ -43,6 +43,24 @@ def test_closed_forms_are_isometric(name):
     assert dev.isometry_error() <= 1e-12
 
 
+@pytest.mark.parametrize("name", ["plane", "circular_cylinder", "cubic_cylinder", "circular_cone", "skew_cone"])
+def test_closed_form_derivatives_are_the_developments_own(name):
+    """p̃′ and ẽ′ in closed form agree with Richardson differences of p̃ and ẽ (the gauge that
+    ruled_strain uses for developments without them), and with them the closed forms measure
+    isometric to rounding (they measured 1e-12 to 6e-11 with differences, the quadrature's
+    rounding divided by the step)."""
+    patch = skew_cone() if name == "skew_cone" else ALL[name]()
+    dev = patch.development
+    u, du = interior_samples(patch.p.breakpoints, 32)
+    exact = dev.ruling_derivatives(u)
+    scale = np.abs(exact[0]).max()            # the speed of p̃ (ẽ′ is 0 on a cylinder)
+    for k in (0, 1):
+        diff = np.stack([_richardson(lambda x: dev.rulings(np.atleast_1d(x))[k][0], ui, hi)
+                         for ui, hi in zip(u, du)])
+        assert np.abs(diff - exact[k]).max() <= 1e-8 * scale
+    assert dev.isometry_error() <= 1e-14
+
+
 def test_tangent_closed_form_is_isometric():
     # 6.5e-13 measured (with the long step along the rulings; 1.4e-12 with a 5e-3 step, which is
     # rounding of the gauge, not of the development)
@@ -52,12 +70,13 @@ def test_tangent_closed_form_is_isometric():
 
 
 def test_skew_cone_isometric_with_a_finer_gauge():
-    # the default gauge step leaves ~6e-11 of its own truncation error on this strongly curved
-    # cone; a 4x finer step shows the development itself is isometric to ~3e-12
+    # with differences in both frames (metric_strain), the default step leaves ~6e-11 of the
+    # gauge's own truncation error on this strongly curved cone; a 4x finer step shows the
+    # development itself is isometric to ~3e-12
     patch = skew_cone()
     dev = patch.development
-    assert dev.isometry_error() <= 1e-10
     u, du = interior_samples(patch.p.breakpoints, 64)
+    assert metric_strain(patch.points, dev.points, u, np.linspace(0, 1, 5), du, 0.1) <= 1e-10
     assert metric_strain(patch.points, dev.points, u, np.linspace(0, 1, 5), du / 4) <= 1e-11
 
 
@@ -66,6 +85,11 @@ def test_the_gauge_detects_a_wrong_development():
     dev = patch.development
     fake = Development(patch, "fake", lambda u: tuple(x * (1 + 1e-6) for x in dev.rulings(u)))
     assert fake.isometry_error() == pytest.approx(2e-6, rel=1e-3)
+    # the same through closed-form derivatives (stretched along u only: E off by 2e-6, G exact)
+    along = np.diag([1 + 1e-6, 1.0])
+    fake = Development(patch, "fake", lambda u: tuple(x @ along for x in dev.rulings(u)),
+                       lambda u: tuple(x @ along for x in dev.ruling_derivatives(u)))
+    assert 1e-7 < fake.isometry_error() <= 2.1e-6
 
 
 @pytest.mark.parametrize("name", list(ALL))
