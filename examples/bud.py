@@ -17,7 +17,8 @@ import numpy as np
 
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.methods.constructive import Cylinder, Step, build_chain
+from nurbsfold.methods.chain import Step, build_chain
+from nurbsfold.methods.constructive import Cylinder
 from nurbsfold.methods.mirror import mirror_fold
 from nurbsfold.model import FoldedModel
 

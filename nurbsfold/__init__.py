@@ -48,8 +48,8 @@ _PUBLIC = {
         "Cone": "methods.constructive:Cone",
         "Cylinder": "methods.constructive:Cylinder",
         "Construction": "methods.constructive:Construction",
-        "Step": "methods.constructive:Step",
-        "build_chain": "methods.constructive:build_chain",
+        "Step": "methods.chain:Step",
+        "build_chain": "methods.chain:build_chain",
     },
     "Method (c): mirror reflection": {
         "mirror_fold": "methods.mirror:mirror_fold",

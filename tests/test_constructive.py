@@ -16,8 +16,8 @@ import pytest
 
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.errors import GeometryError, InputError
-from nurbsfold.methods.constructive import (Cone, Cylinder, Step, _check_rulings_do_not_cross,
-                                            build_chain, construct)
+from nurbsfold.methods.chain import Step, build_chain
+from nurbsfold.methods.constructive import Cone, Cylinder, _check_rulings_do_not_cross, construct
 from nurbsfold.methods.mirror import mirror_fold
 from nurbsfold.model import FoldedModel
 from nurbsfold.panel import Panel
