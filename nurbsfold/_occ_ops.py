@@ -32,11 +32,7 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
     GeometryError
         If the faces do not sew into exactly one shell (and ``allow_many`` is not set).
     """
-    sewing = BRepBuilderAPI_Sewing(tolerance)
-    for f in faces:
-        sewing.Add(_ts(f))
-    sewing.Perform()
-    result = sewing.SewedShape()
+    result = _sewing(faces, tolerance).SewedShape()
     shells = [Shell(s) for s in _sub_shapes(result, TopAbs_SHELL)]
     in_shells = sum(len(_sub_shapes(s, TopAbs_FACE)) for s in shells)
     if in_shells < len(_sub_shapes(result, TopAbs_FACE)):
@@ -54,6 +50,15 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
     if allow_many and shells:
         return compound(shells)
     raise GeometryError(f"sew: the faces form {len(shells)} separate pieces, not one connected sheet")
+
+
+def _sewing(faces, tolerance: float) -> BRepBuilderAPI_Sewing:
+    """BRepBuilderAPI_Sewing performed on ``faces`` (its ``Modified`` maps each to its sewn face)."""
+    sewing = BRepBuilderAPI_Sewing(tolerance)
+    for f in faces:
+        sewing.Add(_ts(f))
+    sewing.Perform()
+    return sewing
 
 
 def _apply_trsf(shape, trsf: gp_Trsf):
@@ -173,11 +178,7 @@ def solid_from_faces(faces, tolerance: float = 1e-6) -> Solid:
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
     from OCP.ShapeFix import ShapeFix_Solid
 
-    sewing = BRepBuilderAPI_Sewing(tolerance)
-    for f in faces:
-        sewing.Add(_ts(f))
-    sewing.Perform()
-    shells = _sub_shapes(sewing.SewedShape(), TopAbs_SHELL)
+    shells = _sub_shapes(_sewing(faces, tolerance).SewedShape(), TopAbs_SHELL)
     if len(shells) != 1:
         raise ExportError(f"solid: the faces sew into {len(shells)} shells, not one closed skin")
     maker = BRepBuilderAPI_MakeSolid(shells[0])
@@ -356,11 +357,8 @@ def face_adjacency(faces, tolerance: float) -> tuple[list, list[tuple[object, li
         boundary edge; two: a shared edge; the same index twice: the seam of a closed face).
         Degenerate edges (a cone's apex) are left out.
     """
-    sewing = BRepBuilderAPI_Sewing(float(tolerance))
     src = [TopoDS.Face_s(_ts(f)) for f in faces]
-    for f in src:
-        sewing.Add(f)
-    sewing.Perform()
+    sewing = _sewing(src, float(tolerance))
     sewn = []
     for f in src:
         g = sewing.Modified(f) if sewing.IsModified(f) else f
@@ -441,11 +439,8 @@ def self_intersections(faces, tolerance: float = 1e-7) -> list[tuple[int, int]]:
     the interferences between two faces that share no vertex — faces meeting along a crease, a
     seam or at a corner touch there by design.  An edge or vertex in an interference stands for
     the faces it bounds."""
-    sewing = BRepBuilderAPI_Sewing(tolerance)
     originals = [_ts(f) for f in faces]
-    for f in originals:
-        sewing.Add(f)
-    sewing.Perform()
+    sewing = _sewing(originals, tolerance)
     sewn = sewing.SewedShape()
     index = [sewing.Modified(f) if sewing.IsModified(f) else f for f in originals]
     ancestors = TopTools_IndexedDataMapOfShapeListOfShape()

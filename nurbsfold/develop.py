@@ -139,18 +139,26 @@ def metric_strain(f3, f2, u: np.ndarray, v: np.ndarray, du, dv: float = 5e-3) ->
     def tangents(f):
         def d(hu, hv):
             return (f(uu + hu, vv + hv) - f(uu - hu, vv - hv))[..., :] / (2 * (hu + hv))[..., None]
-        def richardson(hu, hv):  # central differences at h, h/2, h/4 -> error O(h^6)
-            d1, d2, d4 = d(hu, hv), d(hu / 2, hv / 2), d(hu / 4, hv / 4)
-            return (16 * (4 * d4 - d2) / 3 - (4 * d2 - d1) / 3) / 15
         zero = np.zeros_like(du)
-        return richardson(du, zero), richardson(zero, np.full_like(du, dv))
+        return (_richardson(d(du, zero), d(du / 2, zero), d(du / 4, zero)),
+                _richardson(*(d(zero, np.full_like(du, dv / k)) for k in (1, 2, 4))))
 
-    def form(xu, xv):
-        return np.stack([np.sum(xu * xu, -1), np.sum(xu * xv, -1), np.sum(xv * xv, -1)], -1)
+    return _largest_strain(_first_form(*tangents(f3)), _first_form(*tangents(f2)))
 
-    g3 = form(*tangents(f3))
-    g2 = form(*tangents(f2))
-    weights = np.array([1.0, 2.0, 1.0])  # F appears twice in the 2x2 form
+
+def _richardson(d1, d2, d4):
+    """Central differences at steps h, h/2, h/4 combined to error O(h⁶)."""
+    return (16 * (4 * d4 - d2) / 3 - (4 * d2 - d1) / 3) / 15
+
+
+def _first_form(xu, xv) -> np.ndarray:
+    """(E, F, G) of tangents ``xu``, ``xv`` (same shape, coordinates last)."""
+    return np.stack([np.sum(xu * xu, -1), np.sum(xu * xv, -1), np.sum(xv * xv, -1)], -1)
+
+
+def _largest_strain(g3: np.ndarray, g2: np.ndarray) -> float:
+    """max ‖g₃ − g₂‖ / ‖g₃‖ over the samples, with F counted twice (it appears twice in g)."""
+    weights = np.array([1.0, 2.0, 1.0])
     diff = np.sqrt(np.sum(weights * (g3 - g2) ** 2, -1))
     norm = np.sqrt(np.sum(weights * g3 ** 2, -1))
     return float(np.max(diff / norm))
@@ -184,20 +192,14 @@ def ruled_strain(patch, development: "Development", u: np.ndarray, v: np.ndarray
         dp2, de2 = exact
     else:
         (d1p, d1e), (d2p, d2e), (d4p, d4e) = d(du), d(du / 2), d(du / 4)
-        dp2 = (16 * (4 * d4p - d2p) / 3 - (4 * d2p - d1p) / 3) / 15
-        de2 = (16 * (4 * d4e - d2e) / 3 - (4 * d2e - d1e) / 3) / 15
+        dp2, de2 = _richardson(d1p, d2p, d4p), _richardson(d1e, d2e, d4e)
     _, e2 = development.rulings(u)
 
-    def form(xu, xv):          # xu (n, k, dim), xv (n, dim)
-        xv = np.broadcast_to(xv[:, None, :], xu.shape)
-        return np.stack([np.sum(xu * xu, -1), np.sum(xu * xv, -1), np.sum(xv * xv, -1)], -1)
+    def form(dp, de, e):       # X_u = p' + v e' on (n, k) points, X_v = e along each ruling
+        xu = dp[:, None, :] + v[..., None] * de[:, None, :]
+        return _first_form(xu, np.broadcast_to(e[:, None, :], xu.shape))
 
-    g3 = form(dp[:, None, :] + v[..., None] * de[:, None, :], e)
-    g2 = form(dp2[:, None, :] + v[..., None] * de2[:, None, :], e2)
-    weights = np.array([1.0, 2.0, 1.0])  # F appears twice in the 2x2 form
-    diff = np.sqrt(np.sum(weights * (g3 - g2) ** 2, -1))
-    norm = np.sqrt(np.sum(weights * g3 ** 2, -1))
-    return float(np.max(diff / norm))
+    return _largest_strain(form(dp, de, e), form(dp2, de2, e2))
 
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
