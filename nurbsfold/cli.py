@@ -24,8 +24,11 @@ class _Progress:
         self.total, self.count, self.quiet = total, 0, quiet
         self.start = time.perf_counter()
         self.tty = sys.stderr.isatty()
+        self.before = None
 
     def __call__(self, label: str):
+        if self.before:
+            self.before()
         self.count += 1
         if self.quiet:
             return
@@ -113,83 +116,53 @@ class _SolveProgress:
     """Solver iterations on one line of stderr: ``equalize: iteration k, residual r``."""
 
     def __init__(self, quiet: bool):
-        self.quiet, self.tty = quiet, sys.stderr.isatty()
+        self.quiet, self.tty, self.shown = quiet, sys.stderr.isatty(), False
+
+    def finish(self):
+        """End the solver's line on a terminal (once)."""
+        if self.shown and self.tty:
+            sys.stderr.write("\n")
+        self.shown = False
 
     def __call__(self, step: str, iteration: int, residual: float):
         if self.quiet:
             return
+        self.shown = True
         line = f"{step}: iteration {iteration}, largest residual {residual:.2e}"
         sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
         sys.stderr.flush()
 
 
-def cmd_tripod_a(args) -> int:
-    from .designs.tripod import TripodParameters
-    from .designs.tripod_isometry import DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod, solve_report
-    from .export.mesh_outputs import MESH_STEPS, write_mesh_outputs
-    from .methods.strip_fit import fit_strips
+def _tripod_variant(args):
+    from .designs.variant import Variant, parameters_class
 
-    if args.fuse:
-        raise InputError("--fuse applies to --method b and c (method a writes one prism per mesh face)")
-    args.resolution = args.resolution or DEFAULT_RESOLUTION
-    args.guess = DEFAULT_GUESS if args.guess is None else args.guess
-    variant = args.variant or "straight"
-    params = TripodParameters.with_overrides(_overrides(args.set, TripodParameters))
-    tri = build_isometry_tripod(variant, params, resolution=args.resolution, guess=args.guess,
-                                method=args.solver, progress=_SolveProgress(args.quiet))
-    if not args.quiet and sys.stderr.isatty():
-        sys.stderr.write("\n")
-    t0 = time.perf_counter()
-    fit = fit_strips(tri.mesh_model)
-    name = f"tripod-a-{variant}"
-    progress = _Progress(MESH_STEPS, args.quiet)
-    report = write_mesh_outputs(
-        tri.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
-        parameters={"variant": variant, **params.as_dict(), "resolution": args.resolution,
-                    "guess_mm": args.guess, "solver": args.solver},
-        timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
-        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()})
-    progress.done()
-    m = report["metrics"]
-    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
-          f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
-          f"({args.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
-          f"{fit.facet_distance:.1e}")
-    print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")
-    return 0
+    variant = Variant(method=args.method, variant=args.variant, thickness=args.thickness, fuse=args.fuse,
+                      resolution=args.resolution, guess=args.guess, solver=args.solver)
+    variant.check()
+    variant.overrides = _overrides(args.set, parameters_class(args.method))
+    return variant
 
 
 def cmd_tripod(args) -> int:
-    from .export.bundle import write_outputs
+    from .designs.variant import build_variant, output_steps
 
-    if args.method == "a":
-        return cmd_tripod_a(args)
-    if args.resolution is not None or args.solver != "newton" or args.guess is not None:
-        raise InputError("--resolution, --solver and --guess apply to --method a only")
-    if args.method == "b":
-        from .designs.tripod import TripodParameters, build_tripod
-
-        variant = args.variant or "straight"
-        params = TripodParameters.with_overrides(_overrides(args.set, TripodParameters))
-        tripod = build_tripod(variant, params)
-        solved = {"solved_radii_mm": tripod.radii.tolist(), "solved_tilts_deg": tripod.tilts.tolist(),
-                  "closure_residual": tripod.closure}
-        method = "b (constructive)"
-    else:
-        from .designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
-
-        variant = args.variant or "basic"
-        params = MirrorTripodParameters.with_overrides(_overrides(args.set, MirrorTripodParameters))
-        tripod = build_mirror_tripod(variant, params)
-        solved, method = {}, "c (mirror reflection)"
-    name = f"tripod-{args.method}-{variant}"
-    progress = _Progress(9, args.quiet)
-    parameters = {"variant": variant, **params.as_dict(), **solved}
-    report = write_outputs(tripod.model, args.output, name, thickness=args.thickness, fuse=args.fuse,
-                           method=method, parameters=parameters,
-                           timings={"build": tripod.build_time}, progress=progress)
+    variant = _tripod_variant(args)
+    progress = _Progress(output_steps(variant, args.outputs), args.quiet)
+    solve_progress = _SolveProgress(args.quiet) if variant.method == "a" else None
+    if solve_progress:
+        progress.before = solve_progress.finish    # keep the solver's last line on a terminal
+    built = build_variant(variant, args.output, outputs=args.outputs, progress=progress,
+                          solve_progress=solve_progress)
     progress.done()
-    _summary(report, args.output)
+    if variant.method != "a":
+        _summary(built.report, args.output)
+        return 0
+    m, tri, fit = built.report["metrics"], built.design, built.fit
+    print(f"{variant.name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
+          f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
+          f"({variant.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
+          f"{fit.facet_distance:.1e}")
+    print(f"wrote {len(built.report['files'])} files to {args.output}: {', '.join(built.report['files'])}")
     return 0
 
 
@@ -208,11 +181,30 @@ def _tripod_epilog() -> str:
 
 def _summary(report: dict, out_dir) -> None:
     m = report["metrics"]
+    solid = (f"; solid {report['solid']['construction']}, {report['solid']['volume_mm3']:.6g} mm3"
+             if "solid" in report else "")
     print(f"{report['name']}: {report['model']['panels']} panels, {report['model']['creases']} creases; "
           f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
-          f"G1 {m['g1']:.1e} rad; solid {report['solid']['construction']}, "
-          f"{report['solid']['volume_mm3']:.6g} mm3")
+          f"G1 {m['g1']:.1e} rad{solid}")
     print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")
+
+
+def _output_list(text: str) -> tuple:
+    from .export.bundle import output_kinds
+
+    try:
+        return output_kinds(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("outputs: ")) from None
+
+
+def add_outputs_option(parser) -> None:
+    """``--outputs LIST``: the kinds of output files to write (default all)."""
+    from .export.bundle import OUTPUT_KINDS
+
+    parser.add_argument("--outputs", type=_output_list, default=None, metavar="LIST",
+                        help=f"write only these outputs, comma-separated from {','.join(OUTPUT_KINDS)} "
+                             "(default all; the metrics are measured in any case)")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -279,11 +271,13 @@ def build_parser() -> argparse.ArgumentParser:
                              "(Kangaroo-style dynamic relaxation)")
     tripod.add_argument("--guess", type=_distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
+    add_outputs_option(tripod)
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=cmd_tripod)
-    from . import cli_analysis, cli_compare, cli_methods
+    from . import cli_analysis, cli_batch, cli_compare, cli_methods
 
     cli_methods.register(sub)
+    cli_batch.register(sub)
     cli_analysis.register(sub)
     cli_compare.register(sub)
     return parser

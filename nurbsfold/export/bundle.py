@@ -21,8 +21,50 @@ from .svg import write_svg
 
 #: The suffixes written for a model called ``name``: ``name.step``, ``name-surface.step``, ...
 OUTPUTS = (".step", "-surface.step", ".dxf", ".svg", ".fold", ".png", ".json")
+#: The output kinds by name (``--outputs step,dxf``) and their suffixes, in writing order.
+OUTPUT_KINDS = dict(zip(("step", "surface", "dxf", "svg", "fold", "png", "json"), OUTPUTS))
 _REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model",
-                "timings_s", "files"}
+                "timings_s", "files", "flat_size_mm"}
+
+
+def output_kinds(outputs=None) -> tuple[str, ...]:
+    """The output kinds ``outputs`` names, in writing order: ``None`` for all of them, or names
+    of :data:`OUTPUT_KINDS` as an iterable or one comma-separated string.
+
+    Examples
+    --------
+    >>> output_kinds("json, dxf")
+    ('dxf', 'json')
+    >>> output_kinds(None) == tuple(OUTPUT_KINDS)
+    True
+    >>> output_kinds("dxf,stl")
+    Traceback (most recent call last):
+    ...
+    nurbsfold.errors.InputError: outputs: unknown kind 'stl' (known: step, surface, dxf, svg, fold, png, json)
+    """
+    if outputs is None:
+        return tuple(OUTPUT_KINDS)
+    names = outputs.split(",") if isinstance(outputs, str) else list(outputs)
+    names = [str(n).strip() for n in names if str(n).strip()]
+    for n in names:
+        if n not in OUTPUT_KINDS:
+            raise InputError(f"outputs: unknown kind {n!r} (known: {', '.join(OUTPUT_KINDS)})")
+    if not names:
+        raise InputError(f"outputs: name at least one of {', '.join(OUTPUT_KINDS)}")
+    return tuple(k for k in OUTPUT_KINDS if k in names)
+
+
+def output_steps(kinds, always: int = 2, per_kind: dict | None = None) -> int:
+    """How many steps a writer reports to ``progress`` for the output ``kinds``: ``always``
+    (the flat pattern and the metrics) plus one per kind, plus the extra steps in ``per_kind``."""
+    extra = per_kind or {"surface": 1}         # the shell before the surface STEP
+    return always + sum(1 + extra.get(k, 0) for k in kinds if k != "json")
+
+
+def flat_size(pattern) -> list[float]:
+    """Width and height of the flat pattern's bounding box, mm."""
+    x0, y0, x1, y1 = pattern.bounds()
+    return [x1 - x0, y1 - y0]
 
 
 def _preview_data(model, samples: int = 33):
@@ -56,10 +98,13 @@ def timed_steps(timings: dict, progress=None):
 
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
-                  progress=None, extra_report: dict | None = None) -> dict:
+                  progress=None, extra_report: dict | None = None, outputs=None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
-    ``progress(step_name)`` is called before each step (the CLI prints it).  ``extra_report`` is
+    ``outputs`` limits the files to some kinds of :data:`OUTPUT_KINDS` (see :func:`output_kinds`;
+    default all); the report, with the metrics and the flat size, is returned in any case.
+    ``progress(step_name)`` is called before each step (the CLI prints it;
+    :func:`output_steps` counts them).  ``extra_report`` is
     merged into the report's top level (e.g. a construction's figures); its keys must not be
     the report's own (:class:`InputError`).  Files appear in
     ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
@@ -86,29 +131,39 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     clash = sorted(set(extra) & _REPORT_KEYS)
     if clash:
         raise InputError(f"extra_report: the keys {clash} are the report's own")
+    kinds = output_kinds(outputs)
     timings = dict(timings or {})
     report = report_header(name, method, parameters)
     step = timed_steps(timings, progress)
     with atomic_bundle(out_dir) as stage:
-        shell = step("shell", model.shell)
-        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
-        step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
+        if "surface" in kinds:
+            shell = step("shell", model.shell)
+        if "step" in kinds:
+            solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
+            report["solid"] = solid_report(solid, thickness)
+        if "surface" in kinds:
+            step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
-        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
-        step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
-        step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
-        step("png", lambda: write_preview(stage / f"{name}.png", pattern, *_preview_data(model),
-                                          title=f"{name} ({method})" if method else name))
+        if "dxf" in kinds:
+            step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
+        if "svg" in kinds:
+            step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
+        if "fold" in kinds:
+            step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
+        if "png" in kinds:
+            step("png", lambda: write_preview(stage / f"{name}.png", pattern, *_preview_data(model),
+                                              title=f"{name} ({method})" if method else name))
         metrics = step("metrics", model.metrics)
         report["metrics"] = metrics.as_dict()
-        report["solid"] = solid_report(solid, thickness)
+        report["flat_size_mm"] = flat_size(pattern)
         report["model"] = {"panels": len(model.panels), "creases": len(model.creases),
                            "seams": len(model.seams), "size_mm": model.size,
                            "patch_kinds": sorted({p.kind for p in model.patches})}
         report["timings_s"] = timings
-        report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
+        report["files"] = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
         report.update(extra)
-        write_report(report, stage / f"{name}.json")
+        if "json" in kinds:
+            write_report(report, stage / f"{name}.json")
     return report
 
 
@@ -134,6 +189,6 @@ def write_report(report: dict, path) -> Path:
     return Path(path)
 
 
-def output_paths(out_dir, name: str) -> list[Path]:
-    """The paths :func:`write_outputs` writes."""
-    return [Path(out_dir) / f"{name}{suffix}" for suffix in OUTPUTS]
+def output_paths(out_dir, name: str, outputs=None) -> list[Path]:
+    """The paths :func:`write_outputs` writes (for the kinds ``outputs``, default all)."""
+    return [Path(out_dir) / f"{name}{OUTPUT_KINDS[k]}" for k in output_kinds(outputs)]

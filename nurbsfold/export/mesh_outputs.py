@@ -39,7 +39,8 @@ from ..mesh_metrics import fold_angles, quad_planarity
 from ..nurbs import NurbsCurve
 from ..pattern import FlatPattern, PatternCurve
 from ._atomic import atomic_bundle
-from .bundle import OUTPUTS, report_header, solid_report, timed_steps, write_report
+from .bundle import (OUTPUT_KINDS, OUTPUTS, flat_size, output_kinds, output_steps, report_header, solid_report,
+                     timed_steps, write_report)
 from .dxf import write_dxf
 from .fold import fold_document, write_fold_document
 from .preview import write_preview
@@ -49,8 +50,14 @@ from .svg import write_svg
 #: The suffixes written for a mesh model called ``name`` (those of :data:`~.bundle.OUTPUTS`).
 MESH_OUTPUTS = OUTPUTS
 
-#: How many steps :func:`write_mesh_outputs` reports to its ``progress`` callback.
+#: How many steps :func:`write_mesh_outputs` reports to its ``progress`` callback (every output).
 MESH_STEPS = 12
+
+
+def mesh_output_steps(kinds) -> int:
+    """How many steps :func:`write_mesh_outputs` reports for the output ``kinds``."""
+    solid_or_surface = bool({"step", "surface"} & set(kinds))
+    return output_steps(kinds, always=4 + solid_or_surface, per_kind={"surface": 1})
 
 #: A quad whose diagonals miss each other by more than this fraction of its longer diagonal is
 #: written as two triangles.
@@ -59,7 +66,7 @@ _OCC_PLANE = 1e-7     # mm: what a polygon face takes for planar at OCCT's defau
 
 _LAYER = {"M": "MOUNTAIN", "V": "VALLEY"}
 _REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "mesh",
-                "timings_s", "files"}
+                "timings_s", "files", "flat_size_mm"}
 
 
 # ------------------------------------------------------------------------------ edge labels
@@ -323,7 +330,7 @@ def _mesh_report(mm, labels: MeshEdges, polygons: list, loops: int) -> dict:
 
 def write_mesh_outputs(mm, out_dir, name: str, *, thickness: float = 1.0, method: str = "a",
                        parameters: dict | None = None, timings: dict | None = None, progress=None,
-                       extra_report: dict | None = None) -> dict:
+                       extra_report: dict | None = None, outputs=None) -> dict:
     """Write every output of the mesh model ``mm`` into ``out_dir`` as ``name.*``; return the report.
 
     Parameters
@@ -345,6 +352,9 @@ def write_mesh_outputs(mm, out_dir, name: str, *, thickness: float = 1.0, method
     extra_report : dict, optional
         Merged into the report's top level (e.g. solver histories); its keys must not be the
         report's own.
+    outputs : str or iterable, optional
+        Only these kinds of :data:`~.bundle.OUTPUT_KINDS` (default all); the report, with the
+        metrics and the flat size, is returned in any case.
 
     Returns
     -------
@@ -378,13 +388,16 @@ def write_mesh_outputs(mm, out_dir, name: str, *, thickness: float = 1.0, method
     clash = sorted(set(extra) & _REPORT_KEYS)
     if clash:
         raise InputError(f"extra_report: the keys {clash} are the report's own")
+    kinds = output_kinds(outputs)
     timings = dict(timings or {})
     report = report_header(name, method, parameters)
     step = timed_steps(timings, progress)
     with atomic_bundle(out_dir) as stage:
         polygons = step("polygons", lambda: mesh_polygons(mm.mesh))
-        faces = step("faces", lambda: mesh_faces(mm, polygons))
-        shell = step("shell", lambda: mesh_shell(mm, faces))
+        if {"step", "surface"} & set(kinds):
+            faces = step("faces", lambda: mesh_faces(mm, polygons))
+        if "surface" in kinds:
+            shell = step("shell", lambda: mesh_shell(mm, faces))
 
         def solid_file():
             result = mesh_solid(mm, thickness, faces, polygons)
@@ -392,24 +405,31 @@ def write_mesh_outputs(mm, out_dir, name: str, *, thickness: float = 1.0, method
             _occ.write_step(result.shape, stage / f"{name}.step", check=False)
             return result
 
-        solid = step("step solid", solid_file)
-        step("step surface", lambda: _occ.write_step(shell, stage / f"{name}-surface.step"))
+        if "step" in kinds:
+            report["solid"] = solid_report(step("step solid", solid_file), thickness)
+        if "surface" in kinds:
+            step("step surface", lambda: _occ.write_step(shell, stage / f"{name}-surface.step"))
         labels = step("edges", lambda: mesh_edges(mm))
         pattern = step("flat pattern", lambda: mesh_pattern(mm, labels))
-        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
-        step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
-        step("fold", lambda: write_fold_document(mesh_fold_dict(mm, labels), stage / f"{name}.fold"))
+        if "dxf" in kinds:
+            step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
+        if "svg" in kinds:
+            step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
+        if "fold" in kinds:
+            step("fold", lambda: write_fold_document(mesh_fold_dict(mm, labels), stage / f"{name}.fold"))
         v3 = mm.mesh.vertices3d
-        step("png", lambda: write_preview(stage / f"{name}.png", pattern, [],
-                                          [(v3[line], layer) for _, layer, line in crease_runs(mm, labels)],
-                                          title=f"{name} ({method})" if method else name,
-                                          facets=[v3[p] for p in polygons]))
+        if "png" in kinds:
+            step("png", lambda: write_preview(stage / f"{name}.png", pattern, [],
+                                              [(v3[line], layer) for _, layer, line in crease_runs(mm, labels)],
+                                              title=f"{name} ({method})" if method else name,
+                                              facets=[v3[p] for p in polygons]))
         metrics = step("metrics", mm.metrics)
         report["metrics"] = metrics.as_dict()
-        report["solid"] = solid_report(solid, thickness)
+        report["flat_size_mm"] = flat_size(pattern)
         report["mesh"] = _mesh_report(mm, labels, polygons, len(pattern.by_layer("OUTLINE")))
         report["timings_s"] = timings
-        report["files"] = [f"{name}{suffix}" for suffix in MESH_OUTPUTS]
+        report["files"] = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
         report.update(extra)
-        write_report(report, stage / f"{name}.json")
+        if "json" in kinds:
+            write_report(report, stage / f"{name}.json")
     return report
