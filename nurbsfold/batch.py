@@ -21,12 +21,13 @@ Examples
 --------
 >>> import tempfile
 >>> from distributed import Client, LocalCluster
->>> table = [{"name": "low", "variant": "basic", "height": 50}, {"name": "flat", "method": "c", "variant": "plane"}]
->>> with tempfile.TemporaryDirectory() as out, LocalCluster(n_workers=1, threads_per_worker=1,
-...         processes=False, dashboard_address=None) as cluster, Client(cluster) as client:
+>>> table = [{"name": "low", "variant": "basic", "height": 50},
+...          {"name": "steep", "variant": "basic", "leg_angle": 95}]
+>>> with tempfile.TemporaryDirectory() as out, LocalCluster(n_workers=1, processes=False,
+...         dashboard_address=None) as cluster, Client(cluster) as client:
 ...     results = run(table, out, client=client, outputs="dxf")
->>> results[["name", "status", "method", "variant", "height"]].to_string(index=False)
-'name status method variant  height\\n low     ok      b   basic    50.0\\nflat tripod by method c, variant \\'plane\\': ...'
+>>> results[["name", "status", "method", "variant", "height"]].values.tolist()
+[['low', 'ok', 'b', 'basic', 50.0], ['steep', 'tripod parameter leg_angle: must be in (0, 90] deg, got 95.0', 'b', 'basic', 60.0]]
 >>> bool(results.loc[0, "isometry"] < 1e-10), results.loc[0, "files"]
 (True, 'low/tripod-b-basic.dxf')
 """
