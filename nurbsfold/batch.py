@@ -170,9 +170,29 @@ def _client(client, workers: int | None, scheduler: str | None):
             raise InputError(f"--scheduler {scheduler!r}: cannot connect ({_one_line(exc)})") from None
         return
     n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as local:
+    with _sigint_ignored():         # inherited by the worker processes: Ctrl-C is for this one
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.ERROR)
+    with cluster, Client(cluster) as local:
         yield local
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """Ignore SIGINT while worker processes start, so that they inherit the disposition: a Ctrl-C
+    in the terminal (sent to every process of the foreground group) then interrupts the client
+    only, which cancels the tasks, writes the finished rows and closes the cluster."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def run(table, out, client=None, *, workers: int | None = None, scheduler: str | None = None,
