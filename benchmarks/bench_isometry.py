@@ -24,7 +24,7 @@ import tracemalloc
 import numpy as np
 
 from nurbsfold.designs.tripod_isometry import equalize_goals, guess_mesh
-from nurbsfold.methods.isometry import flatten, solve
+from nurbsfold.methods.isometry.enforcement import flatten, solve
 
 _TOL = 1e-12
 

@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
 import wave_sheet  # noqa: E402
 
 from nurbsfold.export.bundle import write_outputs  # noqa: E402
-from nurbsfold.io import read_sheet  # noqa: E402
-from nurbsfold.methods.mirror import mirror_fold  # noqa: E402
+from nurbsfold.sheet.io import read_sheet  # noqa: E402
+from nurbsfold.methods.mirror.reflection import mirror_fold  # noqa: E402
 
 PLANES = [([0, 0, 90], [0, 0.8, 1]), ([0, 0, 30], [0, -0.5, -1])]
 

@@ -23,7 +23,7 @@ import numpy as np
 
 from nurbsfold.designs import tripod as T
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.compare import convergence as study
+from nurbsfold.advice.compare import convergence as study
 
 
 def _median_time(fn, repeat: int) -> float:

@@ -27,7 +27,7 @@ import bench_isometry  # noqa: E402
 import bench_mirror  # noqa: E402
 import bench_tripod  # noqa: E402
 from nurbsfold.designs import tripod as T  # noqa: E402
-from nurbsfold.methods.constructive import Cone, crease_terms, solutions_2d  # noqa: E402
+from nurbsfold.methods.constructive.construction import Cone, crease_terms, solutions_2d  # noqa: E402
 
 
 def _median(fn, repeat: int = 5) -> float:

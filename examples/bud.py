@@ -17,10 +17,10 @@ import numpy as np
 
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.methods.chain import Step, build_chain
-from nurbsfold.methods.constructive import Cylinder
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
+from nurbsfold.methods.constructive.chain import Step, build_chain
+from nurbsfold.methods.constructive.construction import Cylinder
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
 
 
 def build_bud() -> FoldedModel:

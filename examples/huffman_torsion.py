@@ -35,11 +35,11 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbsfold.mesh import FoldMesh, write_obj
-from nurbsfold.mesh_metrics import fold_angles
-from nurbsfold.mesh_model import MeshModel
-from nurbsfold.methods.goals import Anchor, EqualLength, Planarize, Rod
-from nurbsfold.methods.isometry import flatten, solve
+from nurbsfold.meshes.fold_mesh import FoldMesh, write_obj
+from nurbsfold.meshes.metrics import fold_angles
+from nurbsfold.meshes.model import MeshModel
+from nurbsfold.methods.isometry.goals import Anchor, EqualLength, Planarize, Rod
+from nurbsfold.methods.isometry.enforcement import flatten, solve
 
 RADIUS = 80.0          # mm, the helix's radius
 PITCH = 48.0           # mm of rise per radian of turn (torsion / curvature = PITCH / RADIUS)

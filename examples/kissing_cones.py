@@ -20,8 +20,8 @@ import numpy as np
 
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
 
 RADIUS = 60.0        # mm, radius of the two arcs of the S
 SWEEP = np.pi / 3    # each arc's angle

@@ -13,7 +13,7 @@ frames):
 - **ruling mesh**: quads between the surface's true rulings (seed Figure 3), triangles at the two
   corners where the rulings shrink to points.
 
-:func:`nurbsfold.mesh_metrics.measure` tells them apart although the residuals do not: the
+:func:`nurbsfold.meshes.metrics.measure` tells them apart although the residuals do not: the
 isometry and the angle defect are at round-off for all three, the pleats (facet edges folding
 against most of their neighbours) are many for the wrong diagonals and none for the others, and
 the largest facet fold is much larger.
@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbsfold.mesh import FoldMesh, write_obj
-from nurbsfold.mesh_metrics import fold_angles
-from nurbsfold.mesh_model import MeshModel
-from nurbsfold.methods.isometry import equalize, flatten
+from nurbsfold.meshes.fold_mesh import FoldMesh, write_obj
+from nurbsfold.meshes.metrics import fold_angles
+from nurbsfold.meshes.model import MeshModel
+from nurbsfold.methods.isometry.enforcement import equalize, flatten
 
 RADIUS = 80.0      # mm, the cylinder's radius
 SIDE = 100.0       # mm, the square's side (the cylinder's axis runs along its diagonal)

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
-from nurbsfold.io import read_sheet
+from nurbsfold.sheet.io import read_sheet
 
 HEIGHT = 120.0   # mm, length of the rulings
 FLAT = 60.0      # mm, width of the flat continuation

@@ -11,16 +11,16 @@ Examples
 --------
 >>> import nurbsfold
 >>> nurbsfold.mirror_fold.__module__
-'nurbsfold.methods.mirror'
+'nurbsfold.methods.mirror.reflection'
 >>> from nurbsfold import Cone, construct
->>> construct is nurbsfold.methods.constructive.construct
+>>> construct is nurbsfold.methods.constructive.construction.construct
 True
 """
 
 from .errors import (ExportError, FileFormatError, GeometryError, InputError,
                      NotDevelopableError, NurbsfoldError)
-from .nurbs import NurbsCurve
-from .patch import DevelopablePatch
+from .geometry.nurbs import NurbsCurve
+from .geometry.patch import DevelopablePatch
 from .tolerances import DEFAULT as DEFAULT_TOLERANCE, Tolerance
 
 __version__ = "0.3.0"
@@ -28,53 +28,53 @@ __version__ = "0.3.0"
 # Every public name -> "module:attribute" (modules relative to the package), grouped by topic as
 # in docs/api.md (tools/api-doc reads the groups).  The names not imported above are loaded from
 # their module on first use.  A public name must not be the name of a submodule: importing the
-# submodule would rebind the package attribute to it, so nurbsfold.develop.develop and
-# nurbsfold.compare.compare are not exported as ``develop`` and ``compare`` (the latter is
+# submodule would rebind the package attribute to it, so nurbsfold.geometry.develop.develop and
+# nurbsfold.advice.compare.compare are not exported as ``develop`` and ``compare`` (the latter is
 # ``compare_methods``; a patch's development is ``patch.development``).
 _PUBLIC = {
     "Geometry": {
-        "NurbsCurve": "nurbs:NurbsCurve",
-        "DevelopablePatch": "patch:DevelopablePatch",
-        "Development": "develop:Development",
-        "Panel": "panel:Panel",
-        "Crease": "crease:Crease",
-        "FoldedModel": "model:FoldedModel",
-        "Metrics": "model:Metrics",
+        "NurbsCurve": "geometry.nurbs:NurbsCurve",
+        "DevelopablePatch": "geometry.patch:DevelopablePatch",
+        "Development": "geometry.develop:Development",
+        "Panel": "sheet.panel:Panel",
+        "Crease": "sheet.crease:Crease",
+        "FoldedModel": "sheet.model:FoldedModel",
+        "Metrics": "sheet.model:Metrics",
         "Tolerance": "tolerances:Tolerance",
         "DEFAULT_TOLERANCE": "tolerances:DEFAULT",
     },
     "Method (b): constructive": {
-        "construct": "methods.constructive:construct",
-        "Cone": "methods.constructive:Cone",
-        "Cylinder": "methods.constructive:Cylinder",
-        "Construction": "methods.constructive:Construction",
-        "Step": "methods.chain:Step",
-        "build_chain": "methods.chain:build_chain",
+        "construct": "methods.constructive.construction:construct",
+        "Cone": "methods.constructive.construction:Cone",
+        "Cylinder": "methods.constructive.construction:Cylinder",
+        "Construction": "methods.constructive.construction:Construction",
+        "Step": "methods.constructive.chain:Step",
+        "build_chain": "methods.constructive.chain:build_chain",
     },
     "Method (c): mirror reflection": {
-        "mirror_fold": "methods.mirror:mirror_fold",
+        "mirror_fold": "methods.mirror.reflection:mirror_fold",
     },
     "Method (a): isometry enforcement": {
-        "FoldMesh": "mesh:FoldMesh",
-        "read_obj": "mesh:read_obj",
-        "write_obj": "mesh:write_obj",
-        "solve": "methods.isometry:solve",
-        "flatten": "methods.isometry:flatten",
-        "equalize": "methods.isometry:equalize",
-        "SolveResult": "methods.isometry:SolveResult",
-        "Goal": "methods.goals:Goal",
-        "Length": "methods.goals:Length",
-        "EqualLength": "methods.goals:EqualLength",
-        "Anchor": "methods.goals:Anchor",
-        "OnPlane": "methods.goals:OnPlane",
-        "Hinge": "methods.goals:Hinge",
-        "Planarize": "methods.goals:Planarize",
-        "Rod": "methods.goals:Rod",
-        "MeshModel": "mesh_model:MeshModel",
-        "ruling_mesh": "mesh_model:ruling_mesh",
-        "MeshMetrics": "mesh_metrics:MeshMetrics",
-        "measure": "mesh_metrics:measure",
-        "fit_strips": "methods.strip_fit:fit_strips",
+        "FoldMesh": "meshes.fold_mesh:FoldMesh",
+        "read_obj": "meshes.fold_mesh:read_obj",
+        "write_obj": "meshes.fold_mesh:write_obj",
+        "solve": "methods.isometry.enforcement:solve",
+        "flatten": "methods.isometry.enforcement:flatten",
+        "equalize": "methods.isometry.enforcement:equalize",
+        "SolveResult": "methods.isometry.enforcement:SolveResult",
+        "Goal": "methods.isometry.goals:Goal",
+        "Length": "methods.isometry.goals:Length",
+        "EqualLength": "methods.isometry.goals:EqualLength",
+        "Anchor": "methods.isometry.goals:Anchor",
+        "OnPlane": "methods.isometry.goals:OnPlane",
+        "Hinge": "methods.isometry.goals:Hinge",
+        "Planarize": "methods.isometry.goals:Planarize",
+        "Rod": "methods.isometry.goals:Rod",
+        "MeshModel": "meshes.model:MeshModel",
+        "ruling_mesh": "meshes.model:ruling_mesh",
+        "MeshMetrics": "meshes.metrics:MeshMetrics",
+        "measure": "meshes.metrics:measure",
+        "fit_strips": "methods.isometry.strip_fit:fit_strips",
     },
     "Designs: the tripod": {
         "TripodParameters": "designs.tripod:TripodParameters",
@@ -84,16 +84,16 @@ _PUBLIC = {
         "build_mirror_tripod": "designs.tripod_mirror:build_mirror_tripod",
     },
     "Reading and writing files": {
-        "read_sheet": "io:read_sheet",
-        "read_patches": "io:read_patches",
+        "read_sheet": "sheet.io:read_sheet",
+        "read_patches": "sheet.io:read_patches",
         "write_outputs": "export.bundle:write_outputs",
         "write_mesh_outputs": "export.mesh_outputs:write_mesh_outputs",
     },
     "Reading models: analysis, advisor, comparison": {
         "analyze": "analysis:analyze",
-        "advise": "advisor:advise",
-        "describe": "advisor:describe",
-        "compare_methods": "compare:compare",
+        "advise": "advice.advisor:advise",
+        "describe": "advice.advisor:describe",
+        "compare_methods": "advice.compare:compare",
     },
     "Errors": {
         "NurbsfoldError": "errors:NurbsfoldError",

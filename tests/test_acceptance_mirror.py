@@ -20,9 +20,9 @@ from gmsh_reader import panel_areas_gmsh, read_step_gmsh
 from nurbsfold import NurbsCurve, _occ
 from nurbsfold.errors import NotDevelopableError
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.io import read_sheet
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.panel import Isometry
+from nurbsfold.sheet.io import read_sheet
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.panel import Isometry
 
 SHEETS = ["cylinder", "cone", "general"]
 CASES = [(sheet, planes) for sheet in SHEETS for planes in (1, 2)]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from nurbsfold.advisor import advise, describe_file
+from nurbsfold.advice.advisor import advise
+from nurbsfold.advice.from_analysis import describe_file
 from nurbsfold.cli import main
 
 

@@ -4,15 +4,12 @@ and on the gallery, with their reasons, and its rules on hand-made descriptions.
 from __future__ import annotations
 
 import json
-import sys
-import types
 
 import pytest
 
-from nurbsfold.advisor import (CreaseInfo, ModelDescription, _has_cycle, advise, describe,
-                               describe_file)
-from nurbsfold.cli_compare import main
-from nurbsfold.compare import gallery_model, tripod_model
+from nurbsfold.advice.advisor import CreaseInfo, ModelDescription, _has_cycle, advise, describe
+from nurbsfold.cli import main
+from nurbsfold.advice.compare import gallery_model, tripod_model
 from nurbsfold.errors import GeometryError, InputError
 
 
@@ -181,25 +178,14 @@ def test_cycles_of_surfaces():
     assert not _has_cycle(4, [(2, 3)], [(0, 2), (1, 3)])
 
 
-# ------------------------------------------------------------------- file hook and CLI
-def test_file_needs_the_analysis(monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "nurbsfold.analysis", types.ModuleType("nurbsfold.analysis"))
-    with pytest.raises(InputError, match="nurbsfold.analysis.describe_file"):
-        describe_file(tmp_path / "x.step")
-    fake = types.ModuleType("nurbsfold.analysis")
-    fake.describe_file = lambda path: _one("cone", "cone")
-    monkeypatch.setitem(sys.modules, "nurbsfold.analysis", fake)
-    assert advise(describe_file(tmp_path / "x.step")).applicable == ("a", "b", "c")
-
-
+# ------------------------------------------------------------------------------- CLI
 def test_cli_advise(capsys, monkeypatch, tmp_path):
     assert main(["advise", "--tripod", "b-straight"]) == 0
     out = capsys.readouterr().out
     assert "methods that apply: (a), (b)" in out and "(c) mirror reflection: no" in out
     assert main(["advise", "--example", "taijitu", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["applicable"] == ["a", "c"]
-    monkeypatch.setitem(sys.modules, "nurbsfold.analysis", types.ModuleType("nurbsfold.analysis"))
-    for argv, words in ((["advise", str(tmp_path / "x.step")], "nurbsfold.analysis"),
+    for argv, words in ((["advise", str(tmp_path / "x.step")], "x.step"),
                         (["advise", "--tripod", "c-straight"], "planar preliminary surface"),
                         (["advise"], "exactly one of")):
         assert main(argv) == 2

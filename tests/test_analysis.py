@@ -13,7 +13,7 @@ from nurbsfold import _occ
 from nurbsfold.analysis import analyze
 from nurbsfold.analysis.curves import split_curve
 from nurbsfold.analysis.fits import circle_fit, common_point
-from nurbsfold.cli_analysis import main
+from nurbsfold.cli import main
 from nurbsfold.designs.tripod import build_tripod
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.designs.tripod_mirror import build_mirror_tripod
@@ -21,7 +21,7 @@ from nurbsfold.errors import FileFormatError, InputError
 from nurbsfold.export.fold import write_fold_document
 from nurbsfold.export.mesh_outputs import mesh_fold_dict
 from nurbsfold.export.step import write_step_surface
-from nurbsfold.mesh import write_obj
+from nurbsfold.meshes.fold_mesh import write_obj
 
 from conftest import circular_cone, cubic_cylinder, tangent_patch
 
@@ -346,7 +346,7 @@ def test_bad_inputs_raise_clear_errors(folder):
 # --------------------------------------------------------------------------------- CLI
 def test_cli_writes_report_json_and_png(folder, c_step, capsys):
     out = folder / "cli-out"
-    assert main([c_step.path, "-o", str(out), "--json", str(folder / "c.json")]) == 0
+    assert main(["analyze", c_step.path, "-o", str(out), "--json", str(folder / "c.json")]) == 0
     printed = capsys.readouterr().out
     assert "Fuchs–Tabachnikov" in printed and "18 cylinder" in printed
     stem = Path(c_step.path).stem
@@ -361,7 +361,7 @@ def test_cli_writes_report_json_and_png(folder, c_step, capsys):
 def test_cli_error_is_one_line_exit_2(folder, capsys):
     bad = folder / "bad.obj"
     bad.write_text("v 0 0 0\nthis is not obj\n")
-    assert main([str(bad), "-o", str(folder / "never")]) == 2
+    assert main(["analyze", str(bad), "-o", str(folder / "never")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("nurbsfold: error:") and "bad.obj" in err[0]
     assert not (folder / "never").exists()

@@ -77,7 +77,7 @@ def test_no_public_name_is_a_submodule():
     equal to a submodule's name would resolve to either, depending on what was imported before."""
     submodules = {m.name for m in pkgutil.iter_modules(nurbsfold.__path__)}
     assert not submodules & set(PUBLIC)
-    assert inspect.ismodule(importlib.import_module("nurbsfold.compare"))
+    assert inspect.ismodule(importlib.import_module("nurbsfold.advice.compare"))
 
 
 def test_unknown_name_raises_attribute_error():

@@ -40,14 +40,14 @@ from nurbsfold.designs.tripod import TripodParameters, build_tripod
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
 from nurbsfold.errors import ExportError, FileFormatError, GeometryError, InputError, NotDevelopableError
-from nurbsfold.export import _atomic
+from nurbsfold import atomic as _atomic
 from nurbsfold.export.bundle import write_outputs
 from nurbsfold.export.mesh_outputs import write_mesh_outputs
-from nurbsfold.io import read_sheet
-from nurbsfold.mesh import FoldMesh
-from nurbsfold.methods.constructive import Cone, Cylinder, construct
-from nurbsfold.mesh_model import ruling_mesh
-from nurbsfold.model import FoldedModel
+from nurbsfold.sheet.io import read_sheet
+from nurbsfold.meshes.fold_mesh import FoldMesh
+from nurbsfold.methods.constructive.construction import Cone, Cylinder, construct
+from nurbsfold.meshes.model import ruling_mesh
+from nurbsfold.sheet.model import FoldedModel
 
 PLANE = "0,0,20,0,0.2,1"          # a plane that folds the test sheet (one crease)
 NAN = float("nan")
@@ -248,14 +248,14 @@ def test_nan_in_a_mirror_plane(steps, tmp_path, capsys):
     cli_refuses(capsys, ["mirror", str(steps["arc"]), "--plane", "0,0,nan,0,0,1"], tmp_path / "out",
                 "--plane #1 '0,0,nan,0,0,1': expected six numbers")
     sheet = read_sheet(steps["arc"])
-    from nurbsfold.methods.mirror import mirror_fold
+    from nurbsfold.methods.mirror.reflection import mirror_fold
 
     api_refuses(lambda: mirror_fold(sheet, [([0, 0, NAN], [0, 0, 1])]), InputError, "plane 1", "non-finite")
 
 
 def test_mirror_planes_that_fold_the_sheet_through_itself(steps, tmp_path, capsys):
     """The Z-fold of ``test_mirror.test_a_sheet_folded_through_itself_is_refused``, from a file."""
-    from nurbsfold.methods.mirror import mirror_fold
+    from nurbsfold.methods.mirror.reflection import mirror_fold
 
     planes = [([30.0, 0.0, 0.0], [1.0, 0.0, 0.15]), ([10.87, 0.0, -5.87], [-1.456, 0.0, -1.159])]
     message = "passes through itself: panels 'face 1.1a.2b' and 'face 1.1b.2b' intersect"
@@ -480,7 +480,7 @@ def test_obj_missing_file(tmp_path):
 # ------------------------------------------------------------------ unwritable output folders
 @pytest.fixture(scope="module")
 def arc_model():
-    from nurbsfold.methods.mirror import mirror_fold
+    from nurbsfold.methods.mirror.reflection import mirror_fold
 
     return mirror_fold(FoldedModel.from_patches([_arc_patch()]), [([0, 0, 20.0], [0, 0.2, 1.0])], name="arc")
 

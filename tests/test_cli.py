@@ -19,8 +19,8 @@ from gmsh_reader import panel_areas_gmsh, read_step_gmsh  # noqa: E402
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ  # noqa: E402
 from nurbsfold.cli import main  # noqa: E402
 from nurbsfold.export.bundle import output_paths  # noqa: E402
-from nurbsfold.io import read_sheet  # noqa: E402
-from nurbsfold.methods.mirror import mirror_fold  # noqa: E402
+from nurbsfold.sheet.io import read_sheet  # noqa: E402
+from nurbsfold.methods.mirror.reflection import mirror_fold  # noqa: E402
 
 PLANES = ["0,0,90,0,0.8,1", "0,0,30,0,-0.5,-1"]
 

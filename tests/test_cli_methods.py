@@ -28,12 +28,12 @@ from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 from nurbsfold.cli import main
 from nurbsfold.errors import FileFormatError, GeometryError, InputError, NotDevelopableError
 from nurbsfold.export.mesh_outputs import mesh_edges
-from nurbsfold.io import read_patches
-from nurbsfold.mesh import write_obj
-from nurbsfold.mesh_model import ruling_mesh
-from nurbsfold.methods.constructive import Cone, Cylinder
-from nurbsfold.methods.mesh_isometry import isometry_on_mesh, read_meshes
-from nurbsfold.methods.sheet_step import construct_on_sheet
+from nurbsfold.sheet.io import read_patches
+from nurbsfold.meshes.fold_mesh import write_obj
+from nurbsfold.meshes.model import ruling_mesh
+from nurbsfold.methods.constructive.construction import Cone, Cylinder
+from nurbsfold.methods.isometry.on_mesh import isometry_on_mesh, read_meshes
+from nurbsfold.methods.constructive.sheet_step import construct_on_sheet
 
 R, H, SWEEP = 40.0, 60.0, 2.0
 APEX = (0.0, 0.0, 130.0)

@@ -8,8 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from nurbsfold import compare as C
-from nurbsfold.cli_compare import main
+from nurbsfold.advice import compare as C
+from nurbsfold.cli import main
 
 MODELS = ["tripod-a-basic", "tripod-a-plane", "tripod-a-straight", "tripod-b-basic", "tripod-b-plane",
           "tripod-b-straight", "tripod-c-basic"]

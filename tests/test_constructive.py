@@ -16,11 +16,11 @@ import pytest
 
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.errors import GeometryError, InputError
-from nurbsfold.methods.chain import Step, build_chain
-from nurbsfold.methods.constructive import Cone, Cylinder, _check_rulings_do_not_cross, construct
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
-from nurbsfold.panel import Panel
+from nurbsfold.methods.constructive.chain import Step, build_chain
+from nurbsfold.methods.constructive.construction import Cone, Cylinder, _check_rulings_do_not_cross, construct
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
+from nurbsfold.sheet.panel import Panel
 
 R, H, SWEEP = 40.0, 60.0, 2.0
 APEX = np.array([0.0, 0.0, 130.0])

@@ -9,7 +9,8 @@ from scipy.integrate import quad
 from conftest import (HELIX_A, HELIX_B, circular_cone, circular_cylinder, cubic_cylinder, general_patch,
                       plane_patch, skew_cone, tangent_patch)
 from nurbsfold import DevelopablePatch
-from nurbsfold.develop import Development, develop, interior_samples, metric_strain
+from nurbsfold.geometry.develop import Development, develop
+from nurbsfold.geometry.strain import interior_samples, metric_strain
 
 ALL = {
     "plane": plane_patch, "circular_cylinder": circular_cylinder, "cubic_cylinder": cubic_cylinder,

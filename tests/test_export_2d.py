@@ -15,12 +15,12 @@ import pytest
 from matplotlib.image import imread
 
 from nurbsfold.errors import ExportError, InputError
-from nurbsfold.export._atomic import atomic_bundle, atomic_write
+from nurbsfold.atomic import atomic_bundle, atomic_write
 from nurbsfold.export.dxf import write_dxf
 from nurbsfold.export.preview import write_preview
 from nurbsfold.export.svg import write_svg
-from nurbsfold.nurbs import NurbsCurve
-from nurbsfold.pattern import FlatPattern, PatternCurve
+from nurbsfold.geometry.nurbs import NurbsCurve
+from nurbsfold.sheet.pattern import FlatPattern, PatternCurve
 
 SVG_NS = "{http://www.w3.org/2000/svg}"
 
@@ -374,7 +374,7 @@ def test_atomic_bundle_unwritable(tmp_path):
 
 def test_atomic_write_permission_error_simulated(tmp_path, pattern, monkeypatch):
     # root-independent stand-in for the read-only folder: the OS refuses the temp file
-    import nurbsfold.export._atomic as atomic
+    import nurbsfold.atomic as atomic
 
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
@@ -386,7 +386,7 @@ def test_atomic_write_permission_error_simulated(tmp_path, pattern, monkeypatch)
 
 
 def test_atomic_write_failed_rename_removes_temp(tmp_path, pattern, monkeypatch):
-    import nurbsfold.export._atomic as atomic
+    import nurbsfold.atomic as atomic
 
     def refuse(src, dst):
         raise PermissionError(13, "Permission denied")

@@ -16,8 +16,8 @@ from fold_reader import FoldFile, from_dict, read_fold
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.errors import InputError
 from nurbsfold.export.fold import SAG, _merge, fold_dict, ruling_parameters, write_fold
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
 
 
 # ------------------------------------------------------------------------------ models

@@ -12,10 +12,10 @@ import pytest
 from scipy.spatial.distance import pdist
 
 from nurbsfold.errors import FileFormatError, GeometryError, InputError
-from nurbsfold.mesh import FoldMesh, read_obj, write_obj
-from nurbsfold.methods.goals import (Anchor, EqualLength, Goal, Hinge, Length, OnPlane, Planarize, Rod,
-                                     coo)
-from nurbsfold.methods.isometry import _layout, equalize, flatten, solve
+from nurbsfold.meshes.fold_mesh import FoldMesh, read_obj, write_obj
+from nurbsfold.methods.isometry.goals import (Anchor, EqualLength, Goal, Hinge, Length, OnPlane, Planarize,
+                                              Rod, coo)
+from nurbsfold.methods.isometry.enforcement import _layout, equalize, flatten, solve
 
 
 def grid_quads(nu, nv):
@@ -289,7 +289,7 @@ def test_bad_inputs():
 def test_linear_solver_backends_agree(monkeypatch):
     """CHOLMOD (cholespy) and the SuperLU fallback reach the same converged mesh along the same
     iterations; a failing factorisation falls back to the next."""
-    from nurbsfold.methods import sparse_solve
+    from nurbsfold.methods.isometry import sparse_solve
 
     v3, quads, v2 = cylinder(12, 9)
     mesh = FoldMesh(smooth_bump(v3, 0.01) + 1e-3 * np.random.default_rng(5).normal(size=v3.shape), quads, v2)
@@ -323,7 +323,7 @@ def test_normal_solver_matches_dense(seed):
     """(JᵀJ + λI) dy = b by every backend against numpy, on random sparse Jacobians with 3 columns
     per point, coincident points, unused columns and two uncoupled clusters (empty separators)."""
     import scipy.sparse as sp
-    from nurbsfold.methods.sparse_solve import NormalSolver
+    from nurbsfold.methods.isometry.sparse_solve import NormalSolver
 
     rng = np.random.default_rng(seed)
     npts = int(rng.integers(20, 160))

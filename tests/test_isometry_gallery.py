@@ -1,6 +1,6 @@
 """Method (a) gallery: the Huffman-style torsion fold and the pleated warning, checked with geometry
 of their own (all six distances of every quad, singular values, the fold signs of the grid's edge
-classes), plus the pleat criterion of :mod:`nurbsfold.mesh_metrics` on meshes made to fool it.
+classes), plus the pleat criterion of :mod:`nurbsfold.meshes.metrics` on meshes made to fool it.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-from nurbsfold.mesh import FoldMesh
-from nurbsfold.mesh_metrics import fold_angles, measure
-from nurbsfold.mesh_model import MeshModel
+from nurbsfold.meshes.fold_mesh import FoldMesh
+from nurbsfold.meshes.metrics import fold_angles, measure
+from nurbsfold.meshes.model import MeshModel
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -30,8 +30,8 @@ from nurbsfold.export import mesh_outputs
 from nurbsfold.export.bundle import OUTPUTS
 from nurbsfold.export.mesh_outputs import (MESH_OUTPUTS, boundary_loops, mesh_edges, mesh_polygons,
                                            write_mesh_outputs)
-from nurbsfold.mesh import FoldMesh
-from nurbsfold.mesh_model import MeshModel, ruling_mesh
+from nurbsfold.meshes.fold_mesh import FoldMesh
+from nurbsfold.meshes.model import MeshModel, ruling_mesh
 
 SVG_NS = "{http://www.w3.org/2000/svg}"
 THICKNESS = 1.5

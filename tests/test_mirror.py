@@ -20,8 +20,8 @@ from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
 from conftest import circular_cone, circular_cylinder, tangent_patch
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 from nurbsfold.errors import GeometryError, InputError
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 
@@ -132,11 +132,11 @@ def test_crease_agrees_with_the_occt_section(name):
     # B-rep level: BRepAlgoAPI_Section approximates the intersection within its edge tolerance
     patch, planes, model = _fold(name, 1)
     crease = model.creases[0]
-    sec = BRepAlgoAPI_Section(_occ._ts(patch.to_face()), _occ_plane(planes[0]))
+    sec = BRepAlgoAPI_Section(_occ.common._ts(patch.to_face()), _occ_plane(planes[0]))
     sec.Build()
     assert sec.IsDone()
     section = sec.Shape()
-    edges = _occ._sub_shapes(section, TopAbs_EDGE)
+    edges = _occ.common._sub_shapes(section, TopAbs_EDGE)
     assert len(edges) == 1
     tolerance = BRep_Tool.Tolerance_s(edges[0])            # 5e-6 here
     props = GProp_GProps()

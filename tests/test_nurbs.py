@@ -8,7 +8,7 @@ from OCP.gp import gp_Pnt, gp_Vec
 
 from nurbsfold import _occ
 from nurbsfold.errors import InputError
-from nurbsfold.nurbs import NurbsCurve, common_basis, fit_rational, product_knots
+from nurbsfold.geometry.nurbs import NurbsCurve, common_basis, fit_rational, product_knots
 
 ARC = NurbsCurve.circular_arc([1, 2, 3], 2.5, 0.3, 4.0)  # rational, 3 spans, C1 at the knots
 # cubic with a double interior knot at 0.3 (only C1 there) and a simple one at 0.7
@@ -45,7 +45,7 @@ def test_third_derivative_matches_occt():
     g = _occ.curve_to_occ(ARC)
     u = np.linspace(0.31, 3.99, 97)
     d3 = ARC.derivatives(u, 3)[3]
-    occ = np.array([_occ._points(g.DN(float(x), 3)) for x in u])
+    occ = np.array([_occ.common._points(g.DN(float(x), 3)) for x in u])
     np.testing.assert_allclose(d3, occ, rtol=0, atol=1e-13 * np.abs(occ).max())
 
 

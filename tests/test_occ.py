@@ -16,7 +16,7 @@ from OCP.gp import gp_Pln, gp_Pnt
 from gmsh_reader import read_step_gmsh
 from nurbsfold import _occ
 from nurbsfold.errors import ExportError, FileFormatError, GeometryError
-from nurbsfold.nurbs import NurbsCurve
+from nurbsfold.geometry.nurbs import NurbsCurve
 
 R, THETA, H = 2.0, 1.2, 3.0
 LINE_V = [0.0, 0.0, 1.0, 1.0]  # knots of the straight (V) direction
@@ -60,7 +60,7 @@ CURVES = {
 def test_curve_round_trip_and_evaluation(name):
     c = CURVES[name]
     g = _occ.curve_to_occ(c)
-    back = _occ.curve_from_occ(g)
+    back = NurbsCurve(**_occ.curve_from_occ(g))
     assert back.degree == c.degree
     np.testing.assert_array_equal(back.knots, c.knots)
     np.testing.assert_allclose(back.poles, c.poles, rtol=0, atol=1e-15)
@@ -69,8 +69,8 @@ def test_curve_round_trip_and_evaluation(name):
     pts, d1 = c.derivatives(u, 1)
     occ_pts, occ_d1 = [], []
     for x in u:
-        occ_pts.append(_occ._points(g.Value(float(x))))
-        occ_d1.append(_occ._points(g.DN(float(x), 1)))
+        occ_pts.append(_occ.common._points(g.Value(float(x))))
+        occ_d1.append(_occ.common._points(g.DN(float(x), 1)))
     scale = np.abs(c.poles).max()
     np.testing.assert_allclose(occ_pts, pts, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(occ_d1, d1, rtol=0, atol=1e-12 * np.abs(d1).max())
@@ -79,7 +79,7 @@ def test_curve_round_trip_and_evaluation(name):
 def test_curve_from_non_bspline_occ_curve():
     from OCP.GC import GC_MakeArcOfCircle
     arc = GC_MakeArcOfCircle(gp_Pnt(1, 0, 0), gp_Pnt(0, 1, 0), gp_Pnt(-1, 0, 0)).Value()
-    c = _occ.curve_from_occ(arc)
+    c = NurbsCurve(**_occ.curve_from_occ(arc))
     pts = c(np.linspace(*c.domain, 50))
     np.testing.assert_allclose(np.linalg.norm(pts, axis=1), 1.0, atol=1e-12)
 
@@ -101,14 +101,14 @@ def test_surface_round_trip_against_occt_value():
         s2 = _occ.surface_to_occ(d["poles"], d["weights"], d["knots_u"], d["knots_v"], 3, 1)
         for u in np.linspace(0, 1, 13):
             for v in np.linspace(0, 1, 5):
-                p = np.array(_occ._points(s.Value(u, v)))
+                p = np.array(_occ.common._points(s.Value(u, v)))
                 # independent evaluation: a ruling is the segment between the two edge curves
                 edge = [NurbsCurve(3, knots_u, poles[:, j], None if w is None else w[:, j])
                         for j in (0, 1)]
                 if w is None:
                     expect = (1 - v) * edge[0]([u])[0] + v * edge[1]([u])[0]
                     np.testing.assert_allclose(p, expect, atol=1e-12)
-                np.testing.assert_allclose(_occ._points(s2.Value(u, v)), p, atol=1e-14)
+                np.testing.assert_allclose(_occ.common._points(s2.Value(u, v)), p, atol=1e-14)
 
 
 def test_face_surface_data_and_trimming():
@@ -265,7 +265,7 @@ def test_mirror_and_transform():
     assert _occ.area(m) == pytest.approx(_occ.area(face), rel=1e-12)
     # the surface point (R, 0, 0) at u=0, v=0 maps to (2 - R, 0, 0) in the plane x = 1
     image = _occ.BRepAdaptor_Surface(m.wrapped).Value(0.0, 0.0)
-    np.testing.assert_allclose(_occ._points(image), [2 - R, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(_occ.common._points(image), [2 - R, 0, 0], atol=1e-12)
     solid = _occ.thicken(_creased_shell(), 1.0)
     rot = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])
     for matrix in (rot, np.diag([-1.0, 1, 1]), -rot):

@@ -9,7 +9,7 @@ from OCP.GeomLProp import GeomLProp_SLProps
 from conftest import (circular_cone, circular_cylinder, cubic_cylinder, cubic_directrix, general_patch,
                       plane_patch, rotation, skew_cone, tangent_patch)
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
-from nurbsfold.develop import develop
+from nurbsfold.geometry.develop import develop
 from nurbsfold.errors import InputError, NotDevelopableError
 
 
@@ -133,7 +133,7 @@ def test_plane_region_refuses_non_coplanar_curves():
 
 # ------------------------------------------------------------------ OCCT round trips
 def _occ_points(surface, u, v):
-    return np.array([_occ._points(surface.Value(float(a), float(b))) for a, b in zip(u, v)])
+    return np.array([_occ.common._points(surface.Value(float(a), float(b))) for a, b in zip(u, v)])
 
 
 @pytest.mark.parametrize("build", [circular_cylinder, skew_cone, tangent_patch])

@@ -38,10 +38,10 @@ from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 from nurbsfold.designs.tripod import TripodParameters, build_tripod
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
-from nurbsfold.develop import interior_samples, metric_strain
+from nurbsfold.geometry.strain import interior_samples, metric_strain
 from nurbsfold.errors import NurbsfoldError
 from nurbsfold.export.mesh_outputs import mesh_shell
-from nurbsfold.model import _panel_strain
+from nurbsfold.sheet.model import _panel_strain
 
 settings.register_profile(
     "nurbsfold-properties", deadline=None, database=None, derandomize=True, print_blob=True,

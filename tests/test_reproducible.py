@@ -132,7 +132,7 @@ def test_tripod_a_command_twice(tmp_path):
 def test_dxf_is_written_with_fixed_metadata(tmp_path):
     """The smooth bundle's DXF carries no time stamp or random GUID (ezdxf's fixed metadata)."""
     arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
-    from nurbsfold.model import FoldedModel
+    from nurbsfold.sheet.model import FoldedModel
 
     write_outputs(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])]), tmp_path, "arc")
     text = (tmp_path / "arc.dxf").read_text()

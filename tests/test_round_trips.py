@@ -67,17 +67,17 @@ from svg_reader import read_svg, shape_length, shape_points
 from test_compare import _table
 from test_mesh_outputs import _areas, _boundary, _fold_signs
 from nurbsfold import DevelopablePatch, NurbsCurve
-from nurbsfold import compare as C
+from nurbsfold.advice import compare as C
 from nurbsfold.analysis import analyze
 from nurbsfold.cli import main
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.export import preview
 from nurbsfold.export.bundle import write_outputs
 from nurbsfold.export.mesh_outputs import write_mesh_outputs
-from nurbsfold.mesh import write_obj
-from nurbsfold.mesh_model import ruling_mesh
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
+from nurbsfold.meshes.fold_mesh import write_obj
+from nurbsfold.meshes.model import ruling_mesh
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
 
 RADIUS, HEIGHT, THICKNESS = 50.0, 40.0, 1.0
 LAYERS = ("OUTLINE", "MOUNTAIN", "VALLEY", "RULINGS")

@@ -11,8 +11,8 @@ import pytest
 from nurbsfold.cli import main
 from nurbsfold.designs.tripod_isometry import DEFAULT_RESOLUTION, build_isometry_tripod, guess_mesh
 from nurbsfold.errors import InputError
-from nurbsfold.mesh_metrics import angle_defects
-from nurbsfold.methods.strip_fit import fit_strip, fit_strips
+from nurbsfold.meshes.metrics import angle_defects
+from nurbsfold.methods.isometry.strip_fit import fit_strip, fit_strips
 
 from fold_reader import read_fold
 from gmsh_reader import read_step_gmsh

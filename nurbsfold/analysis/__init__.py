@@ -1,8 +1,8 @@
 """Reading a folded model: patch and crease analysis (seed section 3).
 
 :func:`analyze` takes a STEP file of faces, an OBJ mesh, a FOLD file, a
-:class:`~nurbsfold.model.FoldedModel`, a :class:`~nurbsfold.mesh_model.MeshModel` or a
-:class:`~nurbsfold.mesh.FoldMesh` and returns an :class:`Analysis`:
+:class:`~nurbsfold.sheet.model.FoldedModel`, a :class:`~nurbsfold.meshes.model.MeshModel` or a
+:class:`~nurbsfold.meshes.fold_mesh.FoldMesh` and returns an :class:`Analysis`:
 
 - **patches** (:class:`PatchReport`): B-rep faces or mesh regions by kind — plane, cylinder
   (common ruling direction), cone (apex), tangent developable, general developable,
@@ -22,7 +22,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from nurbsfold import DevelopablePatch, NurbsCurve
->>> from nurbsfold.model import FoldedModel
+>>> from nurbsfold.sheet.model import FoldedModel
 >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
 >>> report = analyze(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])]))
 >>> report.kinds(), report.verdict["developable"], np.round(report.patches[0].direction, 12).tolist()
@@ -36,7 +36,6 @@ The package: :mod:`.fits` (least-squares fits), :mod:`.curves` (curvature, infle
 
 from __future__ import annotations
 
-import importlib
 import os
 import time
 from dataclasses import asdict
@@ -48,10 +47,9 @@ from .creases import CreaseReport
 from .options import EXACT, MESH, AnalysisOptions
 from .report import Analysis, verdict
 from .surfaces import KINDS, PatchReport, WarpedRegion
-from .describe import describe_analysis, describe_file  # noqa: E402  (the advisor's file hook)
 
 __all__ = ["analyze", "Analysis", "AnalysisOptions", "PatchReport", "CreaseReport", "WarpedRegion", "KINDS",
-           "EXACT", "MESH", "describe_file", "describe_analysis"]
+           "EXACT", "MESH"]
 
 
 def analyze(source, options: AnalysisOptions | None = None, *, name: str | None = None, **changes) -> Analysis:
@@ -99,7 +97,7 @@ def analyze(source, options: AnalysisOptions | None = None, *, name: str | None 
     from .sources import BrepInput, file_kind, from_object, read_input
 
     if isinstance(source, (str, os.PathLike)) and Path(source).is_file() and file_kind(source) == "step":
-        importlib.import_module("nurbsfold._occ")      # load OCCT before the clock starts
+        from .. import _occ  # noqa: F401  (load OCCT before the clock starts)
     t0 = time.perf_counter()
     if isinstance(source, (str, os.PathLike)):
         path = Path(os.fspath(source))

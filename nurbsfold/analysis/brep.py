@@ -18,7 +18,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .creases import CreaseReport, CreaseSamples, chains, crease_report, kinked
+from .creases import CreaseReport, CreaseSamples, crease_report, kinked
+from ..geometry.graph import chains
 from .fits import unit
 from .options import AnalysisOptions
 from .surfaces import FaceData, PatchReport, analyse_faces, ruling_direction
@@ -27,7 +28,7 @@ from .surfaces import FaceData, PatchReport, analyse_faces, ruling_direction
 @dataclass
 class EdgeData:
     faces: tuple                 # (a, b) indices
-    samples: dict                # nurbsfold._occ_ops.edge_samples
+    samples: dict                # nurbsfold._occ.edge_samples
     fold: np.ndarray             # signed, rad
     mismatch: np.ndarray         # Fuchs–Tabachnikov, rad (NaN where undefined)
 

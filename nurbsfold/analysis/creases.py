@@ -25,7 +25,6 @@ from .curves import (Inflection, Piece, analytic_frame, arc_length, discrete_fra
 from .fits import plane_fit
 from .options import AnalysisOptions
 
-
 @dataclass
 class CreaseSamples:
     """Samples along one crease, in order.
@@ -170,44 +169,6 @@ def _piece_dict(pc: Piece, p: np.ndarray, s: np.ndarray, total: float) -> dict:
     return {"kind": pc.kind, "from": float(s[pc.start] / total), "to": float(s[pc.stop] / total),
             "length": pc.length, "fit_error": pc.error / total, "start_point": p[pc.start].tolist(),
             "end_point": p[pc.stop].tolist(), **pc.parameters}
-
-
-def chains(ends: np.ndarray, stop=()) -> list[list[tuple[int, bool]]]:
-    """Chain edges given by their end nodes ``ends`` (k, 2) into paths joined at nodes where
-    exactly two edges meet, except at the nodes in ``stop`` (on the sheet's boundary, or a sharp
-    kink).  Returns per chain its edges as ``(edge index, reversed)``, in order; closed loops
-    come last."""
-    ends = np.asarray(ends, int).reshape(-1, 2)
-    stop = {int(x) for x in stop}
-    incident: dict[int, list[int]] = {}
-    for e, (a, b) in enumerate(ends.tolist()):
-        incident.setdefault(a, []).append(e)
-        incident.setdefault(b, []).append(e)
-    used = np.zeros(len(ends), bool)
-    out = []
-
-    def walk(node, edge):
-        path = []
-        while True:
-            used[edge] = True
-            a, b = ends[edge]
-            rev = node != a
-            path.append((int(edge), bool(rev)))
-            node = a if rev else b
-            nxt = [f for f in incident[node] if not used[f]]
-            if len(incident[node]) != 2 or node in stop or not nxt:
-                return path
-            edge = nxt[0]
-
-    for node in sorted(incident):
-        if len(incident[node]) != 2 or node in stop:
-            for e in incident[node]:
-                if not used[e]:
-                    out.append(walk(node, e))
-    for e in range(len(ends)):
-        if not used[e]:
-            out.append(walk(int(ends[e][0]), e))
-    return out
 
 
 #: Two crease edges meeting at a sharper angle than this (rad) are two creases.

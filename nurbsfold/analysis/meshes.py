@@ -27,8 +27,9 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..errors import GeometryError
-from ..mesh_metrics import angle_sums, fold_angles
-from .creases import CreaseSamples, chains, crease_report, kinked
+from ..meshes.metrics import angle_sums, fold_angles
+from .creases import CreaseSamples, crease_report, kinked
+from ..geometry.graph import chains
 from .fits import common_direction, common_point, extent, unit
 from .options import AnalysisOptions
 from .surfaces import PatchReport, WarpedRegion, classify
@@ -147,7 +148,7 @@ def _on_two_lines(p0: np.ndarray, p1: np.ndarray, tol: float) -> bool:
 
 def analyse_mesh(mesh, options: AnalysisOptions, *, crease_pairs=None, crease_lines=None, crease_names=None,
                  declared=None) -> MeshResult:
-    """Regions and creases of a folded :class:`~nurbsfold.mesh.FoldMesh` (see the module docstring).
+    """Regions and creases of a folded :class:`~nurbsfold.meshes.fold_mesh.FoldMesh` (see the module docstring).
 
     ``crease_pairs`` (k, 2) vertex pairs or ``crease_lines`` (vertex polylines, named by
     ``crease_names``) give the creases; without either, edges folding more than

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ..errors import InputError
+from ..meshes.metrics import CREASE_ANGLE
 
 
 @dataclass(frozen=True)
@@ -64,5 +65,5 @@ class AnalysisOptions:
 EXACT = AnalysisOptions()
 
 #: Mesh input (OBJ, FOLD, MeshModel): planar facets, vertices on the surface, solver residuals.
-MESH = AnalysisOptions(developable=1e-2, plausible=1e-1, kind=5e-3, flat=1e-6, crease_angle=np.radians(20.0),
+MESH = AnalysisOptions(developable=1e-2, plausible=1e-1, kind=5e-3, flat=1e-6, crease_angle=CREASE_ANGLE,
                        planar=1e-4, curve=1e-4, aligned=1e-2)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..export._atomic import atomic_write
+from ..atomic import atomic_write
 from .creases import CreaseReport
 from .surfaces import KINDS, PatchReport
 

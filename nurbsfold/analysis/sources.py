@@ -84,7 +84,7 @@ def read_input(path):
         faces = _occ.read_step_faces(p)
         return BrepInput(faces, [f"face {i + 1}" for i in range(len(faces))], "step")
     if kind == "obj":
-        from ..mesh import read_obj
+        from ..meshes.fold_mesh import read_obj
 
         vertices, faces = read_obj(p)
         return MeshInput(_mesh(p, vertices, _triangulate(faces, vertices)), "obj")
@@ -112,7 +112,7 @@ def _triangulate(faces, vertices) -> list:
 
 def _plane_coordinates(points: np.ndarray) -> np.ndarray:
     """The polygon's corners in 2D coordinates of its own plane, counter-clockwise (Newell)."""
-    from ..mesh import newell_vectors
+    from ..meshes.fold_mesh import newell_vectors
 
     normal = newell_vectors(points, [np.arange(len(points))])[0]
     size = np.linalg.norm(normal)
@@ -169,7 +169,7 @@ def ear_clip(vertices: np.ndarray, face: list[int], rel: float = 1e-9) -> list[l
 
 
 def _mesh(path, vertices, faces, vertices2d=None):
-    from ..mesh import FoldMesh
+    from ..meshes.fold_mesh import FoldMesh
 
     try:
         return FoldMesh(vertices, faces, vertices2d)
@@ -252,9 +252,9 @@ def _read_fold(path: Path) -> MeshInput:
 
 def from_object(obj):
     """A :class:`BrepInput` or :class:`MeshInput` of a FoldedModel, MeshModel or FoldMesh."""
-    from ..mesh import FoldMesh
-    from ..mesh_model import MeshModel
-    from ..model import FoldedModel
+    from ..meshes.fold_mesh import FoldMesh
+    from ..meshes.model import MeshModel
+    from ..sheet.model import FoldedModel
 
     if isinstance(obj, FoldedModel):
         return BrepInput(obj.faces(), [p.name or f"panel {k + 1}" for k, p in enumerate(obj.panels)], "model",

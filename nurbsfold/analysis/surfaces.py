@@ -147,12 +147,10 @@ def warped_region(points: np.ndarray, kl2: np.ndarray, threshold: float, params=
 
 # ------------------------------------------------------------------------------ B-rep faces
 def occt():
-    """The OCCT helpers (:mod:`nurbsfold._occ_ops`), loaded through :mod:`nurbsfold._occ` (which
-    re-exports that module and must be imported first)."""
-    import importlib
+    """The OCCT adapter (:mod:`nurbsfold._occ`), loaded on first use."""
+    from .. import _occ
 
-    importlib.import_module("nurbsfold._occ")
-    return importlib.import_module("nurbsfold._occ_ops")
+    return _occ
 
 
 @dataclass
@@ -162,7 +160,7 @@ class FaceData:
     face: object
     ruled: str | None           # "u" / "v": the straight parameter direction, else None
     kind: str
-    props: dict                 # the face samples (see nurbsfold._occ_ops.face_properties)
+    props: dict                 # the face samples (see nurbsfold._occ.face_properties)
 
 
 def _surface_label(info: dict) -> str:

@@ -8,7 +8,7 @@ and then runs straight to the ground.  Each **side flap** is a planar triangle h
 straight crease segment (an edge of the top triangle between two G1 lines) down to its apex P3,
 plus two cones with apex P3 across the curved creases on the two legs.  Each crease thus runs
 leg → straight segment → leg, and every crease point on a leg is found in closed form from the
-cone condition |X − P3| = |X̃ − P3'| (:mod:`nurbsfold.methods.constructive`), with the crease
+cone condition |X − P3| = |X̃ − P3'| (:mod:`nurbsfold.methods.constructive.construction`), with the crease
 tangent at the top the intersection of the side plane with the top plane — input variant (2).
 
 Variants (seed Figure 1):
@@ -32,13 +32,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..crease import Crease
+from ..sheet.crease import Crease
 from ..errors import GeometryError, InputError, NurbsfoldError
-from ..methods.constructive import Cone, construct, crease_terms, solutions_2d
-from ..model import FoldedModel, Seam
-from ..nurbs import NurbsCurve, fit_rational
-from ..panel import IDENTITY, Panel, rigid_fit
-from ..patch import DevelopablePatch
+from ..methods.constructive.construction import Cone, construct, crease_terms, solutions_2d
+from ..sheet.model import FoldedModel, Seam
+from ..geometry.nurbs import NurbsCurve, fit_rational
+from ..sheet.panel import IDENTITY, Panel, rigid_fit
+from ..geometry.patch import DevelopablePatch
 from .parameters import DesignParameters
 
 VARIANTS = ("basic", "plane", "straight")
@@ -136,7 +136,7 @@ class _Layout:
     centre: np.ndarray
 
 
-def _layout(par: TripodParameters) -> _Layout:
+def layout(par: TripodParameters) -> _Layout:
     a1, a2 = np.radians(par.angle_1), np.radians(par.angle_2)
     a3 = np.pi - a1 - a2
     # triangle with side B1B2 = size and angles a1 at B1, a2 at B2 (law of sines)
@@ -171,7 +171,7 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters) -> NurbsCurve:
+def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters) -> NurbsCurve:
     """Arc of ``radius`` through ``leg_angle`` from the G1 line, then straight to the ground."""
     theta = np.radians(par.leg_angle)
     drop = radius * (1 - np.cos(theta))
@@ -226,7 +226,7 @@ def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
                extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN)) -> Panel:
     """Leg k, the cylinder over its directrix; ``extent`` is the span of its rulings across the
     directrix, in units of the G1 line's width (counter-clockwise positive)."""
-    directrix = _leg_directrix(lay, k, radius, par)
+    directrix = leg_directrix(lay, k, radius, par)
     along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
     width = np.linalg.norm(lay.a[k] - lay.b[k - 1])
     p = directrix.with_poles(directrix.poles + extent[0] * width * along)
@@ -358,7 +358,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
     if variant == "basic" and par.apex_height >= par.height:
         raise InputError(f"tripod parameter apex_height: {par.apex_height} mm must be below the "
                          f"height {par.height} mm")
-    lay = _layout(par)
+    lay = layout(par)
     if variant == "straight":
         radii, tilts, closure = _solve_straight(lay, par, start)
     else:
@@ -385,7 +385,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
         edge = NurbsCurve.line(start, end)
         patch = DevelopablePatch(edge, edge.with_poles(np.tile(lay.centre, (2, 1))),
                                  name=f"top {kind} {k + 1}")
-        fan.append((kind, k, Panel(patch, 0.0, 1.0, IDENTITY, _place_flat(patch), patch.name)))
+        fan.append((kind, k, Panel(patch, 0.0, 1.0, IDENTITY, place_flat(patch), patch.name)))
     flaps = []
     for k in range(3):
         edge = NurbsCurve.line(lay.a[k], lay.b[k])
@@ -420,7 +420,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
                   time.perf_counter() - t0)
 
 
-def _place_flat(patch: DevelopablePatch):
+def place_flat(patch: DevelopablePatch):
     """Placement of a patch lying in the top plane: its development onto its own (x, y)."""
     u = np.array(patch.domain)
     src = patch.development.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])

@@ -4,7 +4,7 @@ The seed's three steps, on a mesh along guessed rulings:
 
 1. **Guess.**  The designer lays out the rulings: the legs' cylinders and the flaps' apices of the
    tripod layout (:mod:`nurbsfold.designs.tripod`), sampled by
-   :func:`~nurbsfold.mesh_model.ruling_mesh` into strips of quads (the legs) and cone fans (the
+   :func:`~nurbsfold.meshes.model.ruling_mesh` into strips of quads (the legs) and cone fans (the
    flaps: "a large triangle and two cone fans where a space curve meets a straight line", seed
    Figure 3).  The crease is only guessed: every crease point is moved along its leg ruling by up
    to ``guess`` mm (a smooth bump, zero at the crease's ends), and the cone rulings follow it — the
@@ -19,8 +19,8 @@ The seed's three steps, on a mesh along guessed rulings:
    feet; for ``plane`` and ``straight`` the whole boundary); ``straight`` also keeps each sheet
    edge straight in the pattern (a non-decaying Rod in 2D).
 
-The result is a :class:`~nurbsfold.mesh_model.MeshModel` with its solver histories; its smooth
-NURBS counterpart is :func:`nurbsfold.methods.strip_fit.fit_strips`.
+The result is a :class:`~nurbsfold.meshes.model.MeshModel` with its solver histories; its smooth
+NURBS counterpart is :func:`nurbsfold.methods.isometry.strip_fit.fit_strips`.
 """
 
 from __future__ import annotations
@@ -31,12 +31,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError, InputError
-from ..mesh import FoldMesh
-from ..mesh_metrics import angle_defects
-from ..mesh_model import MeshModel, ruling_mesh
-from ..methods.goals import Anchor, EqualLength, OnPlane, Planarize, Rod
-from ..methods.isometry import SolveResult, flatten, solve
-from ..methods.mesh_isometry import folded_quads
+from ..meshes.fold_mesh import FoldMesh
+from ..meshes.metrics import angle_defects
+from ..meshes.model import MeshModel, ruling_mesh
+from ..methods.isometry.goals import Anchor, EqualLength, OnPlane, Planarize, Rod
+from ..methods.isometry.enforcement import SolveResult, flatten, solve
+from ..methods.isometry.on_mesh import folded_quads
 from .tripod import TripodParameters, build_tripod
 
 DEFAULT_RESOLUTION = 16      # strips per curved panel

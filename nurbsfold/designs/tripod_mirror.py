@@ -29,13 +29,13 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import GeometryError, InputError
-from ..methods.mirror import mirror_fold, require_no_collisions
-from ..model import FoldedModel, Seam
-from ..nurbs import Integral, NurbsCurve, split_curve
-from ..panel import IDENTITY, Panel, SplineCut, rigid_fit
-from ..patch import DevelopablePatch
+from ..methods.mirror.reflection import mirror_fold, require_no_collisions
+from ..sheet.model import FoldedModel, Seam
+from ..geometry.nurbs import Integral, NurbsCurve, split_curve
+from ..sheet.panel import IDENTITY, Panel, SplineCut, rigid_fit
+from ..geometry.patch import DevelopablePatch
 from .parameters import DesignParameters
-from .tripod import TripodParameters, _layout, _leg_directrix, _place_flat, _unit
+from .tripod import TripodParameters, layout, leg_directrix, place_flat
 
 VARIANTS = ("basic",)
 _REASONS = {
@@ -109,6 +109,10 @@ class MirrorTripod:
     build_time: float
 
 
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
 def _ruled(p: NurbsCurve, q: NurbsCurve, name: str) -> DevelopablePatch:
     return DevelopablePatch(p, q, name=name)
 
@@ -117,7 +121,7 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters):
     """The two half-cylinders of leg k, each split where its crease meets the perimeter:
     ``{side: ([(upper patch, flipped), (tip patch, flipped)], [their perimeter bounds])}`` for
     side "+" (towards a_k) and "-"."""
-    full = _leg_directrix(lay, k, par.radius, par._as_b())
+    full = leg_directrix(lay, k, par.radius, par._as_b())
     arc = Integral(full)
     total = float(arc(full.domain[1])[0])
     if total <= par.truncation:
@@ -147,7 +151,7 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters):
 
 def _perimeter_bound(patch: DevelopablePatch, flipped: bool, arc: Integral, truncation: float):
     """The v-bound of a half-leg patch along the sheet's perimeter (fitted to the arc length)."""
-    from ..develop import fit_curve
+    from ..geometry.fitting import fit_curve
 
     def v_edge(u):
         s = arc(u) / truncation
@@ -189,12 +193,12 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     par = parameters or MirrorTripodParameters()
     if overrides:
         par = replace(par, **overrides)
-    lay = _layout(par._as_b())
+    lay = layout(par._as_b())
     panels, seams = [], []
     # flat top: the central triangle and one trapezoid per edge
     m = lay.g1
     centre = DevelopablePatch(NurbsCurve.line(m[0], m[1]), NurbsCurve.line(m[2], m[2]), name="top centre")
-    panels.append(Panel(centre, placement=_place_flat(centre), name="top centre"))
+    panels.append(Panel(centre, placement=place_flat(centre), name="top centre"))
     trapezoids = []
     for k in range(3):
         j = (k + 1) % 3
@@ -202,7 +206,7 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
         trap = DevelopablePatch(NurbsCurve.line(lay.a[k], lay.b[k]), NurbsCurve.line(m[k], m[j]),
                                 name=f"top {k + 1}")
         trapezoids.append(trap)
-        panels.append(Panel(trap, placement=_place_flat(trap), name=f"top {k + 1}"))
+        panels.append(Panel(trap, placement=place_flat(trap), name=f"top {k + 1}"))
     seams += [_seam(centre, "lower", trapezoids[0], "upper"),
               _seam(centre, "end", trapezoids[1], "upper"),
               _seam(centre, "start", trapezoids[2], "upper")]

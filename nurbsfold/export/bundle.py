@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
-from ._atomic import atomic_bundle, atomic_write
+from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
 from .preview import write_preview
@@ -25,7 +25,7 @@ _REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics"
                 "timings_s", "files"}
 
 
-def _preview_data(model, samples: int = 33):
+def preview_data(model, samples: int = 33):
     panels = [panel.grid(samples, 5)[2] for panel in model.panels]
     creases = []
     for crease in model.creases:
@@ -97,7 +97,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
         step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
         step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
-        step("png", lambda: write_preview(stage / f"{name}.png", pattern, *_preview_data(model),
+        step("png", lambda: write_preview(stage / f"{name}.png", pattern, *preview_data(model),
                                           title=f"{name} ({method})" if method else name))
         metrics = step("metrics", model.metrics)
         report["metrics"] = metrics.as_dict()

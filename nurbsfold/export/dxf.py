@@ -4,7 +4,7 @@ The drawing is DXF R2010 in millimetres (``$INSUNITS = 4``, metric linetypes).  
 their exact NURBS definition: a two-pole degree-1 curve becomes a ``LINE``, a longer degree-1
 curve an ``LWPOLYLINE`` (the same point set, exactly; closed when its last pole repeats its
 first, e.g. a mesh outline loop), every other curve a ``SPLINE`` whose
-degree, knots, control points and weights are those of the :class:`~nurbsfold.nurbs.NurbsCurve`
+degree, knots, control points and weights are those of the :class:`~nurbsfold.geometry.nurbs.NurbsCurve`
 unchanged (2D poles at ``z = 0``).
 """
 
@@ -18,9 +18,9 @@ import ezdxf
 import numpy as np
 from ezdxf.entities import Spline
 
-from ..nurbs import NurbsCurve
-from ..pattern import FlatPattern
-from ._atomic import atomic_write
+from ..geometry.nurbs import NurbsCurve
+from ..sheet.pattern import FlatPattern
+from ..atomic import atomic_write
 
 #: Layer name -> (ACI colour, linetype, description).
 LAYER_STYLES = {

@@ -48,8 +48,8 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..errors import GeometryError, InputError
-from ..mesh import newell_vectors
-from ._atomic import atomic_write
+from ..meshes.fold_mesh import newell_vectors
+from ..atomic import atomic_write
 
 MIN_RULINGS = 16
 MAX_RULINGS = 65536
@@ -85,7 +85,7 @@ def ruling_parameters(model, rulings_per_panel: int | None = None) -> list[np.nd
     Parameters
     ----------
     model:
-        A :class:`~nurbsfold.model.FoldedModel`.
+        A :class:`~nurbsfold.sheet.model.FoldedModel`.
     rulings_per_panel:
         Rulings per panel including both end rulings (>= 2); ``None`` for the adaptive count
         (see the module docstring), the largest over the panels of one patch.
@@ -180,7 +180,7 @@ def fold_dict(model, *, rulings_per_panel: int | None = None) -> dict:
     Parameters
     ----------
     model:
-        A :class:`~nurbsfold.model.FoldedModel`.
+        A :class:`~nurbsfold.sheet.model.FoldedModel`.
     rulings_per_panel:
         See :func:`ruling_parameters`.
 
@@ -344,7 +344,7 @@ def write_fold(model, path, *, rulings_per_panel: int | None = None) -> Path:
     Parameters
     ----------
     model:
-        A :class:`~nurbsfold.model.FoldedModel`.
+        A :class:`~nurbsfold.sheet.model.FoldedModel`.
     path:
         The output file (conventionally ``*.fold``).
     rulings_per_panel:

@@ -1,6 +1,6 @@
 """All outputs of a mesh model (method (a)): STEP solid and surface, DXF, SVG, FOLD, PNG and JSON.
 
-The :class:`~nurbsfold.mesh_model.MeshModel` is written as it is, planar faces and straight
+The :class:`~nurbsfold.meshes.model.MeshModel` is written as it is, planar faces and straight
 edges (no surface is fitted here):
 
 * ``name-surface.step``: one planar face per mesh face, sewn into a shell.  A quad that is not
@@ -9,7 +9,7 @@ edges (no surface is fitted here):
 * ``name.step``: every such polygon extruded by the thickness along its unit normal, a compound
   of per-face prisms, each checked with BRepCheck.  The normal is the right-hand normal of the
   face's vertex order, i.e. the sheet's +z side when the faces are counter-clockwise in the flat
-  pattern (as :func:`~nurbsfold.mesh_model.ruling_mesh` makes them), the side the smooth models
+  pattern (as :func:`~nurbsfold.meshes.model.ruling_mesh` makes them), the side the smooth models
   thicken to; a negative thickness goes to the other side.  The volume is the 3D area times the
   thickness (prisms of neighbouring faces overlap inside a fold and leave a wedge outside it);
 * ``name.dxf`` / ``name.svg``: the flat pattern (``vertices2d``, :func:`mesh_pattern`): the
@@ -21,7 +21,7 @@ edges (no surface is fitted here):
 * ``name.png``: the folded mesh beside the flat pattern;
 * ``name.json``: the report (metrics, mesh counts, solid, parameters, timings, files).
 
-Fold angles are :func:`~nurbsfold.mesh_metrics.fold_angles`: valley > 0, relative to the faces'
+Fold angles are :func:`~nurbsfold.meshes.metrics.fold_angles`: valley > 0, relative to the faces'
 orientation.  A crease edge is a valley if its angle is positive, a mountain if negative, and takes
 its crease's prevailing assignment (the sign of the median) if it is exactly flat.
 """
@@ -34,11 +34,11 @@ import numpy as np
 
 from .. import _occ
 from ..errors import GeometryError, InputError
-from ..mesh import newell_vectors
-from ..mesh_metrics import fold_angles, quad_planarity
-from ..nurbs import NurbsCurve
-from ..pattern import FlatPattern, PatternCurve
-from ._atomic import atomic_bundle
+from ..meshes.fold_mesh import newell_vectors
+from ..meshes.metrics import fold_angles, quad_planarity
+from ..geometry.nurbs import NurbsCurve
+from ..sheet.pattern import FlatPattern, PatternCurve
+from ..atomic import atomic_bundle
 from .bundle import OUTPUTS, report_header, solid_report, timed_steps, write_report
 from .dxf import write_dxf
 from .fold import fold_document, write_fold_document
@@ -96,7 +96,7 @@ def _edge_index(mesh, pairs: np.ndarray) -> np.ndarray:
 
 
 def mesh_edges(mm) -> MeshEdges:
-    """Label every edge of ``mm`` (a :class:`~nurbsfold.mesh_model.MeshModel`), see :class:`MeshEdges`.
+    """Label every edge of ``mm`` (a :class:`~nurbsfold.meshes.model.MeshModel`), see :class:`MeshEdges`.
 
     Raises
     ------
@@ -239,7 +239,7 @@ def mesh_polygons(mesh, planarity: float = PLANARITY) -> list[np.ndarray]:
     """The faces of ``mesh`` as planar polygons (vertex index arrays, in face order).
 
     Triangles are kept; a quad is kept when the distance of its diagonals (times the sine of their
-    angle, :func:`~nurbsfold.mesh_metrics.quad_planarity`) is at most ``planarity`` of its longer
+    angle, :func:`~nurbsfold.meshes.metrics.quad_planarity`) is at most ``planarity`` of its longer
     diagonal and at most 1e-7 mm, and is split into the triangles (0, 1, 2), (0, 2, 3) otherwise.
     """
     split = set()

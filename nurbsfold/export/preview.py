@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..pattern import LAYERS, FlatPattern, dense_points
-from ._atomic import atomic_write
+from ..sheet.pattern import LAYERS, FlatPattern, dense_points
+from ..atomic import atomic_write
 
 #: Layer name -> (matplotlib colour, line style, line width) of the flat view.
 LAYER_COLORS = {
@@ -70,7 +70,7 @@ def _check_facets(facets) -> list:
     return out
 
 
-def _draw_folded(ax, panels, creases, facets=()) -> None:
+def draw_folded(ax, panels, creases, facets=()) -> None:
     pts = []
     if len(facets):
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -109,7 +109,7 @@ def _draw_folded(ax, panels, creases, facets=()) -> None:
     ax.set_zlabel("z")
 
 
-def _draw_flat(ax, pattern: FlatPattern) -> None:
+def draw_flat(ax, pattern: FlatPattern) -> None:
     for layer in LAYERS:
         color, style, width = LAYER_COLORS[layer]
         for k, item in enumerate(pattern.by_layer(layer)):
@@ -144,8 +144,8 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
     fig = Figure(figsize=_SIZE, dpi=_DPI)
     FigureCanvasAgg(fig)
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    _draw_folded(ax3, panels, list(creases_3d), polygons)
-    _draw_flat(fig.add_subplot(1, 2, 2), pattern)
+    draw_folded(ax3, panels, list(creases_3d), polygons)
+    draw_flat(fig.add_subplot(1, 2, 2), pattern)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

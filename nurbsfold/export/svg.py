@@ -20,9 +20,9 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from ..nurbs import NurbsCurve
-from ..pattern import LAYERS, FlatPattern
-from ._atomic import atomic_write
+from ..geometry.nurbs import NurbsCurve
+from ..sheet.pattern import LAYERS, FlatPattern
+from ..atomic import atomic_write
 
 #: Layer name -> SVG stroke attributes (lengths in mm).
 LAYER_STYLES = {

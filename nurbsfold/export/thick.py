@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _occ
-from ..develop import fit_curve
+from ..geometry.fitting import fit_curve
 from ..errors import ExportError
-from ..nurbs import NurbsCurve, common_basis
+from ..geometry.nurbs import NurbsCurve, common_basis
 
 _FIT = 1e-9
 

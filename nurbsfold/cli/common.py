@@ -1,0 +1,160 @@
+"""What the commands of the ``nurbsfold`` command line share: progress display, argument types,
+the parser class, the summary line."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+import time
+from pathlib import Path
+
+from ..errors import InputError
+
+class Progress:
+    """A one-line progress display on stderr: ``[k/n] step (elapsed)``."""
+
+    def __init__(self, total: int, quiet: bool = False):
+        self.total, self.count, self.quiet = total, 0, quiet
+        self.start = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, label: str):
+        self.count += 1
+        if self.quiet:
+            return
+        line = f"[{self.count}/{self.total}] {label} ({time.perf_counter() - self.start:.1f} s)"
+        if self.tty:
+            sys.stderr.write("\r\033[K" + line)
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+    def done(self):
+        if not self.quiet and self.tty:
+            sys.stderr.write("\n")
+
+
+def plane(text: str, index: int):
+    parts = text.replace(" ", "").split(",")
+    try:
+        values = [float(x) for x in parts]
+    except ValueError:
+        values = []
+    if len(values) != 6 or not all(math.isfinite(v) for v in values):
+        raise InputError(f"--plane #{index + 1} {text!r}: expected six numbers OX,OY,OZ,NX,NY,NZ")
+    if not any(values[3:]):
+        raise InputError(f"--plane #{index + 1} {text!r}: the normal NX,NY,NZ is zero")
+    return values[:3], values[3:]
+
+
+def number(kind, accept, rule: str):
+    """An argparse type: ``kind(text)`` that ``accept`` takes, else the ``rule`` it breaks."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not {'a whole number' if kind is int else 'a number'}: {text!r}") from None
+        if not (math.isfinite(value) and accept(value)):
+            raise argparse.ArgumentTypeError(f"must be {rule}, got {text!r}")
+        return value
+    return parse
+
+
+thickness = number(float, lambda v: v > 0, "a positive number of mm")
+count = number(int, lambda v: v >= 2, "2 or more")
+distance = number(float, lambda v: v >= 0, "a distance >= 0 mm")
+
+
+def overrides(pairs, parameters_class) -> dict:
+    out = {}
+    for text in pairs or []:
+        name, sep, value = text.partition("=")
+        if not sep:
+            raise InputError(f"--set {text!r}: expected NAME=VALUE")
+        try:
+            number = float(value)
+        except ValueError:
+            raise InputError(f"--set {text!r}: {value!r} is not a number") from None
+        out[name.strip()] = number
+    parameters_class.with_overrides(out)   # validates names and values
+    return out
+
+
+class SolveProgress:
+    """Solver iterations on one line of stderr: ``equalize: iteration k, residual r``."""
+
+    def __init__(self, quiet: bool):
+        self.quiet, self.tty = quiet, sys.stderr.isatty()
+
+    def __call__(self, step: str, iteration: int, residual: float):
+        if self.quiet:
+            return
+        line = f"{step}: iteration {iteration}, largest residual {residual:.2e}"
+        sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
+        sys.stderr.flush()
+
+
+def summary(report: dict, out_dir) -> None:
+    m = report["metrics"]
+    print(f"{report['name']}: {report['model']['panels']} panels, {report['model']['creases']} creases; "
+          f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
+          f"G1 {m['g1']:.1e} rad; solid {report['solid']['construction']}, "
+          f"{report['solid']['volume_mm3']:.6g} mm3")
+    print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with usage errors as one line and exit code 2, like every other error; a value
+    that starts with a minus and a digit (``--plane -5,0,0,1,0,0``) is a value, not an option."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        # argparse's own test takes only single numbers (-5, -.5) for values
+        self._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+-]*$")
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+_WORDS = {2: "two", 3: "three"}
+
+
+def numbers(text: str, option: str, counts=(3,), names: str = "X,Y,Z") -> list[float]:
+    """Comma-separated finite numbers, as many as one of ``counts``."""
+    try:
+        values = [float(x) for x in text.replace(" ", "").split(",")]
+    except ValueError:
+        values = []
+    if len(values) not in counts or not all(math.isfinite(v) for v in values):
+        want = " or ".join(_WORDS[c] for c in counts)
+        raise InputError(f"{option} {text!r}: expected {want} finite numbers {names}")
+    return values
+
+
+def indices(texts) -> list[int]:
+    out = []
+    for text in texts or []:
+        for part in text.replace(" ", "").split(","):
+            try:
+                out.append(int(part))
+            except ValueError:
+                raise InputError(f"--anchor {text!r}: expected vertex indices I,J,... (whole numbers "
+                                 "counted from 0)") from None
+    return out
+
+
+def add_outputs(p) -> None:
+    p.add_argument("--thickness", type=thickness, default=1.0, metavar="T",
+                   help="sheet thickness of the STEP solid in mm (default 1.0)")
+    p.add_argument("-o", "--output", default="out", metavar="DIR", help="output folder (default: out)")
+    p.add_argument("--name", default=None, help="name of the output files (default: the input's stem)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+
+
+def output_name(args) -> str:
+    name = args.name if args.name is not None else Path(args.input).stem
+    if not name or name in (".", "..") or any(c in name for c in "/\\\0"):
+        raise InputError(f"--name {name!r}: expected a file name without folders")
+    return name

@@ -1,0 +1,310 @@
+"""Developments: the isometric flat image of a developable patch.
+
+A :class:`Development` maps patch parameters (u, v) to the plane: X̃(u, v) = p̃(u) + v·ẽ(u), with
+|ẽ| = |e|, |p̃'| = |p'| and the same angle between directrix and ruling, oriented so that the
+surface normal X_u × X_v becomes +z.
+
+Closed forms, evaluated to rounding with Gauss–Legendre quadrature of analytic integrands:
+
+- plane: orthogonal projection onto the plane (exact: the development is a B-spline again);
+- cylinder: unroll the orthogonal section (arc length) against the height along the rulings;
+- cone: polar coordinates around the apex, radius |X − A|, angle = arc length of unit(X − A);
+- tangent developable: the edge of regression becomes the planar curve with the same curvature.
+
+The general path (any developable 1×n patch) integrates the developed directrix from its
+geodesic curvature κg = det[m', m'', n] / |m'|³ along the mid curve m = p + e/2 with an
+explicit 8th-order Runge–Kutta integrator (DOP853) on the *analytic* B-spline derivatives.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import GeometryError
+from .fitting import fit_curve
+from .strain import interior_samples, ruled_strain
+from .nurbs import Integral, NurbsCurve
+
+RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
+
+
+class Development:
+    """The flat image of a patch, X̃(u, v) = p̃(u) + v·ẽ(u).
+
+    Attributes
+    ----------
+    patch:
+        The developed :class:`~nurbsfold.geometry.patch.DevelopablePatch`.
+    method:
+        ``"plane"``, ``"cylinder"``, ``"cone"``, ``"tangent"`` (closed forms) or ``"ode"``.
+
+    A patch's development is :attr:`DevelopablePatch.development` (the closed form for its kind);
+    :func:`nurbsfold.geometry.develop.develop` makes one on purpose (``"ode"``: the general path).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NurbsCurve
+    >>> from nurbsfold.geometry.develop import develop
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> dev = DevelopablePatch.cylinder(arc, [0, 0, 5.0]).development
+    >>> dev.method, dev.points([0.0, np.pi / 2], [0.0, 1.0]).round(9).tolist()   # unrolled
+    ('cylinder', [[0.0, 0.0], [15.707963268, 5.0]])
+    >>> edge = dev.curve(1.0)                          # the developed top edge as a 2D B-spline
+    >>> edge.dim, round(edge.length(), 9), dev.isometry_error() < 1e-12
+    (2, 15.707963268, True)
+    >>> ode = develop(dev.patch, "ode")                # the general path agrees, up to a rigid motion
+    >>> a, b = ode.points([0.0, np.pi / 2], [0.0, 1.0])
+    >>> ode.method, round(float(np.linalg.norm(b - a)), 9), round(float(np.hypot(5 * np.pi, 5)), 9)
+    ('ode', 16.484541547, 16.484541547)
+    """
+
+    def __init__(self, patch, method: str, rulings: RulingMap, derivatives: RulingMap | None = None):
+        self.patch = patch
+        self.method = method
+        self._rulings = rulings
+        self._derivatives = derivatives
+
+    def ruling_derivatives(self, u) -> tuple[np.ndarray, np.ndarray] | None:
+        """p̃′(u) and ẽ′(u), each shape (m, 2), in closed form where the development has one
+        (planes, cylinders, cones), else ``None`` (then :func:`ruled_strain` differentiates)."""
+        if self._derivatives is None:
+            return None
+        return self._derivatives(np.atleast_1d(np.asarray(u, dtype=float)))
+
+    def rulings(self, u) -> tuple[np.ndarray, np.ndarray]:
+        """Developed base point p̃(u) and ruling ẽ(u), each shape (m, 2)."""
+        return self._rulings(np.atleast_1d(np.asarray(u, dtype=float)))
+
+    def points(self, u, v) -> np.ndarray:
+        """X̃(u, v) for arrays of one shape; returns shape ``u.shape + (2,)``."""
+        u, v = np.broadcast_arrays(np.asarray(u, float), np.asarray(v, float))
+        p, e = self.rulings(u.ravel())
+        return (p + v.reshape(-1, 1) * e).reshape(u.shape + (2,))
+
+    def curve(self, v: float = 0.0, tolerance: float | None = None) -> NurbsCurve:
+        """The developed iso-curve at ``v`` as a 2D B-spline (exact for planes, else fitted to
+        ``tolerance``, default 1e-10 of the patch size)."""
+        if self.method == "plane":
+            proj = self._plane_frame
+            c = self.patch.p.with_poles(self.patch.p.poles + v * (self.patch.q.poles - self.patch.p.poles))
+            return c.with_poles(proj(c.poles))
+        tol = (tolerance or 1e-10) * self.patch.size
+        return fit_curve(lambda u: self.points(u, np.full_like(u, v)), self.patch.p, tol)
+
+    def isometry_error(self, nu: int = 64, nv: int = 5) -> float:
+        """Largest strain between the 3D patch and this development (see :func:`metric_strain`)."""
+        u, du = interior_samples(self.patch.p.breakpoints, nu)
+        v = np.linspace(0.0, 1.0, nv)
+        return ruled_strain(self.patch, self, u, np.broadcast_to(v, (len(u), len(v))), du)
+
+
+# ----------------------------------------------------------------------------- closed forms
+def _develop_plane(patch) -> Development:
+    n = patch.normals([np.mean(patch.domain)])[0]
+    (p0, dp0), _ = patch.rulings([patch.domain[0]], 1)
+    a = dp0[0] - np.dot(dp0[0], n) * n
+    if np.linalg.norm(a) < 1e-300:
+        a = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
+    a = a / np.linalg.norm(a)
+    b = np.cross(n, a)
+    origin = p0[0]
+    frame = np.stack([a, b])
+
+    def proj(x):
+        return (x - origin) @ frame.T
+
+    def rulings(u):
+        (p,), (e,) = patch.rulings(u)
+        return proj(p), e @ frame.T
+
+    def derivatives(u):
+        (_, dp), (_, de) = patch.rulings(u, 1)
+        return dp @ frame.T, de @ frame.T
+
+    dev = Development(patch, "plane", rulings, derivatives)
+    dev._plane_frame = proj
+    return dev
+
+
+def _develop_cylinder(patch) -> Development:
+    d = patch.direction
+    section = patch.p
+
+    def speed(t):
+        dp = section.derivatives(t, 1)[1]
+        return np.linalg.norm(dp - np.outer(dp @ d, d), axis=1)
+
+    h0 = float(patch.p(patch.domain[0])[0] @ d)
+    unrolled = Integral(section, speed)
+
+    def rulings(u):
+        (p,), (e,) = patch.rulings(u)
+        x = unrolled(u)
+        return np.stack([x, p @ d - h0], axis=1), np.stack([np.zeros(len(u)), e @ d], axis=1)
+
+    def derivatives(u):        # the unrolled length's derivative is the section's speed
+        (_, dp), (_, de) = patch.rulings(u, 1)
+        return np.stack([speed(u), dp @ d], axis=1), np.stack([np.zeros(len(u)), de @ d], axis=1)
+
+    return Development(patch, "cylinder", rulings, derivatives)
+
+
+def _develop_cone(patch) -> Development:
+    apex = patch.apex
+
+    def w_and_speed(t):  # unit(m − A) and its derivative, m = p + e/2 (never the apex itself)
+        (p, dp), (e, de) = patch.rulings(t, 1)
+        r = p + 0.5 * e - apex
+        dp = dp + 0.5 * de
+        rn = np.linalg.norm(r, axis=1)
+        w = r / rn[:, None]
+        dw = (dp - w * _dot(dp, w)[:, None]) / rn[:, None]
+        return w, dw
+
+    u_mid = np.linspace(*patch.domain, 7)[1:-1]
+    w, dw = w_and_speed(u_mid)
+    orient = _dot(np.cross(w, dw), patch.normals(u_mid))
+    sign = 1.0 if orient[np.argmax(np.abs(orient))] > 0 else -1.0
+
+    angle = Integral(patch.p, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))
+
+    def rulings(u):
+        (p,), (e,) = patch.rulings(u)
+        r = p - apex
+        w = w_and_speed(u)[0]
+        phi = sign * angle(u)
+        radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        r_signed = _dot(r, w)          # |p − A|, signed along w (0 where p is the apex)
+        return r_signed[:, None] * radial, _dot(e, w)[:, None] * radial
+
+    def derivatives(u):        # of (r·w) R(φ) and (e·w) R(φ), with φ′ = ±|w′|
+        (p, dp), (e, de) = patch.rulings(u, 1)
+        w, dw = w_and_speed(u)
+        phi = sign * angle(u)
+        radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        turn = (sign * np.linalg.norm(dw, axis=1))[:, None] * np.stack([-np.sin(phi), np.cos(phi)], axis=1)
+        r = p - apex
+        return ((_dot(dp, w) + _dot(r, dw))[:, None] * radial + _dot(r, w)[:, None] * turn,
+                (_dot(de, w) + _dot(e, dw))[:, None] * radial + _dot(e, w)[:, None] * turn)
+
+    return Development(patch, "cone", rulings, derivatives)
+
+
+def _develop_tangent(patch) -> Development:
+    curve, start, stop = patch._regression
+    delta = stop - start
+    side = np.sign((start + stop) / 2 * delta)  # which side of the edge of regression
+    base = curve
+
+    def turning(t):
+        _, d1, d2 = base.derivatives(t, 2)
+        return -side * np.linalg.norm(np.cross(d1, d2), axis=1) / _dot(d1, d1)
+
+    theta = Integral(base, turning)
+
+    def velocity(t, component):
+        speed = np.linalg.norm(base.derivatives(t, 1)[1], axis=1)
+        return speed * (np.cos(theta(t)) if component == 0 else np.sin(theta(t)))
+
+    x_of = Integral(base, lambda t: velocity(t, 0))
+    y_of = Integral(base, lambda t: velocity(t, 1))
+
+    def rulings(u):
+        x, y = x_of(u), y_of(u)
+        th = theta(u)
+        tangent = np.stack([np.cos(th), np.sin(th)], axis=1)
+        speed = np.linalg.norm(base.derivatives(u, 1)[1], axis=1)[:, None]
+        c2 = np.stack([x, y], axis=1)
+        return c2 + start * speed * tangent, delta * speed * tangent
+
+    return Development(patch, "tangent", rulings)
+
+
+# ------------------------------------------------------------------------------- ODE path
+def develop_general(patch, rtol: float = 1e-13) -> Development:
+    """Develop any developable 1×n patch by integrating the developed mid curve (DOP853).
+
+    State (θ, x, y) of the developed mid curve m = p + e/2: θ' = det[m', m'', n] / |m'|²,
+    (x, y)' = |m'| (cos θ, sin θ), with n = unit(m' × e).  The rulings are placed by their angle
+    to m' in the tangent plane.  Each knot span is integrated on its own (the curve is only
+    piecewise smooth), with dense output for evaluation at any u.
+    """
+    scale = patch.size
+
+    def mid_derivatives(t):
+        ps, es = patch.rulings(t, 2)
+        return [a + 0.5 * b for a, b in zip(ps, es)], es[0]
+
+    def rhs(t, y):
+        (_, m1, m2), e = mid_derivatives(np.array([t]))
+        n = _unit(np.cross(m1, e))
+        sq = float(_dot(m1, m1)[0])
+        speed = np.sqrt(sq)
+        dtheta = float(np.linalg.det(np.stack([m1[0], m2[0], n[0]]))) / sq
+        return [dtheta, speed * np.cos(y[0]), speed * np.sin(y[0])]
+
+    bp = patch.p.breakpoints
+    pieces, state = [], np.zeros(3)
+    for a, b in zip(bp[:-1], bp[1:]):
+        # max_step: DOP853's dense output between long steps is accurate in value but not in
+        # derivative (strain ~2e-10 on a cubic cylinder); 32 steps per span costs ~nothing more.
+        sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
+                        atol=rtol * np.array([1.0, scale, scale]), dense_output=True,
+                        max_step=(b - a) / 32)
+        if not sol.success:  # pragma: no cover - DOP853 on smooth data does not fail
+            raise GeometryError(f"development of {patch.name!r}: integration failed on [{a}, {b}]")
+        pieces.append(sol.sol)
+        state = sol.y[:, -1]
+
+    def rulings(u):
+        idx = np.clip(np.searchsorted(bp, u, side="right") - 1, 0, len(pieces) - 1)
+        st = np.empty((len(u), 3))
+        for k in np.unique(idx):
+            sel = idx == k
+            st[sel] = pieces[k](u[sel]).T
+        (_, m1, _), e = mid_derivatives(u)
+        n = _unit(np.cross(m1, e))
+        t3 = _unit(m1)
+        a = _dot(e, t3)
+        b = _dot(e, np.cross(n, t3))
+        tangent = np.stack([np.cos(st[:, 0]), np.sin(st[:, 0])], axis=1)
+        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+        e2 = a[:, None] * tangent + b[:, None] * normal
+        return st[:, 1:] - 0.5 * e2, e2
+
+    return Development(patch, "ode", rulings)
+
+
+_CLOSED = {"plane": _develop_plane, "cylinder": _develop_cylinder, "cone": _develop_cone,
+           "tangent": _develop_tangent}
+
+
+def develop(patch, method: str | None = None) -> Development:
+    """The development of ``patch``: the closed form for its kind, else the ODE path.
+
+    ``method="ode"`` forces the general path (used to cross-check the closed forms).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> cone = DevelopablePatch.cone(arc, [0, 0, 20.0], reach=0.5)
+    >>> [(d.method, d.isometry_error() < 1e-10) for d in (develop(cone), develop(cone, "ode"))]
+    [('cone', True), ('ode', True)]
+    """
+    if method == "ode" or (method is None and patch.kind not in _CLOSED):
+        return develop_general(patch)
+    return _CLOSED[method or patch.kind](patch)

@@ -1,0 +1,48 @@
+"""Fitting a B-spline to a curve given as a function of its parameter, on a given basis."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..errors import GeometryError
+from .nurbs import NurbsCurve
+
+def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
+              degree: int = 3, max_spans: int = 4096, spans: int = 0) -> NurbsCurve:
+    """A B-spline interpolating ``points(u)``, refined until the error between samples is below
+    ``tolerance`` (absolute).
+
+    ``basis`` is a :class:`NurbsCurve` whose knots the function inherits — its breakpoints become
+    knots, with the multiplicity that lets the fit be as rough there as ``basis`` is (a C0 joint of
+    the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  ``spans`` adds
+    that many uniform spans to start from (``tolerance=np.inf`` then fixes the fit there, for
+    convergence studies).  Spans whose error is too large are halved until the fit holds.
+    """
+    if isinstance(basis, NurbsCurve):
+        bp, counts = np.unique(basis.knots, return_counts=True)
+        smooth = {float(b): basis.degree - int(m) for b, m in zip(bp[1:-1], counts[1:-1])}
+    else:
+        bp, smooth = np.asarray(basis, dtype=float), {}
+    knots_inner = np.unique(np.r_[bp, np.linspace(bp[0], bp[-1], spans + 1)]) if spans else bp
+    while True:
+        spans = len(knots_inner) - 1
+        # degree+2 samples per span, so the least-squares fit is well posed
+        a, h = knots_inner[:-1, None], np.diff(knots_inner)[:, None]
+        u = np.r_[(a + h * np.linspace(0.0, 1.0, degree + 2)[None, :-1]).ravel(), knots_inner[-1]]
+        inner = np.concatenate([[b] * max(1, degree - smooth.get(float(b), degree - 1))
+                                for b in knots_inner[1:-1]]) if spans > 1 else []
+        knots = np.r_[[knots_inner[0]] * (degree + 1), inner, [knots_inner[-1]] * (degree + 1)]
+        curve = NurbsCurve.interpolate(u, points(u), degree, knots)
+        mids = (a + h * np.linspace(0.0, 1.0, 2 * degree + 3)[None, 1:-1]).ravel()
+        err = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
+        bad = err > tolerance
+        if not bad.any():
+            return curve
+        if spans >= max_spans:
+            raise GeometryError(
+                f"curve fit: {spans} spans still leave an error of {err.max():.3g} > {tolerance:.3g}"
+            )
+        extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
+        knots_inner = np.sort(np.r_[knots_inner, extra])

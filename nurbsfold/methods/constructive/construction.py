@@ -1,0 +1,527 @@
+"""Method (b): the constructive crease, per ruling, in closed form (DESIGN.md 2(b); Lotus-style).
+
+From an input panel X = p + v·e (folded, 3D) with its flat image X̃ = p̃ + v·ẽ (|e| = |ẽ|), a
+**cone** with apex A (3D) and A' (2D) is generated across the crease found on every ruling where
+|X − A| = |X̃ − A'| — the v² terms cancel:
+
+    v*(u) = (|p̃ − A'|² − |p − A|²) / (2 [(p − A)·e − (p̃ − A')·ẽ]),
+
+and a **generalised cylinder** with unit direction d (3D) and d' (2D), through P1 / P1', where
+(X − P1)·d = (X̃ − P1')·d':
+
+    v*(u) = [(P1 − p)·d − (P1' − p̃)·d'] / [e·d − ẽ·d'].
+
+A' (or d') follows from one of the paper's two inputs: (1) two points P1, P2 the crease passes
+through (a circle–circle intersection), or (2) a point P1 with the crease's tangent there (a
+line–circle intersection).  Of the two mirror solutions the default keeps the generated pattern off
+the input (``choose=None``); ``choose=0`` / ``1`` picks one explicitly.
+
+The crease is built exactly on the input patch, γ = p + t·e with t a cubic B-spline fitted to v*
+(products of splines are splines), and the generated patch is exactly developable for any γ:
+(1 − w)·γ + w·A is a cone, γ + w·L·d a cylinder.  The only error left is the fit of t, measured
+by :meth:`Construction.isometry_error` as max | |γ − A| − |γ̃ − A'| | on a dense check grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...sheet.crease import Crease
+from ...geometry.fitting import fit_curve
+from ...errors import GeometryError, InputError
+from ...sheet.panel import IDENTITY, Isometry, Panel, SplineCut, rigid_fit
+from ...geometry.patch import DevelopablePatch
+
+_SAMPLES = 129          # rulings on which v* is checked (errors name the first bad one)
+
+
+@dataclass(frozen=True)
+class Cone:
+    """Generate a cone with this 3D apex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, construct
+    >>> step = construct(sheet.panels[0], Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)])
+    >>> step.generated.patch.kind, np.round(step.generated.patch.apex, 9).tolist()
+    ('cone', [0.0, 0.0, 130.0])
+    """
+
+    apex: tuple
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """Generate a generalised cylinder with this 3D ruling direction, ``length`` mm long.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cylinder, construct
+    >>> tangent = [-np.sin(1.0), np.cos(1.0), 0.2]          # the crease's 3D tangent at (u, v) = (1, 0.5)
+    >>> step = construct(sheet.panels[0], Cylinder([0, 0.3, 1.0], 50.0), tangent=((1.0, 0.5), tangent))
+    >>> step.generated.patch.kind, step.crease.assignment, step.isometry_error() < 1e-10
+    ('cylinder', 'V', True)
+    >>> d = step.generated.patch.direction                   # unit, along the generator's direction
+    >>> round(abs(float(d @ [0, 0.3, 1.0])) / float(np.linalg.norm([0, 0.3, 1.0])), 12)
+    1.0
+    """
+
+    direction: tuple
+    length: float
+
+
+@dataclass
+class Construction:
+    """The result of one constructive step: the trimmed input, the generated panel, the crease.
+
+    ``apex_2d`` (cone) or ``direction_2d`` (cylinder) is the generator's image in the flat pattern;
+    ``fit_error`` the error of the crease's spline fit t(u) to v*(u) (in units of v).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, construct
+    >>> step = construct(sheet.panels[0], Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)],
+    ...                  name="cone")
+    >>> step.input.name, step.generated.name, step.crease.sides, step.crease.assignment
+    ('patch 0', 'cone', ('lower', 'upper'), 'M')
+    >>> step.isometry_error() < 1e-11, step.fit_error < 1e-12
+    (True, True)
+    >>> model = FoldedModel([step.input, step.generated], [step.crease])     # a model of the step
+    >>> model
+    <FoldedModel 'model': 2 panels, 1 creases>
+    """
+
+    input: Panel
+    generated: Panel
+    crease: Crease
+    apex_2d: np.ndarray | None
+    direction_2d: np.ndarray | None
+    fit_error: float
+    direction: np.ndarray | None = None     # the cylinder's 3D direction, as d' is for 2D
+    apex: np.ndarray | None = None          # the cone's 3D apex, as A' is for 2D
+
+    def isometry_error(self, samples: int = 2001) -> float:
+        """max over a dense check grid of the 3D/2D mismatch of distances to the apex (cone) or
+        of heights along the direction (cylinder), relative to the input patch size."""
+        u = np.linspace(*self.crease.domain, samples)
+        g3, g2 = self.crease.points3d(u), self.crease.points2d(u, 0)
+        if self.apex_2d is not None:
+            # the generator's apex: a cone over a straight crease is a planar patch (no apex kind)
+            apex = self.apex if self.apex is not None else self.generated.patch.apex
+            err = np.abs(np.linalg.norm(g3 - apex, axis=1) - np.linalg.norm(g2 - self.apex_2d, axis=1))
+        else:
+            h3, h2 = (g3 - g3[0]) @ self.direction, (g2 - g2[0]) @ self.direction_2d
+            err = np.abs(h3 - h2)
+        return float(err.max()) / self.input.patch.size
+
+
+# ------------------------------------------------------------------------ 2D conditions
+def _image_of_tangent(panel: Panel, u: float, v: float, tangent3d) -> np.ndarray:
+    """The flat image of a 3D tangent vector at (u, v): same length, same signed angle to the
+    ruling (measured about the sheet normal)."""
+    try:
+        t = np.asarray(tangent3d, float).reshape(3)
+    except (TypeError, ValueError):
+        raise InputError(f"tangent: T must be a 3D vector, got {tangent3d!r}") from None
+    (_,), (e,) = panel.patch.rulings([u])
+    e3 = e[0] @ panel.motion.matrix.T
+    n = panel.normals([u])[0]
+    length = np.linalg.norm(t)
+    if not length > 0 or not np.all(np.isfinite(t)):
+        raise InputError(f"tangent: the crease tangent must be a finite non-zero vector, got {tangent3d!r}")
+    off = abs(float(np.dot(t, n))) / length
+    if off > 1e-9:
+        raise InputError(f"tangent: T leaves the tangent plane at (u={u:.6g}, v={v:.6g}) by "
+                         f"{np.degrees(np.arcsin(min(off, 1.0))):.3g} deg; a crease tangent lies on the surface")
+    angle = np.arctan2(np.dot(np.cross(e3, t), n), np.dot(e3, t))
+    u_ = np.array([u])
+    e2 = panel.points2d(u_, [1.0])[0] - panel.points2d(u_, [0.0])[0]
+    e2 = e2 / np.linalg.norm(e2)
+    c, s = np.cos(angle), np.sin(angle)
+    return np.linalg.norm(t) * np.array([c * e2[0] - s * e2[1], s * e2[0] + c * e2[1]])
+
+
+def _circle_circle(c1, r1, c2, r2) -> list[np.ndarray]:
+    d = np.linalg.norm(c2 - c1)
+    if d == 0:
+        raise InputError("through: the two crease points P1 and P2 coincide")
+    a = (r1 ** 2 - r2 ** 2 + d ** 2) / (2 * d)
+    h2 = r1 ** 2 - a ** 2
+    if h2 < -1e-12 * max(r1, r2) ** 2:
+        raise GeometryError(
+            f"no 2D apex: the circles |A'-P1'| = {r1:.6g} and |A'-P2'| = {r2:.6g} around points "
+            f"{d:.6g} apart do not meet (the apex is too close to the crease points' distance)")
+    h = np.sqrt(max(h2, 0.0))
+    ex = (c2 - c1) / d
+    ey = np.array([-ex[1], ex[0]])
+    base = c1 + a * ex
+    return [base + h * ey, base - h * ey]
+
+
+def _line_circle(c, r, point_on_line, normal, offset) -> list[np.ndarray]:
+    """Points X with |X − c| = r and normal·X = offset (normal a 2D vector)."""
+    nn = np.dot(normal, normal)
+    foot = c + (offset - np.dot(normal, c)) / nn * normal
+    h2 = r ** 2 - np.dot(foot - c, foot - c)
+    if h2 < -1e-12 * r ** 2:
+        raise GeometryError(
+            f"no 2D apex: the tangent condition and |A'-P1'| = {r:.6g} have no common point")
+    h = np.sqrt(max(h2, 0.0))
+    along = np.array([-normal[1], normal[0]]) / np.sqrt(nn)
+    return [foot + h * along, foot - h * along]
+
+
+def _unit_solutions(w: np.ndarray, c: float, what: str) -> list[np.ndarray]:
+    """Unit 2D vectors x with x·w = c."""
+    nw = np.linalg.norm(w)
+    if nw == 0:
+        raise InputError(f"{what}: degenerate condition (zero vector)")
+    cos = c / nw
+    if abs(cos) > 1 + 1e-12:
+        raise GeometryError(f"no 2D direction: the condition needs cos = {cos:.6g}, outside [-1, 1]")
+    cos = float(np.clip(cos, -1, 1))
+    sin = np.sqrt(1 - cos ** 2)
+    wh = w / nw
+    perp = np.array([-wh[1], wh[0]])
+    return [cos * wh + sin * perp, cos * wh - sin * perp]
+
+
+# --------------------------------------------------------------------------- the step
+def _folded_rulings(panel: Panel, u):
+    """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern."""
+    (p,), (e,) = panel.patch.rulings(u)
+    p2, e2 = panel.patch.development.rulings(u)
+    return (panel.motion(p), e @ panel.motion.matrix.T, panel.placement(p2),
+            e2 @ panel.placement.matrix.T)
+
+
+def solutions_2d(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None):
+    """The two candidate 2D apices A' (cone) or unit directions d' (cylinder) for the input,
+    with the first crease point P1 in 3D and 2D: ``(candidates, P1, P1')``."""
+    uv = _crease_points(panel, through, tangent)
+    p3 = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
+    if through is not None and np.linalg.norm(p3[1] - p3[0]) <= 1e-9 * panel.patch.size:
+        raise InputError(f"through: the two crease points P1 (u={uv[0, 0]:.6g}, v={uv[0, 1]:.6g}) and "
+                         f"P2 (u={uv[1, 0]:.6g}, v={uv[1, 1]:.6g}) coincide on {panel.name!r}: "
+                         "two distinct points are needed to place the crease")
+    p2 = panel.placement(panel.patch.development.points(uv[:, 0], uv[:, 1]))
+    if tangent is not None:
+        t3 = np.asarray(tangent[1], float)
+        t2 = _image_of_tangent(panel, *uv[0], t3)
+    if isinstance(generator, Cone):
+        apex = _apex(generator)
+        r = np.linalg.norm(p3 - apex, axis=1)
+        if through is not None:
+            return _circle_circle(p2[0], r[0], p2[1], r[1]), p3[0], p2[0]
+        # (P − A)·T = (P' − A')·T'  <=>  T'·A' = T'·P' − (P − A)·T
+        return _line_circle(p2[0], r[0], p2[0], t2, np.dot(t2, p2[0]) - np.dot(p3[0] - apex, t3)), p3[0], p2[0]
+    if isinstance(generator, Cylinder):
+        d = _direction(generator)
+        if through is not None:
+            return _unit_solutions(p2[1] - p2[0], float(np.dot(p3[1] - p3[0], d)), "through"), p3[0], p2[0]
+        return _unit_solutions(t2, float(np.dot(t3, d)), "tangent"), p3[0], p2[0]
+    raise InputError(f"generator: expected Cone or Cylinder, got {type(generator).__name__}")
+
+
+def _on_tangent_plane(panel: Panel, uv: np.ndarray, rulings: np.ndarray, what: str) -> str | None:
+    """Why generated rulings (from each input crease point P towards the apex, or along the
+    direction) that lie in the input surface's tangent plane at P cannot fold there, or None."""
+    n = panel.normals(uv[:, 0])
+    length = np.linalg.norm(rulings, axis=1)
+    if not np.all(length > 1e-12 * panel.patch.size):
+        return None                 # the apex on the point itself: refused as "no 2D apex"
+    sin = np.abs(np.einsum("ij,ij->i", n, rulings)) / length
+    for i in np.flatnonzero(sin <= 1e-9):
+        return (f"{what} lies on the input surface's tangent plane at P{i + 1} (u={uv[i, 0]:.6g}, "
+                f"v={uv[i, 1]:.6g}) of {panel.name!r}: the generated surface would not fold there "
+                "(fold angle 0 or 180 deg)")
+    return None
+
+
+def _crease_points(panel: Panel, through, tangent) -> np.ndarray:
+    """The parameter points (u, v) of input (1) (P1, P2) or input (2) (P1), checked to be
+    finite and inside ``panel``: shape (2, 2) or (1, 2)."""
+    if (through is None) == (tangent is None):
+        raise InputError("construct: give exactly one of through=(P1, P2) or tangent=(P1, T)")
+    if through is not None:
+        raw, form = through, "through: expected two points ((u1, v1), (u2, v2))"
+    else:
+        if not (isinstance(tangent, (tuple, list)) and len(tangent) == 2):
+            raise InputError(f"tangent: expected ((u1, v1), T), got {tangent!r}")
+        raw, form = [tangent[0]], "tangent: expected ((u1, v1), T)"
+    try:
+        uv = np.array(raw, dtype=float)
+    except (TypeError, ValueError):
+        uv = None
+    if uv is None or uv.shape != (2 if through is not None else 1, 2):
+        raise InputError(f"{form}, got {raw!r}")
+    for i, (u, v) in enumerate(uv):
+        where = f"u in [{panel.domain[0]:.6g}, {panel.domain[1]:.6g}]"
+        inside = bool(np.isfinite(u) and panel.domain[0] <= u <= panel.domain[1])
+        if inside:
+            lo, hi = sorted((float(panel.v([u], [0.0])[0]), float(panel.v([u], [1.0])[0])))
+            where += f", v in [{lo:.6g}, {hi:.6g}] at u={u:.6g}"
+            inside = bool(lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo))
+        if not inside:
+            raise InputError(f"P{i + 1}: parameter (u={u:.6g}, v={v:.6g}) is outside the input patch "
+                             f"{panel.name!r} ({where})")
+    return uv
+
+
+def _apex(generator: Cone) -> np.ndarray:
+    apex = np.asarray(generator.apex, float).reshape(3)
+    if not np.all(np.isfinite(apex)):
+        raise InputError(f"apex: non-finite coordinates {generator.apex!r}")
+    return apex
+
+
+def _direction(generator: Cylinder) -> np.ndarray:
+    d = np.asarray(generator.direction, float).reshape(3)
+    if not np.all(np.isfinite(d)) or np.linalg.norm(d) == 0 or not generator.length > 0:
+        raise InputError("cylinder: the direction must be finite and non-zero, the length positive")
+    return d / np.linalg.norm(d)
+
+
+def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2):
+    """Numerator and denominator of v*(u) (patch parameter of the crease on each ruling)."""
+    p3, e3, p2, e2 = _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
+    if isinstance(generator, Cone):
+        apex = _apex(generator)
+        num = np.sum((p2 - sol2d) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)
+        den = 2 * (np.sum((p3 - apex) * e3, 1) - np.sum((p2 - sol2d) * e2, 1))
+        scale = np.linalg.norm(e3, axis=1) * (np.linalg.norm(p3 - apex, axis=1) + np.linalg.norm(e3, axis=1))
+    else:
+        d = _direction(generator)
+        num = (p1_3 - p3) @ d - (p1_2 - p2) @ sol2d
+        den = e3 @ d - e2 @ sol2d
+        scale = np.linalg.norm(e3, axis=1)
+    return num, den, scale
+
+
+def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
+              choose=None, tolerance: float = 1e-12, degree: int = 5, spans: int = 0,
+              name: str = "") -> Construction:
+    """One constructive step on ``panel`` (see the module docstring).
+
+    Parameters
+    ----------
+    panel:
+        The input panel (a panel of a model, or the generated panel of an earlier step).
+    generator:
+        :class:`Cone` (apex) or :class:`Cylinder` (direction and length).
+    through:
+        Input (1): two points (u, v) of the input patch the crease must pass through.
+    tangent:
+        Input (2): ((u, v), T) — a point of the crease and the crease's 3D tangent there.
+    choose:
+        Which of the two 2D solutions: 0 or 1, a 2D point (the solution nearest to it), or
+        ``None`` to take the one whose pattern does not overlap the input.
+    tolerance:
+        Target of the fit of t(u) to v*(u), in units of v.
+    degree:
+        Degree of the B-spline t(u) (5: error O(h⁶); 3: O(h⁴)).
+    spans:
+        Start the fit of t(u) from this many uniform spans (with ``tolerance=np.inf``: exactly
+        these spans, for convergence studies).
+
+    Raises
+    ------
+    InputError
+        On malformed inputs (coincident points, a tangent off the surface, an apex on the
+        tangent plane).
+    GeometryError
+        When neither 2D solution gives a valid crease (it leaves the panel, rulings cross, the
+        generated panel folds through the input), naming the ruling.
+
+    Examples
+    --------
+    Input (1), two points the crease passes through, on a cylinder sheet:
+
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])])
+    >>> from nurbsfold import Cone, construct
+    >>> step = construct(sheet.panels[0], Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)])
+    >>> step.generated.patch.kind, step.isometry_error() < 1e-11
+    ('cone', True)
+    >>> x = sheet.panels[0].patch.points([0.2], [0.5])               # the crease passes (u, v)
+    >>> float(np.linalg.norm(step.crease.points3d([0.2]) - x)) < 1e-9
+    True
+    >>> g3 = step.crease.points3d([1.0])[0]                          # |γ − A| = |γ̃ − A'|: isometric
+    >>> g2 = step.crease.points2d([1.0])[0]
+    >>> abs(float(np.linalg.norm(g3 - [0, 0, 130.0]) - np.linalg.norm(g2 - step.apex_2d))) < 1e-9
+    True
+    """
+    cands, p1_3, p1_2 = solutions_2d(panel, generator, through=through, tangent=tangent)
+    if choose is None:
+        order = [0, 1]
+    elif np.ndim(choose) == 1:
+        order = [int(np.argmin([np.linalg.norm(c - np.asarray(choose, float)) for c in cands]))]
+    else:
+        order = [int(choose)]
+    uv = _crease_points(panel, through, tangent)
+    errors = []
+    for k in order:
+        try:
+            return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans), name,
+                          check_overlap=choose is None, uv=uv)
+        except GeometryError as exc:
+            errors.append(exc)
+    raise errors[0] if len(errors) == 1 else GeometryError(f"{errors[0]} (and the other solution: {errors[1]})")
+
+
+def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
+    is_cone = isinstance(generator, Cone)
+    u = np.linspace(*panel.domain, _SAMPLES)
+    num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2)
+    bad = np.abs(den) <= 1e-10 * scale
+    points = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
+    flat = _on_tangent_plane(panel, uv, _apex(generator) - points if is_cone else
+                             np.tile(_direction(generator), (len(points), 1)), "the apex" if is_cone else "the direction")
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GeometryError(f"no crease on ruling u={u[i]:.6g} of {panel.name!r}: the denominator of v* vanishes"
+                            + (f" ({flat})" if flat else ""))
+    if flat:
+        raise GeometryError(flat)
+    v = num / den            # the patch parameter of the crease on each ruling
+    lo, hi = panel.v(u, np.zeros_like(u)), panel.v(u, np.ones_like(u))
+    slack = 1e-9 * (hi - lo)
+    inside = (v >= lo - slack) & (v <= hi + slack)
+    if not inside.all():
+        i = int(np.argmin(inside))
+        side = "lower" if v[i] < lo[i] else "upper"
+        how = (f"crosses the earlier crease that bounds {panel.name!r}" if side in panel.creased
+               else f"leaves {panel.name!r}")
+        raise GeometryError(f"the crease {how} at ruling u={u[i]:.6g} (v*={v[i]:.6g} "
+                            f"outside [{lo[i]:.6g}, {hi[i]:.6g}])")
+
+    def v_star(uq):
+        n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
+        return (n / d_)[:, None]
+
+    tolerance, degree, spans = fit
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans)
+    fit_error = float(np.abs(t(u)[:, 0] - v_star(u)[:, 0]).max())
+    cut = SplineCut(panel.patch, t)
+    _, _, p2, e2 = _folded_rulings(panel, u)
+    # which side of the input is kept: the one opposite the generated surface in the pattern
+    g2 = p2 + cut(u)[:, None] * e2
+    toward = (sol2d - g2) if is_cone else np.broadcast_to(sol2d, g2.shape)
+    keep_below = float(np.median(np.sum(e2 * toward, 1))) > 0
+    dropped_side = "upper" if keep_below else "lower"
+    if not isinstance(getattr(panel, dropped_side), float) or dropped_side in panel.creased:
+        raise GeometryError(f"{name or panel.name}: this solution would cut off the crease that "
+                            f"already bounds {panel.name!r} (the generated surface must lie beyond "
+                            "the new crease, away from the earlier one)")
+    trimmed = Panel(panel.patch, panel.lower if keep_below else cut, cut if keep_below else panel.upper,
+                    panel.motion, panel.placement, panel.name,
+                    tuple(sorted(set(panel.creased) | {"upper" if keep_below else "lower"})))
+    gamma3 = cut.curve3d.transformed(panel.motion.matrix, panel.motion.offset)
+    if is_cone:
+        far = gamma3.with_poles(np.tile(_apex(generator), (len(gamma3.poles), 1)))
+    else:
+        far = gamma3.with_poles(gamma3.poles + generator.length * _direction(generator))
+    gen_name = name or f"{'cone' if is_cone else 'cylinder'} on {panel.name}"
+    # of the two orientations of the generated patch, the one whose development lands on the crease
+    # by a proper motion is the one consistent with the sheet's side (the other needs a mirror)
+    options = []
+    for first, second, side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
+        try:
+            patch = DevelopablePatch(first, second, name=gen_name)
+        except InputError as exc:          # a generated patch that folds back on itself
+            raise GeometryError(f"{gen_name}: generated rulings cross ({exc})") from None
+        motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
+        options.append((residual, side, patch, motion))
+    _, crease_side, generated, placement = min(options, key=lambda o: o[0])
+    gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
+    _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
+    if check_overlap and _overlaps(trimmed, gen_panel):
+        raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
+    crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
+                    name=f"crease {panel.name} | {gen_name}")
+    _check_fold(crease, u, gen_name, "apex" if is_cone else "direction")
+    return Construction(trimmed, gen_panel, crease, sol2d if is_cone else None,
+                        None if is_cone else sol2d, fit_error,
+                        None if is_cone else _direction(generator), _apex(generator) if is_cone else None)
+
+
+def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
+               apex2d) -> tuple[Isometry, float]:
+    """The proper 2D rigid motion putting the generated patch's development on the crease (and
+    its apex on A'), with the largest remaining distance."""
+    s = 0.0 if crease_side == "lower" else 1.0
+    src = generated.development.points(u, np.full(len(u), s))
+    dst = g2
+    if apex2d is not None:
+        src = np.vstack([src, generated.development.points(u[:1], [1.0 - s])])
+        dst = np.vstack([dst, apex2d])
+    return rigid_fit(src, dst)
+
+
+def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
+    """Generated rulings must not cross: the 2D crease seen from the apex turns one way only
+    (cone), or advances one way across the direction (cylinder)."""
+    a = panel.points2d(u, np.zeros(len(u)))
+    b = panel.points2d(u, np.ones(len(u)))
+    ruling = b - a
+    step = np.diff(a if crease_side == "lower" else b, axis=0)
+    turn = ruling[:-1, 0] * step[:, 1] - ruling[:-1, 1] * step[:, 0]
+    sign = np.sign(turn[np.argmax(np.abs(turn))])
+    bad = turn * sign < -1e-12 * np.abs(turn).max()
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise GeometryError(f"{name}: generated rulings cross near u={u[i]:.6g}")
+
+
+_FLAT = 1e-8       # rad: a fold angle this close to 0 or 180 deg has no reliable sign
+
+
+def _check_fold(crease: Crease, u: np.ndarray, name: str, what: str):
+    """The generated panel must fold against the input along the crease: refused when its fold
+    angle is 0 all along (no fold) or changes sign between two rulings, which happens where the
+    generated rulings cross the input's tangent plane (the cone's apex or the cylinder's direction
+    on that plane there): through 0 mountain and valley swap, through 180 deg the generated
+    surface folds through the input.  A fold angle touching 180 deg at one ruling (folded flat
+    there, as a mirror plane perpendicular to the sheet makes it) is accepted."""
+    rho = crease.fold_angle(u)
+    margin = np.minimum(np.abs(rho), np.pi - np.abs(rho))
+    if (np.abs(rho) <= _FLAT).all():
+        raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane all along "
+                            f"the crease on {crease.panels[0].name!r}: the fold angle is 0 (no fold)")
+    ok = np.flatnonzero(margin > _FLAT)
+    flips = np.flatnonzero(np.sign(rho[ok][1:]) != np.sign(rho[ok][:-1]))
+    if not len(flips):
+        return
+    i, j = ok[flips[0]], ok[flips[0] + 1]
+    zero = abs(rho[i]) + abs(rho[j]) < np.pi
+    effect = ("the fold angle passes through 0 there (mountain and valley swap)" if zero else
+              "the fold angle passes through 180 deg there (the generated surface folds through the input)")
+    raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane between rulings "
+                        f"u={u[i]:.6g} and u={u[j]:.6g} of {crease.panels[0].name!r}: {effect}")
+
+
+def _overlaps(a: Panel, b: Panel, samples: int = 24) -> bool:
+    """Whether the middle of panel b falls inside panel a in the flat pattern (coarse test)."""
+    from matplotlib.path import Path
+
+    u = np.linspace(*a.domain, samples)
+    loop = np.vstack([a.points2d(u, np.zeros_like(u)), a.points2d(u[::-1], np.ones_like(u))])
+    ub = np.linspace(*b.domain, samples)[1:-1]
+    inner = b.points2d(ub, np.full(len(ub), 0.5))
+    return bool(Path(loop).contains_points(inner).any())

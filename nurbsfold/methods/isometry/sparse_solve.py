@@ -1,0 +1,191 @@
+"""Sparse solves of the Levenberg–Marquardt normal equations ``(JᵀJ + λI) dy = b`` for
+:mod:`~nurbsfold.methods.isometry.enforcement`.
+
+:class:`NormalSolver` is bound to one sparsity pattern of ``J`` (the goals acting): it does the
+symbolic work once — the pattern of ``JᵀJ``, a geometric nested-dissection order and where every
+entry goes — and then, per Jacobian, assembles ``JᵀJ`` by one ``bincount`` and, per ``λ``,
+factorises and solves with a well-kept sparse library.  Backends, tried in the order of
+:data:`BACKENDS`:
+
+- ``"cholmod"``: CHOLMOD through ``cholespy`` (simplicial LLᵀ with its own METIS ordering; it
+  redoes the analysis on every factorisation).
+- ``"superlu"``: scipy's SuperLU in symmetric mode on the nested-dissection order.
+
+A backend that fails (not installed, or the matrix not numerically positive definite) is
+skipped for the rest of the solve; SuperLU (an LU) is the last resort.
+
+Examples
+--------
+>>> import scipy.sparse as sp
+>>> J = sp.csr_matrix(np.array([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0], [0.0, 0.0, 1.0]]))
+>>> s = NormalSolver(J, np.arange(9.0).reshape(3, 3))
+>>> s.assemble(J)
+>>> s.factor(0.0)
+>>> bool(np.allclose((J.T @ J) @ s.solve(np.ones(3)), 1.0))
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite"]
+
+#: the backends tried, in order (a module-level switch: tests force a fallback by editing it)
+BACKENDS = ("cholmod", "superlu")
+
+
+class NotPositiveDefinite(ArithmeticError):
+    """A Cholesky factorisation met a non-positive pivot."""
+
+
+def _dissect(adj: sp.csr_matrix, pos: np.ndarray, weight: np.ndarray, leaf: float):
+    """Geometric nested dissection of a graph: the tree as a postorder list of (nodes, children).
+
+    A set of nodes is split at the median along each of its two principal axes; the nodes of
+    one half coupled to the other half are a separator; the smallest of the four (by
+    ``weight``: unknowns per node) is the parent, the two rest recursed on.  Sets of total
+    weight at most ``leaf`` are leaves."""
+    label = np.zeros(adj.shape[0], np.int8)
+    tree: list = []
+
+    def split(ids):
+        if weight[ids].sum() > leaf and len(ids) > 1:
+            p = pos[ids] - pos[ids].mean(0)
+            deg = adj.indptr[ids + 1] - adj.indptr[ids]
+            row = np.repeat(np.arange(len(ids)), deg)
+            nbr = adj.indices[np.arange(len(row)) - np.repeat(np.cumsum(deg) - deg - adj.indptr[ids], deg)]
+            best = None
+            for axis in np.linalg.eigh(p.T @ p)[1].T[::-1][:2]:
+                h = p @ axis
+                right = h > np.median(h)
+                if not right.any() or right.all():
+                    continue
+                label[ids] = np.where(right, 2, 1)
+                other = label[nbr]
+                cross = np.bincount(row, (other != 0) & (other != label[ids][row]), minlength=len(ids)) > 0
+                label[ids] = 0
+                for half in (~right, right):
+                    sep = cross & half
+                    size = weight[ids[sep]].sum()
+                    if best is None or size < best[0]:
+                        best = (size, sep, half)
+            if best is not None:
+                _, sep, half = best
+                kids = [split(part) for part in (ids[~half], ids[half & ~sep]) if len(part)]
+                sep = ids[sep]
+                if len(sep) > 1:                               # ordered along itself: the
+                    q = pos[sep] - pos[sep].mean(0)            # children's updates stay in runs
+                    sep = sep[np.argsort(q @ np.linalg.eigh(q.T @ q)[1][:, -1], kind="stable")]
+                tree.append((sep, kids))
+                return len(tree) - 1
+        tree.append((ids, []))
+        return len(tree) - 1
+
+    split(np.arange(adj.shape[0]))
+    return tree
+
+
+class NormalSolver:
+    """``(JᵀJ + λI) dy = b`` for Jacobians with the pattern of ``J`` (CSR, no duplicates).
+
+    ``pos`` (one point per column) drives the fill-reducing order; columns at the same point
+    (the coordinates of a vertex) are kept together.  Use: :meth:`assemble` a Jacobian, then
+    :meth:`factor` with a damping and :meth:`solve` as often as wanted.
+    """
+
+    def __init__(self, J, pos, *, leaf: int = 96, backends=None):
+        J = sp.csr_matrix(J)
+        J.sum_duplicates()
+        n = J.shape[1]
+        self.n, self.backends = n, list(BACKENDS if backends is None else backends)
+        self.indptr_J, self.indices_J = J.indptr.copy(), J.indices.copy()
+        # the nested-dissection order, on the graph of the columns grouped by point
+        _, grp, weight = np.unique(np.asarray(pos, float), axis=0, return_inverse=True, return_counts=True)
+        grp, ng = grp.ravel(), len(weight)
+        Jg = sp.csr_matrix((np.ones(len(J.indices)), grp[J.indices], J.indptr.copy()), shape=(J.shape[0], ng))
+        Jg.sum_duplicates()
+        adj = (Jg.T @ Jg).tocsr()
+        gpos = np.zeros((ng, np.shape(pos)[1]))
+        gpos[grp] = pos
+        tree = _dissect(adj, gpos, weight, leaf)
+        members = np.split(np.argsort(grp, kind="stable"), np.cumsum(weight)[:-1])
+        perm = [np.concatenate([members[g] for g in nodes]) if len(nodes) else np.zeros(0, np.int64)
+                for nodes, _ in tree]
+        self.perm = np.concatenate(perm).astype(np.int64)
+        where = np.empty(n, np.int64)
+        where[self.perm] = np.arange(n)
+        # products J[r, a] J[r, b] per row (a ≤ b, grouped by the row length) go to the lower
+        # triangle in the elimination order, CSC: column-sorted, then row-sorted
+        count = np.diff(J.indptr)
+        self.groups, keys = [], []
+        for k in np.unique(count[count > 0]):
+            rows = np.flatnonzero(count == k)
+            ia, ib = np.triu_indices(k)
+            src = J.indptr[rows][:, None] + np.arange(k)
+            c = where[J.indices[src]]
+            self.groups.append((src, ia, ib))
+            keys.append((np.minimum(c[:, ia], c[:, ib]) * n + np.maximum(c[:, ia], c[:, ib])).ravel())
+        keys.append(np.arange(n) * (n + 1))               # the diagonal always (λ goes there)
+        key, target = np.unique(np.concatenate(keys), return_inverse=True)
+        self.target = target[:len(target) - n]           # the products (not the added diagonal)
+        self.cols, self.rows = key // n, key % n
+        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.cols, minlength=n))])
+        self.diag = self.indptr[:-1]                      # the diagonal leads every column
+        self._lu = self._chol = None
+        self.backend, self.data = None, None
+
+    def assemble(self, J):
+        """Set the matrix ``JᵀJ`` (``J`` with the pattern this solver was made for)."""
+        J = sp.csr_matrix(J)
+        J.sum_duplicates()
+        if not (np.array_equal(J.indptr, self.indptr_J) and np.array_equal(J.indices, self.indices_J)):
+            raise ValueError("the Jacobian's sparsity pattern changed")
+        prods = [(J.data[src][:, ia] * J.data[src][:, ib]).ravel() for src, ia, ib in self.groups]
+        self.data = np.bincount(self.target, np.concatenate(prods) if prods else np.zeros(0),
+                                minlength=len(self.rows))
+
+    def diagonal_mean(self) -> float:
+        return float(self.data[self.diag].mean()) if self.n else 0.0
+
+    def factor(self, lam: float):
+        """Factorise ``JᵀJ + λI`` with the first backend that succeeds."""
+        while self.backends:
+            name = self.backends[0]
+            try:
+                getattr(self, "_factor_" + name)(lam)
+                self.backend = name
+                return
+            except (ImportError, NotPositiveDefinite, ValueError, RuntimeError, np.linalg.LinAlgError):
+                if name == "superlu":
+                    raise
+                self.backends.pop(0)
+        raise RuntimeError("no linear solver backend left")
+
+    def solve(self, b) -> np.ndarray:
+        b = np.asarray(b, float)[self.perm]
+        if self.backend == "cholmod":
+            y = np.zeros(self.n)
+            self._chol.solve(np.ascontiguousarray(b), y)
+        else:
+            y = self._lu.solve(b)
+        x = np.empty(self.n)
+        x[self.perm] = y
+        return x
+
+    def _factor_cholmod(self, lam):
+        from cholespy import CholeskySolverD, MatrixType
+        data = self.data.copy()
+        data[self.diag] += lam
+        self._chol = None
+        self._chol = CholeskySolverD(self.n, self.rows.astype(np.int32), self.cols.astype(np.int32), data,
+                                     MatrixType.COO)
+
+    def _factor_superlu(self, lam):
+        data = self.data.copy()
+        data[self.diag] += lam
+        low = sp.csc_matrix((data, self.rows, self.indptr), shape=(self.n, self.n))
+        full = (low + sp.tril(low, -1, format="csc").T).tocsc()
+        self._lu = spla.splu(full, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})

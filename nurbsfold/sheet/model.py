@@ -1,0 +1,397 @@
+"""The folded model: panels placed in 3D and in one flat pattern, the creases between them, the
+smooth seams between patches, and the measured accuracy of it all.
+
+Examples
+--------
+>>> import numpy as np
+>>> from nurbsfold import NurbsCurve, DevelopablePatch
+>>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+>>> model = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+>>> len(model.panels), len(model.creases)
+(1, 0)
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .crease import Crease
+from ..geometry.fitting import fit_curve
+from ..geometry.strain import interior_samples, ruled_strain
+from ..errors import GeometryError, InputError
+from ..geometry.nurbs import NurbsCurve
+from .panel import Isometry, Panel
+from .pattern import FlatPattern, PatternCurve
+from ..geometry.patch import DevelopablePatch
+from ..tolerances import DEFAULT, Tolerance
+
+
+@dataclass(frozen=True)
+class Seam:
+    """Two patches joined smoothly along a straight edge.
+
+    ``end_a`` / ``end_b`` name the edge of each patch: ``"start"`` / ``"end"`` (its first / last
+    ruling) or ``"lower"`` / ``"upper"`` (its v = 0 / v = 1 boundary, which must be a line).  Both
+    edges are traversed the same way by a parameter t in [0, 1] (``reversed``: b runs backwards).
+    """
+
+    patch_a: DevelopablePatch
+    end_a: str
+    patch_b: DevelopablePatch
+    end_b: str
+    reversed: bool = False
+
+    def parameter(self, which: str) -> float:
+        patch, end = (self.patch_a, self.end_a) if which == "a" else (self.patch_b, self.end_b)
+        return patch.domain[0 if end == "start" else 1]
+
+    def involves(self, patch, end: str) -> bool:
+        return (self.patch_a is patch and self.end_a == end) or (self.patch_b is patch and self.end_b == end)
+
+
+def edge_coordinates(panel: Panel, end: str, t: np.ndarray):
+    """Panel coordinates (u, s) of the points at t in [0, 1] along one edge of the panel."""
+    u0, u1 = panel.domain
+    if end in ("start", "end"):
+        return np.full(len(t), u0 if end == "start" else u1), t
+    return u0 + t * (u1 - u0), np.full(len(t), 0.0 if end == "lower" else 1.0)
+
+
+@dataclass
+class Metrics:
+    """Measured accuracy of a model; lengths relative to the model size, angles in radians.
+
+    ``isometry`` is the largest strain between every folded panel and its flat image (first
+    fundamental forms, :func:`nurbsfold.geometry.strain.ruled_strain`, evaluated on the patch moved near
+    the origin to keep the gauge's rounding down, together with how far the panel's 3D motion and
+    2D placement are from rigid); ``crease_gap`` the largest 2D
+    distance between the images of a crease seen from its two panels; ``crease_length`` the largest
+    relative 2D/3D length mismatch of a crease; ``developability`` the largest |K|·L² over the
+    B-rep faces, from OCCT's surface evaluation; ``g1`` the largest angle between the normals of
+    two patches along a smooth seam; ``seam_gap`` the largest 2D gap along a seam.
+
+    ``creases`` lists, per crease, its name, assignment, 3D and 2D lengths, planarity, ruling
+    angle across it and fold angle range (degrees).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    >>> m = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])]).metrics()   # uses OCCT for K
+    >>> m.worst() < 1e-10, m.isometry < 1e-10, m.developability < 1e-10
+    (True, True, True)
+    >>> crease = m.creases[0]
+    >>> crease["assignment"], np.round(crease["fold_angle_deg"], 3).tolist()
+    ('M', [-109.471, -70.529])
+    >>> sorted(m.as_dict())[:3]
+    ['crease_gap', 'crease_length', 'creases']
+    """
+
+    isometry: float = 0.0
+    crease_gap: float = 0.0
+    crease_length: float = 0.0
+    developability: float = 0.0
+    g1: float = 0.0
+    seam_gap: float = 0.0
+    creases: list = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def worst(self) -> float:
+        """The largest of the unitless error figures (a one-number summary)."""
+        return max(self.isometry, self.crease_gap, self.crease_length, self.developability,
+                   self.g1, self.seam_gap)
+
+
+class FoldedModel:
+    """Panels, creases and seams of one folded sheet.
+
+    Build one from patches (:meth:`from_patches`, a flat-laid sheet to fold with
+    :func:`~nurbsfold.methods.mirror.reflection.mirror_fold`), from the panels and creases of constructive
+    steps (:func:`~nurbsfold.methods.constructive.construction.construct`, ``build_chain``), or take one from a
+    design (``build_tripod(...).model``).  :meth:`metrics` measures it, :meth:`flat_pattern` is its
+    pattern, :meth:`faces` / :meth:`shell` its B-rep, ``write_outputs`` writes all of them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    >>> wall = DevelopablePatch.cylinder(arc, [0, 0, 40.0], name="wall")
+    >>> flap = DevelopablePatch.plane_region(NurbsCurve.line([50, 0, 0], [50, -30, 0]),
+    ...                                      NurbsCurve.line([50, 0, 40], [50, -30, 40]), name="flap")
+    >>> sheet = FoldedModel.from_patches([flap, wall], name="sheet")   # joined along their ruling
+    >>> sheet, len(sheet.seams), [p.kind for p in sheet.patches]
+    (<FoldedModel 'sheet': 2 panels, 0 creases>, 1, ['plane', 'cylinder'])
+    >>> round(sheet.size, 6)                   # the diagonal of its bounding box, mm
+    102.469508
+    >>> layers = [c.layer for c in sheet.flat_pattern(rulings=0).curves]
+    >>> layers.count("OUTLINE")            # two long edges per panel, the two free end rulings
+    6
+    """
+
+    def __init__(self, panels: list[Panel], creases: list[Crease] = (), seams: list[Seam] = (),
+                 *, name: str = "model", tolerance: Tolerance = DEFAULT):
+        if not panels:
+            raise InputError("model: no panels")
+        self.panels = list(panels)
+        self.creases = list(creases)
+        self.seams = list(seams)
+        self.name = name
+        self.tolerance = tolerance
+
+    # --------------------------------------------------------------------------- building
+    @classmethod
+    def from_patches(cls, patches, *, name: str = "model", tolerance: Tolerance = DEFAULT) -> "FoldedModel":
+        """An unfolded model from patches joined along rulings (a sheet from a STEP shell).
+
+        Patches sharing an end ruling are oriented consistently (the u direction of a patch is
+        reversed where its normal disagrees with its neighbour's) and their developments are
+        placed into one flat pattern.  Separate components are laid side by side.
+        """
+        patches = list(patches)
+        if not patches:
+            raise InputError("patches: no patches given")
+        size = max(p.size for p in patches)
+        tol = 1e-7 * size
+        placed: dict[int, Isometry] = {}
+        seams: list[Seam] = []
+        x_shift, done = None, set()
+        for root in range(len(patches)):
+            if root in placed:
+                continue
+            placed[root] = _shift(0.0)
+            queue = [root]
+            while queue:
+                i = queue.pop(0)
+                for j in range(len(patches)):
+                    if j == i or j in placed:
+                        continue
+                    match = _shared_ruling(patches[i], patches[j], tol)
+                    if match is None:
+                        continue
+                    end_i, end_j, flip_v = match
+                    if flip_v:
+                        raise GeometryError(
+                            f"patches {patches[i].name or i!r} and {patches[j].name or j!r} share a "
+                            "ruling with opposite v directions; orient both faces' V the same way")
+                    ui, uj = _end_param(patches[i], end_i), _end_param(patches[j], end_j)
+                    ni, nj = patches[i].normals([ui])[0], patches[j].normals([uj])[0]
+                    if np.dot(ni, nj) < 0:
+                        patches[j] = _reverse_u(patches[j])
+                        end_j = "start" if end_j == "end" else "end"
+                        uj = _end_param(patches[j], end_j)
+                    placed[j] = _align(patches[i], ui, placed[i], patches[j], uj)
+                    seams.append(Seam(patches[i], end_i, patches[j], end_j))
+                    queue.append(j)
+            comp = [k for k in placed if k not in done]
+            done.update(comp)
+            # lay this component to the right of the previous ones (its own extent decides where)
+            xs = np.concatenate([placed[k](patches[k].development.points(*patches[k].grid(33)[:2]))
+                                 .reshape(-1, 2)[:, 0] for k in comp])
+            dx = x_shift - float(xs.min()) if x_shift is not None else 0.0
+            for k in comp:
+                placed[k] = placed[k].then(_shift(dx))
+            x_shift = float(xs.max()) + dx + 0.1 * size
+        panels = [Panel(p, 0.0, 1.0, placement=placed[k], name=p.name or f"patch {k}")
+                  for k, p in enumerate(patches)]
+        return cls(panels, [], seams, name=name, tolerance=tolerance)
+
+    # ------------------------------------------------------------------------- properties
+    @property
+    def patches(self) -> list[DevelopablePatch]:
+        out = []
+        for panel in self.panels:
+            if all(panel.patch is not p for p in out):
+                out.append(panel.patch)
+        return out
+
+    @property
+    def size(self) -> float:
+        """Diagonal of the bounding box of the folded model."""
+        pts = np.concatenate([p.grid(33)[2].reshape(-1, 3) for p in self.panels])
+        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+
+    def panels_of(self, patch) -> list[Panel]:
+        return [p for p in self.panels if p.patch is patch]
+
+    def is_seam_end(self, patch, end: str) -> bool:
+        """Whether edge ``end`` ("start", "end", "lower", "upper") of ``patch`` is a smooth seam."""
+        return any(s.involves(patch, end) for s in self.seams)
+
+    def is_crease_edge(self, panel: Panel, side: str) -> bool:
+        """Whether the ``side`` bound of ``panel`` is (part of) a crease."""
+        return any(p is panel and sd == side for c in self.creases for p, sd in zip(c.panels, c.sides))
+
+    # ---------------------------------------------------------------------------- metrics
+    def metrics(self, samples: int = 48) -> Metrics:
+        """Measure the model (see :class:`Metrics`)."""
+        from .. import _occ
+
+        size = self.size
+        m = Metrics()
+        for panel in self.panels:
+            u, du = interior_samples(panel.patch.p.breakpoints, samples)
+            s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
+            m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
+            uu, ss = np.meshgrid(u, s, indexing="ij")
+            uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
+            k = _occ.gaussian_curvature(panel.face(), uv)
+            m.developability = max(m.developability, float(np.abs(k).max()) * panel.patch.size ** 2)
+        for crease in self.creases:
+            u = np.linspace(*crease.domain, 4 * samples + 1)
+            gap = np.linalg.norm(crease.points2d(u, 0) - crease.points2d(u, 1), axis=1).max()
+            l3, l2 = crease.curve3d.length(), crease.curve2d.length()
+            pts = crease.points3d(u)
+            centred = pts - pts.mean(axis=0)
+            normal = np.linalg.svd(centred)[2][2]
+            rho = crease.fold_angle(u)
+            m.crease_gap = max(m.crease_gap, float(gap) / size)
+            m.crease_length = max(m.crease_length, abs(l3 - l2) / l3)
+            m.creases.append({
+                "name": crease.name, "assignment": crease.assignment, "length_3d": l3,
+                "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
+                "ruling_angle_rad": float(crease.ruling_angle(u).max()),
+                "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
+            })
+        t = np.linspace(0.0, 1.0, 9)
+        for seam in self.seams:
+            for pa in self.panels_of(seam.patch_a):
+                for pb in self.panels_of(seam.patch_b):
+                    ca = edge_coordinates(pa, seam.end_a, t)
+                    cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
+                    xa, xb = pa.points3d(*ca), pb.points3d(*cb)
+                    if np.abs(xa - xb).max() > 1e-6 * size:
+                        continue           # panels of these patches that do not meet here
+                    na, nb = pa.normals(ca[0], ca[1]), pb.normals(cb[0], cb[1])
+                    angle = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
+                    m.g1 = max(m.g1, float(angle.max()))
+                    gap = np.linalg.norm(pa.points2d(*ca) - pb.points2d(*cb), axis=1)
+                    m.seam_gap = max(m.seam_gap, float(gap.max()) / size)
+        return m
+
+    # ------------------------------------------------------------------------ flat pattern
+    def flat_pattern(self, rulings: int = 8) -> FlatPattern:
+        """The flat pattern: outline, mountain and valley creases, and ``rulings`` rulings per
+        panel (0 for none), as exact or fitted 2D B-splines."""
+        curves: list[PatternCurve] = []
+        for panel in self.panels:
+            dev, place = panel.patch.development, panel.placement
+            for side in ("lower", "upper"):
+                bound = getattr(panel, side)
+                if self.is_crease_edge(panel, side) or side in panel.creased:
+                    continue
+                if isinstance(bound, float) and self.is_seam_end(panel.patch, side):
+                    continue
+                ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
+                middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
+                if max(np.linalg.norm(ends - middle, axis=1)) <= 1e-9 * panel.patch.size:
+                    continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
+                if isinstance(bound, float):
+                    c = dev.curve(bound).transformed(place.matrix, place.offset)
+                else:       # a boundary given by a curve on the patch (not a crease)
+                    s_side = 0.0 if side == "lower" else 1.0
+                    c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
+                                  panel.patch.p, 1e-10 * panel.patch.size)
+                curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
+            for end, u in zip(("start", "end"), panel.domain):
+                if not self.is_seam_end(panel.patch, end):
+                    a, b = panel.points2d([u, u], [0.0, 1.0])
+                    if np.linalg.norm(b - a) > 1e-9 * max(panel.patch.size, 1e-300):
+                        curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
+            if rulings:
+                us = np.linspace(*panel.domain, rulings + 2)[1:-1]
+                a, b = panel.points2d(us, np.zeros_like(us)), panel.points2d(us, np.ones_like(us))
+                curves += [PatternCurve(NurbsCurve.line(x, y), "RULINGS", f"{panel.name} ruling")
+                           for x, y in zip(a, b)]
+        for crease in self.creases:
+            layer = "VALLEY" if crease.assignment == "V" else "MOUNTAIN"
+            curves.append(PatternCurve(crease.curve2d, layer, crease.name))
+        return FlatPattern(tuple(curves))
+
+    # ------------------------------------------------------------------------------ B-rep
+    def faces(self) -> list:
+        """The folded panels as build123d Faces on exact B-spline surfaces."""
+        return [panel.face() for panel in self.panels]
+
+    def shell(self):
+        """The folded sheet sewn into a build123d Shell (a Compound of shells when the model has
+        separate components)."""
+        from .. import _occ
+
+        return _occ.sew(self.faces(), allow_many=True)
+
+    def self_intersections(self) -> list[tuple[str, str]]:
+        """Pairs of panels, by name, that pass through each other: OCCT's Boolean self-interference
+        check on the sewn sheet, panels that share a corner, crease or seam excepted (see
+        :func:`nurbsfold._occ.self_intersections`).  Empty for a sheet that folds without
+        colliding.  It takes about 1 s for the mirror tripod's 25 panels, but up to a minute for
+        sheets of many tangent-continuous spline faces, so models do not run it unasked;
+        :func:`nurbsfold.methods.mirror.reflection.mirror_fold` does."""
+        from .. import _occ
+
+        return [(self.panels[i].name, self.panels[j].name) for i, j in _occ.self_intersections(self.faces())]
+
+    def __repr__(self) -> str:
+        return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"
+
+
+# ------------------------------------------------------------------------------- helpers
+def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) -> float:
+    """Strain between a panel's surface and its development (:func:`nurbsfold.geometry.strain.ruled_strain`
+    at the points (u, v(u, s)) of the panel), plus the non-rigidity of its motion and placement
+    (strain is invariant under rigid motions, so the patch is evaluated moved to the origin:
+    rounding in the difference gauge scales with the coordinates' magnitude)."""
+    patch = panel.patch
+    local = patch.transformed(np.eye(3), -patch.poles.reshape(-1, 3).mean(axis=0))
+    uu, ss = np.meshgrid(u, s, indexing="ij")
+    strain = ruled_strain(local, local.development, u, panel.v(uu, ss), du)
+    rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
+                for m in (panel.motion, panel.placement))
+    return max(strain, rigid)
+
+
+def _shift(dx: float) -> Isometry:
+    return Isometry(np.eye(2), np.array([dx, 0.0]))
+
+
+def _end_param(patch, end: str) -> float:
+    return patch.domain[0 if end == "start" else 1]
+
+
+def _shared_ruling(a, b, tol: float):
+    """(end of a, end of b, v reversed?) where a and b share an end ruling, else None."""
+    for end_a in ("start", "end"):
+        pa = a.points([_end_param(a, end_a)] * 2, [0.0, 1.0])
+        for end_b in ("start", "end"):
+            pb = b.points([_end_param(b, end_b)] * 2, [0.0, 1.0])
+            if np.abs(pa - pb).max() <= tol:
+                return end_a, end_b, False
+            if np.abs(pa - pb[::-1]).max() <= tol:
+                return end_a, end_b, True
+    return None
+
+
+def _reverse_u(patch: DevelopablePatch) -> DevelopablePatch:
+    reg = patch._regression
+    if reg is not None:
+        c, start, stop = reg
+        reg = (c.reversed(), -start, -stop)  # c'(u) changes sign under u -> u0 + u1 - u
+    return DevelopablePatch(patch.p.reversed(), patch.q.reversed(), tolerance=patch.tolerance,
+                            name=patch.name, regression=reg)
+
+
+def _align(a, ua: float, place_a: Isometry, b, ub: float) -> Isometry:
+    """The 2D rigid motion putting b's development onto a's placed development along the shared
+    ruling (a at ua, b at ub)."""
+    a0, a1 = place_a(a.development.points([ua, ua], [0.0, 1.0]))
+    b0, b1 = b.development.points([ub, ub], [0.0, 1.0])
+    da, db = a1 - a0, b1 - b0
+    ang = np.arctan2(da[1], da[0]) - np.arctan2(db[1], db[0])
+    rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+    return Isometry(rot, a0 - rot @ b0)

@@ -1,0 +1,255 @@
+"""Panels: regions of a developable patch between two v-bounds, placed in 3D and in the pattern.
+
+A :class:`Panel` is the part u0 <= u <= u1, lower(u) <= v <= upper(u) of a
+:class:`~nurbsfold.geometry.patch.DevelopablePatch`, moved rigidly in 3D by an :class:`Isometry` (rotations
+and reflections: mirror folding composes reflections) and in the flat pattern by a 2D rigid
+motion of the patch's development.  Its points are addressed by (u, s), s in [0, 1]:
+v = lower(u) + s·(upper(u) − lower(u)).
+
+A v-bound is either a constant or a :class:`PlaneCut`, the crease where a plane meets the rulings
+of the *moved* patch, v*(u) = n·(o − M p(u)) / n·(M e(u)) (DESIGN.md 2(c)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from ..geometry.nurbs import NurbsCurve, fit_rational, product_knots
+
+
+@dataclass(frozen=True)
+class Isometry:
+    """x -> matrix @ x + offset with an orthogonal ``matrix`` (det ±1)."""
+
+    matrix: np.ndarray = field(default_factory=lambda: np.eye(3))
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @classmethod
+    def reflection(cls, origin, normal) -> "Isometry":
+        """The mirror in the plane through ``origin`` with unit ``normal``."""
+        n = np.asarray(normal, float) / np.linalg.norm(normal)
+        m = np.eye(len(n)) - 2 * np.outer(n, n)
+        return cls(m, 2 * np.dot(n, origin) * n)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x) @ self.matrix.T + self.offset
+
+    def then(self, other: "Isometry") -> "Isometry":
+        """``other`` applied after ``self``."""
+        return Isometry(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
+
+    @property
+    def orientation(self) -> float:
+        """+1 for a proper motion, −1 when it contains a reflection."""
+        return float(np.sign(np.linalg.det(self.matrix)))
+
+    @property
+    def is_identity(self) -> bool:
+        return np.allclose(self.matrix, np.eye(len(self.offset))) and not np.any(self.offset)
+
+
+IDENTITY = Isometry()
+IDENTITY_2D = Isometry(np.eye(2), np.zeros(2))
+
+
+def rigid_fit(src, dst) -> tuple[Isometry, float]:
+    """The proper rigid motion (rotation + translation, no reflection) taking the points ``src``
+    closest to ``dst`` (Kabsch), and the largest remaining distance."""
+    src, dst = np.asarray(src, float), np.asarray(dst, float)
+    cs, cd = src.mean(0), dst.mean(0)
+    uu, _, vt = np.linalg.svd((src - cs).T @ (dst - cd))
+    fix = np.eye(src.shape[1])
+    fix[-1, -1] = np.sign(np.linalg.det(uu @ vt))
+    rot = (uu @ fix @ vt).T
+    motion = Isometry(rot, cd - rot @ cs)
+    return motion, float(np.linalg.norm(motion(src) - dst, axis=1).max())
+
+
+@dataclass(frozen=True, eq=False)
+class PlaneCut:
+    """The crease of plane (origin, unit normal) on a patch moved by ``motion``."""
+
+    patch: object
+    origin: np.ndarray
+    normal: np.ndarray
+    motion: Isometry
+
+    def terms(self, u):
+        """α(u), β(u) with v*(u) = α / β: α = n·(o − M p), β = n·(R e)."""
+        (p,), (e,) = self.patch.rulings(u)
+        n = self.normal
+        alpha = np.dot(self.origin, n) - self.motion(p) @ n
+        beta = (e @ self.motion.matrix.T) @ n
+        return alpha, beta
+
+    def __call__(self, u) -> np.ndarray:
+        alpha, beta = self.terms(np.atleast_1d(np.asarray(u, float)))
+        return alpha / beta
+
+    @cached_property
+    def curve3d(self) -> NurbsCurve:
+        """The crease on the unmoved patch as an exact NURBS of degree 2n.
+
+        With p = P/W, e = E/W (homogeneous), γ = p + (α/β)·e = [β̂ P + α̂ E] / (β̂ W), where
+        α̂ = n·(oW − R P − tW), β̂ = n·R E are splines of the patch's basis: numerator and
+        denominator are exact products of splines (DESIGN.md 2(c)).
+        """
+        patch, n, m = self.patch, self.normal, self.motion
+        rn = m.matrix.T @ n                        # n·(R x) = (Rᵀn)·x
+        c = float(np.dot(self.origin, n) - np.dot(m.offset, n))
+
+        def hom(u):
+            ph, w = patch.p.homogeneous(u)
+            qh, _ = patch.q.homogeneous(u)
+            eh = qh - ph
+            a_hat = c * w - ph @ rn
+            b_hat = eh @ rn
+            return b_hat[:, None] * ph + a_hat[:, None] * eh, b_hat * w
+
+        degree, knots = product_knots(patch.p.knots, patch.p.degree, 2)
+        return _exact_or_fitted(patch, hom, degree, knots)
+
+
+@dataclass(frozen=True, eq=False)
+class SplineCut:
+    """A crease given on the patch by a B-spline v = t(u) (the constructive method's fit)."""
+
+    patch: object
+    t: NurbsCurve        # scalar (dim 1) B-spline over the patch's u domain
+
+    def __call__(self, u) -> np.ndarray:
+        return self.t(np.atleast_1d(np.asarray(u, float)))[:, 0]
+
+    @cached_property
+    def curve3d(self) -> NurbsCurve:
+        """γ = p + t·e on the unmoved patch as an exact NURBS: (P + t E) / W in homogeneous form,
+        a product of splines."""
+        patch, t = self.patch, self.t
+
+        def hom(u):
+            ph, w = patch.p.homogeneous(u)
+            qh, _ = patch.q.homogeneous(u)
+            return ph + t(u) * (qh - ph), w
+
+        degree, knots = product_knots(patch.p.knots, patch.p.degree, other=(t.knots, t.degree))
+        return _exact_or_fitted(patch, hom, degree, knots)
+
+
+Bound = float | PlaneCut | SplineCut
+
+#: Creases are exact NURBS up to this degree; beyond it (long chains of constructions multiply
+#: degrees) they are fitted by quintic B-splines to 1e-11 of the patch size.
+MAX_EXACT_DEGREE = 13
+
+
+def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray) -> NurbsCurve:
+    if degree <= MAX_EXACT_DEGREE:
+        return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
+    from ..geometry.fitting import fit_curve
+
+    def points(u):
+        num, w = hom(u)
+        return num / w[:, None]
+
+    return fit_curve(points, patch.p, 1e-11 * patch.size, degree=5)
+
+
+def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
+    if isinstance(bound, (PlaneCut, SplineCut)):
+        return bound(u)
+    return np.full(np.shape(u), float(bound))
+
+
+@dataclass(eq=False)
+class Panel:
+    """A region of one patch, placed in 3D (``motion``) and in the flat pattern (``placement``).
+
+    ``lower`` and ``upper`` bound v: numbers, or the curves (:class:`PlaneCut`, :class:`SplineCut`)
+    that mirror_fold and construct trim panels with; ``creased`` names the bounds that are creases.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from nurbsfold import DevelopablePatch, NurbsCurve, Panel
+    >>> from nurbsfold.sheet.panel import Isometry
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+    >>> band = Panel(DevelopablePatch.cylinder(arc, [0, 0, 5.0]), lower=0.25, upper=0.75, name="band")
+    >>> u, s = [0.0, np.pi / 2], [0.0, 1.0]                   # panel coordinates: s runs lower..upper
+    >>> band.points3d(u, s).round(9).tolist(), band.points2d(u, s).round(9).tolist()
+    ([[10.0, 0.0, 1.25], [0.0, 10.0, 3.75]], [[0.0, 1.25], [15.707963268, 3.75]])
+    >>> band.motion = Isometry.reflection([0, 0, 0], [1, 0, 0])  # mirrored in the plane x = 0
+    >>> band.points3d([0.0], [0.0]).round(9).tolist(), round(float(band.normals([0.0])[0, 0]), 9)
+    ([[-10.0, 0.0, 1.25]], 1.0)
+    """
+
+    patch: object
+    lower: Bound = 0.0
+    upper: Bound = 1.0
+    motion: Isometry = IDENTITY
+    placement: Isometry = IDENTITY_2D
+    name: str = ""
+    creased: tuple = ()      # which of "lower" / "upper" are creases (also where the bound is 0 or 1)
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        return self.patch.domain
+
+    def v(self, u, s) -> np.ndarray:
+        """The patch parameter v of panel coordinates (u, s)."""
+        u, s = np.broadcast_arrays(np.asarray(u, float), np.asarray(s, float))
+        lo = bound_values(self.lower, u.ravel()).reshape(u.shape)
+        hi = bound_values(self.upper, u.ravel()).reshape(u.shape)
+        return lo + s * (hi - lo)
+
+    def points3d(self, u, s) -> np.ndarray:
+        """Folded 3D points at panel coordinates (u, s)."""
+        return self.motion(self.patch.points(u, self.v(u, s)))
+
+    def points2d(self, u, s) -> np.ndarray:
+        """Flat-pattern points at panel coordinates (u, s)."""
+        return self.placement(self.patch.development.points(u, self.v(u, s)))
+
+    def normals(self, u, s=None) -> np.ndarray:
+        """Sheet normals of the folded panel along the rulings at ``u`` (reflections flip them,
+        so that the normal stays on the same side of the sheet).  A developable surface's normal
+        is constant along each ruling, so it is taken in the middle of the panel (away from a
+        cone's apex); ``s`` is accepted for symmetry with :meth:`points3d` and ignored."""
+        u = np.atleast_1d(np.asarray(u, float))
+        n = self.patch.normals(u, self.v(u, np.full(len(u), 0.5)))
+        return self.motion.orientation * (n @ self.motion.matrix.T)
+
+    def grid(self, nu: int, ns: int = 2):
+        """Panel coordinates (U, S) and the 3D and 2D points there, shapes (nu, ns[, d])."""
+        uu, ss = np.meshgrid(np.linspace(*self.domain, nu), np.linspace(0, 1, ns), indexing="ij")
+        return uu, ss, self.points3d(uu, ss), self.points2d(uu, ss)
+
+    def edge_curve3d(self, side: str) -> NurbsCurve:
+        """The exact 3D curve of the ``"lower"`` or ``"upper"`` boundary, on the unmoved patch."""
+        bound = self.lower if side == "lower" else self.upper
+        if isinstance(bound, (PlaneCut, SplineCut)):
+            return bound.curve3d
+        p, q = self.patch.p, self.patch.q
+        return p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
+
+    def face(self):
+        """The panel as a build123d Face on the exact patch surface, moved by ``motion``."""
+        from .. import _occ
+
+        lo, hi = self.edge_curve3d("lower"), self.edge_curve3d("upper")
+        u0, u1 = self.domain
+        a0, a1 = lo(np.array([u0, u1]))
+        b0, b1 = hi(np.array([u0, u1]))
+        loop = [lo, NurbsCurve.line(a1, b1), hi.reversed(), NurbsCurve.line(b0, a0)]
+        surface = _occ.surface_to_occ(*_surface_args(self.patch))
+        face = _occ.face_from_wire_on_surface(surface, loop)
+        if self.motion.is_identity:
+            return face
+        return _occ.transform(face, self.motion.matrix, self.motion.offset)
+
+
+def _surface_args(patch):
+    weights = None if patch.p.weights is None else np.stack([patch.p.weights] * 2, axis=1)
+    return patch.poles, weights, patch.p.knots, np.array([0.0, 0.0, 1.0, 1.0]), patch.p.degree, 1
