@@ -81,7 +81,7 @@ def cmd_mirror(args) -> int:
     t0 = time.perf_counter()
     sheet = read_sheet(args.input)
     t_read = time.perf_counter() - t0
-    model = mirror_fold(sheet, planes, name=Path(args.input).stem)
+    model = mirror_fold(sheet, planes, name=Path(args.input).stem, flat_folds=args.flat_folds)
     t_fold = time.perf_counter() - t0 - t_read
     progress = _Progress(9, args.quiet)
     report = write_outputs(
@@ -250,6 +250,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="output folder (default: out)")
     mirror.add_argument("--fuse", action="store_true",
                         help="fuse the panel solids into one solid (slow: minutes for many panels)")
+    mirror.add_argument("--flat-folds", choices=("refuse", "keep"), default="refuse",
+                        help="a crease whose fold angle reaches 180 deg or changes sign along it: "
+                             "refuse it (default) or keep it and report it in the metrics")
     mirror.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     mirror.set_defaults(func=cmd_mirror)
     tripod = sub.add_parser(

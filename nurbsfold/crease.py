@@ -101,7 +101,9 @@ class Crease:
         na, nb = a.normals(u), b.normals(u)
         cross = np.cross(na, nb)
         rho = np.arctan2(np.linalg.norm(cross, axis=1), np.einsum("ij,ij->i", na, nb))
-        return -np.sign(np.einsum("ij,ij->i", cross, self._tangent(u))) * self._a_side * rho
+        sign = -np.sign(np.einsum("ij,ij->i", cross, self._tangent(u)))
+        # folded flat (ρ = π) the normals are opposite and the side has no sign: keep π, not 0
+        return np.where(sign == 0, 1.0, sign) * self._a_side * rho
 
     def _tangent(self, u: np.ndarray) -> np.ndarray:
         """The crease's 3D tangent direction at ``u`` (central differences of its points)."""

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .collisions import fold_defects
 from .crease import Crease
 from .develop import fit_curve, interior_samples, ruled_strain
 from .errors import GeometryError, InputError
@@ -72,7 +73,9 @@ class Metrics:
     two patches along a smooth seam; ``seam_gap`` the largest 2D gap along a seam.
 
     ``creases`` lists, per crease, its name, assignment, 3D and 2D lengths, planarity, ruling
-    angle across it and fold angle range (degrees).
+    angle across it, fold angle range (degrees), whether the fold angle reaches ±180°
+    (``flat_folded``) and how often it changes sign along the crease (``fold_angle_sign_changes``;
+    both are refused by the methods unless kept on request, see :mod:`nurbsfold.collisions`).
 
     Examples
     --------
@@ -250,6 +253,7 @@ class FoldedModel:
             centred = pts - pts.mean(axis=0)
             normal = np.linalg.svd(centred)[2][2]
             rho = crease.fold_angle(u)
+            defects = fold_defects(crease)
             m.crease_gap = max(m.crease_gap, float(gap) / size)
             m.crease_length = max(m.crease_length, abs(l3 - l2) / l3)
             m.creases.append({
@@ -257,6 +261,7 @@ class FoldedModel:
                 "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
                 "ruling_angle_rad": float(crease.ruling_angle(u).max()),
                 "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
+                "flat_folded": defects.folds_flat, "fold_angle_sign_changes": defects.sign_changes,
             })
         t = np.linspace(0.0, 1.0, 9)
         for seam in self.seams:
@@ -325,16 +330,20 @@ class FoldedModel:
 
         return _occ.sew(self.faces(), allow_many=True)
 
-    def self_intersections(self) -> list[tuple[str, str]]:
-        """Pairs of panels, by name, that pass through each other: OCCT's Boolean self-interference
-        check on the sewn sheet, panels that share a corner, crease or seam excepted (see
-        :func:`nurbsfold._occ_ops.self_intersections`).  Empty for a sheet that folds without
-        colliding.  It takes about 1 s for the mirror tripod's 25 panels, but up to a minute for
-        sheets of many tangent-continuous spline faces, so models do not run it unasked;
-        :func:`nurbsfold.methods.mirror.mirror_fold` does."""
-        from . import _occ
+    def collisions(self) -> list:
+        """Where panels pass through each other, away from the creases, seams and corners they
+        share (neighbours around a crease included): one :class:`nurbsfold.collisions.Collision`
+        per pair of panels, with a point near the crossing; a broad phase on bounding boxes, then
+        triangle meshes sampled from the exact panels (see :mod:`nurbsfold.collisions`)."""
+        from .collisions import collisions
 
-        return [(self.panels[i].name, self.panels[j].name) for i, j in _occ.self_intersections(self.faces())]
+        return collisions(self)
+
+    def self_intersections(self) -> list[tuple[str, str]]:
+        """Pairs of panels, by name, that pass through each other (see :meth:`collisions`).
+        Empty for a sheet that folds without colliding; :func:`nurbsfold.methods.mirror.mirror_fold`
+        runs it by default."""
+        return [(self.panels[c.a].name, self.panels[c.b].name) for c in self.collisions()]
 
     def __repr__(self) -> str:
         return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..collisions import FLAT_FOLD, fold_defects
 from ..crease import Crease
 from ..develop import fit_curve
 from ..errors import GeometryError, InputError
@@ -489,31 +490,27 @@ def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, n
         raise GeometryError(f"{name}: generated rulings cross near u={u[i]:.6g}")
 
 
-_FLAT = 1e-8       # rad: a fold angle this close to 0 or 180 deg has no reliable sign
-
-
 def _check_fold(crease: Crease, u: np.ndarray, name: str, what: str):
     """The generated panel must fold against the input along the crease: refused when its fold
-    angle is 0 all along (no fold) or changes sign between two rulings, which happens where the
-    generated rulings cross the input's tangent plane (the cone's apex or the cylinder's direction
-    on that plane there): through 0 mountain and valley swap, through 180 deg the generated
-    surface folds through the input.  A fold angle touching 180 deg at one ruling (folded flat
-    there, as a mirror plane perpendicular to the sheet makes it) is accepted."""
-    rho = crease.fold_angle(u)
-    margin = np.minimum(np.abs(rho), np.pi - np.abs(rho))
-    if (np.abs(rho) <= _FLAT).all():
+    angle is 0 all along (no fold), reaches 180 deg inside the crease (folded flat onto the input;
+    at an end of the crease it is a touch along the boundary, accepted) or changes sign
+    between two rulings, which happens where the generated rulings cross the input's tangent plane
+    (the cone's apex or the cylinder's direction on that plane there): through 0 mountain and
+    valley swap, through 180 deg the generated surface folds through the input."""
+    d = fold_defects(crease, u)
+    where = f"the crease on {crease.panels[0].name!r}"
+    if d.largest <= FLAT_FOLD:
         raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane all along "
-                            f"the crease on {crease.panels[0].name!r}: the fold angle is 0 (no fold)")
-    ok = np.flatnonzero(margin > _FLAT)
-    flips = np.flatnonzero(np.sign(rho[ok][1:]) != np.sign(rho[ok][:-1]))
-    if not len(flips):
-        return
-    i, j = ok[flips[0]], ok[flips[0] + 1]
-    zero = abs(rho[i]) + abs(rho[j]) < np.pi
-    effect = ("the fold angle passes through 0 there (mountain and valley swap)" if zero else
-              "the fold angle passes through 180 deg there (the generated surface folds through the input)")
-    raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane between rulings "
-                        f"u={u[i]:.6g} and u={u[j]:.6g} of {crease.panels[0].name!r}: {effect}")
+                            f"{where}: the fold angle is 0 (no fold)")
+    if d.sign_changes:
+        a, b = d.where
+        effect = ("the fold angle passes through 180 deg there (the generated surface folds through the input)"
+                  if d.through_flat else "the fold angle passes through 0 there (mountain and valley swap)")
+        raise GeometryError(f"{name}: the {what} lies on the input surface's tangent plane between rulings "
+                            f"u={a:.6g} and u={b:.6g} of {crease.panels[0].name!r}: {effect}")
+    if d.flat_inside:
+        raise GeometryError(f"{name}: the fold angle along {where} reaches 180 deg (the generated surface "
+                            "folds flat onto the input): move the " + what)
 
 
 def _overlaps(a: Panel, b: Panel, samples: int = 24) -> bool:

@@ -26,6 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..collisions import fold_defects
 from ..crease import Crease
 from ..errors import GeometryError, InputError
 from ..model import FoldedModel
@@ -48,7 +49,7 @@ def _plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
 
 
 def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = None,
-                check_collisions: bool = True) -> FoldedModel:
+                check_collisions: bool = True, flat_folds: str = "refuse") -> FoldedModel:
     """Fold ``model`` by reflecting it in each plane of ``planes`` in turn.
 
     Parameters
@@ -62,9 +63,17 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
         selects that panel and the panels split from it by earlier planes ("leg 1" also selects
         "leg 1.1a"); the others are kept as they are.  ``None``: the whole sheet.
     check_collisions:
-        Refuse a folded sheet that passes through itself (:meth:`FoldedModel.self_intersections`;
-        about 0.1 s for a few panels, 1 s for two dozen).  ``False`` skips it, e.g. for the
-        intermediate steps of a design checked once at its end.
+        Refuse a folded sheet that passes through itself (:meth:`FoldedModel.self_intersections`:
+        panels crossing each other, neighbours around a crease included, away from what they
+        share).  ``False`` skips it, e.g. for the intermediate steps of a design checked once at
+        its end.
+    flat_folds:
+        ``"refuse"`` (default): a crease whose fold angle reaches ±180° inside it (the sheet folded
+        flat onto itself; at the crease's ends, where an edge ruling comes to lie on the sheet, it
+        is a touch, accepted and reported in the metrics) or changes sign along it (through 180° one side passes through the other; through
+        0 mountain and valley swap) is refused, naming the crease, the fold angle range and where
+        it changes sign.  ``"keep"``: such creases are kept, and the metrics report them
+        (``flat_folded``, ``fold_angle_sign_changes`` per crease).
 
     Raises
     ------
@@ -72,6 +81,7 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
         When a plane misses the sheet, when a ruling the crease must cross is parallel to the
         plane, or when a crease would leave its face through a boundary curve (it must cross
         every ruling of the panels it cuts) — each naming the plane, the panel and the ruling;
+        when a crease folds flat or its fold angle changes sign (unless ``flat_folds="keep"``);
         and when the folded sheet passes through itself, naming two panels that collide.
 
     Examples
@@ -93,6 +103,8 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     ...     print(exc)
     plane 1 (origin [0.0, 0.0, 100.0], normal [0.0, 0.0, 1.0]) misses the sheet: it crosses none of its panels, so it makes no crease
     """
+    if flat_folds not in ("refuse", "keep"):
+        raise InputError(f"flat_folds: expected 'refuse' or 'keep', got {flat_folds!r}")
     planes = [_plane(i, pl) for i, pl in enumerate(planes)]
     if not planes:
         raise InputError("planes: give at least one mirror plane")
@@ -102,23 +114,49 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     unknown = (selected or set()) - {p.name for p in panels} - {p.name.split(".")[0] for p in panels}
     if unknown:
         raise InputError(f"only: no panel named {sorted(unknown)[0]!r} in the model")
+    new_names = []
     for k, (origin, normal) in enumerate(planes):
         panels, new = _reflect(panels, origin, normal, k, size, selected)
         creases = [_moved(c, panels) for c in creases] + new
+        new_names += [c.name for c in new]
+    new_creases = [c for c in creases if c.name in new_names]
     folded = FoldedModel(panels, creases, model.seams, name=name or model.name, tolerance=model.tolerance)
+    if flat_folds == "refuse":
+        for crease in new_creases:
+            require_sound_fold(crease)
     if check_collisions:
         require_no_collisions(folded, f"folded by {len(planes)} plane{'s' * (len(planes) > 1)}")
     return folded
 
 
+def require_sound_fold(crease: Crease) -> None:
+    """Raise GeometryError when the fold angle of ``crease`` reaches ±180° or changes sign."""
+    d = fold_defects(crease)
+    if d.sound:
+        return
+    u = np.linspace(*crease.domain, 257)
+    rho = np.degrees(crease.fold_angle(u))
+    span = f"fold angle from {rho.min():.1f} to {rho.max():.1f} deg"
+    if d.sign_changes:
+        a, b = d.where
+        how = ("passes through 180 deg (one side folds through the other)" if d.through_flat else
+               "passes through 0 (mountain and valley swap)")
+        raise GeometryError(f"{crease.name!r}: the {span} changes sign between u={a:.6g} and u={b:.6g}: it "
+                            f"{how}; tilt the plane towards the rulings (to keep such folds: flat_folds='keep', --flat-folds keep)")
+    raise GeometryError(f"{crease.name!r}: the {span} reaches 180 deg (the sheet folds flat onto itself); "
+                        "tilt the plane (to keep such folds: flat_folds='keep', --flat-folds keep)")
+
+
 def require_no_collisions(model: FoldedModel, how: str) -> None:
     """Raise GeometryError naming two panels of ``model`` that pass through each other."""
-    pairs = model.self_intersections()
-    if pairs:
-        more = f" (and {len(pairs) - 1} more pair{'s' * (len(pairs) > 2)})" if len(pairs) > 1 else ""
-        raise GeometryError(f"{model.name!r} {how} passes through itself: panels {pairs[0][0]!r} and "
-                            f"{pairs[0][1]!r} intersect away from their creases{more}; fold less "
-                            "far, or move the plane")
+    hits = model.collisions()
+    if hits:
+        first = hits[0]
+        a, b = model.panels[first.a].name, model.panels[first.b].name
+        at = ", ".join(f"{x:.4g}" for x in first.point)
+        more = f" (and {len(hits) - 1} more pair{'s' * (len(hits) > 2)})" if len(hits) > 1 else ""
+        raise GeometryError(f"{model.name!r} {how} passes through itself: panels {a!r} and {b!r} intersect "
+                            f"away from their creases, near ({at}){more}; fold less far, or move the plane")
 
 
 def _moved(crease: Crease, panels: list[Panel]) -> Crease:

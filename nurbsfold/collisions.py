@@ -1,0 +1,260 @@
+"""Collisions: where a folded sheet passes through itself.
+
+A sheet folded along curved creases may pass through itself in two ways, and both are checked:
+
+* **Along a crease**, the fold angle ρ(u) reaches ±180° (the sheet folds flat onto itself) or
+  changes sign (through 180° the two panels swap sides, and one passes through the other; through
+  0 mountain and valley swap).  :func:`fold_defects` measures it per crease from the exact panel
+  normals.
+* **Away from creases**, two panels cross: neighbours around a crease whose reflected rulings reach
+  back into the kept part, or panels far apart on the sheet.  :func:`collisions` finds them in two
+  phases: a broad phase on the panels' bounding boxes, then a narrow phase on triangle meshes
+  sampled from the exact panels (every ruling straight, the directrix sampled so that each mesh
+  segment turns by at most ``turn`` degrees), where an edge of one panel's mesh crossing a
+  triangle of the other is a collision.  Panels that share a crease, a seam or a corner touch
+  there by design: the triangles of both panels that touch the shared boundary are not tested
+  against each other (a band one mesh row wide on each side), everything else is.
+
+The meshes stand in for the exact surfaces to within their chord error (about
+``size · turn² / 8`` of a curved panel's directrix, well below 1e-3 of the size at the default
+4°): crossings deeper than that are found, touching contacts (a crossing of depth zero) are not.
+
+Examples
+--------
+A cylinder wall folded by a plane nearly perpendicular to its rulings: the reflected part comes
+back onto the wall, and its rulings cross it.
+
+>>> import numpy as np
+>>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+>>> wave = NurbsCurve.interpolate([0, 1, 2, 3], [[0, 0, 0], [40, 25, 0], [80, -10, 0], [125, 10, 0]])
+>>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(wave, [0, 0, 40.0])])
+>>> folded = mirror_fold(sheet, [([0, 0, 25], [0.2, 0, 1])], flat_folds="keep", check_collisions=False)
+>>> d = fold_defects(folded.creases[0])
+>>> d.sign_changes > 0, round(d.largest_deg, 1)
+(True, 179.9)
+>>> gentle = mirror_fold(sheet, [([0, 0, 25], [0.0, 0.6, 1])], check_collisions=False)
+>>> collisions(gentle)
+[]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+FLAT_FOLD = 1e-8            # rad: a fold angle this close to 0 or 180 deg has no reliable sign
+
+
+@dataclass(frozen=True)
+class FoldDefects:
+    """What the fold angle of one crease does along it (radians, valley > 0).
+
+    ``largest`` is max |ρ|; ``folds_flat`` says it reaches 180° (to ``1e-8`` rad) somewhere,
+    ``flat_inside`` that it does so inside the crease, not only at one of its two ends (where the
+    sheet's edge ruling comes to lie on the sheet: a touch along the boundary, not a crossing);
+    ``sign_changes`` counts the changes of sign between neighbouring samples (ignoring samples
+    within 1e-8 rad of 0 or 180°, where the sign is not defined); ``where`` is the first such
+    pair of parameters u, or ``None``; ``through_flat`` says whether that first change passes
+    through 180° (the panels swap sides: one passes through the other) rather than through 0
+    (mountain and valley swap).
+    """
+
+    largest: float
+    folds_flat: bool
+    flat_inside: bool
+    sign_changes: int
+    where: tuple[float, float] | None
+    through_flat: bool
+
+    @property
+    def largest_deg(self) -> float:
+        return float(np.degrees(self.largest))
+
+    @property
+    def sound(self) -> bool:
+        """Neither flat-folded inside the crease nor changing sign."""
+        return not self.flat_inside and self.sign_changes == 0
+
+
+def fold_defects(crease, u=257) -> FoldDefects:
+    """Measure how the fold angle of ``crease`` behaves along it (see :class:`FoldDefects`), at
+    ``u`` (parameters along the crease, or their number, uniform over its domain)."""
+    u = np.linspace(*crease.domain, u) if np.ndim(u) == 0 else np.asarray(u, float)
+    rho = crease.fold_angle(u)
+    margin = np.minimum(np.abs(rho), np.pi - np.abs(rho))
+    ok = np.flatnonzero(margin > FLAT_FOLD)
+    flips = np.flatnonzero(np.sign(rho[ok][1:]) != np.sign(rho[ok][:-1]))
+    where, through_flat = None, False
+    if len(flips):
+        i, j = ok[flips[0]], ok[flips[0] + 1]
+        where = (float(u[i]), float(u[j]))
+        through_flat = bool(abs(rho[i]) + abs(rho[j]) >= np.pi)
+    flat = np.pi - np.abs(rho) <= FLAT_FOLD
+    return FoldDefects(float(np.abs(rho).max()), bool(flat.any()), bool(flat[1:-1].any()), int(len(flips)),
+                       where, through_flat)
+
+
+# ------------------------------------------------------------------------------- panel meshes
+def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512):
+    """Triangle mesh of ``panel`` on a (columns × ``rows``) grid of its coordinates (u, s):
+    rulings are straight, so rows only set the band width; columns are uniform in u, as many as
+    keep each segment of the panel's two v-edges turning by at most ``turn`` degrees (at least 16,
+    at most ``max_columns``).  Returns (vertices, triangles, boundary segments as vertex pairs)."""
+    u0, u1 = panel.domain
+    fine = np.linspace(u0, u1, 513)
+    worst = 0.0
+    for s in (0.0, 1.0):
+        chords = np.diff(panel.points3d(fine, np.full(len(fine), s)), axis=0)
+        length = np.linalg.norm(chords, axis=1)
+        keep = length > 1e-12 * max(float(length.sum()), 1e-300)
+        c = chords[keep] / length[keep, None]
+        if len(c) > 1:
+            cos = np.clip(np.einsum("ij,ij->i", c[1:], c[:-1]), -1.0, 1.0)
+            worst = max(worst, float(np.arccos(cos).max()))
+    columns = int(np.clip(np.ceil(np.degrees(worst) * 512 / max(turn, 1e-9)) + 1, 16, max_columns))
+    u = np.linspace(u0, u1, columns)
+    uu, ss = np.meshgrid(u, np.linspace(0.0, 1.0, rows), indexing="ij")
+    vertices = panel.points3d(uu.ravel(), ss.ravel())
+    # the chord error of the two curved edges: their exact midpoints against the chords' midpoints
+    mid = (u[1:] + u[:-1]) / 2
+    sag = 0.0
+    for s, j in ((0.0, 0), (1.0, rows - 1)):
+        chord = vertices.reshape(columns, rows, 3)[:, j]
+        exact = panel.points3d(mid, np.full(len(mid), s))
+        sag = max(sag, float(np.linalg.norm(exact - (chord[1:] + chord[:-1]) / 2, axis=1).max()))
+    return vertices, _grid_triangles(columns, rows), _grid_boundary_pairs(columns, rows), sag
+
+
+def _grid_triangles(nu: int, ns: int) -> np.ndarray:
+    i, j = np.meshgrid(np.arange(nu - 1), np.arange(ns - 1), indexing="ij")
+    a = (i * ns + j).ravel()
+    b, c, d = a + ns, a + ns + 1, a + 1
+    return np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+
+
+def _grid_boundary_pairs(nu: int, ns: int) -> np.ndarray:
+    idx = np.arange(nu * ns).reshape(nu, ns)
+    loop = np.concatenate([idx[:, 0], idx[-1, 1:], idx[-2::-1, -1], idx[0, -2:0:-1], idx[:1, 0]])
+    return np.stack([loop[:-1], loop[1:]], axis=1)
+
+
+# ---------------------------------------------------------------------------------- collisions
+@dataclass(frozen=True)
+class Collision:
+    """Panels ``a`` and ``b`` (indices into the model's panels, a < b) cross near ``point``."""
+
+    a: int
+    b: int
+    point: tuple[float, float, float]
+
+
+def collisions(model, turn: float = 4.0, rows: int = 16) -> list[Collision]:
+    """The pairs of panels of ``model`` that pass through each other away from what they share
+    (one :class:`Collision` per pair, sorted), by the two phases described in the module."""
+    size = model.size
+    meshes = [panel_mesh(p, turn, rows) for p in model.panels]
+    boxes = np.array([[m[0].min(axis=0), m[0].max(axis=0)] for m in meshes])
+    pad = 1e-9 * size
+    out = []
+    for i in range(len(meshes)):
+        for j in range(i + 1, len(meshes)):
+            if np.any(boxes[i, 0] > boxes[j, 1] + pad) or np.any(boxes[j, 0] > boxes[i, 1] + pad):
+                continue                                    # broad phase: boxes apart
+            point = _crossing(meshes[i], meshes[j], size)
+            if point is not None:
+                out.append(Collision(i, j, tuple(float(x) for x in point)))
+    return out
+
+
+def _crossing(mesh_a, mesh_b, size: float):
+    """A point where the two panel meshes cross (outside the band along what they share), or None."""
+    va, ta, ba, sag_a = mesh_a
+    vb, tb, bb, sag_b = mesh_b
+    near_a = _touches(va, np.unique(ba), vb[bb], 1e-6 * size + 2 * sag_b)
+    near_b = _touches(vb, np.unique(bb), va[ba], 1e-6 * size + 2 * sag_a)
+    band_a, band_b = near_a[ta].any(axis=1), near_b[tb].any(axis=1)
+    ia, ib = _overlapping_triangles(va[ta], vb[tb])
+    keep = ~(band_a[ia] & band_b[ib])
+    tri_a, tri_b = va[ta[ia[keep]]], vb[tb[ib[keep]]]
+    keep = _boxes_meet(tri_a, tri_b) & _planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a)
+    tri_a, tri_b = tri_a[keep], tri_b[keep]
+    if not len(tri_a):
+        return None
+    hit = _edges_cross(tri_a, tri_b, size)
+    return hit if hit is not None else _edges_cross(tri_b, tri_a, size)
+
+
+def _boxes_meet(tri_a: np.ndarray, tri_b: np.ndarray) -> np.ndarray:
+    return np.all((tri_a.min(axis=1) <= tri_b.max(axis=1)) & (tri_b.min(axis=1) <= tri_a.max(axis=1)), axis=1)
+
+
+def _planes_cut(tri_a: np.ndarray, tri_b: np.ndarray) -> np.ndarray:
+    """Whether the plane of each triangle of ``tri_b`` has vertices of the paired triangle of
+    ``tri_a`` strictly on both sides (else the two cannot cross)."""
+    normal = np.cross(tri_b[:, 1] - tri_b[:, 0], tri_b[:, 2] - tri_b[:, 0])
+    d = np.einsum("ikj,ij->ik", tri_a - tri_b[:, :1], normal)
+    return (d.max(axis=1) > 0) & (d.min(axis=1) < 0)
+
+
+def _touches(vertices: np.ndarray, candidates: np.ndarray, segments: np.ndarray, tol: float) -> np.ndarray:
+    """Mask over ``vertices``: which of ``candidates`` lie within ``tol`` of the other panel's
+    boundary ``segments`` (k, 2, 3)."""
+    from scipy.spatial import cKDTree
+
+    mask = np.zeros(len(vertices), bool)
+    if not len(candidates) or not len(segments):
+        return mask
+    mid = segments.mean(axis=1)
+    reach = float(np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1).max()) / 2 + tol
+    pts = vertices[candidates]
+    lists = cKDTree(mid).query_ball_point(pts, reach)
+    rows = np.repeat(np.arange(len(pts)), [len(x) for x in lists])
+    if not len(rows):
+        return mask
+    cols = np.concatenate([np.asarray(x, int) for x in lists])
+    a, b = segments[cols, 0], segments[cols, 1]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", pts[rows] - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
+    dist = np.linalg.norm(pts[rows] - (a + t[:, None] * d), axis=1)
+    mask[candidates[np.unique(rows[dist <= tol])]] = True
+    return mask
+
+
+def _overlapping_triangles(tri_a: np.ndarray, tri_b: np.ndarray):
+    """Index pairs (ia, ib) of triangles whose bounding spheres (about the centroid) overlap."""
+    from scipy.spatial import cKDTree
+
+    ca, cb = tri_a.mean(axis=1), tri_b.mean(axis=1)
+    ra = np.linalg.norm(tri_a - ca[:, None], axis=2).max()
+    rb = np.linalg.norm(tri_b - cb[:, None], axis=2).max()
+    pairs = cKDTree(ca).sparse_distance_matrix(cKDTree(cb), float(ra + rb) * (1 + 1e-9), output_type="ndarray")
+    ia, ib = pairs["i"].astype(int), pairs["j"].astype(int)
+    return ia, ib
+
+
+def _edges_cross(tri_a: np.ndarray, tri_b: np.ndarray, size: float):
+    """The first point where an edge of a triangle of ``tri_a`` properly crosses the paired
+    triangle of ``tri_b`` (both (k, 3, 3)), by signed volumes; touching is not crossing."""
+    eps = 1e-12 * size ** 3
+    p0, p1, p2 = tri_b[:, 0], tri_b[:, 1], tri_b[:, 2]
+    normal = np.cross(p1 - p0, p2 - p0)
+    for k in range(3):
+        a, b = tri_a[:, k], tri_a[:, (k + 1) % 3]
+        da = np.einsum("ij,ij->i", a - p0, normal)
+        db = np.einsum("ij,ij->i", b - p0, normal)
+        scale = np.linalg.norm(normal, axis=1) * size
+        straddles = (da * db < 0) & (np.abs(da) > 1e-12 * scale) & (np.abs(db) > 1e-12 * scale)
+        if not straddles.any():
+            continue
+        idx = np.flatnonzero(straddles)
+        ab = b[idx] - a[idx]
+        vols = [np.einsum("ij,ij->i", ab, np.cross(q - a[idx], r - a[idx]))
+                for q, r in ((p0[idx], p1[idx]), (p1[idx], p2[idx]), (p2[idx], p0[idx]))]
+        vols = np.stack(vols, axis=1)
+        inside = np.all(vols > eps, axis=1) | np.all(vols < -eps, axis=1)
+        if inside.any():
+            m = idx[np.argmax(inside)]
+            t = da[m] / (da[m] - db[m])
+            return a[m] + t * (b[m] - a[m])
+    return None
