@@ -2,7 +2,7 @@
 
 Two ways a mirror fold can pass through itself: along its crease, the fold angle reaches 180 deg or
 changes sign (the reflected side swings through the kept side), and away from it, reflected
-rulings reach back across the kept sheet.  The library refuses both (:mod:`nurbsfold.collisions`);
+rulings reach back across the kept sheet.  The library refuses both (:mod:`nurbsfold.sheet.collisions`);
 these tests check the refusals on the case a user met (a wall of one's own from build123d, a plane
 nearly perpendicular to its rulings), check the fold angle against its closed form, and check, over
 random planes through random sheets, that no accepted model has faces that meet away from their
@@ -22,7 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, _occ
-from nurbsfold.collisions import collisions, fold_defects
+from nurbsfold.sheet.collisions import collisions, fold_defects
 from nurbsfold.errors import GeometryError, NurbsfoldError
 from nurbsfold.methods.mirror import mirror_fold
 
@@ -42,7 +42,7 @@ def wall_step(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def wall(wall_step):
-    from nurbsfold.io import read_sheet
+    from nurbsfold.sheet.io import read_sheet
 
     return read_sheet(wall_step)
 
