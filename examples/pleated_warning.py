@@ -88,19 +88,19 @@ def solve_mesh(name: str) -> MeshModel:
 
 def write(mm: MeshModel, out_dir, name: str, bundle: bool = True) -> list[Path]:
     """All the mesh outputs (STEP, DXF, SVG, FOLD, PNG, JSON) or, with ``bundle=False`` or without
-    :mod:`nurbsfold.export.mesh_outputs`, the folded mesh and its planar twin as OBJ."""
+    :func:`nurbsfold.export.bundle.write_outputs`, the folded mesh and its planar twin as OBJ."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     try:
         if not bundle:
             raise ImportError
-        from nurbsfold.export.mesh_outputs import write_mesh_outputs
+        from nurbsfold.export.bundle import write_outputs
     except ImportError:
         paths = [out / f"{name}.obj", out / f"{name}-flat.obj"]
         write_obj(paths[0], mm.mesh.vertices3d, mm.mesh.faces, comment=f"{name}: folded mesh (method a)")
         write_obj(paths[1], mm.mesh.vertices2d, mm.mesh.faces, comment=f"{name}: planar twin (method a)")
         return paths
-    report = write_mesh_outputs(mm, out, name, method="a")
+    report = write_outputs(mm, out, name, method="a")
     return [out / f for f in report["files"]]
 
 

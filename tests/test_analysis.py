@@ -19,7 +19,7 @@ from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.designs.tripod_mirror import build_mirror_tripod
 from nurbsfold.errors import FileFormatError, InputError
 from nurbsfold.export.fold import write_fold_document
-from nurbsfold.export.mesh_outputs import mesh_fold_dict
+from nurbsfold.export.fold import fold_dict
 from nurbsfold.export.step import write_step_surface
 from nurbsfold.meshes.fold_mesh import write_obj
 
@@ -62,7 +62,7 @@ def a_files(folder, tripod_a):
     mm = tripod_a.mesh_model
     obj, fold = folder / "tripod-a-plane.obj", folder / "tripod-a-plane.fold"
     write_obj(obj, mm.mesh.vertices3d, mm.mesh.faces)
-    write_fold_document(mesh_fold_dict(mm), fold)
+    write_fold_document(fold_dict(mm), fold)
     return obj, fold
 
 

@@ -42,7 +42,7 @@ from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror
 from nurbsfold.errors import ExportError, FileFormatError, GeometryError, InputError, NotDevelopableError
 from nurbsfold import atomic as _atomic
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.export.mesh_outputs import write_mesh_outputs
+from nurbsfold.export.bundle import write_outputs as write_mesh_outputs
 from nurbsfold.sheet.io import read_sheet
 from nurbsfold.meshes.fold_mesh import FoldMesh
 from nurbsfold.methods.constructive.construction import Cone, Cylinder, construct

@@ -27,7 +27,7 @@ from test_bad_inputs import QUAD_AND_TRIANGLE, _obj, _saddle_face, api_refuses, 
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 from nurbsfold.cli import main
 from nurbsfold.errors import FileFormatError, GeometryError, InputError, NotDevelopableError
-from nurbsfold.export.mesh_outputs import mesh_edges
+from nurbsfold.meshes.pattern import mesh_edges
 from nurbsfold.sheet.io import read_patches
 from nurbsfold.meshes.fold_mesh import write_obj
 from nurbsfold.meshes.model import ruling_mesh

@@ -1,4 +1,4 @@
-"""Tests of the outputs of a mesh model (nurbsfold.export.mesh_outputs).
+"""Tests of the outputs of a mesh model (nurbsfold.export.bundle with a MeshModel; nurbsfold.meshes.pattern, nurbsfold.meshes.brep).
 
 Every file is read back with a reader that is not nurbsfold: gmsh (its own OCCT build) for both
 STEP files, ezdxf for the DXF, xml.etree for the SVG, ``tests/fold_reader.py`` (json + numpy)
@@ -26,10 +26,11 @@ from gmsh_reader import _opened, read_step_gmsh
 from nurbsfold import _occ
 from nurbsfold.designs.tripod import build_tripod
 from nurbsfold.errors import ExportError, GeometryError, InputError
-from nurbsfold.export import mesh_outputs
+from nurbsfold.export import bundle
 from nurbsfold.export.bundle import OUTPUTS
-from nurbsfold.export.mesh_outputs import (MESH_OUTPUTS, boundary_loops, mesh_edges, mesh_polygons,
-                                           write_mesh_outputs)
+from nurbsfold.export.bundle import write_outputs as write_mesh_outputs
+from nurbsfold.meshes.brep import mesh_polygons
+from nurbsfold.meshes.pattern import boundary_loops, mesh_edges
 from nurbsfold.meshes.fold_mesh import FoldMesh
 from nurbsfold.meshes.model import MeshModel, ruling_mesh
 
@@ -117,11 +118,10 @@ def _segments(points, tree) -> set:
 # ---------------------------------------------------------------------------------- bundle
 def test_bundle_files_report_and_progress(written, tripod):
     out, report, steps = written
-    assert MESH_OUTPUTS == OUTPUTS
-    assert sorted(p.name for p in out.iterdir()) == sorted(f"tri{s}" for s in MESH_OUTPUTS)
+    assert sorted(p.name for p in out.iterdir()) == sorted(f"tri{s}" for s in OUTPUTS)
     on_disk = json.loads((out / "tri.json").read_text())
     assert on_disk == json.loads(json.dumps(report, default=lambda a: a.tolist()))
-    assert on_disk["files"] == [f"tri{s}" for s in MESH_OUTPUTS]
+    assert on_disk["files"] == [f"tri{s}" for s in OUTPUTS]
     assert on_disk["history"] == {"residual": [1.0, 1e-3]}
     assert on_disk["parameters"] == {"rulings": 6} and on_disk["method"] == "a"
     assert list(report["timings_s"]) == ["solve"] + steps and on_disk["timings_s"]["solve"] == 1.25
@@ -336,7 +336,7 @@ def test_failure_leaves_the_folder_untouched(tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise ExportError("svg writer broke")
 
-    monkeypatch.setattr(mesh_outputs, "write_svg", broken)
+    monkeypatch.setattr(bundle, "write_svg", broken)
     with pytest.raises(ExportError, match="svg writer broke"):
         write_mesh_outputs(mm, out, "s")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before

@@ -40,7 +40,7 @@ from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
 from nurbsfold.geometry.strain import interior_samples, metric_strain
 from nurbsfold.errors import NurbsfoldError
-from nurbsfold.export.mesh_outputs import mesh_shell
+from nurbsfold.meshes.brep import mesh_shell
 from nurbsfold.sheet.model import _panel_strain
 
 settings.register_profile(

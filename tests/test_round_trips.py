@@ -24,7 +24,7 @@ unless another is named; ``[...]`` the models of the parametrized tests):
 | ... via ``export.fold.write_fold`` | ``NAME.fold`` | ``fold_reader`` | V - E + F = 1, closed boundary, M/V edges on the creases and as long, face areas = area, 2D = 3D edge lengths | ``test_fold[smooth]``; edge by edge and frame by frame: ``test_fold.py`` |
 | ... via ``export.preview.write_preview`` | ``NAME.png`` | matplotlib, PIL | size = ``_SIZE`` x ``_DPI``, both panes drawn | ``test_png[smooth]`` |
 | ... via ``export.bundle.write_report`` | ``NAME.json`` | json | = the returned report; metrics = ``model.metrics()`` recomputed, model counts, files = the folder | ``test_report[smooth]`` |
-| ``export.mesh_outputs.write_mesh_outputs`` (``_occ.write_step``, ``fold.write_fold_document``, the writers above) | the same seven | the same | the same, from the mesh: facet areas, boundary, fold signs, B/M/V/F edge counts, one prism per facet, volume = area x thickness | the same tests ``[mesh-a]``, ``[mesh-ruling]``; edge by edge: ``test_mesh_outputs.py`` |
+| ``export.bundle.write_outputs`` of a mesh model (``_occ.write_step``, ``fold.write_fold_document``, the writers above) | the same seven | the same | the same, from the mesh: facet areas, boundary, fold signs, B/M/V/F edge counts, one prism per facet, volume = area x thickness | the same tests ``[mesh-a]``, ``[mesh-ruling]``; edge by edge: ``test_mesh_outputs.py`` |
 | ``mesh.write_obj`` | ``.obj`` (3D and 2D) | ``obj_reader`` | vertices and faces exactly, comments | ``test_obj`` |
 | ``analysis.Analysis.write_json`` | ``.json`` | json | = ``Analysis.to_dict()``; crease lengths per assignment and patch areas = the model's | ``test_analysis_json[step, fold]`` |
 | ``analysis.Analysis.write_png`` | ``.png`` | matplotlib, PIL | drawn, one pane or two with a flat pattern | ``test_analysis_png[step, fold]`` |
@@ -73,7 +73,7 @@ from nurbsfold.cli import main
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.export import preview
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.export.mesh_outputs import write_mesh_outputs
+from nurbsfold.export.bundle import write_outputs as write_mesh_outputs
 from nurbsfold.meshes.fold_mesh import write_obj
 from nurbsfold.meshes.model import ruling_mesh
 from nurbsfold.methods.mirror.reflection import mirror_fold

@@ -297,17 +297,16 @@ def describe(model, *, planar_tol: float = 1e-9, straight_tol: float = 1e-6) -> 
     >>> tripod.design, tripod.planar_boundary, len(tripod.creases), advise(tripod).applicable
     ('tripod', True, 3, ('a', 'b'))
     """
-    from ..meshes.model import MeshModel
-    from ..sheet.model import FoldedModel
+    from ..sheet.protocol import SheetModel
 
     if isinstance(model, ModelDescription):
         return model
     inner = getattr(model, "mesh_model", None) or getattr(model, "model", None)
-    if not isinstance(model, (FoldedModel, MeshModel)) and isinstance(inner, (FoldedModel, MeshModel)):
-        model = inner
-    if isinstance(model, FoldedModel):
+    if not isinstance(model, SheetModel) and isinstance(inner, SheetModel):
+        model = inner                         # a design's result: its model
+    if isinstance(model, SheetModel) and model.exact:
         kind, (size, pieces, boundary, cycle, notes) = "smooth NURBS", _folded(model, straight_tol)
-    elif isinstance(model, MeshModel):
+    elif isinstance(model, SheetModel):
         kind, (size, pieces, boundary, cycle, notes) = "mesh", _mesh(model)
     else:
         raise InputError(f"describe: expected a FoldedModel or a MeshModel, got {type(model).__name__}")

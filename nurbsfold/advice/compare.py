@@ -388,22 +388,19 @@ def _plot_resolution(study: dict, rows) -> bytes:
 
 
 def _plot_tripods(mm, model_b, model_c) -> dict:
-    from ..export.bundle import preview_data
-    from ..export.mesh_outputs import crease_runs, mesh_pattern
     from ..export.preview import draw_flat, draw_folded
 
-    v3 = mm.mesh.vertices3d
-    folded = [([], [(v3[line], layer) for _, layer, line in crease_runs(mm)], [v3[list(f)] for f in mm.mesh.faces]),
-              (*preview_data(model_b), ()), (*preview_data(model_c), ())]
+    models = (mm, model_b, model_c)       # any model: its preview and flat pattern
     titles = ["(a) isometry enforcement: mesh", "(b) constructive: NURBS", "(c) mirror reflection: NURBS"]
     fig3 = _figure((15.0, 5.2))
-    for k, (panels, creases, facets) in enumerate(folded):
+    for k, model in enumerate(models):
+        picture = model.preview()
         ax = fig3.add_subplot(1, 3, k + 1, projection="3d")
-        draw_folded(ax, [np.asarray(g) for g in panels], creases, facets)
+        draw_folded(ax, [np.asarray(g) for g in picture.panels], picture.creases, picture.facets)
         ax.set_title(f"{titles[k]}, basic")
     fig3.tight_layout()
     fig2 = _figure((15.0, 5.2))
-    for k, pattern in enumerate((mesh_pattern(mm), model_b.flat_pattern(), model_c.flat_pattern())):
+    for k, pattern in enumerate(model.flat_pattern() for model in models):
         ax = fig2.add_subplot(1, 3, k + 1)
         draw_flat(ax, pattern)
         ax.set_title(f"{titles[k]}, basic: flat pattern (mm)")

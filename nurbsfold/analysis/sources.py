@@ -251,15 +251,15 @@ def _read_fold(path: Path) -> MeshInput:
 
 
 def from_object(obj):
-    """A :class:`BrepInput` or :class:`MeshInput` of a FoldedModel, MeshModel or FoldMesh."""
+    """A :class:`BrepInput` or :class:`MeshInput` of a model (any
+    :class:`~nurbsfold.sheet.protocol.SheetModel`: its B-rep faces when it is exact, its mesh when
+    it is faceted) or of a FoldMesh."""
     from ..meshes.fold_mesh import FoldMesh
-    from ..meshes.model import MeshModel
-    from ..sheet.model import FoldedModel
+    from ..sheet.protocol import SheetModel
 
-    if isinstance(obj, FoldedModel):
-        return BrepInput(obj.faces(), [p.name or f"panel {k + 1}" for k, p in enumerate(obj.panels)], "model",
-                         declared=[p.patch.kind for p in obj.panels], model=obj)
-    if isinstance(obj, MeshModel):
+    if isinstance(obj, SheetModel) and obj.exact:
+        return BrepInput(obj.faces(), obj.panel_names, "model", declared=obj.panel_kinds, model=obj)
+    if isinstance(obj, SheetModel):
         declared = [obj.panel_kinds[k] for k in obj.face_panel]
         return MeshInput(obj.mesh, "mesh model", crease_lines=list(obj.creases), crease_names=list(obj.crease_names),
                          declared=declared)

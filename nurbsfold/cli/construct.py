@@ -56,7 +56,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """``nurbsfold construct``: one constructive step on a STEP face, all outputs."""
-    from ..export.bundle import write_outputs
+    from ..export.bundle import STEPS, write_outputs
     from ..sheet.io import read_patches
     from ..methods.constructive.construction import Cone, Cylinder
     from ..methods.constructive.sheet_step import construct_on_sheet
@@ -82,7 +82,7 @@ def run(args) -> int:
     t_read = time.perf_counter() - t0
     step = construct_on_sheet(patches, generator, face=args.face, choose=args.choose, name=name, **inputs)
     t_build = time.perf_counter() - t0 - t_read
-    progress = Progress(9, args.quiet)
+    progress = Progress(STEPS, args.quiet)
     info = step.as_dict()
     report = write_outputs(
         step.model, args.output, name, thickness=args.thickness, method="b (constructive)",

@@ -42,7 +42,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """``nurbsfold isometry``: method (a) on an OBJ mesh, all outputs."""
-    from ..export.mesh_outputs import MESH_STEPS, write_mesh_outputs
+    from ..export.bundle import STEPS, write_outputs
     from ..methods.isometry.on_mesh import DEFAULT_CREASE_ANGLE, isometry_on_mesh, read_meshes
 
     name = output_name(args)
@@ -55,8 +55,8 @@ def run(args) -> int:
                               name=name, progress=SolveProgress(args.quiet))
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
-    progress = Progress(MESH_STEPS, args.quiet)
-    report = write_mesh_outputs(
+    progress = Progress(STEPS, args.quiet)
+    report = write_outputs(
         result.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
         parameters={"input": str(args.input), "flat": args.flat, "anchors": anchors, "solver": args.solver,
                     "crease_angle_deg": crease_angle},

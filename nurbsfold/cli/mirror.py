@@ -30,7 +30,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..export.bundle import write_outputs
+    from ..export.bundle import STEPS, write_outputs
     from ..sheet.io import read_sheet
     from ..methods.mirror.reflection import mirror_fold
 
@@ -40,7 +40,7 @@ def run(args) -> int:
     t_read = time.perf_counter() - t0
     model = mirror_fold(sheet, planes, name=Path(args.input).stem)
     t_fold = time.perf_counter() - t0 - t_read
-    progress = Progress(9, args.quiet)
+    progress = Progress(STEPS, args.quiet)
     report = write_outputs(
         model, args.output, Path(args.input).stem, thickness=args.thickness, fuse=args.fuse,
         method="c (mirror)",

@@ -13,7 +13,7 @@ def _run_a(args) -> int:
     from ..designs.tripod import TripodParameters
     from ..designs.tripod_isometry import (DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod,
                                            solve_report)
-    from ..export.mesh_outputs import MESH_STEPS, write_mesh_outputs
+    from ..export.bundle import STEPS, write_outputs
     from ..methods.isometry.strip_fit import fit_strips
 
     if args.fuse:
@@ -29,8 +29,8 @@ def _run_a(args) -> int:
     t0 = time.perf_counter()
     fit = fit_strips(tri.mesh_model)
     name = f"tripod-a-{variant}"
-    progress = Progress(MESH_STEPS, args.quiet)
-    report = write_mesh_outputs(
+    progress = Progress(STEPS, args.quiet)
+    report = write_outputs(
         tri.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
         parameters={"variant": variant, **params.as_dict(), "resolution": args.resolution,
                     "guess_mm": args.guess, "solver": args.solver},
@@ -81,7 +81,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..export.bundle import write_outputs
+    from ..export.bundle import STEPS, write_outputs
 
     if args.method == "a":
         return _run_a(args)
@@ -104,7 +104,7 @@ def run(args) -> int:
         tripod = build_mirror_tripod(variant, params)
         solved, method = {}, "c (mirror reflection)"
     name = f"tripod-{args.method}-{variant}"
-    progress = Progress(9, args.quiet)
+    progress = Progress(STEPS, args.quiet)
     parameters = {"variant": variant, **params.as_dict(), **solved}
     report = write_outputs(tripod.model, args.output, name, thickness=args.thickness, fuse=args.fuse,
                            method=method, parameters=parameters,

@@ -1,5 +1,10 @@
 """All outputs of one model in one go: STEP solid and surface, DXF, SVG, FOLD, PNG and a JSON
-report, staged and moved into the output folder only when every file was written."""
+report, staged and moved into the output folder only when every file was written.
+
+One pipeline for every model: :func:`write_outputs` asks the model only what the model protocol
+(:class:`~nurbsfold.sheet.protocol.SheetModel`) defines, so a smooth
+:class:`~nurbsfold.sheet.model.FoldedModel` (methods (b), (c)) and a mesh
+:class:`~nurbsfold.meshes.model.MeshModel` (method (a)) go through the same writers."""
 
 from __future__ import annotations
 
@@ -16,22 +21,16 @@ from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
 from .preview import write_preview
+from ..sheet.solid import check_thickness
 from .step import write_step_solid, write_step_surface
 from .svg import write_svg
 
 #: The suffixes written for a model called ``name``: ``name.step``, ``name-surface.step``, ...
 OUTPUTS = (".step", "-surface.step", ".dxf", ".svg", ".fold", ".png", ".json")
-_REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model",
+#: How many steps :func:`write_outputs` reports to its ``progress`` callback.
+STEPS = 9
+_REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model", "mesh",
                 "timings_s", "files"}
-
-
-def preview_data(model, samples: int = 33):
-    panels = [panel.grid(samples, 5)[2] for panel in model.panels]
-    creases = []
-    for crease in model.creases:
-        u = np.linspace(*crease.domain, 4 * samples)
-        creases.append((crease.points3d(u), "VALLEY" if crease.assignment == "V" else "MOUNTAIN"))
-    return panels, creases
 
 
 def report_header(name: str, method: str, parameters: dict | None) -> dict:
@@ -59,12 +58,17 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
                   progress=None, extra_report: dict | None = None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
-    ``progress(step_name)`` is called before each step (the CLI prints it).  ``extra_report`` is
-    merged into the report's top level (e.g. a construction's figures); its keys must not be
-    the report's own (:class:`InputError`).  Files appear in
-    ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
-    DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with
-    fixed metadata); the STEP files differ only in their time stamps.
+    ``model`` is any :class:`~nurbsfold.sheet.protocol.SheetModel`: a
+    :class:`~nurbsfold.sheet.model.FoldedModel` or a :class:`~nurbsfold.meshes.model.MeshModel`
+    (which needs its planar twin, ``mesh.vertices2d``, and takes no ``fuse``).  The files are
+    ``name`` + each suffix of :data:`OUTPUTS`; ``thickness`` (mm, non-zero; negative: on the
+    sheet's other side) is the STEP solid's.  ``progress(step_name)`` is called before each of
+    the :data:`STEPS` steps (the CLI prints it); ``timings`` (seconds) is extended by them.
+    ``extra_report`` is merged into the report's top level (e.g. a construction's figures or
+    solver histories); its keys must not be the report's own (:class:`InputError`).  Files appear
+    in ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
+    DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with fixed
+    metadata); the STEP files differ only in their time stamps.
 
     Examples
     --------
@@ -81,7 +85,20 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     ['wall-surface.step', 'wall.dxf', 'wall.fold', 'wall.json', 'wall.png', 'wall.step', 'wall.svg']
     >>> report["model"]["creases"], report["solid"]["solids"], report["metrics"]["isometry"] < 1e-10
     (1, 2, True)
+
+    The tripod of method (a), a mesh model, through the same writers:
+
+    >>> from nurbsfold import build_isometry_tripod
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_outputs(mm, out, "tripod-a-plane", method="a")
+    ...     files = sorted(os.listdir(out))
+    >>> files
+    ['tripod-a-plane-surface.step', 'tripod-a-plane.dxf', 'tripod-a-plane.fold', 'tripod-a-plane.json', 'tripod-a-plane.png', 'tripod-a-plane.step', 'tripod-a-plane.svg']
+    >>> report["mesh"]["creases"], report["solid"]["construction"], report["metrics"]["isometry"] < 1e-10
+    (9, 'per-face prisms', True)
     """
+    check_thickness(thickness)
     extra = dict(extra_report or {})
     clash = sorted(set(extra) & _REPORT_KEYS)
     if clash:
@@ -97,14 +114,17 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
         step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
         step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
-        step("png", lambda: write_preview(stage / f"{name}.png", pattern, *preview_data(model),
-                                          title=f"{name} ({method})" if method else name))
+
+        def png():
+            picture = model.preview()
+            write_preview(stage / f"{name}.png", pattern, picture.panels, picture.creases,
+                          title=f"{name} ({method})" if method else name, facets=picture.facets)
+
+        step("png", png)
         metrics = step("metrics", model.metrics)
         report["metrics"] = metrics.as_dict()
         report["solid"] = solid_report(solid, thickness)
-        report["model"] = {"panels": len(model.panels), "creases": len(model.creases),
-                           "seams": len(model.seams), "size_mm": model.size,
-                           "patch_kinds": sorted({p.kind for p in model.patches})}
+        report.update(model.summary())
         report["timings_s"] = timings
         report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
         report.update(extra)

@@ -289,21 +289,6 @@ def _unit_rows(v):
     return v / n[:, None], n
 
 
-def newell_vectors(points: np.ndarray, polygons) -> np.ndarray:
-    """Newell vectors of planar polygons (vertex index sequences into 3D or 2D ``points``),
-    ``(P, 3)``: the right-hand normal times twice the area, robust to straight corners."""
-    p = np.asarray(points, float)
-    p = p if p.shape[1] == 3 else np.c_[p, np.zeros(len(p))]
-    out = np.zeros((len(polygons), 3))
-    sizes = np.array([len(q) for q in polygons])
-    for k in np.unique(sizes):
-        sel = np.flatnonzero(sizes == k)
-        rel = p[np.array([polygons[i] for i in sel])]
-        rel = rel - rel[:, :1]
-        out[sel] = np.cross(rel, np.roll(rel, -1, axis=1)).sum(axis=1)
-    return out
-
-
 def nested_dissection(A, pos: np.ndarray, leaf: int = 64) -> np.ndarray:
     """Geometric nested dissection of the symmetric pattern of ``A`` (a fill-reducing order for
     the factorisation): split the unknowns at the median of their points' widest axis, the

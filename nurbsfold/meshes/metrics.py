@@ -21,9 +21,11 @@ Every figure is relative to the mesh size (the 3D bounding-box diagonal) unless 
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+
+from ..sheet.metrics import Metrics
 
 _PLEAT_ANGLE = 1e-3       # rad: facet folds smaller than this count as flat
 
@@ -40,50 +42,6 @@ class CreaseReport:
     planarity: float             # max distance to the best-fit plane / size
     length_mismatch: float       # |L3D - L2D| / L3D
     assignment: str
-
-
-@dataclass
-class MeshMetrics:
-    """Measured accuracy of a mesh model (see the module docstring for each figure).
-
-    ``isometry``, ``planarity`` and ``straightness`` are relative to the mesh size,
-    ``angle_defect`` is in radians, ``facet_fold_deg`` in degrees; ``creases`` holds a
-    :class:`CreaseReport` per crease (fold angle range, planarity, length mismatch, M/V).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, ruling_mesh
-    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
-    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
-    >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
-    >>> m = ruling_mesh(wall, rulings=8).metrics()
-    >>> m.vertices, m.faces, m.pleats, m.planarity < 1e-12, m.angle_defect < 1e-12
-    (27, 16, 0, True, True)
-    >>> c = m.creases[0]
-    >>> c.name, c.assignment, np.round(c.fold_angle_deg, 3).tolist()
-    ('crease 1 on patch 0', 'M', [-102.058, -71.358])
-    >>> m.worst == max(m.isometry, m.planarity, m.straightness), sorted(m.as_dict())[:3]
-    (True, ['angle_defect', 'creases', 'faces'])
-    """
-
-    isometry: float = 0.0
-    planarity: float = 0.0
-    angle_defect: float = 0.0
-    straightness: float = 0.0
-    facet_fold_deg: float = 0.0
-    pleats: int = 0
-    vertices: int = 0
-    faces: int = 0
-    creases: list = field(default_factory=list)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-    @property
-    def worst(self) -> float:
-        """The largest of the relative length errors (isometry, planarity, straightness)."""
-        return max(self.isometry, self.planarity, self.straightness)
 
 
 def fold_angles(mesh) -> np.ndarray:
@@ -191,8 +149,8 @@ def _pleats(mm, angles: np.ndarray, crease: np.ndarray) -> int:
     return int(np.sum((sign != 0) & (voters >= 2) & (2 * opposite > voters)))
 
 
-def measure(mm) -> MeshMetrics:
-    """The :class:`MeshMetrics` of a :class:`~nurbsfold.meshes.model.MeshModel`.
+def measure(mm) -> Metrics:
+    """The :class:`~nurbsfold.sheet.metrics.Metrics` (its mesh figures) of a :class:`~nurbsfold.meshes.model.MeshModel`.
 
     The same as ``mm.metrics()``.
 
@@ -207,7 +165,7 @@ def measure(mm) -> MeshMetrics:
     m = mm.mesh
     size = m.size
     e = m.bracing_edges
-    out = MeshMetrics(vertices=m.n_vertices, faces=len(m.faces))
+    out = Metrics(vertices=m.n_vertices, faces=len(m.faces))
     if m.vertices2d is not None:
         out.isometry = float(np.abs(edge_lengths(m.vertices3d, e) - edge_lengths(m.vertices2d, e)).max() / size)
     out.planarity = float(quad_planarity(m.vertices3d, m.quads).max(initial=0.0) / size)

@@ -23,6 +23,8 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -81,6 +83,9 @@ class MeshModel:
     crease_names: list
     history: dict = field(default_factory=dict)
 
+    #: Planar facets, not exact surfaces (see :class:`~nurbsfold.sheet.protocol.SheetModel`).
+    exact: ClassVar[bool] = False
+
     def with_mesh(self, mesh: FoldMesh, **changes) -> "MeshModel":
         """The same labels on new coordinates (same faces)."""
         if len(mesh.faces) != len(self.mesh.faces) or mesh.n_vertices != self.mesh.n_vertices:
@@ -106,11 +111,102 @@ class MeshModel:
         faces = np.flatnonzero(np.isin(self.face_panel, ids))
         return np.unique(np.concatenate([self.mesh.faces[f] for f in faces]))
 
+    # --------------------------------------------- the model protocol (nurbsfold.sheet.protocol)
+    @property
+    def size(self) -> float:
+        """Diagonal of the bounding box of the folded mesh, mm."""
+        return self.mesh.size
+
     def metrics(self):
-        """Measured accuracy of the mesh (:class:`nurbsfold.meshes.metrics.MeshMetrics`)."""
+        """Measured accuracy of the mesh (a :class:`~nurbsfold.sheet.metrics.Metrics` with the
+        mesh figures, :func:`nurbsfold.meshes.metrics.measure`)."""
         from .metrics import measure
 
         return measure(self)
+
+    @cached_property
+    def edge_labels(self):
+        """Every edge with its role in the pattern (:func:`nurbsfold.meshes.pattern.mesh_edges`)."""
+        from .pattern import mesh_edges
+
+        return mesh_edges(self)
+
+    @cached_property
+    def polygons(self) -> list:
+        """The faces as planar polygons (:func:`nurbsfold.meshes.brep.mesh_polygons`)."""
+        from .brep import mesh_polygons
+
+        return mesh_polygons(self.mesh)
+
+    @cached_property
+    def _faces(self) -> list:
+        from .brep import mesh_faces
+
+        return mesh_faces(self, self.polygons)
+
+    def faces(self) -> list:
+        """One planar OCCT face per polygon (:attr:`polygons`), normals along the vertex order."""
+        return list(self._faces)
+
+    def shell(self):
+        """The folded mesh as one sewn shell of planar faces (:func:`nurbsfold.meshes.brep.mesh_shell`)."""
+        from .brep import mesh_shell
+
+        return mesh_shell(self, self._faces)
+
+    def solid(self, thickness: float, *, fuse: bool = False):
+        """Every polygon extruded by ``thickness`` into a prism (:func:`nurbsfold.meshes.brep.mesh_solid`).
+
+        Raises
+        ------
+        InputError
+            If ``fuse`` is asked for (a mesh model's solid is its per-face prisms) or the
+            thickness is not a non-zero number.
+        """
+        from .brep import mesh_solid
+
+        if fuse:
+            raise InputError("fuse applies to smooth models (a mesh model's solid is one prism per face)")
+        return mesh_solid(self, thickness, self._faces, self.polygons)
+
+    def flat_pattern(self):
+        """The flat pattern from ``vertices2d`` (:func:`nurbsfold.meshes.pattern.mesh_pattern`)."""
+        from .pattern import mesh_pattern
+
+        return mesh_pattern(self, self.edge_labels)
+
+    def fold_data(self):
+        """The mesh as it is, every edge with its assignment and fold angle
+        (:func:`nurbsfold.meshes.pattern.mesh_fold_data`)."""
+        from .pattern import mesh_fold_data
+
+        return mesh_fold_data(self, self.edge_labels)
+
+    def preview(self):
+        """The creases as polylines and the facets (:class:`~nurbsfold.sheet.protocol.Preview`)."""
+        from ..sheet.protocol import Preview
+        from .pattern import crease_runs
+
+        v3 = self.mesh.vertices3d
+        return Preview([], [(v3[line], layer) for _, layer, line in crease_runs(self, self.edge_labels)],
+                       facets=[v3[p] for p in self.polygons])
+
+    def summary(self) -> dict:
+        """The report's ``mesh`` entry: counts of vertices, faces, edges by role, polygons, panels,
+        creases; size and areas."""
+        from .brep import polygon_areas
+        from .pattern import boundary_loops
+
+        m, asg, polygons = self.mesh, self.edge_labels.assignment, self.polygons
+        return {"mesh": {
+            "vertices": m.n_vertices, "faces": len(m.faces), "triangles": len(m.triangles),
+            "quads": len(m.quads), "edges": len(m.edges), "boundary_edges": int(np.sum(asg == "B")),
+            "mountain_edges": int(np.sum(asg == "M")), "valley_edges": int(np.sum(asg == "V")),
+            "facet_edges": int(np.sum(asg == "F")), "boundary_loops": len(boundary_loops(m)),
+            "polygons": len(polygons), "split_quads": len(polygons) - len(m.faces),
+            "panels": len(self.panel_names), "creases": len(self.creases), "size_mm": m.size,
+            "area_mm2": float(polygon_areas(m.vertices3d, polygons).sum()),
+            "area_2d_mm2": float(polygon_areas(m.vertices2d, polygons).sum())}}
 
     def __repr__(self) -> str:
         return (f"<MeshModel {self.name!r}: {self.mesh.n_vertices} vertices, {len(self.mesh.faces)} faces, "

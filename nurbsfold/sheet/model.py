@@ -13,11 +13,13 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .crease import Crease
+from .metrics import Metrics
 from ..geometry.fitting import fit_curve
 from ..geometry.strain import interior_samples, ruled_strain
 from ..errors import GeometryError, InputError
@@ -59,55 +61,6 @@ def edge_coordinates(panel: Panel, end: str, t: np.ndarray):
     return u0 + t * (u1 - u0), np.full(len(t), 0.0 if end == "lower" else 1.0)
 
 
-@dataclass
-class Metrics:
-    """Measured accuracy of a model; lengths relative to the model size, angles in radians.
-
-    ``isometry`` is the largest strain between every folded panel and its flat image (first
-    fundamental forms, :func:`nurbsfold.geometry.strain.ruled_strain`, evaluated on the patch moved near
-    the origin to keep the gauge's rounding down, together with how far the panel's 3D motion and
-    2D placement are from rigid); ``crease_gap`` the largest 2D
-    distance between the images of a crease seen from its two panels; ``crease_length`` the largest
-    relative 2D/3D length mismatch of a crease; ``developability`` the largest |K|·L² over the
-    B-rep faces, from OCCT's surface evaluation; ``g1`` the largest angle between the normals of
-    two patches along a smooth seam; ``seam_gap`` the largest 2D gap along a seam.
-
-    ``creases`` lists, per crease, its name, assignment, 3D and 2D lengths, planarity, ruling
-    angle across it and fold angle range (degrees).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
-    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
-    >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
-    >>> m = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])]).metrics()   # uses OCCT for K
-    >>> m.worst() < 1e-10, m.isometry < 1e-10, m.developability < 1e-10
-    (True, True, True)
-    >>> crease = m.creases[0]
-    >>> crease["assignment"], np.round(crease["fold_angle_deg"], 3).tolist()
-    ('M', [-109.471, -70.529])
-    >>> sorted(m.as_dict())[:3]
-    ['crease_gap', 'crease_length', 'creases']
-    """
-
-    isometry: float = 0.0
-    crease_gap: float = 0.0
-    crease_length: float = 0.0
-    developability: float = 0.0
-    g1: float = 0.0
-    seam_gap: float = 0.0
-    creases: list = field(default_factory=list)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-    def worst(self) -> float:
-        """The largest of the unitless error figures (a one-number summary)."""
-        return max(self.isometry, self.crease_gap, self.crease_length, self.developability,
-                   self.g1, self.seam_gap)
-
-
 class FoldedModel:
     """Panels, creases and seams of one folded sheet.
 
@@ -134,6 +87,9 @@ class FoldedModel:
     >>> layers.count("OUTLINE")            # two long edges per panel, the two free end rulings
     6
     """
+
+    #: B-spline panels, exact to rounding (see :class:`~nurbsfold.sheet.protocol.SheetModel`).
+    exact: ClassVar[bool] = True
 
     def __init__(self, panels: list[Panel], creases: list[Crease] = (), seams: list[Seam] = (),
                  *, name: str = "model", tolerance: Tolerance = DEFAULT):
@@ -212,6 +168,16 @@ class FoldedModel:
         return out
 
     @property
+    def panel_names(self) -> list[str]:
+        """The name of every panel (``panel k``, counted from 1, where a panel has none)."""
+        return [p.name or f"panel {k + 1}" for k, p in enumerate(self.panels)]
+
+    @property
+    def panel_kinds(self) -> list[str]:
+        """The kind of every panel's patch (``plane``, ``cylinder``, ``cone``, ``tangent``, ``general``)."""
+        return [p.patch.kind for p in self.panels]
+
+    @property
     def size(self) -> float:
         """Diagonal of the bounding box of the folded model."""
         pts = np.concatenate([p.grid(33)[2].reshape(-1, 3) for p in self.panels])
@@ -234,7 +200,7 @@ class FoldedModel:
         from .. import _occ
 
         size = self.size
-        m = Metrics()
+        m = Metrics.smooth()
         for panel in self.panels:
             u, du = interior_samples(panel.patch.p.breakpoints, samples)
             s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
@@ -336,6 +302,38 @@ class FoldedModel:
         from .. import _occ
 
         return [(self.panels[i].name, self.panels[j].name) for i, j in _occ.self_intersections(self.faces())]
+
+    # ------------------------------------------------------------- the rest of the protocol
+    def solid(self, thickness: float, *, fuse: bool = False):
+        """Every panel thickened by ``thickness`` mm into a valid solid, as one compound, or fused
+        into one solid with ``fuse=True`` (:func:`nurbsfold.sheet.solid.sheet_solid`)."""
+        from .solid import sheet_solid
+
+        return sheet_solid(self, thickness, fuse=fuse)
+
+    def fold_data(self, *, rulings_per_panel: int | None = None):
+        """The panels cut along their rulings into planar faces, the creases' edges with their
+        assignment and fold angle (:func:`nurbsfold.sheet.tessellation.fold_data`)."""
+        from .tessellation import fold_data
+
+        return fold_data(self, rulings_per_panel=rulings_per_panel)
+
+    def preview(self, samples: int = 33):
+        """Every panel as a grid of points and every crease as a polyline
+        (:class:`~nurbsfold.sheet.protocol.Preview`)."""
+        from .protocol import Preview
+
+        panels = [panel.grid(samples, 5)[2] for panel in self.panels]
+        creases = []
+        for crease in self.creases:
+            u = np.linspace(*crease.domain, 4 * samples)
+            creases.append((crease.points3d(u), "VALLEY" if crease.assignment == "V" else "MOUNTAIN"))
+        return Preview(panels, creases)
+
+    def summary(self) -> dict:
+        """The report's ``model`` entry: counts of panels, creases, seams; size; patch kinds."""
+        return {"model": {"panels": len(self.panels), "creases": len(self.creases), "seams": len(self.seams),
+                          "size_mm": self.size, "patch_kinds": sorted({p.kind for p in self.patches})}}
 
     def __repr__(self) -> str:
         return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"

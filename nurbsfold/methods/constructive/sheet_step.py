@@ -24,6 +24,7 @@ import numpy as np
 from ...errors import InputError
 from ...sheet.model import FoldedModel
 from ...sheet.panel import Panel
+from ...sheet.protocol import SheetModel
 from .construction import Cone, Construction, Cylinder, construct
 
 #: A 3D crease point this far from the surface (relative to the patch size) is refused.
@@ -220,7 +221,11 @@ def construct_on_sheet(sheet, generator, *, face: int | None = None, through=Non
     GeometryError
         When the construction has no valid answer (see :func:`~.constructive.construct`).
     """
-    items = sheet.panels if isinstance(sheet, FoldedModel) else list(sheet)
+    model = isinstance(sheet, SheetModel)
+    if model and not sheet.exact:
+        raise InputError(f"construct: {sheet.name!r} is a mesh; method (b) needs the exact panels of a "
+                         "smooth model (a FoldedModel) or developable patches")
+    items = sheet.panels if model else list(sheet)
     if not items:
         raise InputError("construct: the sheet has no faces")
     if face is None:
@@ -231,7 +236,7 @@ def construct_on_sheet(sheet, generator, *, face: int | None = None, through=Non
     if isinstance(face, bool) or int(face) != face or not 1 <= face <= len(items):
         raise InputError(f"face {face!r}: the sheet has {len(items)} face(s), counted from 1")
     chosen = items[int(face) - 1]
-    if isinstance(sheet, FoldedModel):
+    if model:
         panel, tolerance = chosen, sheet.tolerance
         name = name or sheet.name
     else:

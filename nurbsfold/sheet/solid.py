@@ -1,4 +1,5 @@
-"""A panel thickened into a solid, built from its own geometry rather than by OCCT's offset.
+"""The sheet thickened into solids: each panel built from its own geometry rather than by OCCT's
+offset, and the rule for the thickness.
 
 OCCT's ``BRepOffset_MakeOffset`` cannot offset a face with a singular edge (a cone reaching its
 apex) and has crashed on whole creased shells.  A developable panel has a simple offset: its normal
@@ -11,14 +12,47 @@ to a point: the cone apex, the tip of a leg).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import _occ
 from ..geometry.fitting import fit_curve
-from ..errors import ExportError
+from ..errors import ExportError, InputError
 from ..geometry.nurbs import NurbsCurve, common_basis
 
 _FIT = 1e-9
+
+
+@dataclass
+class SheetSolid:
+    """The thickened sheet: ``shape`` to write, how it was made, and its volume."""
+
+    shape: object
+    how: str          # "one solid" (the panel solids fused), "per-panel solids", "per-face prisms"
+    volume: float
+    solids: int
+    checked: bool = False      # every part passed BRepCheck as it was built (no need to check again)
+
+
+def check_thickness(thickness) -> None:
+    """Raise :class:`InputError` unless ``thickness`` is a non-zero number of mm (not NaN): the
+    one rule for a sheet's thickness (negative: the solid lies on the sheet's other side)."""
+    if not (isinstance(thickness, (int, float)) and thickness == thickness) or thickness == 0:
+        raise InputError(f"thickness: must be a non-zero number of mm, got {thickness!r}")
+
+
+def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
+    """Thicken ``model``'s sheet into valid solids, one per panel (:func:`panel_solid`), written
+    as one compound; with ``fuse=True`` they are fused into one solid where OCCT's boolean manages
+    it (which takes minutes on a model like the tripod: 18 panels, 300 s here)."""
+    check_thickness(thickness)
+    parts = [panel_solid(panel, thickness) for panel in model.panels]
+    fused = _occ.fuse(parts) if fuse else None
+    if fused is not None:
+        return SheetSolid(fused, "one solid", _occ.volume(fused), 1)
+    compound = _occ.compound(parts)
+    return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts))
 
 
 def _ruled_face(a: NurbsCurve, b: NurbsCurve):
