@@ -118,7 +118,7 @@ def gallery_model(name: str):
     InputError
         On an unknown name or without the examples folder.
     """
-    folder = Path(__file__).resolve().parents[1] / "examples"
+    folder = Path(__file__).resolve().parents[2] / "examples"
     if name not in GALLERY:
         raise InputError(f"--example {name!r}: expected one of {', '.join(GALLERY)}")
     if not (folder / f"{name}.py").is_file():
