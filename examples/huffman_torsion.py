@@ -35,11 +35,11 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbsfold.mesh import FoldMesh, write_obj
-from nurbsfold.mesh_metrics import fold_angles
-from nurbsfold.mesh_model import MeshModel
-from nurbsfold.methods.goals import Anchor, EqualLength, Planarize, Rod
-from nurbsfold.methods.isometry import flatten, solve
+from nurbsfold.meshes.fold_mesh import FoldMesh, write_obj
+from nurbsfold.meshes.metrics import fold_angles
+from nurbsfold.meshes.model import MeshModel
+from nurbsfold.methods.isometry.goals import Anchor, EqualLength, Planarize, Rod
+from nurbsfold.methods.isometry.enforcement import flatten, solve
 
 RADIUS = 80.0          # mm, the helix's radius
 PITCH = 48.0           # mm of rise per radian of turn (torsion / curvature = PITCH / RADIUS)
@@ -165,17 +165,17 @@ def side_shape(mm: MeshModel, panel: int) -> tuple[float, float]:
 
 def write(mm: MeshModel, out_dir, name: str) -> list[Path]:
     """All the mesh outputs (STEP, DXF, SVG, FOLD, PNG, JSON) or, without
-    :mod:`nurbsfold.export.mesh_outputs`, the folded mesh and its planar twin as OBJ."""
+    :func:`nurbsfold.export.bundle.write_outputs`, the folded mesh and its planar twin as OBJ."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     try:
-        from nurbsfold.export.mesh_outputs import write_mesh_outputs
+        from nurbsfold.export.bundle import write_outputs
     except ImportError:
         paths = [out / f"{name}.obj", out / f"{name}-flat.obj"]
         write_obj(paths[0], mm.mesh.vertices3d, mm.mesh.faces, comment=f"{name}: folded mesh (method a)")
         write_obj(paths[1], mm.mesh.vertices2d, mm.mesh.faces, comment=f"{name}: planar twin (method a)")
         return paths
-    report = write_mesh_outputs(mm, out, name, method="a", parameters=PARAMETERS)
+    report = write_outputs(mm, out, name, method="a", parameters=PARAMETERS)
     return [out / f for f in report["files"]]
 
 

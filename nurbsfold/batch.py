@@ -4,7 +4,7 @@ of results.
 :func:`run` checks the whole table first (:mod:`nurbsfold.batch_table`), then sends one task per
 row to the cluster's workers — a :class:`distributed.LocalCluster` of worker processes by default,
 or any Dask cluster's client — where each row is built and exported exactly as ``nurbsfold
-tripod`` does it (:func:`nurbsfold.designs.variant.build_variant`) into ``OUT/<name>/``.  Workers
+tripod`` does it (:func:`nurbsfold.export.variant.build_variant`) into ``OUT/<name>/``.  Workers
 are long-lived processes, so after their first variant a variant costs its build and export only.
 
 A row the design refuses, or whose build fails, gets that error as its ``status``; the others go
@@ -40,15 +40,18 @@ import logging
 import os
 import socket
 import time
+from dataclasses import fields
 from pathlib import Path
 
 from .batch_table import OPTION_COLUMNS, Row, parameter_columns, table_rows
 from .errors import InputError, NurbsfoldError
 
-#: The results table's first columns (then the parameters, figures, times and files).
+#: The status of a variant that was built (otherwise its one-line error).
 STATUS_OK = "ok"
 MARKER = ".nurbsfold-batch.json"
 RESULTS = ("results.csv", "results.parquet")
+_TAIL = ("flat_width_mm", "flat_height_mm", "size_mm", "build_s", "export_s", "wall_s", "files", "worker",
+         "hash", "resumed")
 
 
 def _one_line(text: str) -> str:
@@ -68,7 +71,7 @@ def _figures(report: dict) -> dict:
 def build_row(row: Row, out: str, outputs: tuple) -> dict:
     """Build and export one row into ``out/<name>/`` (on a worker); return its results row.
     Never raises for the variant's own errors: they become the row's ``status``."""
-    from .designs.variant import build_variant
+    from .export.variant import build_variant
     from .export.bundle import write_report
 
     t0 = time.perf_counter()
@@ -129,17 +132,21 @@ def results_frame(results: list[dict]):
     parameters, the options), then the figures, times and files."""
     import pandas as pd
 
+    from .sheet.metrics import Metrics
+
     frame = pd.DataFrame(results)
     if frame.empty:
         return frame
-    order = ["name", "status", "design", "method", "variant", *parameter_columns(), *OPTION_COLUMNS]
-    first = list(dict.fromkeys(c for c in order if c in frame.columns))
-    return frame[first + [c for c in frame.columns if c not in first]]
+    head = ["name", "status", "design", "method", "variant", *parameter_columns(), *OPTION_COLUMNS]
+    figures = [f.name for f in fields(Metrics)]
+    order = list(dict.fromkeys(head + figures + sorted(frame.columns) + list(_TAIL)))
+    middle = [c for c in order if c in frame.columns and c not in _TAIL]
+    return frame[middle + [c for c in _TAIL if c in frame.columns]]
 
 
 def write_results(frame, out: Path) -> None:
     """``out/results.csv`` and ``out/results.parquet``, each written atomically."""
-    from .export._atomic import atomic_write
+    from .atomic import atomic_write
 
     with atomic_write(out / RESULTS[0]) as fh:
         frame.to_csv(fh, index=False)
@@ -151,7 +158,7 @@ def _warm_up() -> int:
     """Import what a variant needs, once per worker process."""
     import nurbsfold.designs.tripod  # noqa: F401
     import nurbsfold.designs.tripod_mirror  # noqa: F401
-    import nurbsfold.export.bundle  # noqa: F401
+    import nurbsfold.export.variant  # noqa: F401
     return os.getpid()
 
 
@@ -164,10 +171,11 @@ def _client(client, workers: int | None, scheduler: str | None):
 
     if scheduler:
         try:
-            with Client(scheduler, timeout="20s") as remote:
-                yield remote
-        except (OSError, TimeoutError) as exc:
+            remote = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"--scheduler {scheduler!r}: cannot connect ({_one_line(exc)})") from None
+        with remote:
+            yield remote
         return
     n = workers or os.cpu_count() or 1
     with _sigint_ignored():         # inherited by the worker processes: Ctrl-C is for this one

@@ -40,7 +40,7 @@ import re
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from .designs.variant import DEFAULT_VARIANT, DESIGNS, METHODS, SOLVERS, VARIANTS, Variant, parameters_class
+from .export.variant import DEFAULT_VARIANT, DESIGNS, METHODS, SOLVERS, VARIANTS, Variant, parameters_class
 from .errors import InputError
 
 #: Columns that are not design parameters.
@@ -84,7 +84,10 @@ class Row:
         out = {"name": self.name, "design": v.design, "method": v.method, "variant": v.variant_name,
                **self.parameters(), "thickness": v.thickness}
         if v.method == "a":
-            out.update(resolution=v.resolution, guess=v.guess, solver=v.solver)
+            from .designs.tripod_isometry import DEFAULT_GUESS, DEFAULT_RESOLUTION
+
+            out.update(resolution=v.resolution or DEFAULT_RESOLUTION,
+                       guess=DEFAULT_GUESS if v.guess is None else v.guess, solver=v.solver)
         return out
 
     def key(self, outputs) -> str:

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = [
     ("b-basic", "b", "basic", {}),
     ("b-low", "b", "basic", {"height": 50}),
-    ("b-tall", "b", "basic", {"height": 70, "leg_angle": 25}),
+    ("a-plane", "a", "plane", {"resolution": 4}),               # method a: the mesh model's outputs
     ("b-plane", "b", "plane", {}),
     ("b-skew", "b", "plane", {"angle_1": 55, "angle_2": 65, "apex_shift": 5}),
     ("b-apex", "b", "basic", {"apex_height": 10, "tilt": 12}),
@@ -39,6 +39,12 @@ VARIANTS = [
 REFUSED = {"c-plane", "c-straight", "b-steep", "b-wide", "b-cut"}
 COMPARED = ("b-low", "b-skew", "c-reach")   # built again by `nurbsfold tripod` (and the refused)
 FIGURES = ("isometry", "crease_gap", "crease_length", "developability", "g1", "seam_gap")
+
+
+def _tripod_args(sets: dict) -> list[str]:
+    """The ``nurbsfold tripod`` arguments of a row's values."""
+    options = [f"--{k}={v}" for k, v in sets.items() if k == "resolution"]
+    return options + [a for k, v in sets.items() if k != "resolution" for a in ("--set", f"{k}={v}")]
 
 
 def _write_table(path: Path, variants) -> Path:
@@ -74,9 +80,8 @@ def run(client, tmp_path_factory):
 def _single(tmp: Path, name, method, variant, sets, capsys):
     """`nurbsfold tripod` for one row: (exit code, stderr, output folder)."""
     out = tmp / "single" / name
-    argv = ["tripod", "--method", method, "--variant", variant, "-o", str(out), "--outputs", OUTPUTS, "-q"]
-    for key, value in sets.items():
-        argv += ["--set", f"{key}={value}"]
+    argv = ["tripod", "--method", method, "--variant", variant, "-o", str(out), "--outputs", OUTPUTS, "-q",
+            *_tripod_args(sets)]
     capsys.readouterr()
     code = main(argv)
     return code, capsys.readouterr().err, out
@@ -96,7 +101,8 @@ def test_every_row_once_on_both_workers(run):
         for key, value in report["parameters"].items():
             if key in results.columns:
                 assert row[key] == value, (row["name"], key)
-        assert max(row[f] for f in FIGURES) < 1e-9
+        figures = ("isometry", "planarity") if row["method"] == "a" else FIGURES
+        assert max(row[f] for f in figures) < 1e-9, row["name"]
         assert row["flat_width_mm"] > 0 and row["build_s"] > 0 and row["export_s"] > 0
 
 
