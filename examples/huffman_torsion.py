@@ -199,7 +199,7 @@ def main(out_dir=".") -> dict:
     assert deviation < 3.0, (predicted, angles)            # ... as the crease's torsion predicts
     shapes = [side_shape(mm, k) for k in (0, 1)]
     assert all(miss > 5e-3 and spread > 30.0 for miss, spread in shapes), shapes   # neither cone nor cylinder
-    assert 0 < crease.fold_angle_deg[0] <= crease.fold_angle_deg[1] < 180, crease
+    assert 0 < crease.fold_angle_range_deg[0] <= crease.fold_angle_range_deg[1] < 180, crease
     assert m.pleats == 0, m.pleats
     guess_metrics = mm.with_mesh(guessed.with_vertices(vertices2d=mm.history["flatten"].mesh.vertices2d)).metrics()
     paths = write(mm, out_dir, "huffman-torsion")
@@ -208,7 +208,7 @@ def main(out_dir=".") -> dict:
           f"planarity {guess_metrics.planarity:.1e}; equalize: {eq.iterations} Newton steps, {seconds:.2f} s, "
           f"isometry {m.isometry:.1e}, planarity {m.planarity:.1e}")
     print(f"  crease: torsion {torsion.min():.5f}..{torsion.max():.5f} /mm (helix guess {tau:.5f}), "
-          f"planarity {crease.planarity:.4f} of the size, fold {crease.fold_angle_deg[0]:.1f}..{crease.fold_angle_deg[1]:.1f} deg")
+          f"planarity {crease.planarity:.4f} of the size, fold {crease.fold_angle_range_deg[0]:.1f}..{crease.fold_angle_range_deg[1]:.1f} deg")
     print(f"  rulings across the crease in the development: {angles.min():.1f}..{angles.max():.1f} deg "
           f"(180 = aligned), predicted from the crease's κ, τ and fold to {deviation:.2f} deg (median)")
     print(f"  sides: ruling lines miss a common point by >= {min(s[0] for s in shapes):.3f} of the size "

@@ -277,7 +277,7 @@ def face_info(face) -> dict:
     f = TopoDS.Face_s(_ts(face))
     adaptor = BRepAdaptor_Surface(f)
     kind = str(adaptor.GetType()).split("_")[-1].replace("Surface", "").lower()
-    kind = {"surfaceofrevolution": "revolution", "surfaceofextrusion": "extrusion",
+    kind = {"ofrevolution": "revolution", "ofextrusion": "extrusion",
             "offset": "offset", "othersurface": "other"}.get(kind, kind)
     out = {"type": kind, "degree_u": None, "degree_v": None, "poles_u": None, "poles_v": None,
            "uv_bounds": uv_bounds(f), "reversed": f.Orientation() == TopAbs_REVERSED}

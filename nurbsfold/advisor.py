@@ -39,6 +39,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ._words import count
 from .errors import InputError
 
 METHODS = ("a", "b", "c")
@@ -151,7 +152,10 @@ class Advice:
     def text(self) -> str:
         """A readable report."""
         d = self.description
-        lines = [f"{d.name} ({d.representation}; {len(d.creases)} crease{'' if len(d.creases) == 1 else 's'}"
+        pieces = sum(len(c.pieces) for c in d.creases)
+        chains = (f" in {count(len(d.creases), 'chain')} (creases that continue each other)"
+                  if pieces != len(d.creases) else "")
+        lines = [f"{d.name} ({d.representation}; {count(pieces, 'crease')}{chains}"
                  + (", patches form a cycle" if d.cycle else "")
                  + (", straight boundary" if d.straight_boundary else "")
                  + (", boundary in one plane" if d.planar_boundary else "") + ")",
@@ -168,7 +172,8 @@ class Advice:
             sides = ", ".join(f"{a}|{b}" for a, b in dict.fromkeys(c.sides))
             flat = "planar" if c.planar else "not planar" + (f" ({c.planarity:.1e})" if c.planarity else "")
             verdict = " ".join(f"({m}) {'yes' if vs[m].applies else 'no'}" for m in METHODS)
-            lines.append(f"    {c.name}: {'curved' if c.curved else 'straight'}, {flat}, {sides}: {verdict}")
+            of = f" (a chain of {count(len(c.pieces), 'crease')})" if len(c.pieces) > 1 else ""
+            lines.append(f"    {c.name}{of}: {'curved' if c.curved else 'straight'}, {flat}, {sides}: {verdict}")
         lines += [f"  note: {n}" for n in d.notes]
         return "\n".join(lines)
 

@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from ._words import count
 from .errors import InputError, NurbsfoldError
 
 
@@ -208,7 +209,7 @@ def _tripod_epilog() -> str:
 
 def _summary(report: dict, out_dir) -> None:
     m = report["metrics"]
-    print(f"{report['name']}: {report['model']['panels']} panels, {report['model']['creases']} creases; "
+    print(f"{report['name']}: {count(report['model']['panels'], 'panel')}, {count(report['model']['creases'], 'crease')}; "
           f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
           f"G1 {m['g1']:.1e} rad; solid {report['solid']['construction']}, "
           f"{report['solid']['volume_mm3']:.6g} mm3")

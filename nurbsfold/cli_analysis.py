@@ -45,7 +45,7 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--crease-angle", type=_degrees, metavar="DEG",
                    help="edges folding more than DEG degrees are creases (default: 0.057 for STEP, "
                         "20 for meshes; FOLD M/V assignments are used when present)")
-    p.add_argument("-q", "--quiet", action="store_true", help="do not print the report")
+    p.add_argument("-q", "--quiet", action="store_true", help="print only the one-line verdict (not the report)")
     p.set_defaults(func=cmd_analyze)
     return p
 
@@ -60,7 +60,9 @@ def cmd_analyze(args) -> int:
         if value is not None and Path(value).is_dir():
             raise InputError(f"{flag} {value}: is a folder; give a file path (or use -o DIR)")
     result = analyze(args.file, **changes)
-    if not args.quiet:
+    if args.quiet:
+        print(f"{result.name}: {result.verdict['summary']}")
+    else:
         sys.stdout.write(result.text())
     written = []
     if args.json:

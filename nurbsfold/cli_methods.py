@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 from .cli import _Progress, _SolveProgress, _number, _summary, _thickness
+from ._words import count
 from .errors import InputError
 
 _WORDS = {2: "two", 3: "three"}
@@ -61,8 +62,12 @@ CONSTRUCT = (
     "and write NAME.step (solid), NAME-surface.step, NAME.dxf, NAME.svg, NAME.fold, NAME.png and "
     "NAME.json: the trimmed face and the generated panel, joined by the crease (a file of several "
     "faces: --face K picks the input, the others are left out). A crease point is U,V (the face's "
-    "patch parameters: u along its curved direction, v in [0, 1] along its rulings) or X,Y,Z (a "
-    "point on the surface, within 1e-4 of its size). The tangent's component along the surface "
+    "patch parameters: u along its curved direction, over the range `nurbsfold analyze` prints, v "
+    "in [0, 1] along its rulings), FU,FV with --fractions (fractions of those ranges: 0.2,0.3 is a "
+    "fifth of the way along U and three tenths of the way up the ruling) or X,Y,Z (a point on the surface, within 1e-4 "
+    "of its size). A refused step names the face's U and V ranges and what would work: the apex "
+    "heights (or cylinder directions) that keep the crease inside the face, with an apex (or "
+    "direction) that builds, and where P2 may lie on its ruling. The tangent's component along the surface "
     "normal is dropped. The summary and the report give the construction's own residual, its "
     "isometry error: how far the crease misses the cone's (or cylinder's) condition in 3D against "
     "2D, relative to the face's size.")
@@ -94,6 +99,9 @@ def register(subparsers) -> None:
                    help="cylinder: length of its rulings in mm (default: the input's longest ruling)")
     c.add_argument("--through", action="append", required=True, metavar="P",
                    help=f"a point of the crease on the input, {_POINT} (twice: P1 and P2; once with --tangent)")
+    c.add_argument("--fractions", action="store_true",
+                   help="each --through is FU,FV: fractions in [0, 1] of the face's U range and of V along "
+                        "the ruling there (0.5,0.5 is the middle of the face), instead of U,V or X,Y,Z")
     c.add_argument("--tangent", metavar="TX,TY,TZ", help="the crease's direction at P1 (input 2)")
     c.add_argument("--face", type=_number(int, lambda v: v >= 1, "1 or more"), metavar="K",
                    help="the input face, counted from 1 (needed when the file has several)")
@@ -145,7 +153,9 @@ def cmd_construct(args) -> int:
         generator = Cone(_numbers(args.apex, "--apex"))
     else:
         generator = Cylinder(_numbers(args.direction, "--direction", names="DX,DY,DZ"), args.length)
-    points = [_numbers(p, f"--through #{i + 1}", (2, 3), _POINT) for i, p in enumerate(args.through)]
+    points = [_numbers(p, f"--through #{i + 1}", (2,) if args.fractions else (2, 3),
+                       "FU,FV (fractions, --fractions)" if args.fractions else _POINT)
+              for i, p in enumerate(args.through)]
     if args.tangent is None:
         if len(points) != 2:
             raise InputError(f"--through given {len(points)} time(s): give two crease points, or one with --tangent")
@@ -157,7 +167,8 @@ def cmd_construct(args) -> int:
     t0 = time.perf_counter()
     patches = read_patches(args.input)
     t_read = time.perf_counter() - t0
-    step = construct_on_sheet(patches, generator, face=args.face, choose=args.choose, name=name, **inputs)
+    step = construct_on_sheet(patches, generator, face=args.face, choose=args.choose, name=name,
+                              fractions=args.fractions, **inputs)
     t_build = time.perf_counter() - t0 - t_read
     progress = _Progress(9, args.quiet)
     info = step.as_dict()
@@ -165,7 +176,7 @@ def cmd_construct(args) -> int:
         step.model, args.output, name, thickness=args.thickness, method="b (constructive)",
         parameters={"input": str(args.input), "face": args.face, "choose": args.choose,
                     "apex": args.apex, "direction": args.direction, "length_mm": args.length,
-                    "through": args.through, "tangent": args.tangent},
+                    "through": args.through, "fractions": args.fractions, "tangent": args.tangent},
         timings={"read": t_read, "construct": t_build}, progress=progress,
         extra_report={"construction": info})
     progress.done()
@@ -201,8 +212,8 @@ def cmd_isometry(args) -> int:
         extra_report={"solve": result.as_dict()})
     progress.done()
     m, mesh_info = report["metrics"], report["mesh"]
-    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces, {mesh_info['panels']} panels, "
-          f"{mesh_info['creases']} creases; isometry {m['isometry']:.1e}, quads planar {m['planarity']:.1e}, "
+    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces, {count(mesh_info['panels'], 'panel')}, "
+          f"{count(mesh_info['creases'], 'crease')}; isometry {m['isometry']:.1e}, quads planar {m['planarity']:.1e}, "
           f"angle defect {m['angle_defect']:.1e} rad; equalize {result.equalize.iterations} iterations "
           f"({args.solver}), twin {'given' if result.flatten is None else 'flattened'}")
     print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")

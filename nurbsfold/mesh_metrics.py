@@ -32,7 +32,7 @@ _PLEAT_ANGLE = 1e-3       # rad: facet folds smaller than this count as flat
 class CreaseReport:
     name: str
     vertices: int
-    fold_angle_deg: tuple        # (min, max) over the crease edges, valley > 0
+    fold_angle_range_deg: tuple  # (min, max) signed fold angle over the crease edges, valley > 0
     planarity: float             # max distance to the best-fit plane / size
     length_mismatch: float       # |L3D - L2D| / L3D
     assignment: str
@@ -57,7 +57,7 @@ class MeshMetrics:
     >>> m.vertices, m.faces, m.pleats, m.planarity < 1e-12, m.angle_defect < 1e-12
     (27, 16, 0, True, True)
     >>> c = m.creases[0]
-    >>> c.name, c.assignment, np.round(c.fold_angle_deg, 3).tolist()
+    >>> c.name, c.assignment, np.round(c.fold_angle_range_deg, 3).tolist()
     ('crease 1 on patch 0', 'M', [-102.058, -71.358])
     >>> m.worst == max(m.isometry, m.planarity, m.straightness), sorted(m.as_dict())[:3]
     (True, ['angle_defect', 'creases', 'faces'])

@@ -29,6 +29,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ._words import count
 from .errors import GeometryError, InputError
 from .mesh import FoldMesh
 
@@ -64,7 +65,7 @@ class MeshModel:
     >>> wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])        # two cylinder panels, one crease
     >>> mm = ruling_mesh(wall, rulings=8, name="wall")
     >>> mm, mm.panel_names, mm.panel_kinds
-    (<MeshModel 'wall': 27 vertices, 16 faces, 2 panels, 1 creases>, ['patch 0.1a', 'patch 0.1b'], ['cylinder', 'cylinder'])
+    (<MeshModel 'wall': 27 vertices, 16 faces, 2 panels, 1 crease>, ['patch 0.1a', 'patch 0.1b'], ['cylinder', 'cylinder'])
     >>> mm.crease_names, mm.creases[0].tolist() == sorted(mm.creases[0].tolist()), len(mm.rulings)
     (['crease 1 on patch 0'], True, 18)
     >>> len(mm.panel_faces(0)), mm.mesh.vertices2d.shape                # faces of a panel; the twin
@@ -114,7 +115,7 @@ class MeshModel:
 
     def __repr__(self) -> str:
         return (f"<MeshModel {self.name!r}: {self.mesh.n_vertices} vertices, {len(self.mesh.faces)} faces, "
-                f"{len(self.panel_names)} panels, {len(self.creases)} creases>")
+                f"{count(len(self.panel_names), 'panel')}, {count(len(self.creases), 'crease')}>")
 
 
 def _crease_groups(model) -> np.ndarray:

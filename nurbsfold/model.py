@@ -66,13 +66,17 @@ class Metrics:
     fundamental forms, :func:`nurbsfold.develop.ruled_strain`, evaluated on the patch moved near
     the origin to keep the gauge's rounding down, together with how far the panel's 3D motion and
     2D placement are from rigid); ``crease_gap`` the largest 2D
-    distance between the images of a crease seen from its two panels; ``crease_length`` the largest
+    distance between the images of a crease seen from its two panels; ``crease_length_mismatch`` the largest
     relative 2D/3D length mismatch of a crease; ``developability`` the largest |K|·L² over the
     B-rep faces, from OCCT's surface evaluation; ``g1`` the largest angle between the normals of
     two patches along a smooth seam; ``seam_gap`` the largest 2D gap along a seam.
 
-    ``creases`` lists, per crease, its name, assignment, 3D and 2D lengths, planarity, ruling
-    angle across it and fold angle range (degrees).
+    ``creases`` lists, per crease, its name, assignment (M or V), 3D and 2D lengths,
+    planarity, ruling angle across it and ``fold_angle_range_deg``: the smallest and largest
+    signed fold angle along the crease in degrees (the angle between the two panels' sheet
+    normals, :meth:`nurbsfold.crease.Crease.fold_angle`: 0 is unfolded, ±180 folded flat;
+    valley > 0, mountain < 0), so ``[-109.5, -70.5]`` is a mountain folding between 70.5 and
+    109.5 degrees.  ``crease_length`` is the former name of ``crease_length_mismatch``.
 
     Examples
     --------
@@ -84,26 +88,31 @@ class Metrics:
     >>> m.worst() < 1e-10, m.isometry < 1e-10, m.developability < 1e-10
     (True, True, True)
     >>> crease = m.creases[0]
-    >>> crease["assignment"], np.round(crease["fold_angle_deg"], 3).tolist()
+    >>> crease["assignment"], np.round(crease["fold_angle_range_deg"], 3).tolist()
     ('M', [-109.471, -70.529])
     >>> sorted(m.as_dict())[:3]
-    ['crease_gap', 'crease_length', 'creases']
+    ['crease_gap', 'crease_length_mismatch', 'creases']
     """
 
     isometry: float = 0.0
     crease_gap: float = 0.0
-    crease_length: float = 0.0
+    crease_length_mismatch: float = 0.0
     developability: float = 0.0
     g1: float = 0.0
     seam_gap: float = 0.0
     creases: list = field(default_factory=list)
+
+    @property
+    def crease_length(self) -> float:
+        """The former name of :attr:`crease_length_mismatch` (a relative mismatch, not a length)."""
+        return self.crease_length_mismatch
 
     def as_dict(self) -> dict:
         return asdict(self)
 
     def worst(self) -> float:
         """The largest of the unitless error figures (a one-number summary)."""
-        return max(self.isometry, self.crease_gap, self.crease_length, self.developability,
+        return max(self.isometry, self.crease_gap, self.crease_length_mismatch, self.developability,
                    self.g1, self.seam_gap)
 
 
@@ -251,12 +260,12 @@ class FoldedModel:
             normal = np.linalg.svd(centred)[2][2]
             rho = crease.fold_angle(u)
             m.crease_gap = max(m.crease_gap, float(gap) / size)
-            m.crease_length = max(m.crease_length, abs(l3 - l2) / l3)
+            m.crease_length_mismatch = max(m.crease_length_mismatch, abs(l3 - l2) / l3)
             m.creases.append({
                 "name": crease.name, "assignment": crease.assignment, "length_3d": l3,
                 "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
                 "ruling_angle_rad": float(crease.ruling_angle(u).max()),
-                "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
+                "fold_angle_range_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
             })
         t = np.linspace(0.0, 1.0, 9)
         for seam in self.seams:
@@ -337,7 +346,9 @@ class FoldedModel:
         return [(self.panels[i].name, self.panels[j].name) for i, j in _occ.self_intersections(self.faces())]
 
     def __repr__(self) -> str:
-        return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"
+        from ._words import count
+
+        return f"<FoldedModel {self.name!r}: {count(len(self.panels), 'panel')}, {count(len(self.creases), 'crease')}>"
 
 
 # ------------------------------------------------------------------------------- helpers

@@ -192,10 +192,14 @@ def test_file_needs_the_analysis(monkeypatch, tmp_path):
     assert advise(describe_file(tmp_path / "x.step")).applicable == ("a", "b", "c")
 
 
-def test_cli_advise(capsys, monkeypatch, tmp_path):
+def test_cli_advise(capsys, monkeypatch, tmp_path, tripods):
     assert main(["advise", "--tripod", "b-straight"]) == 0
     out = capsys.readouterr().out
     assert "methods that apply: (a), (b)" in out and "(c) mirror reflection: no" in out
+    # the creases counted as the build counts them (its model's creases), in their chains
+    built = len(tripods["b-straight"].creases)
+    assert built == 9 and f"; {built} creases in 3 chains" in out.splitlines()[0]
+    assert out.count("(a chain of 3 creases)") == 3
     assert main(["advise", "--example", "taijitu", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["applicable"] == ["a", "c"]
     monkeypatch.setitem(sys.modules, "nurbsfold.analysis", types.ModuleType("nurbsfold.analysis"))

@@ -114,6 +114,28 @@ def test_b_creases_curved_parts_non_planar_straight_parts_lines(b_step):
         assert ft["aligned"] is False and ft["agrees_with_planarity"] is True and ft["max_mismatch_deg"] > 5
 
 
+@pytest.fixture(scope="module")
+def basic_b():
+    model = build_tripod("basic").model
+    return model, analyze(model)
+
+
+def test_symmetric_creases_have_equal_torsion(folder, basic_b):
+    """The (b) basic tripod is symmetric under the rotation by 120 deg: its three creases have the
+    same curvature and torsion, read from the model and from its STEP file (torsion is measured on
+    the curved pieces of the exact edge curves, not on the straight ones, where it is undefined)."""
+    model, from_model = basic_b
+    path = folder / "tripod-b-basic-surface.step"
+    write_step_surface(model, path, model.shell())
+    for result in (from_model, analyze(path)):
+        assert len(result.creases) == 3
+        tau = np.array([c.torsion["max_abs"] for c in result.creases])
+        kappa = np.array([c.curvature["max"] for c in result.creases])
+        assert tau.min() > 1e-4, tau                      # the creases are twisted (not planar)
+        assert np.ptp(tau) <= 1e-6 * tau.max(), tau
+        assert np.ptp(kappa) <= 1e-6 * kappa.max(), kappa
+
+
 def test_b_straight_thin_faces_and_creases_ending_at_corners(folder):
     """The straight variant: its cone faces are thin trimmed slivers of their patches (a grid of
     parameters would sample only a flat part of them) and the three creases meet pairwise at the

@@ -189,7 +189,7 @@ def test_construct_summary_line(steps, tmp_path, capsys):
     assert main(["construct", str(steps["cyl"]), "--apex", _text(APEX), "--through", "0.2,0.5",
                  "--through", "1.8,0.55", "-o", str(out), "-q"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert lines[0].startswith("cyl: 2 panels, 1 creases; isometry ")
+    assert lines[0].startswith("cyl: 2 panels, 1 crease; isometry ")
     assert lines[1].startswith(f"wrote 7 files to {out}: cyl.step, ")
     assert lines[2].startswith("construction: a cone across the crease, isometry error ")
     report = json.loads((out / "cyl.json").read_text())
@@ -367,7 +367,7 @@ def test_isometry_with_the_twin(objs, sampled, tmp_path, capsys):
                  "-o", str(out), "-q"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0].startswith(f"folded: {mm.mesh.n_vertices} vertices, {len(mm.mesh.faces)} faces, 2 panels, "
-                               "1 creases; isometry ")
+                               "1 crease; isometry ")
     assert "twin given" in lines[0] and lines[1].startswith("wrote 7 files")
     report = json.loads((out / "folded.json").read_text())
     assert report["metrics"]["isometry"] <= 1e-10 and report["metrics"]["planarity"] <= 1e-10

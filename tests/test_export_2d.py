@@ -397,3 +397,35 @@ def test_atomic_write_failed_rename_removes_temp(tmp_path, pattern, monkeypatch)
         write_dxf(pattern, tmp_path / "p.dxf")
     assert [p.name for p in tmp_path.iterdir()] == ["p.dxf"]
     assert (tmp_path / "p.dxf").read_text() == "old"
+
+
+def test_preview_exaggerates_a_flat_ish_model_and_turns_the_pattern_onto_its_axes(tmp_path):
+    """A 10 mm tall sheet over 200 mm is drawn with z stretched (the factor in the title); a
+    rectangle laid at 17 degrees is drawn turned back onto its axes (the title says by how much),
+    which the drawn outline's bounding box confirms: 100 x 30 mm, axis-aligned."""
+    from matplotlib.figure import Figure
+
+    from nurbsfold.export import preview
+    from nurbsfold.pattern import PatternCurve
+
+    t = np.radians(17.0)
+    c, s = np.cos(t), np.sin(t)
+    corners = [np.array(p) for p in ([0, 0], [100 * c, 100 * s], [100 * c - 30 * s, 100 * s + 30 * c], [-30 * s, 30 * c])]
+    pattern = FlatPattern([PatternCurve(NurbsCurve.line(a, b), "OUTLINE") for a, b in zip(corners, corners[1:] + corners[:1])])
+    fig = Figure()
+    ax = fig.add_subplot(1, 1, 1)
+    preview._draw_flat(ax, pattern)
+    xy = np.vstack([line.get_xydata() for line in ax.get_lines()])
+    assert np.ptp(xy[:, 0]) == pytest.approx(100.0, abs=1e-9) and np.ptp(xy[:, 1]) == pytest.approx(30.0, abs=1e-9)
+    assert "turned -17.0°" in ax.get_title()
+    u, v = np.meshgrid(np.linspace(0, 200, 5), np.linspace(0, 150, 4), indexing="ij")
+    grid = np.stack([u, v, 10 * np.sin(u / 60)], axis=2)
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    preview._draw_folded(ax3, [grid], [])
+    span = np.ptp(grid.reshape(-1, 3), axis=0)
+    k = preview.vertical_exaggeration(span)
+    assert k > 1 and f"×{k:g}" in ax3.get_title()
+    pad = 0.02 * span.max()
+    box = ax3.get_box_aspect()
+    assert box[2] / box[0] == pytest.approx(k * (span[2] + 2 * pad) / (span[0] + 2 * pad), rel=1e-9)
+    assert 0.2 <= k * span[2] / span[0] <= 0.4 + 1e-12     # drawn at 20 to 40% of the width

@@ -87,7 +87,7 @@ def test_huffman_crease_keeps_its_torsion(huffman, huffman_model):
     torsion = huffman.discrete_torsion(line)
     *_, tau = huffman.crease_frame()
     assert np.all(torsion > 0.5 * tau) and np.all(torsion < 2 * tau)
-    lo, hi = m.creases[0].fold_angle_deg
+    lo, hi = m.creases[0].fold_angle_range_deg
     assert 90 < lo <= hi < 150                            # folded, neither flat nor flat-folded
 
 

@@ -83,7 +83,7 @@ def test_metrics_and_topology(name, planes):
     assert m.isometry <= 1e-10
     assert m.developability <= 1e-10
     assert m.crease_gap <= 1e-12              # one development, both sides see the same crease
-    assert m.crease_length <= 1e-9
+    assert m.crease_length_mismatch <= 1e-9
     assert all(c["planarity"] <= 1e-12 for c in m.creases)
 
 

@@ -32,7 +32,7 @@ def test_accuracy(tripod, metrics):
     sheet = tripod.sheet.metrics()
     assert metrics.isometry <= 1e-12 and abs(metrics.isometry - sheet.isometry) <= 1e-13
     assert metrics.developability <= 1e-12 and metrics.g1 <= 1e-12 and metrics.seam_gap <= 1e-12
-    assert metrics.crease_gap <= 1e-12 and metrics.crease_length <= 1e-10
+    assert metrics.crease_gap <= 1e-12 and metrics.crease_length_mismatch <= 1e-10
 
 
 def test_nine_planar_creases_mountain(tripod, metrics):
@@ -45,7 +45,7 @@ def test_nine_planar_creases_mountain(tripod, metrics):
     # fold angle 2γ with cos γ = |n_top · n_plane| = sin(tilt)
     gamma = np.arccos(np.sin(np.radians(tripod.parameters.tilt)))
     for c in top:
-        assert np.allclose(np.abs(c["fold_angle_deg"]), np.degrees(2 * gamma), atol=1e-9)
+        assert np.allclose(np.abs(c["fold_angle_range_deg"]), np.degrees(2 * gamma), atol=1e-9)
 
 
 def test_rulings_straight_across_creases_in_the_pattern(tripod):

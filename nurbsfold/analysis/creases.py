@@ -113,9 +113,15 @@ def crease_report(s: CreaseSamples, index: int, options: AnalysisOptions) -> Cre
         curved = polyline_deviation(p) > options.curve * scale
     else:
         curved = kappa * scale > 10 * options.curve
-    tau_on = np.where(curved, np.abs(tau), np.nan)
     breaks = np.flatnonzero(np.diff(s.part) != 0) + 1
     pieces = split_curve(p, breaks, tol=options.curve, polyline=s.polyline)
+    # torsion is a property of the curved pieces: on a straight piece its formula divides
+    # rounding by |d1 x d2|² ~ 0 (the curve's own derivatives, but no frame to twist)
+    twisted = np.array(curved, bool)
+    for pc in pieces:
+        if pc.kind == "line":
+            twisted[pc.start:pc.stop + 1] = False
+    tau_on = np.where(twisted, np.abs(tau), np.nan)
     fold = np.degrees(np.asarray(s.fold, float))
     folded = fold[np.abs(fold) > np.degrees(options.crease_angle) / 2]
     assignment = "V" if len(folded) and np.all(folded > 0) else "M" if len(folded) and np.all(folded < 0) else \
@@ -154,7 +160,7 @@ def crease_report(s: CreaseSamples, index: int, options: AnalysisOptions) -> Cre
     pairs = sorted({tuple(sorted(int(x) for x in pair)) for pair in s.parts})
     at = np.unique(np.linspace(0, len(p) - 1, min(len(p), 41)).round().astype(int))
     profile = {"fraction": (s_len[at] / total).tolist(), "curvature": kappa[at].tolist(),
-               "torsion": np.where(curved, tau, np.nan)[at].tolist(), "fold_angle_deg": fold[at].tolist()}
+               "torsion": np.where(twisted, tau, np.nan)[at].tolist(), "fold_angle_deg": fold[at].tolist()}
     step = max(1, len(p) // 400)
     return CreaseReport(
         index=index, name=s.name or f"crease {index + 1}", length=length, patches=[list(x) for x in pairs],

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._words import count
 from ..export._atomic import atomic_write
 from .creases import CreaseReport
 from .surfaces import KINDS, PatchReport
@@ -105,7 +106,7 @@ class Analysis:
     def text(self) -> str:
         """A readable report for the terminal."""
         lines = [f"nurbsfold analysis of {self.name} ({_SOURCES.get(self.source, self.source)}, "
-                 f"{len(self.patches)} patches), size {self.size:.6g} mm", ""]
+                 f"{count(len(self.patches), 'patch')}), size {self.size:.6g} mm", ""]
         v = self.verdict
         lines.append(f"Verdict: {v['summary']}")
         for w in v.get("warped", []):
@@ -156,6 +157,9 @@ def _details(p: PatchReport) -> str:
         bits.append(f"built as {p.declared_kind}")
     if p.angle_defect is not None and p.kind == "non-developable":
         bits.append(f"angle defect {p.angle_defect:.2g} rad")
+    if p.parameters:
+        (u0, u1), (v0, v1) = p.parameters["u"], p.parameters["v"]
+        bits.append(f"U {u0:.6g} .. {u1:.6g}, V {v0:.6g} .. {v1:.6g}")
     bits.append(p.surface)
     return "; ".join(bits)
 
@@ -222,10 +226,11 @@ def verdict(patches: list, options) -> dict:
     plausible = worst.max_kl2 <= options.plausible
     regions = [{"patch": p.name, **_plain(w)} for p in warped for w in p.warped]
     if not warped:
-        summary = (f"developable: all {len(patches)} patches are (max |K|·L² {worst.max_kl2:.2g} <= "
+        every = "the patch is" if len(patches) == 1 else f"all {len(patches)} patches are"
+        summary = (f"developable: {every} (max |K|·L² {worst.max_kl2:.2g} <= "
                    f"{options.developable:g}); a developable digital twin is plausible")
     else:
-        summary = (f"{len(warped)} of {len(patches)} patches are NOT developable (worst {worst.name}: max |K|·L² "
+        summary = (f"{len(warped)} of {count(len(patches), 'patch')} {'is' if len(warped) == 1 else 'are'} NOT developable (worst {worst.name}: max |K|·L² "
                    f"{worst.max_kl2:.3g} at {_pt(worst.worst_point)}; warped area about {100 * frac:.0f}%); "
                    + ("a developable twin is still plausible (|K|·L² <= "
                       f"{options.plausible:g}: slightly warped)" if plausible else

@@ -49,6 +49,8 @@ class PatchReport:
     or distance / size; cylinder: max |n·d|; cone: max distance of a tangent plane from the apex /
     size; 0 for tangent, general and non-developable).  ``rulings`` are segments [[x0, y0, z0],
     [x1, y1, z1]] drawn across the patch.  ``max_kl2`` is max |K|·L² (L = ``size``).
+    ``parameters`` (B-rep faces of degree 1×n) holds the ranges ``u`` and ``v`` of the patch
+    parameters a crease point of ``nurbsfold construct`` is given in.
     """
 
     index: int
@@ -72,6 +74,21 @@ class PatchReport:
     warped: list = field(default_factory=list)
     declared_kind: str | None = None
     angle_defect: float | None = None
+    parameters: dict | None = None
+
+
+def patch_parameters(face) -> dict | None:
+    """The (u, v) ranges of a B-rep face as :meth:`DevelopablePatch.from_face` parametrises it
+    (what ``construct``'s crease points are given in: u along the curved direction, v in [0, 1]
+    along the rulings), or None when the face is not a degree 1×n patch."""
+    from ..errors import NurbsfoldError
+    from ..patch import DevelopablePatch
+
+    try:
+        patch = DevelopablePatch.from_face(face)
+    except NurbsfoldError:
+        return None
+    return {"u": [float(x) for x in patch.domain], "v": [0.0, 1.0]}
 
 
 def classify(points: np.ndarray, normals: np.ndarray, size: float, tol: float, rulings=None) -> dict:
@@ -168,7 +185,7 @@ class FaceData:
 def _surface_label(info: dict) -> str:
     if info["degree_u"] is not None:
         return f"{info['type']} degree {info['degree_u']}x{info['degree_v']}, {info['poles_u']}x{info['poles_v']} poles"
-    return info["type"]
+    return {"extrusion": "surface of extrusion", "revolution": "surface of revolution"}.get(info["type"], info["type"])
 
 
 def _ruled_direction(info: dict) -> str | None:
@@ -295,7 +312,8 @@ def analyse_faces(faces, names, options: AnalysisOptions, declared=None) -> tupl
             surface=_surface_label(info), faces=[i], normal=fit.get("normal"), direction=fit.get("direction"),
             apex=fit.get("apex"), rulings=rulings, ruling_source=source,
             warped=[region] if region is not None else [],
-            declared_kind=None if declared is None else declared[i]))
+            declared_kind=None if declared is None else declared[i],
+            parameters=patch_parameters(face) if developable else None))
         datas.append(data)
     return reports, datas
 

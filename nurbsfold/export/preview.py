@@ -93,6 +93,7 @@ def _draw_folded(ax, panels, creases, facets=()) -> None:
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linestyle=style, linewidth=width * 1.5,
                 zorder=10)
         pts.append(p)
+    exaggeration = 1.0
     if pts:
         allp = np.vstack(pts)
         lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -102,22 +103,105 @@ def _draw_folded(ax, panels, creases, facets=()) -> None:
         centre = (lo + hi) / 2
         for setter, c, r in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges):
             setter(c - r / 2 - pad, c + r / 2 + pad)
-        ax.set_box_aspect(tuple(ranges + 2 * pad))
-    ax.set_title("folded")
+        exaggeration = vertical_exaggeration(span)
+        box = ranges + 2 * pad
+        ax.set_box_aspect((box[0], box[1], box[2] * exaggeration))
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):         # few ticks: their labels do not collide
+        axis.set_major_locator(MaxNLocator(nbins=4))
+    ax.tick_params(labelsize="small")
+    ax.set_title("folded" if exaggeration == 1 else f"folded (z exaggerated ×{exaggeration:g})")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_zlabel("z")
 
 
+#: A 3D view whose height is below this fraction of its width is drawn with the height exaggerated.
+FLAT_ISH = 0.25
+
+
+def vertical_exaggeration(span) -> float:
+    """The factor (1, 2, 2.5, 5, 10, ... at most 20) by which the preview stretches z when the
+    model's height is below :data:`FLAT_ISH` of its horizontal extent, so that the legs of a
+    60 mm tall tripod over a 400 mm span show; 1 otherwise.
+
+    >>> vertical_exaggeration([400.0, 350.0, 60.0]), vertical_exaggeration([100.0, 80.0, 60.0])
+    (2.5, 1.0)
+    >>> vertical_exaggeration([100.0, 100.0, 0.0])         # a flat sheet stays flat
+    1.0
+    """
+    sx, sy, sz = (float(x) for x in span)
+    width = max(sx, sy)
+    if not sz > 1e-6 * width or sz >= FLAT_ISH * width:
+        return 1.0
+    want = 0.4 * width / sz              # the height drawn at 40% of the width
+    return max(k for k in (1.0, 2.0, 2.5, 5.0, 10.0, 20.0) if k <= max(want, 1.0))
+
+
+def _moments(polylines) -> np.ndarray:
+    """The second moments (2, 2) about their centroid of polylines as curves (per unit length,
+    exact for their straight segments): a curve sampled densely weighs no more than a straight
+    edge with two points."""
+    a = np.vstack([p[:-1, :2] for p in polylines])
+    b = np.vstack([p[1:, :2] for p in polylines])
+    length = np.linalg.norm(b - a, axis=1)
+    total = max(float(length.sum()), 1e-300)
+    mean = (length[:, None] * (a + b) / 2).sum(axis=0) / total
+    a, b = a - mean, b - mean
+    outer = lambda x, y: np.einsum("ki,kj,k->ij", x, y, length)        # noqa: E731
+    return (outer(a, a) / 3 + (outer(a, b) + outer(b, a)) / 6 + outer(b, b) / 3) / total
+
+
+def pattern_rotation(pattern: FlatPattern) -> float:
+    """The angle (radians) that turns the flat pattern onto its principal axes (the long axis
+    horizontal), or, when it has none (about as wide as long: a triangle, a square), that lays
+    its longest straight outline edge horizontal.  Only the preview turns: the DXF, SVG and FOLD
+    keep the pattern's coordinates.
+
+    >>> import numpy as np
+    >>> from nurbsfold import NurbsCurve
+    >>> from nurbsfold.pattern import FlatPattern, PatternCurve
+    >>> t = np.radians(17.0)
+    >>> c, s = np.cos(t), np.sin(t)
+    >>> corners = [np.array([0, 0]), np.array([100 * c, 100 * s]), np.array([100 * c - 30 * s, 100 * s + 30 * c]),
+    ...            np.array([-30 * s, 30 * c])]
+    >>> p = FlatPattern([PatternCurve(NurbsCurve.line(a, b), "OUTLINE")
+    ...                  for a, b in zip(corners, corners[1:] + corners[:1])])
+    >>> round(float(np.degrees(pattern_rotation(p))), 9)
+    -17.0
+    """
+    outline = [dense_points(item.curve) for item in pattern.by_layer("OUTLINE")]
+    if not outline:
+        return 0.0
+    values, vectors = np.linalg.eigh(_moments(outline))
+    if values[1] > 1.2 * values[0]:
+        direction = vectors[:, 1]
+    else:
+        chords = [p[-1, :2] - p[0, :2] for p in outline
+                  if np.abs(np.cross(p[-1, :2] - p[0, :2], p[:, :2] - p[0, :2])).max()
+                  <= 1e-9 * max(np.linalg.norm(p[-1, :2] - p[0, :2]), 1e-300) ** 2]
+        if not chords:
+            return 0.0
+        direction = max(chords, key=np.linalg.norm)
+    angle = -float(np.arctan2(direction[1], direction[0]))
+    angle = (angle + np.pi / 2) % np.pi - np.pi / 2           # the axis, not its sense: (-90, 90] deg
+    return 0.0 if abs(angle) < 1e-12 else angle
+
+
 def _draw_flat(ax, pattern: FlatPattern) -> None:
+    angle = pattern_rotation(pattern)
+    c, s = np.cos(angle), np.sin(angle)
+    turn = np.array([[c, -s], [s, c]])
     for layer in LAYERS:
         color, style, width = LAYER_COLORS[layer]
         for k, item in enumerate(pattern.by_layer(layer)):
-            p = dense_points(item.curve)
+            p = dense_points(item.curve)[:, :2] @ turn.T
             ax.plot(p[:, 0], p[:, 1], color=color, linestyle=style, linewidth=width,
                     label=layer.lower() if k == 0 else None)
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("flat pattern (mm)")
+    turned = abs(np.degrees(angle)) >= 0.05
+    ax.set_title("flat pattern (mm" + (f", turned {np.degrees(angle):.1f}° onto its axes)" if turned else ")"))
     ax.grid(True, linewidth=0.3, alpha=0.5)
     if pattern.curves:
         ax.legend(loc="best", fontsize="small")

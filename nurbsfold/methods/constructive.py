@@ -102,7 +102,7 @@ class Construction:
     (True, True)
     >>> model = FoldedModel([step.input, step.generated], [step.crease])     # a model of the step
     >>> model
-    <FoldedModel 'model': 2 panels, 1 creases>
+    <FoldedModel 'model': 2 panels, 1 crease>
     """
 
     input: Panel
@@ -296,9 +296,10 @@ def _direction(generator: Cylinder) -> np.ndarray:
     return d / np.linalg.norm(d)
 
 
-def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2):
-    """Numerator and denominator of v*(u) (patch parameter of the crease on each ruling)."""
-    p3, e3, p2, e2 = _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
+def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2, rulings=None):
+    """Numerator and denominator of v*(u) (patch parameter of the crease on each ruling);
+    ``rulings`` may give ``_folded_rulings(panel, u)`` already evaluated."""
+    p3, e3, p2, e2 = rulings if rulings is not None else _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
     if isinstance(generator, Cone):
         apex = _apex(generator)
         num = np.sum((p2 - sol2d) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)

@@ -84,7 +84,7 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
     >>> folded = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])], name="wall")
     >>> folded, [p.name for p in folded.panels], [p.motion.orientation for p in folded.panels]
-    (<FoldedModel 'wall': 2 panels, 1 creases>, ['patch 0.1a', 'patch 0.1b'], [1.0, -1.0])
+    (<FoldedModel 'wall': 2 panels, 1 crease>, ['patch 0.1a', 'patch 0.1b'], [1.0, -1.0])
     >>> [(c.name, c.assignment, type(c.cut).__name__) for c in folded.creases]   # an exact plane section
     [('crease 1 on patch 0', 'M', 'PlaneCut')]
     >>> try:

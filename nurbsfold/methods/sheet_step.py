@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import GeometryError, InputError
 from ..model import FoldedModel
 from ..panel import Panel
 from .constructive import Cone, Construction, Cylinder, construct
@@ -170,13 +170,54 @@ def _longest_ruling(panel: Panel) -> float:
     return float((np.abs(hi - lo) * np.linalg.norm(e, axis=1)).max())
 
 
-def _point(panel: Panel, given, label: str):
-    """(u, v) and its record from a crease point given as (u, v) or as a 3D point."""
+def parameter_ranges(panel: Panel) -> str:
+    """The panel's U range and its V range (per ruling when a crease bounds it), as text.
+
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> parameter_ranges(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])]).panels[0])
+    "'patch 0' has U in [0, 2] and V in [0, 1]"
+    """
+    u = np.linspace(*panel.domain, 65)
+    lo, hi = panel.v(u, np.zeros_like(u)), panel.v(u, np.ones_like(u))
+    lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
+    if np.ptp(lo) <= 1e-12 and np.ptp(hi) <= 1e-12:
+        v = f"V in [{lo[0]:.6g}, {hi[0]:.6g}]"
+    else:
+        v = f"V between {lo.min():.6g} .. {lo.max():.6g} (lower bound) and {hi.min():.6g} .. {hi.max():.6g} (upper)"
+    return f"{panel.name!r} has U in [{panel.domain[0]:.6g}, {panel.domain[1]:.6g}] and {v}"
+
+
+def from_fractions(panel: Panel, fu: float, fv: float, label: str = "point") -> tuple[float, float]:
+    """The patch parameters (u, v) at fractions (``fu``, ``fv``) of the panel's U range and of
+    the V range of the ruling at that u (0: its start, 1: its end).
+
+    >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    >>> panel = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])]).panels[0]
+    >>> from_fractions(panel, 0.25, 0.5)
+    (0.5, 0.5)
+    """
+    if not all(np.isfinite([fu, fv])) or not (0 <= fu <= 1 and 0 <= fv <= 1):
+        raise InputError(f"{label}: fractions ({fu:g}, {fv:g}) of the face's U and V ranges must lie in [0, 1] "
+                         f"({parameter_ranges(panel)})")
+    u0, u1 = panel.domain
+    u = u0 + fu * (u1 - u0)
+    return float(u), float(panel.v([u], [fv])[0])
+
+
+def _point(panel: Panel, given, label: str, fractions: bool = False):
+    """(u, v) and its record from a crease point given as (u, v), as fractions of the ranges,
+    or as a 3D point."""
     try:
         values = np.asarray(given, float).ravel()
     except (TypeError, ValueError):
         values = np.zeros(0)
-    if values.shape == (2,):
+    if fractions and values.shape != (2,):
+        raise InputError(f"{label}: as fractions, a crease point is two numbers FU,FV in [0, 1], got {given!r}")
+    if values.shape == (2,) and fractions:
+        uv, distance = from_fractions(panel, float(values[0]), float(values[1]), label), 0.0
+    elif values.shape == (2,):
         uv, distance = (float(values[0]), float(values[1])), 0.0
     elif values.shape == (3,):
         uv, distance = surface_parameters(panel, values, label)
@@ -188,7 +229,8 @@ def _point(panel: Panel, given, label: str):
 
 
 def construct_on_sheet(sheet, generator, *, face: int | None = None, through=None,
-                       tangent=None, choose=None, name: str | None = None) -> SheetStep:
+                       tangent=None, choose=None, name: str | None = None,
+                       fractions: bool = False) -> SheetStep:
     """Generate a cone or cylinder across a closed-form crease on one panel of ``sheet``.
 
     Parameters
@@ -210,6 +252,9 @@ def construct_on_sheet(sheet, generator, *, face: int | None = None, through=Non
         component is dropped, :func:`tangent_in_surface`).
     choose : 0, 1 or None
         Which of the two 2D solutions (``None``: the one whose pattern does not overlap the input).
+    fractions : bool
+        Crease points are fractions (FU, FV) of the face's U range and of the ruling's V range,
+        each in [0, 1] (:func:`from_fractions`), instead of patch parameters.
     name : str, optional
         The model's name (default: the sheet's, or the patch's).
 
@@ -218,7 +263,10 @@ def construct_on_sheet(sheet, generator, *, face: int | None = None, through=Non
     InputError
         On malformed inputs, a face number out of range, or several faces and no ``face``.
     GeometryError
-        When the construction has no valid answer (see :func:`~.constructive.construct`).
+        When the construction has no valid answer (see :func:`~.constructive.construct`); the
+        message adds the face's U and V ranges and what would work
+        (:func:`~.construct_advice.advise`: the apex heights or cylinder directions that keep the
+        crease inside, where P2 may lie).
     """
     items = sheet.panels if isinstance(sheet, FoldedModel) else list(sheet)
     if not items:
@@ -247,18 +295,24 @@ def construct_on_sheet(sheet, generator, *, face: int | None = None, through=Non
     if through is not None:
         if len(through) != 2:
             raise InputError(f"through: expected two crease points, got {len(through)}")
-        (uv1, rec1), (uv2, rec2) = _point(panel, through[0], "P1"), _point(panel, through[1], "P2")
+        (uv1, rec1), (uv2, rec2) = _point(panel, through[0], "P1", fractions), _point(panel, through[1], "P2", fractions)
         records, kw = [rec1, rec2], {"through": [uv1, uv2]}
     else:
         if not (isinstance(tangent, (tuple, list)) and len(tangent) == 2):
             raise InputError(f"tangent: expected (P1, T), got {tangent!r}")
-        uv1, rec1 = _point(panel, tangent[0], "P1")
+        uv1, rec1 = _point(panel, tangent[0], "P1", fractions)
         records = [rec1]
         if np.all(np.isfinite(uv1)) and panel.domain[0] <= uv1[0] <= panel.domain[1]:
             t3 = tangent_in_surface(panel, uv1, tangent[1])
         else:
             t3 = tangent[1]         # construct names the point outside the patch
         kw = {"tangent": (uv1, t3)}
-    c = construct(panel, generator, choose=choose, **kw)
+    try:
+        c = construct(panel, generator, choose=choose, **kw)
+    except GeometryError as exc:
+        from .construct_advice import advise
+
+        hint = advise(panel, generator, **kw)
+        raise GeometryError(f"{exc}; {parameter_ranges(panel)}" + (f"; {hint}" if hint else "")) from None
     model = FoldedModel([c.input, c.generated], [c.crease], name=name, tolerance=tolerance)
     return SheetStep(c, model, records, None if t3 is None else np.asarray(t3, float), generator)
