@@ -13,7 +13,7 @@ frames):
 - **ruling mesh**: quads between the surface's true rulings (seed Figure 3), triangles at the two
   corners where the rulings shrink to points.
 
-:func:`nurbsfold.mesh_metrics.measure` tells them apart although the residuals do not: the
+:func:`nurbsfold.meshes.metrics.measure` tells them apart although the residuals do not: the
 isometry and the angle defect are at round-off for all three, the pleats (facet edges folding
 against most of their neighbours) are many for the wrong diagonals and none for the others, and
 the largest facet fold is much larger.
@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from nurbsfold.mesh import FoldMesh, write_obj
-from nurbsfold.mesh_metrics import fold_angles
-from nurbsfold.mesh_model import MeshModel
-from nurbsfold.methods.isometry import equalize, flatten
+from nurbsfold.meshes.fold_mesh import FoldMesh, write_obj
+from nurbsfold.meshes.metrics import fold_angles
+from nurbsfold.meshes.model import MeshModel
+from nurbsfold.methods.isometry.enforcement import equalize, flatten
 
 RADIUS = 80.0      # mm, the cylinder's radius
 SIDE = 100.0       # mm, the square's side (the cylinder's axis runs along its diagonal)
@@ -88,19 +88,19 @@ def solve_mesh(name: str) -> MeshModel:
 
 def write(mm: MeshModel, out_dir, name: str, bundle: bool = True) -> list[Path]:
     """All the mesh outputs (STEP, DXF, SVG, FOLD, PNG, JSON) or, with ``bundle=False`` or without
-    :mod:`nurbsfold.export.mesh_outputs`, the folded mesh and its planar twin as OBJ."""
+    :func:`nurbsfold.export.bundle.write_outputs`, the folded mesh and its planar twin as OBJ."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     try:
         if not bundle:
             raise ImportError
-        from nurbsfold.export.mesh_outputs import write_mesh_outputs
+        from nurbsfold.export.bundle import write_outputs
     except ImportError:
         paths = [out / f"{name}.obj", out / f"{name}-flat.obj"]
         write_obj(paths[0], mm.mesh.vertices3d, mm.mesh.faces, comment=f"{name}: folded mesh (method a)")
         write_obj(paths[1], mm.mesh.vertices2d, mm.mesh.faces, comment=f"{name}: planar twin (method a)")
         return paths
-    report = write_mesh_outputs(mm, out, name, method="a")
+    report = write_outputs(mm, out, name, method="a")
     return [out / f for f in report["files"]]
 
 

@@ -15,13 +15,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nurbsfold import _occ, _occ_ops
+from nurbsfold import _occ
 from nurbsfold.analysis import analyze
 from nurbsfold.cli import main
 from nurbsfold.errors import GeometryError, InputError
-from nurbsfold.io import read_patches
+from nurbsfold.sheet.io import read_patches
 from nurbsfold.methods.constructive import Cone, Cylinder
-from nurbsfold.methods.sheet_step import construct_on_sheet
+from nurbsfold.methods.constructive.sheet_step import construct_on_sheet
 
 FACE = Path(__file__).resolve().parents[1] / "examples" / "spline_face.step"
 APEX = (-60.0, 140.0, 160.0)
@@ -40,7 +40,7 @@ def _numbers(text: str) -> np.ndarray:
 def test_ranges_are_the_faces_own(patches, capsys):
     """``analyze`` prints the U and V ranges a crease point is given in: OCCT's U bounds of the
     face (the spline's parameter, about 0 .. 150 here) and V 0 .. 1 along the rulings."""
-    u0, u1, _, _ = _occ_ops.face_info(_occ.read_step_faces(FACE)[0])["uv_bounds"]
+    u0, u1, _, _ = _occ.face_info(_occ.read_step_faces(FACE)[0])["uv_bounds"]
     assert patches[0].domain == pytest.approx((u0, u1), abs=1e-9) and u1 > 100
     report = analyze(FACE)
     assert report.patches[0].parameters == {"u": pytest.approx([u0, u1], abs=1e-9), "v": [0.0, 1.0]}

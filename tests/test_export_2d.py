@@ -15,12 +15,12 @@ import pytest
 from matplotlib.image import imread
 
 from nurbsfold.errors import ExportError, InputError
-from nurbsfold.export._atomic import atomic_bundle, atomic_write
+from nurbsfold.atomic import atomic_bundle, atomic_write
 from nurbsfold.export.dxf import write_dxf
 from nurbsfold.export.preview import write_preview
 from nurbsfold.export.svg import write_svg
-from nurbsfold.nurbs import NurbsCurve
-from nurbsfold.pattern import FlatPattern, PatternCurve
+from nurbsfold.geometry.nurbs import NurbsCurve
+from nurbsfold.sheet.pattern import FlatPattern, PatternCurve
 
 SVG_NS = "{http://www.w3.org/2000/svg}"
 
@@ -374,7 +374,7 @@ def test_atomic_bundle_unwritable(tmp_path):
 
 def test_atomic_write_permission_error_simulated(tmp_path, pattern, monkeypatch):
     # root-independent stand-in for the read-only folder: the OS refuses the temp file
-    import nurbsfold.export._atomic as atomic
+    import nurbsfold.atomic as atomic
 
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
@@ -386,7 +386,7 @@ def test_atomic_write_permission_error_simulated(tmp_path, pattern, monkeypatch)
 
 
 def test_atomic_write_failed_rename_removes_temp(tmp_path, pattern, monkeypatch):
-    import nurbsfold.export._atomic as atomic
+    import nurbsfold.atomic as atomic
 
     def refuse(src, dst):
         raise PermissionError(13, "Permission denied")
@@ -414,14 +414,14 @@ def test_preview_exaggerates_a_flat_ish_model_and_turns_the_pattern_onto_its_axe
     pattern = FlatPattern([PatternCurve(NurbsCurve.line(a, b), "OUTLINE") for a, b in zip(corners, corners[1:] + corners[:1])])
     fig = Figure()
     ax = fig.add_subplot(1, 1, 1)
-    preview._draw_flat(ax, pattern)
+    preview.draw_flat(ax, pattern)
     xy = np.vstack([line.get_xydata() for line in ax.get_lines()])
     assert np.ptp(xy[:, 0]) == pytest.approx(100.0, abs=1e-9) and np.ptp(xy[:, 1]) == pytest.approx(30.0, abs=1e-9)
     assert "turned -17.0°" in ax.get_title()
     u, v = np.meshgrid(np.linspace(0, 200, 5), np.linspace(0, 150, 4), indexing="ij")
     grid = np.stack([u, v, 10 * np.sin(u / 60)], axis=2)
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    preview._draw_folded(ax3, [grid], [])
+    preview.draw_folded(ax3, [grid], [])
     span = np.ptp(grid.reshape(-1, 3), axis=0)
     k = preview.vertical_exaggeration(span)
     assert k > 1 and f"×{k:g}" in ax3.get_title()

@@ -84,7 +84,7 @@ def read_input(path):
         faces = _occ.read_step_faces(p)
         return BrepInput(faces, [f"face {i + 1}" for i in range(len(faces))], "step")
     if kind == "obj":
-        from ..mesh import read_obj
+        from ..meshes.fold_mesh import read_obj
 
         vertices, faces = read_obj(p)
         return MeshInput(_mesh(p, vertices, _triangulate(faces, vertices)), "obj")
@@ -112,7 +112,7 @@ def _triangulate(faces, vertices) -> list:
 
 def _plane_coordinates(points: np.ndarray) -> np.ndarray:
     """The polygon's corners in 2D coordinates of its own plane, counter-clockwise (Newell)."""
-    from ..mesh import newell_vectors
+    from ..meshes.fold_mesh import newell_vectors
 
     normal = newell_vectors(points, [np.arange(len(points))])[0]
     size = np.linalg.norm(normal)
@@ -169,7 +169,7 @@ def ear_clip(vertices: np.ndarray, face: list[int], rel: float = 1e-9) -> list[l
 
 
 def _mesh(path, vertices, faces, vertices2d=None):
-    from ..mesh import FoldMesh
+    from ..meshes.fold_mesh import FoldMesh
 
     try:
         return FoldMesh(vertices, faces, vertices2d)
@@ -251,15 +251,15 @@ def _read_fold(path: Path) -> MeshInput:
 
 
 def from_object(obj):
-    """A :class:`BrepInput` or :class:`MeshInput` of a FoldedModel, MeshModel or FoldMesh."""
-    from ..mesh import FoldMesh
-    from ..mesh_model import MeshModel
-    from ..model import FoldedModel
+    """A :class:`BrepInput` or :class:`MeshInput` of a model (any
+    :class:`~nurbsfold.sheet.protocol.SheetModel`: its B-rep faces when it is exact, its mesh when
+    it is faceted) or of a FoldMesh."""
+    from ..meshes.fold_mesh import FoldMesh
+    from ..sheet.protocol import SheetModel
 
-    if isinstance(obj, FoldedModel):
-        return BrepInput(obj.faces(), [p.name or f"panel {k + 1}" for k, p in enumerate(obj.panels)], "model",
-                         declared=[p.patch.kind for p in obj.panels], model=obj)
-    if isinstance(obj, MeshModel):
+    if isinstance(obj, SheetModel) and obj.exact:
+        return BrepInput(obj.faces(), obj.panel_names, "model", declared=obj.panel_kinds, model=obj)
+    if isinstance(obj, SheetModel):
         declared = [obj.panel_kinds[k] for k in obj.face_panel]
         return MeshInput(obj.mesh, "mesh model", crease_lines=list(obj.creases), crease_names=list(obj.crease_names),
                          declared=declared)
