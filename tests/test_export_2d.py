@@ -406,7 +406,7 @@ def test_preview_exaggerates_a_flat_ish_model_and_turns_the_pattern_onto_its_axe
     from matplotlib.figure import Figure
 
     from nurbsfold.export import preview
-    from nurbsfold.pattern import PatternCurve
+    from nurbsfold.sheet.pattern import PatternCurve
 
     t = np.radians(17.0)
     c, s = np.cos(t), np.sin(t)

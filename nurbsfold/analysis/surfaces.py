@@ -82,7 +82,7 @@ def patch_parameters(face) -> dict | None:
     (what ``construct``'s crease points are given in: u along the curved direction, v in [0, 1]
     along the rulings), or None when the face is not a degree 1×n patch."""
     from ..errors import NurbsfoldError
-    from ..patch import DevelopablePatch
+    from ..geometry.patch import DevelopablePatch
 
     try:
         patch = DevelopablePatch.from_face(face)

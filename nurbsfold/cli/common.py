@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from .._words import count
+from .._words import count as counted
 from ..errors import InputError
 
 class Progress:
@@ -99,7 +99,7 @@ class SolveProgress:
 
 def summary(report: dict, out_dir) -> None:
     m = report["metrics"]
-    print(f"{report['name']}: {count(report['model']['panels'], 'panel')}, {count(report['model']['creases'], 'crease')}; "
+    print(f"{report['name']}: {counted(report['model']['panels'], 'panel')}, {counted(report['model']['creases'], 'crease')}; "
           f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
           f"G1 {m['g1']:.1e} rad; solid {report['solid']['construction']}, "
           f"{report['solid']['volume_mm3']:.6g} mm3")

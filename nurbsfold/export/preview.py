@@ -161,7 +161,7 @@ def pattern_rotation(pattern: FlatPattern) -> float:
 
     >>> import numpy as np
     >>> from nurbsfold import NurbsCurve
-    >>> from nurbsfold.pattern import FlatPattern, PatternCurve
+    >>> from nurbsfold.sheet.pattern import FlatPattern, PatternCurve
     >>> t = np.radians(17.0)
     >>> c, s = np.cos(t), np.sin(t)
     >>> corners = [np.array([0, 0]), np.array([100 * c, 100 * s]), np.array([100 * c - 30 * s, 100 * s + 30 * c]),

@@ -343,7 +343,7 @@ class FoldedModel:
                           "size_mm": self.size, "patch_kinds": sorted({p.kind for p in self.patches})}}
 
     def __repr__(self) -> str:
-        from ._words import count
+        from .._words import count
 
         return f"<FoldedModel {self.name!r}: {count(len(self.panels), 'panel')}, {count(len(self.creases), 'crease')}>"
 
