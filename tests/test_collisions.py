@@ -60,7 +60,7 @@ def test_steep_plane_kept_on_request_is_reported_and_still_collides(wall):
     kept = mirror_fold(wall, [STEEP], flat_folds="keep", check_collisions=False)
     crease = kept.metrics().creases[0]
     assert crease["fold_angle_sign_changes"] >= 1
-    assert crease["fold_angle_deg"][0] < -179 and crease["fold_angle_deg"][1] > 179
+    assert crease["fold_angle_range_deg"][0] < -179 and crease["fold_angle_range_deg"][1] > 179
     # away from the crease, reflected rulings cross the wall: found by the library ...
     hits = collisions(kept)
     assert [(h.a, h.b) for h in hits] == [(0, 1)]

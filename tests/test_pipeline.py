@@ -34,7 +34,7 @@ def test_both_tripods_are_models(models):
     assert models["smooth"].exact and not models["mesh"].exact
     smooth, mesh = models["smooth"].metrics(), models["mesh"].metrics()
     assert smooth.planarity is None and mesh.crease_gap is None          # figures that do not apply
-    assert smooth.worst() == max(smooth.isometry, smooth.crease_gap, smooth.crease_length,
+    assert smooth.worst() == max(smooth.isometry, smooth.crease_gap, smooth.crease_length_mismatch,
                                  smooth.developability, smooth.g1, smooth.seam_gap)
     assert mesh.worst() == max(mesh.isometry, mesh.planarity, mesh.straightness)
 

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+from .._words import count as counted
 from ..errors import InputError
 
 class Progress:
@@ -110,7 +111,7 @@ def summary(report: dict, out_dir) -> None:
     m = report["metrics"]
     solid = (f"; solid {report['solid']['construction']}, {report['solid']['volume_mm3']:.6g} mm3"
              if "solid" in report else "")
-    print(f"{report['name']}: {report['model']['panels']} panels, {report['model']['creases']} creases; "
+    print(f"{report['name']}: {counted(report['model']['panels'], 'panel')}, {counted(report['model']['creases'], 'crease')}; "
           f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
           f"G1 {m['g1']:.1e} rad{solid}")
     print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")

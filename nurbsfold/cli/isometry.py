@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 import time
 
+from .._words import count
 from .common import Progress, SolveProgress, add_outputs, indices, number, output_name
 
 _angle = number(float, lambda v: 0 <= v < 180, "an angle in [0, 180) degrees")
@@ -64,8 +65,8 @@ def run(args) -> int:
         extra_report={"solve": result.as_dict()})
     progress.done()
     m, mesh_info = report["metrics"], report["mesh"]
-    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces, {mesh_info['panels']} panels, "
-          f"{mesh_info['creases']} creases; isometry {m['isometry']:.1e}, quads planar {m['planarity']:.1e}, "
+    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces, {count(mesh_info['panels'], 'panel')}, "
+          f"{count(mesh_info['creases'], 'crease')}; isometry {m['isometry']:.1e}, quads planar {m['planarity']:.1e}, "
           f"angle defect {m['angle_defect']:.1e} rad; equalize {result.equalize.iterations} iterations "
           f"({args.solver}), twin {'given' if result.flatten is None else 'flattened'}")
     print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")

@@ -38,7 +38,7 @@ CREASE_ANGLE = float(np.radians(20.0))
 class CreaseReport:
     name: str
     vertices: int
-    fold_angle_deg: tuple        # (min, max) over the crease edges, valley > 0
+    fold_angle_range_deg: tuple  # (min, max) signed fold angle over the crease edges, valley > 0
     planarity: float             # max distance to the best-fit plane / size
     length_mismatch: float       # |L3D - L2D| / L3D
     assignment: str

@@ -34,7 +34,10 @@ class Metrics:
         its planar twin.
     ``creases``
         Per crease: smooth model, a dict of its name, assignment, 3D and 2D lengths, planarity,
-        ruling angle across it, fold angle range (degrees), whether the fold angle reaches ±180°
+        ruling angle across it, ``fold_angle_range_deg`` (the smallest and largest signed fold
+        angle along the crease in degrees: the angle between the two panels' sheet normals, 0
+        unfolded, ±180 folded flat, valley > 0 and mountain < 0, so ``[-109.5, -70.5]`` is a
+        mountain folding between 70.5 and 109.5 degrees), whether the fold angle reaches ±180°
         (``flat_folded``) and how often it changes sign along the crease
         (``fold_angle_sign_changes``; both are refused by the methods unless kept on request, see
         :mod:`nurbsfold.sheet.collisions`); mesh model, a :class:`~nurbsfold.meshes.metrics.CreaseReport`.
@@ -43,8 +46,9 @@ class Metrics:
 
     ``crease_gap``
         The largest 2D distance between the images of a crease seen from its two panels.
-    ``crease_length``
-        The largest relative 2D/3D length mismatch of a crease.
+    ``crease_length_mismatch``
+        The largest relative 2D/3D length mismatch of a crease, |L3D − L2D| / L3D (a mismatch,
+        not a length; ``crease_length`` is its former name, still readable).
     ``developability``
         The largest |K|·L² over the B-rep faces, from OCCT's surface evaluation.
     ``g1``
@@ -77,15 +81,15 @@ class Metrics:
     >>> m.worst() < 1e-10, m.isometry < 1e-10, m.developability < 1e-10, m.planarity
     (True, True, True, None)
     >>> crease = m.creases[0]
-    >>> crease["assignment"], np.round(crease["fold_angle_deg"], 3).tolist()
+    >>> crease["assignment"], np.round(crease["fold_angle_range_deg"], 3).tolist()
     ('M', [-109.471, -70.529])
     >>> sorted(m.as_dict())[:3]
-    ['crease_gap', 'crease_length', 'creases']
+    ['crease_gap', 'crease_length_mismatch', 'creases']
     """
 
     isometry: float = 0.0
     crease_gap: float | None = None
-    crease_length: float | None = None
+    crease_length_mismatch: float | None = None
     developability: float | None = None
     g1: float | None = None
     seam_gap: float | None = None
@@ -99,13 +103,18 @@ class Metrics:
     creases: list = field(default_factory=list)
 
     #: The unitless error figures :meth:`worst` takes the largest of (those that apply).
-    ERRORS = ("isometry", "crease_gap", "crease_length", "developability", "g1", "seam_gap",
+    ERRORS = ("isometry", "crease_gap", "crease_length_mismatch", "developability", "g1", "seam_gap",
               "planarity", "straightness")
 
     @classmethod
     def smooth(cls) -> "Metrics":
         """All figures of a smooth model at zero (a measurement takes maxima from here)."""
-        return cls(crease_gap=0.0, crease_length=0.0, developability=0.0, g1=0.0, seam_gap=0.0)
+        return cls(crease_gap=0.0, crease_length_mismatch=0.0, developability=0.0, g1=0.0, seam_gap=0.0)
+
+    @property
+    def crease_length(self) -> float | None:
+        """The former name of :attr:`crease_length_mismatch` (a relative mismatch, not a length)."""
+        return self.crease_length_mismatch
 
     def as_dict(self) -> dict:
         """The figures that apply, as plain data (the ``metrics`` entry of a report)."""

@@ -220,12 +220,12 @@ class FoldedModel:
             rho = crease.fold_angle(u)
             defects = fold_defects(crease)
             m.crease_gap = max(m.crease_gap, float(gap) / size)
-            m.crease_length = max(m.crease_length, abs(l3 - l2) / l3)
+            m.crease_length_mismatch = max(m.crease_length_mismatch, abs(l3 - l2) / l3)
             m.creases.append({
                 "name": crease.name, "assignment": crease.assignment, "length_3d": l3,
                 "length_2d": l2, "planarity": float(np.abs(centred @ normal).max()) / size,
                 "ruling_angle_rad": float(crease.ruling_angle(u).max()),
-                "fold_angle_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
+                "fold_angle_range_deg": [float(np.degrees(rho.min())), float(np.degrees(rho.max()))],
                 "flat_folded": defects.folds_flat, "fold_angle_sign_changes": defects.sign_changes,
             })
         t = np.linspace(0.0, 1.0, 9)
@@ -343,7 +343,9 @@ class FoldedModel:
                           "size_mm": self.size, "patch_kinds": sorted({p.kind for p in self.patches})}}
 
     def __repr__(self) -> str:
-        return f"<FoldedModel {self.name!r}: {len(self.panels)} panels, {len(self.creases)} creases>"
+        from .._words import count
+
+        return f"<FoldedModel {self.name!r}: {count(len(self.panels), 'panel')}, {count(len(self.creases), 'crease')}>"
 
 
 # ------------------------------------------------------------------------------- helpers
