@@ -15,7 +15,8 @@ from scipy.spatial import cKDTree
 from fold_reader import FoldFile, from_dict, read_fold
 from nurbsfold import DevelopablePatch, NurbsCurve
 from nurbsfold.errors import InputError
-from nurbsfold.export.fold import SAG, _merge, fold_dict, ruling_parameters, write_fold
+from nurbsfold.export.fold import fold_dict, write_fold
+from nurbsfold.sheet.tessellation import SAG, _merge, ruling_parameters
 from nurbsfold.methods.mirror.reflection import mirror_fold
 from nurbsfold.sheet.model import FoldedModel
 
