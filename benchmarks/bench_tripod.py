@@ -71,7 +71,7 @@ def export() -> dict:
 
 
 def convergence() -> dict:
-    """Isometry error of the constructive crease vs spans of t(u); returns degree -> last order."""
+    """RigidMotion error of the constructive crease vs spans of t(u); returns degree -> last order."""
     print("\nconvergence of the constructive crease (leg 1, cone 1a): isometry error vs uniform spans"
           " of t(u)")
     print(f"{'degree':>6s} {'spans':>6s} {'error':>10s} {'order':>6s}")

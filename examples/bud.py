@@ -1,4 +1,4 @@
-"""A bud-like model in the spirit of the seed's Figure 8 (third model): creases with torsion
+"""A bud-like model in the spirit of the paper's bud-like gallery model: creases with torsion
 between cylinders, built by chained constructions of method (b), one end reflected by method (c).
 
 A wavy cylinder ("petal") generates a second cylinder ("sepal") across a crease through two chosen

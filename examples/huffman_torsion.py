@@ -1,5 +1,5 @@
 """A curved fold whose crease carries torsion between two tangent developables, in the spirit of
-David Huffman's models (seed Figure 8, first) — a case only method (a) can make.
+David Huffman's models (as the paper's gallery shows them) — a case only method (a) can make.
 
 The crease is a helix arc, a space curve of constant curvature and torsion: no plane holds it, so
 the mirror method (c) cannot make it; neither side is a cone or a cylinder (the rulings of each

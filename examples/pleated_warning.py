@@ -1,4 +1,4 @@
-"""The seed's Figure 4 warning: isometry enforcement on a dense triangulation whose edges do not
+"""The paper's warning about pleats: isometry enforcement on a dense triangulation whose edges do not
 follow the rulings converges — to a pleated "developable".
 
 One surface, a circular cylinder over a square (its axis along the square's diagonal), meshed
@@ -10,7 +10,7 @@ frames):
   against the cylinder's curvature: the result is exactly isometric and exactly developable (no
   angle defect), yet corrugated — a valley at every diagonal between mountains;
 - **ruling diagonals**: the same grid with the other diagonals, which lie on rulings;
-- **ruling mesh**: quads between the surface's true rulings (seed Figure 3), triangles at the two
+- **ruling mesh**: quads between the surface's true rulings (the paper's ruling mesh), triangles at the two
   corners where the rulings shrink to points.
 
 :func:`nurbsfold.meshes.metrics.measure` tells them apart although the residuals do not: the

@@ -87,7 +87,7 @@ _PUBLIC = {
         "read_sheet": "sheet.io:read_sheet",
         "read_patches": "sheet.io:read_patches",
         "write_outputs": "export.bundle:write_outputs",
-        "write_mesh_outputs": "export.bundle:write_outputs",
+        "write_mesh_outputs": "export.bundle:write_mesh_outputs",
     },
     "Reading models: analysis, advisor, comparison": {
         "analyze": "analysis:analyze",

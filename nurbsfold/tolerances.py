@@ -23,7 +23,17 @@ class Tolerance:
     parallel:
         Sine of the angle below which a ruling counts as parallel to a plane.
     geometric:
-        Relative distance below which two points are the same point.
+        Relative distance below which two points are the same point (an edge shorter than this
+        has shrunk to a point).
+    joint:
+        Relative distance within which the end rulings of two patches are one ruling, joining them
+        into one sheet (:meth:`~nurbsfold.sheet.model.FoldedModel.from_patches`).
+    seam:
+        Relative distance within which the panels of two patches meet along a smooth seam when a
+        model is measured.
+    fit:
+        Relative accuracy of the B-splines fitted to derived curves: a crease's flat image, a
+        boundary given by a curve on a patch.
 
     ``DEFAULT_TOLERANCE`` (``Tolerance()``) is used wherever none is given.
 
@@ -44,6 +54,9 @@ class Tolerance:
     kind: float = 1e-9
     parallel: float = 1e-9
     geometric: float = 1e-9
+    joint: float = 1e-7
+    seam: float = 1e-6
+    fit: float = 1e-10
 
 
 DEFAULT = Tolerance()

@@ -22,7 +22,7 @@ from nurbsfold.errors import NotDevelopableError
 from nurbsfold.export.bundle import write_outputs
 from nurbsfold.sheet.io import read_sheet
 from nurbsfold.methods.mirror.reflection import mirror_fold
-from nurbsfold.sheet.panel import Isometry
+from nurbsfold.sheet.panel import RigidMotion
 
 SHEETS = ["cylinder", "cone", "general"]
 CASES = [(sheet, planes) for sheet in SHEETS for planes in (1, 2)]
@@ -191,10 +191,10 @@ def test_fold_faces_planar_and_edges_isometric(folded, case):
     assert np.abs(l2 - l3).max() <= 1e-6 * size
 
 
-def _motion_after(model, earlier, crease_index: int) -> Isometry:
+def _motion_after(model, earlier, crease_index: int) -> RigidMotion:
     """The motion the later planes applied to crease ``crease_index`` (built in ``earlier``)."""
     a, b = model.creases[crease_index].panels[0].motion, earlier.creases[crease_index].panels[0].motion
-    inv = Isometry(b.matrix.T, -b.matrix.T @ b.offset)
+    inv = RigidMotion(b.matrix.T, -b.matrix.T @ b.offset)
     return inv.then(a)
 
 

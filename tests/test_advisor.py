@@ -1,4 +1,4 @@
-"""The method advisor (issue 6, seed section 5): its verdicts on the tripods of the three methods
+"""The method advisor: its verdicts on the tripods of the three methods
 and on the gallery, with their reasons, and its rules on hand-made descriptions."""
 
 from __future__ import annotations

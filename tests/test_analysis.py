@@ -1,4 +1,4 @@
-"""Patch and crease analysis (issue 6, seed section 3): the three tripods are read back as built,
+"""Patch and crease analysis: the three tripods are read back as built,
 warped faces are found and located, the crease geometry is measured, bad inputs are refused."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 
 from nurbsfold import _occ
 from nurbsfold.analysis import analyze
-from nurbsfold.analysis.curves import split_curve
+from nurbsfold.analysis.curves import split_into_pieces
 from nurbsfold.analysis.fits import circle_fit, common_point
 from nurbsfold.cli import main
 from nurbsfold.designs.tripod import build_tripod
@@ -280,7 +280,7 @@ def test_split_line_arcs_and_inflection():
     from nurbsfold.analysis.options import EXACT
 
     p, d1, d2, d3 = _s_curve()
-    pieces = split_curve(p)
+    pieces = split_into_pieces(p)
     assert [x.kind for x in pieces] == ["line", "arc", "arc"]
     assert [x.stop for x in pieces] == [30, 70, 110]
     assert all(x.parameters["radius"] == pytest.approx(10.0, rel=1e-9) for x in pieces[1:])

@@ -136,7 +136,7 @@ def test_api_doc_signatures_are_stable():
     between runs): those are named (DEFAULT_TOLERANCE, IDENTITY) instead."""
     text = _load_api_doc().render()
     assert " at 0x" not in text
-    assert "Tolerance = DEFAULT_TOLERANCE" in text and "motion: Isometry = IDENTITY" in text
+    assert "Tolerance = DEFAULT_TOLERANCE" in text and "motion: RigidMotion = IDENTITY" in text
 
 
 # -------------------------------------------------------------------------- (e) light import

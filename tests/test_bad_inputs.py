@@ -1,4 +1,4 @@
-"""The catalogue of bad inputs (issue 7): each one refused through the API with a
+"""The catalogue of bad inputs: each one refused through the API with a
 :class:`~nurbsfold.errors.NurbsfoldError` that names what is wrong and where, and through the CLI
 (``nurbsfold.cli.main``) with exit code 2, exactly one line on stderr, no traceback, no file left
 in the output folder and the files that were there before untouched (same names, bytes and
@@ -42,7 +42,7 @@ from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror
 from nurbsfold.errors import ExportError, FileFormatError, GeometryError, InputError, NotDevelopableError
 from nurbsfold import atomic as _atomic
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.export.bundle import write_outputs as write_mesh_outputs
+from nurbsfold.export.bundle import write_mesh_outputs
 from nurbsfold.sheet.io import read_sheet
 from nurbsfold.meshes.fold_mesh import FoldMesh
 from nurbsfold.methods.constructive.construction import Cone, Cylinder, construct
@@ -234,8 +234,8 @@ def test_nan_and_zero_parameters(tmp_path, capsys, method, assignment, message):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["tripod", "--thickness", "nan"], "--thickness: must be a positive number of mm, got 'nan'"),
-    (["tripod", "--thickness", "0"], "--thickness: must be a positive number of mm, got '0'"),
+    (["tripod", "--thickness", "nan"], "--thickness: must be a non-zero number of mm (negative: the solid lies on the sheet's other side), got 'nan'"),
+    (["tripod", "--thickness", "0"], "--thickness: must be a non-zero number of mm (negative: the solid lies on the sheet's other side), got '0'"),
     (["tripod", "--method", "a", "--resolution", "1"], "--resolution: must be 2 or more"),
     (["tripod", "--method", "a", "--guess", "nan"], "--guess: must be a distance >= 0 mm"),
     (["tripod", "--set", "size"], "expected NAME=VALUE"),

@@ -494,7 +494,7 @@ def test_isometry_refuses(tmp_path, capsys, mesh, twin, extra, error, messages):
     (["--crease-angle", "nan"], "argument --crease-angle: must be an angle in [0, 180) degrees"),
     (["--crease-angle", "180"], "argument --crease-angle: must be an angle in [0, 180) degrees"),
     (["--solver", "kangaroo"], "argument --solver: invalid choice"),
-    (["--thickness", "0"], "argument --thickness: must be a positive number of mm"),
+    (["--thickness", "0"], "argument --thickness: must be a non-zero number of mm"),
 ], ids=["anchor-word", "anchor-fraction", "angle-nan", "angle-180", "solver", "thickness"])
 def test_isometry_refuses_arguments(tmp_path, capsys, argv, message):
     files = _mesh_files(tmp_path)

@@ -1,4 +1,4 @@
-"""``compare`` (issue 6): the tripod by (a), (b), (c) at reduced resolution — the report, its
+"""``compare``: the tripod by (a), (b), (c) at reduced resolution — the report, its
 table, the two kinds of accuracy and their ordering, the plots, the refused variants."""
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def test_two_kinds_of_accuracy_and_their_order(run):
     data = json.loads((out / "comparison.json").read_text())
     rows = {r["name"]: r for r in data["rows"]}
     err = {m: [r["smooth_error"] for r in rows.values() if r["method"] == m] for m in "abc"}
-    # the seed's ordering on the smooth-surface accuracy, on the measured numbers
+    # the paper's ordering on the smooth-surface accuracy, on the measured numbers
     assert max(err["c"]) < min(err["b"]) and max(err["b"]) < min(err["a"])
     assert max(err["c"]) < 1e-12                           # (c): exact to floating point
     assert max(err["b"]) < 1e-12                           # (b): its panels exact too (to rounding) ...

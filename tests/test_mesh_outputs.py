@@ -28,7 +28,7 @@ from nurbsfold.designs.tripod import build_tripod
 from nurbsfold.errors import ExportError, GeometryError, InputError
 from nurbsfold.export import bundle
 from nurbsfold.export.bundle import OUTPUTS
-from nurbsfold.export.bundle import write_outputs as write_mesh_outputs
+from nurbsfold.export.bundle import write_mesh_outputs
 from nurbsfold.meshes.brep import mesh_polygons
 from nurbsfold.meshes.pattern import boundary_loops, mesh_edges
 from nurbsfold.meshes.fold_mesh import FoldMesh

@@ -1,4 +1,4 @@
-"""Property tests (issue 7): over the tripod's parameters for each method and over random
+"""Property tests: over the tripod's parameters for each method and over random
 developable patches, every draw either yields a model within its method's accuracy bounds with a
 valid STEP, or raises a :class:`~nurbsfold.errors.NurbsfoldError` with a clear one-line message —
 never another exception, never a silent wrong model.

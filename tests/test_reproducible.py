@@ -1,4 +1,4 @@
-"""Reproducibility (issue 7): the same inputs give byte-identical DXF, FOLD and SVG files and
+"""Reproducibility: the same inputs give byte-identical DXF, FOLD and SVG files and
 geometrically identical STEP files.
 
 Each case builds its model twice from the same inputs (through the CLI or the API) into two

@@ -73,7 +73,7 @@ from nurbsfold.cli import main
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.export import preview
 from nurbsfold.export.bundle import write_outputs
-from nurbsfold.export.bundle import write_outputs as write_mesh_outputs
+from nurbsfold.export.bundle import write_mesh_outputs
 from nurbsfold.meshes.fold_mesh import write_obj
 from nurbsfold.meshes.model import ruling_mesh
 from nurbsfold.methods.mirror.reflection import mirror_fold

@@ -1,4 +1,4 @@
-"""The method advisor (seed section 5, as code): which design methods can make a model.
+"""The method advisor (the paper's comparison of the methods, as code): which design methods can make a model.
 
 Input is a :class:`ModelDescription` — per crease whether it is planar and curved and the kinds
 of the patches on its two sides, whether the patches form a cycle, whether the boundary is made
@@ -90,7 +90,7 @@ class ModelDescription:
     """What the advisor needs to know about a model.
 
     ``straight_boundary``: a side of the sheet runs straight (in the flat pattern, and straight in
-    3D piece by piece) between the two ends of a curved crease — the seed's straight tripod.
+    3D piece by piece) between the two ends of a curved crease — the straight tripod.
     ``planar_boundary``: the whole boundary lies in one plane.  ``design`` (e.g. ``"tripod"``)
     only specialises the wording of the suggested changes.
     """
@@ -501,5 +501,5 @@ def _mesh(mm):
     boundary = [] if m.vertices2d is None else [(v3[e], v2[e], int(fp[f])) for e, f in zip(m.boundary_edges, face_of)]
     pleats = mm.metrics().pleats if m.vertices2d is not None and len(ie) else 0
     notes = [f"{pleats} pleats: facets fold against their neighbours, the mesh is no faithful developable "
-             "(seed Figure 4); mesh it along the rulings"] if pleats else []
+             "(the pleats the paper warns of); mesh it along the rulings"] if pleats else []
     return m.size, pieces, boundary, cycle, notes

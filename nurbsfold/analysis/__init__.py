@@ -1,4 +1,4 @@
-"""Reading a folded model: patch and crease analysis (seed section 3).
+"""Reading a folded model: patch and crease analysis.
 
 :func:`analyze` takes a STEP file of faces, an OBJ mesh, a FOLD file, a
 :class:`~nurbsfold.sheet.model.FoldedModel`, a :class:`~nurbsfold.meshes.model.MeshModel` or a
@@ -125,10 +125,10 @@ def analyze(source, options: AnalysisOptions | None = None, *, name: str | None 
 
 
 def _analyse_brep(src, options):
-    from .brep import analyse_brep
+    from .brep import analyze_brep
     from .plot import brep_drawing
 
-    result = analyse_brep(src.faces, src.names, options, src.declared)
+    result = analyze_brep(src.faces, src.names, options, src.declared)
     pts = np.vstack([d.props["points"] for d in result.face_data])
     size = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
     drawing = brep_drawing(result, src, size)
@@ -136,10 +136,10 @@ def _analyse_brep(src, options):
 
 
 def _analyse_mesh(src, options):
-    from .meshes import analyse_mesh
+    from .meshes import analyze_mesh
     from .plot import mesh_drawing
 
-    result = analyse_mesh(src.mesh, options, crease_pairs=src.crease_pairs, crease_lines=src.crease_lines,
+    result = analyze_mesh(src.mesh, options, crease_pairs=src.crease_pairs, crease_lines=src.crease_lines,
                           crease_names=src.crease_names, declared=src.declared)
     drawing = mesh_drawing(result, src.mesh, result.lines)
     return (result.patches, result.creases, {}, drawing, list(src.warnings) + result.warnings,

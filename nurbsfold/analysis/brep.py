@@ -22,7 +22,7 @@ from .creases import CreaseReport, CreaseSamples, crease_report, kinked
 from ..geometry.graph import chains
 from .fits import unit
 from .options import AnalysisOptions
-from .surfaces import FaceData, PatchReport, analyse_faces, ruling_direction
+from .surfaces import FaceData, PatchReport, analyze_faces, ruling_direction
 
 
 @dataclass
@@ -69,13 +69,13 @@ def _edge_data(occ, edge, owners, faces, datas, reports, count) -> EdgeData:
     return EdgeData((a, b), s, np.nan_to_num(fold), mismatch)
 
 
-def analyse_brep(faces, names, options: AnalysisOptions, declared=None) -> BrepResult:
+def analyze_brep(faces, names, options: AnalysisOptions, declared=None) -> BrepResult:
     """Patches, creases and seams of B-rep faces (see the module docstring)."""
     from .surfaces import occt
 
     occ = occt()
 
-    reports, datas = analyse_faces(faces, names, options, declared)
+    reports, datas = analyze_faces(faces, names, options, declared)
     size = max(float(np.linalg.norm(np.ptp(np.vstack([d.props["points"] for d in datas]), axis=0))),
                max(r.size for r in reports))
     sewn, edges = occ.face_adjacency(faces, 1e-5 * size)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .curves import (Inflection, Piece, analytic_frame, arc_length, discrete_frame, inflections,
-                     polyline_deviation, split_curve)
+                     polyline_deviation, split_into_pieces)
 from .fits import plane_fit
 from .options import AnalysisOptions
 
@@ -114,7 +114,7 @@ def crease_report(s: CreaseSamples, index: int, options: AnalysisOptions) -> Cre
         curved = kappa * scale > 10 * options.curve
     tau_on = np.where(curved, np.abs(tau), np.nan)
     breaks = np.flatnonzero(np.diff(s.part) != 0) + 1
-    pieces = split_curve(p, breaks, tol=options.curve, polyline=s.polyline)
+    pieces = split_into_pieces(p, breaks, tol=options.curve, polyline=s.polyline)
     fold = np.degrees(np.asarray(s.fold, float))
     folded = fold[np.abs(fold) > np.degrees(options.crease_angle) / 2]
     assignment = "V" if len(folded) and np.all(folded > 0) else "M" if len(folded) and np.all(folded < 0) else \

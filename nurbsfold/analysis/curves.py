@@ -175,7 +175,7 @@ def _reach(kind: str, pts: np.ndarray, i: int, stop: int, tol: float, minimum: d
     return good
 
 
-def split_curve(points: np.ndarray, breaks=(), tol: float = 1e-9, min_length: float = 0.05,
+def split_into_pieces(points: np.ndarray, breaks=(), tol: float = 1e-9, min_length: float = 0.05,
                 polyline: bool = False) -> list[Piece]:
     """Split a sampled curve into lines, circular arcs, conics and free-form pieces.
 

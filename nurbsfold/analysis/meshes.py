@@ -146,7 +146,7 @@ def _on_two_lines(p0: np.ndarray, p1: np.ndarray, tol: float) -> bool:
     return not left.any()
 
 
-def analyse_mesh(mesh, options: AnalysisOptions, *, crease_pairs=None, crease_lines=None, crease_names=None,
+def analyze_mesh(mesh, options: AnalysisOptions, *, crease_pairs=None, crease_lines=None, crease_names=None,
                  declared=None) -> MeshResult:
     """Regions and creases of a folded :class:`~nurbsfold.meshes.fold_mesh.FoldMesh` (see the module docstring).
 

@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..export.preview import fit_3d_axes
+
 #: Fill colour of every patch kind.
 KIND_COLORS = {
     "plane": "#c9d6e3",
@@ -45,17 +47,6 @@ class Drawing:
         return bool(self.polygons2d)
 
 
-def _limits(ax, pts: np.ndarray) -> None:
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    span = hi - lo
-    pad = max(float(span.max()), 1e-9) * 0.03
-    r = np.maximum(span, pad)
-    c = (lo + hi) / 2
-    for setter, ci, ri in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), c, r):
-        setter(ci - ri / 2 - pad, ci + ri / 2 + pad)
-    ax.set_box_aspect(tuple(r + 2 * pad))
-
-
 def render(analysis) -> bytes:
     """PNG bytes of ``analysis.drawing`` (see the module docstring)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -85,7 +76,7 @@ def render(analysis) -> bytes:
     for m in d.marks3d:
         ax.scatter([m[0]], [m[1]], [m[2]], color="darkred", marker="x", s=60, zorder=11)
     if pts:
-        _limits(ax, np.vstack(pts))
+        fit_3d_axes(ax, np.vstack(pts), 0.03)
     ax.set_title("folded form: patch kinds and rulings")
     ax.set_xlabel("x")
     ax.set_ylabel("y")

@@ -242,7 +242,7 @@ def _face_rulings(occ, face, data: FaceData, bounds, size: float, count: int = 7
     return segments
 
 
-def analyse_faces(faces, names, options: AnalysisOptions, declared=None) -> tuple[list[PatchReport], list[FaceData]]:
+def analyze_faces(faces, names, options: AnalysisOptions, declared=None) -> tuple[list[PatchReport], list[FaceData]]:
     """Analyse B-rep faces one by one (see the module docstring)."""
     occ = occt()
     from .. import _occ

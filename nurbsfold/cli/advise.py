@@ -14,7 +14,7 @@ def register(subparsers) -> None:
 
     advise = subparsers.add_parser(
         "advise", help="say which design methods (a), (b), (c) can make a model, and why not the others",
-        description="The method advisor (seed section 5): for every crease and for the whole model, "
+        description="The method advisor: for every crease and for the whole model, "
                     "which of (a) isometry enforcement, (b) constructive and (c) mirror reflection apply, "
                     "why not the others, and what design change would make them apply.")
     advise.add_argument("file", nargs="?", metavar="FILE",

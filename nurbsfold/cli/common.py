@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
+from ..sheet.thickness import RULE
 
 class Progress:
     """A one-line progress display on stderr: ``[k/n] step (elapsed)``."""
@@ -62,7 +63,7 @@ def number(kind, accept, rule: str):
     return parse
 
 
-thickness = number(float, lambda v: v > 0, "a positive number of mm")
+thickness = number(float, lambda v: v != 0, RULE)              # the rule of sheet.thickness
 count = number(int, lambda v: v >= 2, "2 or more")
 distance = number(float, lambda v: v >= 0, "a distance >= 0 mm")
 

@@ -1,4 +1,4 @@
-"""The curved-folded tripod (seed sections 2.2 and 4.2), built by the constructive method (b).
+"""The curved-folded tripod (the paper's case study), built by the constructive method (b).
 
 Three curved creases around a triangular top.  The **top surface** is a flat middle (the top
 triangle, its corners cut off by the legs' G1 lines) plus one generalised cylinder per corner: the
@@ -11,7 +11,7 @@ leg → straight segment → leg, and every crease point on a leg is found in cl
 cone condition |X − P3| = |X̃ − P3'| (:mod:`nurbsfold.methods.constructive.construction`), with the crease
 tangent at the top the intersection of the side plane with the top plane — input variant (2).
 
-Variants (seed Figure 1):
+Variants (the three of the paper's case study):
 
 - ``basic``: the flap apices at ``apex_height`` above the ground, legs cut at the ground;
 - ``plane``: the apices on the ground, so the whole boundary lies in the ground plane;

@@ -1,6 +1,6 @@
-"""The curved-folded tripod by isometry enforcement, method (a) (seed sections 2.1 and 4.1).
+"""The curved-folded tripod by isometry enforcement, method (a) (the paper's method (a) on its case study).
 
-The seed's three steps, on a mesh along guessed rulings:
+The three steps of method (a), on a mesh along guessed rulings:
 
 1. **Guess.**  The designer lays out the rulings: the legs' cylinders and the flaps' apices of the
    tripod layout (:mod:`nurbsfold.designs.tripod`), sampled by

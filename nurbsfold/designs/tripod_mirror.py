@@ -1,4 +1,4 @@
-"""The curved-folded tripod by mirror reflection, method (c) (seed section 4.3).
+"""The curved-folded tripod by mirror reflection, method (c) (the paper's case study).
 
 The **preliminary surface** is the sheet before folding: the top triangle truncated at its corners
 by the legs' G1 lines — a hexagon, flat at ``height`` — and at each corner a generalised cylinder
@@ -232,8 +232,10 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
         before = len(model.creases)
         model = mirror_fold(model, [plane], only=[f"top {k + 1}", f"leg {k + 1}+ upper", f"leg {j + 1}- upper"],
                             name=f"tripod-c-{variant}", check_collisions=False)
-        for crease in model.creases[before:]:
-            crease.name = crease.name.replace("crease 1 on", f"crease {k + 1} on")
+        renamed = tuple(replace(c, name=c.name.replace("crease 1 on", f"crease {k + 1} on"))
+                        for c in model.creases[before:])
+        model = FoldedModel(model.panels, model.creases[:before] + renamed, model.seams, name=model.name,
+                            tolerance=model.tolerance)
     require_no_collisions(model, "folded at its three corners")
     return MirrorTripod(model, sheet, variant, par, time.perf_counter() - t0)
 

@@ -21,7 +21,7 @@ from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
 from .preview import write_preview
-from ..sheet.solid import check_thickness
+from ..sheet.thickness import check_thickness
 from .step import write_step_solid, write_step_surface
 from .svg import write_svg
 
@@ -130,6 +130,12 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         report.update(extra)
         write_report(report, stage / f"{name}.json")
     return report
+
+
+def write_mesh_outputs(model, out_dir, name: str, *, method: str = "a", **options) -> dict:
+    """:func:`write_outputs` with ``method`` "a" by default, as mesh models of method (a) had it:
+    the same pipeline and writers for any model."""
+    return write_outputs(model, out_dir, name, method=method, **options)
 
 
 def solid_report(solid, thickness: float) -> dict:

@@ -70,6 +70,19 @@ def _check_facets(facets) -> list:
     return out
 
 
+def fit_3d_axes(ax, points: np.ndarray, margin: float) -> None:
+    """Limits of a 3D axes around ``points`` (k, 3) at equal scale, with ``margin`` of the largest
+    extent around them (a flat extent gets the margin as its size)."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    span = hi - lo
+    pad = max(float(span.max()), 1e-9) * margin
+    ranges = np.maximum(span, pad)
+    centre = (lo + hi) / 2
+    for setter, c, r in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges):
+        setter(c - r / 2 - pad, c + r / 2 + pad)
+    ax.set_box_aspect(tuple(ranges + 2 * pad))
+
+
 def draw_folded(ax, panels, creases, facets=()) -> None:
     pts = []
     if len(facets):
@@ -94,15 +107,7 @@ def draw_folded(ax, panels, creases, facets=()) -> None:
                 zorder=10)
         pts.append(p)
     if pts:
-        allp = np.vstack(pts)
-        lo, hi = allp.min(axis=0), allp.max(axis=0)
-        span = hi - lo
-        pad = max(float(span.max()), 1e-9) * 0.02
-        ranges = np.maximum(span, pad)
-        centre = (lo + hi) / 2
-        for setter, c, r in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges):
-            setter(c - r / 2 - pad, c + r / 2 + pad)
-        ax.set_box_aspect(tuple(ranges + 2 * pad))
+        fit_3d_axes(ax, np.vstack(pts), 0.02)
     ax.set_title("folded")
     ax.set_xlabel("x")
     ax.set_ylabel("y")

@@ -12,7 +12,8 @@ negative thickness puts it on the other side.
 from __future__ import annotations
 
 from .. import _occ
-from ..sheet.solid import SheetSolid, check_thickness, sheet_solid
+from ..sheet.solid import SheetSolid, sheet_solid
+from ..sheet.thickness import check_thickness
 
 __all__ = ["SheetSolid", "check_thickness", "sheet_solid", "write_step_solid", "write_step_surface"]
 

@@ -203,7 +203,7 @@ def _develop_cone(patch) -> Development:
 
 
 def _develop_tangent(patch) -> Development:
-    curve, start, stop = patch._regression
+    curve, start, stop = patch.regression
     delta = stop - start
     side = np.sign((start + stop) / 2 * delta)  # which side of the edge of regression
     base = curve

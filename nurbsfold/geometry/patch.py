@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+from enum import StrEnum
 from functools import cached_property
 
 import numpy as np
@@ -41,6 +42,21 @@ def _vector3(name: str, value) -> np.ndarray:
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise InputError(f"{name}: expected three finite numbers, got {value!r}")
     return arr
+
+
+class PatchKind(StrEnum):
+    """What a developable patch is: ``plane``, ``cylinder``, ``cone``, ``tangent`` (a tangent
+    developable) or ``general``.  A member equals, prints and serialises as its value
+    (``PatchKind.CONE == "cone"``; its repr is ``'cone'`` too, so lists of kinds read as before)."""
+
+    PLANE = "plane"
+    CYLINDER = "cylinder"
+    CONE = "cone"
+    TANGENT = "tangent"
+    GENERAL = "general"
+
+    def __repr__(self) -> str:
+        return repr(self.value)
 
 
 class DevelopablePatch:
@@ -93,7 +109,20 @@ class DevelopablePatch:
         self._check_rulings()
         self.defect = self._check_developable()
         self._check_regular()
-        self.kind, self.apex, self.direction = self._classify()
+        kind, self.apex, self.direction = self._classify()
+        self.kind = PatchKind(kind)
+        self._frozen = True
+
+    def __setattr__(self, name, value):
+        if self.__dict__.get("_frozen"):
+            raise AttributeError(f"patch {self.name!r}: a DevelopablePatch is immutable ({name!r} cannot be "
+                                 "set); build a new patch")
+        object.__setattr__(self, name, value)
+
+    @property
+    def regression(self) -> tuple[NurbsCurve, float, float] | None:
+        """The edge of regression of a tangent developable (curve, start, stop), else ``None``."""
+        return self._regression
 
     # ------------------------------------------------------------------------- constructors
     @classmethod

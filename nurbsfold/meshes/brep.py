@@ -18,7 +18,8 @@ import numpy as np
 from .. import _occ
 from ..errors import GeometryError
 from ..geometry.polygons import newell_vectors
-from ..sheet.solid import SheetSolid, check_thickness
+from ..sheet.solid import SheetSolid
+from ..sheet.thickness import check_thickness
 from .metrics import quad_planarity
 
 

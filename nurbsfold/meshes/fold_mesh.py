@@ -1,4 +1,4 @@
-"""Polygon meshes for method (a): a folded 3D mesh and its planar twin (DESIGN.md 2(a)).
+"""Polygon meshes for method (a): a folded 3D mesh and its planar twin (the paper's method (a)).
 
 :class:`FoldMesh` holds the folded state ``vertices3d (n, 3)``, optionally the planar twin
 ``vertices2d (n, 2)`` with the same topology, and the faces (triangles and quads).  The

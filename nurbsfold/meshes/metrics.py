@@ -15,7 +15,7 @@ Every figure is relative to the mesh size (the 3D bounding-box diagonal) unless 
   pleat when it folds (≥ 1e-3 rad), at least two neighbours fold, and strictly more than half of
   them fold the other way.  A smooth developable's folds vary smoothly from edge to edge, so where
   they change sign (an inflection, as on an S-shaped cylinder) an edge has neighbours of both signs
-  and is no pleat; a pleated "developable" (seed Figure 4) alternates: a valley between mountains;
+  and is no pleat; a pleated "developable" (the pleats the paper warns of) alternates: a valley between mountains;
 - per crease: fold angle range, planarity of its polyline, 3D/2D length mismatch.
 """
 
@@ -35,7 +35,7 @@ CREASE_ANGLE = float(np.radians(20.0))
 
 
 @dataclass
-class CreaseReport:
+class CreaseMetrics:
     name: str
     vertices: int
     fold_angle_deg: tuple        # (min, max) over the crease edges, valley > 0
@@ -187,7 +187,7 @@ def measure(mm) -> Metrics:
         a = np.degrees(angles[idx]) if len(idx) else np.zeros(1)
         l3 = edge_lengths(m.vertices3d, pairs).sum()
         l2 = edge_lengths(m.vertices2d, pairs).sum() if m.vertices2d is not None else l3
-        out.creases.append(CreaseReport(name, len(line), (float(a.min()), float(a.max())),
+        out.creases.append(CreaseMetrics(name, len(line), (float(a.min()), float(a.max())),
                                         polyline_planarity(m.vertices3d[line]) / size,
                                         float(abs(l3 - l2) / l3), "V" if np.median(a) > 0 else "M"))
     return out

@@ -1,10 +1,10 @@
 """Mesh models for method (a): a folded mesh with its planar twin, labelled by panels and creases.
 
-:func:`ruling_mesh` samples a :class:`~nurbsfold.sheet.model.FoldedModel` along its rulings (seed
-Figure 3): every curved panel becomes a strip of quads between ``rulings + 1`` rulings, spaced by
+:func:`ruling_mesh` samples a :class:`~nurbsfold.sheet.model.FoldedModel` along its rulings
+(the paper's ruling mesh): every curved panel becomes a strip of quads between ``rulings + 1`` rulings, spaced by
 equal turning of the sheet plus equal length, each ruling cut into ``segments`` edges; a planar
 panel gets ``segments`` strips (it needs no more to be exact).  Panels are welded where their samples coincide in 3D and in the flat pattern, quads that
-collapse at a cone's apex become triangles (the seed's "cone fans"), and the creases become vertex
+collapse at a cone's apex become triangles ("cone fans"), and the creases become vertex
 polylines.  Samples match across creases (both sides share u) and along seams when every seam
 joins rulings or a planar panel's edge to a ruling; a mismatch (a T-junction) is refused.
 
@@ -40,9 +40,12 @@ ADAPT = 0.5
 _WELD = 1e-8        # relative to the model size: samples closer than this are one vertex
 
 
-@dataclass
+@dataclass(frozen=True)
 class MeshModel:
     """A folded mesh and its planar twin, with the panels, rulings and creases it came from.
+
+    Immutable: new coordinates make a new model (:meth:`with_mesh`); the edge labels, polygons and
+    faces derived from it are cached on it.
 
     Attributes
     ----------

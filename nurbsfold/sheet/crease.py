@@ -14,17 +14,19 @@ import numpy as np
 
 from ..geometry.fitting import fit_curve
 from ..geometry.nurbs import NurbsCurve
-from .panel import Panel
+from .panel import Panel, Side, as_side
 
 
-@dataclass(eq=False)
+@dataclass(frozen=True, eq=False)
 class Crease:
     """The crease where an edge of ``panels[0]`` meets an edge of ``panels[1]``.
 
     ``sides`` names which v-bound of each panel is the crease (``"upper"`` or ``"lower"``); both
     panels are parametrised by the same u along it.  A mirror crease joins two panels of one
     patch (the ``upper`` bound of the one below and the ``lower`` bound of the one above); a
-    constructive crease joins an input panel to the patch generated on it.
+    constructive crease joins an input panel to the patch generated on it.  A crease is immutable
+    and its curves are derived from its panels (cached on it): a model whose panel changes gets new
+    creases (:meth:`~nurbsfold.sheet.model.FoldedModel.replace_panel`), never a stale one.
 
     Examples
     --------
@@ -47,8 +49,12 @@ class Crease:
     """
 
     panels: tuple[Panel, Panel]
-    sides: tuple[str, str] = ("upper", "lower")
+    sides: tuple[Side, Side] = (Side.UPPER, Side.LOWER)
     name: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "panels", tuple(self.panels))
+        object.__setattr__(self, "sides", tuple(as_side(s, f"crease {self.name!r}: side") for s in self.sides))
 
     @staticmethod
     def _s(side: str) -> float:
@@ -85,8 +91,9 @@ class Crease:
 
     @cached_property
     def curve2d(self) -> NurbsCurve:
-        """The crease in the flat pattern as a 2D B-spline (fitted to 1e-10 of the patch size)."""
-        return fit_curve(self.points2d, self.patch.p, 1e-10 * self.patch.size)
+        """The crease in the flat pattern as a 2D B-spline (fitted to the patch tolerance's ``fit``,
+        1e-10 of the patch size by default)."""
+        return fit_curve(self.points2d, self.patch.p, self.patch.tolerance.fit * self.patch.size)
 
     def fold_angle(self, u) -> np.ndarray:
         """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0).

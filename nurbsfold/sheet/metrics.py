@@ -37,7 +37,7 @@ class Metrics:
         ruling angle across it, fold angle range (degrees), whether the fold angle reaches ±180°
         (``flat_folded``) and how often it changes sign along the crease
         (``fold_angle_sign_changes``; both are refused by the methods unless kept on request, see
-        :mod:`nurbsfold.sheet.collisions`); mesh model, a :class:`~nurbsfold.meshes.metrics.CreaseReport`.
+        :mod:`nurbsfold.sheet.collisions`); mesh model, a :class:`~nurbsfold.meshes.metrics.CreaseMetrics`.
 
     Smooth models only (``None`` on a mesh model):
 

@@ -25,7 +25,7 @@ from ..geometry.fitting import fit_curve
 from ..geometry.strain import interior_samples, ruled_strain
 from ..errors import GeometryError, InputError
 from ..geometry.nurbs import NurbsCurve
-from .panel import Isometry, Panel
+from .panel import RigidMotion, Panel
 from .pattern import FlatPattern, PatternCurve
 from ..geometry.patch import DevelopablePatch
 from ..tolerances import DEFAULT, Tolerance
@@ -96,11 +96,69 @@ class FoldedModel:
                  *, name: str = "model", tolerance: Tolerance = DEFAULT):
         if not panels:
             raise InputError("model: no panels")
-        self.panels = list(panels)
-        self.creases = list(creases)
-        self.seams = list(seams)
+        self.panels = tuple(panels)
+        self.creases = tuple(creases)
+        self.seams = tuple(seams)
         self.name = name
         self.tolerance = tolerance
+        self._frozen = True
+
+    def __setattr__(self, name, value):
+        if self.__dict__.get("_frozen"):
+            raise AttributeError(f"model {self.name!r}: a FoldedModel is immutable ({name!r} cannot be set); "
+                                 "make a new one (replace_panel, or FoldedModel(panels, creases, seams))")
+        object.__setattr__(self, name, value)
+
+    # ------------------------------------------------------------------------ lookups
+    def panel_index(self, key) -> int:
+        """The index of a panel given by its index or its name.
+
+        Raises
+        ------
+        InputError
+            If no panel has that index or name (the message lists the names), or several have the name.
+        """
+        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+            if not -len(self.panels) <= key < len(self.panels):
+                raise InputError(f"model {self.name!r}: no panel {key} (it has {len(self.panels)})")
+            return int(key) % len(self.panels)
+        found = [k for k, p in enumerate(self.panels) if p.name == key]
+        if len(found) != 1:
+            how = "no" if not found else f"{len(found)} panels with the"
+            raise InputError(f"model {self.name!r}: {how} panel named {key!r}; panels: "
+                             f"{', '.join(repr(p.name) for p in self.panels)}")
+        return found[0]
+
+    def panel(self, key) -> Panel:
+        """A panel by its index or its name (see :meth:`panel_index`)."""
+        return self.panels[self.panel_index(key)]
+
+    def replace_panel(self, key, panel: Panel) -> "FoldedModel":
+        """A new model with the panel ``key`` (index or name) replaced by ``panel``; every crease
+        of the old panel is rebuilt on the new one (its curves derived anew), seams and the other
+        panels are kept.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dataclasses import replace
+        >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+        >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+        >>> wall = mirror_fold(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])]),
+        ...                    [([0, 0, 80.0], [1, 1, 1])])
+        >>> top = wall.panel("patch 0.1b")
+        >>> moved = wall.replace_panel("patch 0.1b", replace(top, name="top"))
+        >>> [p.name for p in moved.creases[0].panels], [p.name for p in wall.creases[0].panels]
+        (['patch 0.1a', 'top'], ['patch 0.1a', 'patch 0.1b'])
+        """
+        from dataclasses import replace
+
+        k = self.panel_index(key)
+        old = self.panels[k]
+        panels = self.panels[:k] + (panel,) + self.panels[k + 1:]
+        creases = tuple(replace(c, panels=tuple(panel if p is old else p for p in c.panels))
+                        if any(p is old for p in c.panels) else c for c in self.creases)
+        return FoldedModel(panels, creases, self.seams, name=self.name, tolerance=self.tolerance)
 
     # --------------------------------------------------------------------------- building
     @classmethod
@@ -115,8 +173,8 @@ class FoldedModel:
         if not patches:
             raise InputError("patches: no patches given")
         size = max(p.size for p in patches)
-        tol = 1e-7 * size
-        placed: dict[int, Isometry] = {}
+        tol = tolerance.joint * size
+        placed: dict[int, RigidMotion] = {}
         seams: list[Seam] = []
         x_shift, done = None, set()
         for root in range(len(patches)):
@@ -235,7 +293,7 @@ class FoldedModel:
                     ca = edge_coordinates(pa, seam.end_a, t)
                     cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
                     xa, xb = pa.points3d(*ca), pb.points3d(*cb)
-                    if np.abs(xa - xb).max() > 1e-6 * size:
+                    if np.abs(xa - xb).max() > self.tolerance.seam * size:
                         continue           # panels of these patches that do not meet here
                     na, nb = pa.normals(ca[0], ca[1]), pb.normals(cb[0], cb[1])
                     angle = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
@@ -259,19 +317,19 @@ class FoldedModel:
                     continue
                 ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
                 middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
-                if max(np.linalg.norm(ends - middle, axis=1)) <= 1e-9 * panel.patch.size:
+                if max(np.linalg.norm(ends - middle, axis=1)) <= self.tolerance.geometric * panel.patch.size:
                     continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
                 if isinstance(bound, float):
                     c = dev.curve(bound).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
                     s_side = 0.0 if side == "lower" else 1.0
                     c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
-                                  panel.patch.p, 1e-10 * panel.patch.size)
+                                  panel.patch.p, self.tolerance.fit * panel.patch.size)
                 curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
                 if not self.is_seam_end(panel.patch, end):
                     a, b = panel.points2d([u, u], [0.0, 1.0])
-                    if np.linalg.norm(b - a) > 1e-9 * max(panel.patch.size, 1e-300):
+                    if np.linalg.norm(b - a) > self.tolerance.geometric * max(panel.patch.size, 1e-300):
                         curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
             if rulings:
                 us = np.linspace(*panel.domain, rulings + 2)[1:-1]
@@ -361,8 +419,8 @@ def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) ->
     return max(strain, rigid)
 
 
-def _shift(dx: float) -> Isometry:
-    return Isometry(np.eye(2), np.array([dx, 0.0]))
+def _shift(dx: float) -> RigidMotion:
+    return RigidMotion(np.eye(2), np.array([dx, 0.0]))
 
 
 def _end_param(patch, end: str) -> float:
@@ -383,7 +441,7 @@ def _shared_ruling(a, b, tol: float):
 
 
 def _reverse_u(patch: DevelopablePatch) -> DevelopablePatch:
-    reg = patch._regression
+    reg = patch.regression
     if reg is not None:
         c, start, stop = reg
         reg = (c.reversed(), -start, -stop)  # c'(u) changes sign under u -> u0 + u1 - u
@@ -391,7 +449,7 @@ def _reverse_u(patch: DevelopablePatch) -> DevelopablePatch:
                             name=patch.name, regression=reg)
 
 
-def _align(a, ua: float, place_a: Isometry, b, ub: float) -> Isometry:
+def _align(a, ua: float, place_a: RigidMotion, b, ub: float) -> RigidMotion:
     """The 2D rigid motion putting b's development onto a's placed development along the shared
     ruling (a at ua, b at ub)."""
     a0, a1 = place_a(a.development.points([ua, ua], [0.0, 1.0]))
@@ -399,4 +457,4 @@ def _align(a, ua: float, place_a: Isometry, b, ub: float) -> Isometry:
     da, db = a1 - a0, b1 - b0
     ang = np.arctan2(da[1], da[0]) - np.arctan2(db[1], db[0])
     rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
-    return Isometry(rot, a0 - rot @ b0)
+    return RigidMotion(rot, a0 - rot @ b0)

@@ -1,34 +1,36 @@
 """Panels: regions of a developable patch between two v-bounds, placed in 3D and in the pattern.
 
 A :class:`Panel` is the part u0 <= u <= u1, lower(u) <= v <= upper(u) of a
-:class:`~nurbsfold.geometry.patch.DevelopablePatch`, moved rigidly in 3D by an :class:`Isometry` (rotations
+:class:`~nurbsfold.geometry.patch.DevelopablePatch`, moved rigidly in 3D by an :class:`RigidMotion` (rotations
 and reflections: mirror folding composes reflections) and in the flat pattern by a 2D rigid
 motion of the patch's development.  Its points are addressed by (u, s), s in [0, 1]:
 v = lower(u) + s·(upper(u) − lower(u)).
 
 A v-bound is either a constant or a :class:`PlaneCut`, the crease where a plane meets the rulings
-of the *moved* patch, v*(u) = n·(o − M p(u)) / n·(M e(u)) (DESIGN.md 2(c)).
+of the *moved* patch, v*(u) = n·(o − M p(u)) / n·(M e(u)) (the paper's method (c)).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from functools import cached_property
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry.nurbs import NurbsCurve, fit_rational, product_knots
 
 
 @dataclass(frozen=True)
-class Isometry:
+class RigidMotion:
     """x -> matrix @ x + offset with an orthogonal ``matrix`` (det ±1)."""
 
     matrix: np.ndarray = field(default_factory=lambda: np.eye(3))
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
-    def reflection(cls, origin, normal) -> "Isometry":
+    def reflection(cls, origin, normal) -> "RigidMotion":
         """The mirror in the plane through ``origin`` with unit ``normal``."""
         n = np.asarray(normal, float) / np.linalg.norm(normal)
         m = np.eye(len(n)) - 2 * np.outer(n, n)
@@ -37,9 +39,9 @@ class Isometry:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x) @ self.matrix.T + self.offset
 
-    def then(self, other: "Isometry") -> "Isometry":
+    def then(self, other: "RigidMotion") -> "RigidMotion":
         """``other`` applied after ``self``."""
-        return Isometry(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
+        return RigidMotion(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
 
     @property
     def orientation(self) -> float:
@@ -51,11 +53,11 @@ class Isometry:
         return np.allclose(self.matrix, np.eye(len(self.offset))) and not np.any(self.offset)
 
 
-IDENTITY = Isometry()
-IDENTITY_2D = Isometry(np.eye(2), np.zeros(2))
+IDENTITY = RigidMotion()
+IDENTITY_2D = RigidMotion(np.eye(2), np.zeros(2))
 
 
-def rigid_fit(src, dst) -> tuple[Isometry, float]:
+def rigid_fit(src, dst) -> tuple[RigidMotion, float]:
     """The proper rigid motion (rotation + translation, no reflection) taking the points ``src``
     closest to ``dst`` (Kabsch), and the largest remaining distance."""
     src, dst = np.asarray(src, float), np.asarray(dst, float)
@@ -64,7 +66,7 @@ def rigid_fit(src, dst) -> tuple[Isometry, float]:
     fix = np.eye(src.shape[1])
     fix[-1, -1] = np.sign(np.linalg.det(uu @ vt))
     rot = (uu @ fix @ vt).T
-    motion = Isometry(rot, cd - rot @ cs)
+    motion = RigidMotion(rot, cd - rot @ cs)
     return motion, float(np.linalg.norm(motion(src) - dst, axis=1).max())
 
 
@@ -75,7 +77,7 @@ class PlaneCut:
     patch: object
     origin: np.ndarray
     normal: np.ndarray
-    motion: Isometry
+    motion: RigidMotion
 
     def terms(self, u):
         """α(u), β(u) with v*(u) = α / β: α = n·(o − M p), β = n·(R e)."""
@@ -95,7 +97,7 @@ class PlaneCut:
 
         With p = P/W, e = E/W (homogeneous), γ = p + (α/β)·e = [β̂ P + α̂ E] / (β̂ W), where
         α̂ = n·(oW − R P − tW), β̂ = n·R E are splines of the patch's basis: numerator and
-        denominator are exact products of splines (DESIGN.md 2(c)).
+        denominator are exact products of splines (the paper's method (c)).
         """
         patch, n, m = self.patch, self.normal, self.motion
         rn = m.matrix.T @ n                        # n·(R x) = (Rᵀn)·x
@@ -163,24 +165,38 @@ def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
     return np.full(np.shape(u), float(bound))
 
 
-@dataclass(eq=False)
+class Side(StrEnum):
+    """Which v-bound of a panel: ``lower`` (v at s = 0) or ``upper`` (s = 1).  A member equals,
+    prints and serialises as its value (``Side.UPPER == "upper"``; its repr is ``'upper'``)."""
+
+    LOWER = "lower"
+    UPPER = "upper"
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
+@dataclass(frozen=True, eq=False)
 class Panel:
     """A region of one patch, placed in 3D (``motion``) and in the flat pattern (``placement``).
 
     ``lower`` and ``upper`` bound v: numbers, or the curves (:class:`PlaneCut`, :class:`SplineCut`)
-    that mirror_fold and construct trim panels with; ``creased`` names the bounds that are creases.
+    that mirror_fold and construct trim panels with; ``creased`` names the bounds that are creases
+    (:class:`Side`).  A panel is immutable: a changed panel is a new one (``dataclasses.replace``),
+    and everything derived from it (its crease curves, its faces) is derived anew.
 
     Examples
     --------
     >>> import numpy as np
     >>> from nurbsfold import DevelopablePatch, NurbsCurve, Panel
-    >>> from nurbsfold.sheet.panel import Isometry
+    >>> from nurbsfold.sheet.panel import RigidMotion
     >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
     >>> band = Panel(DevelopablePatch.cylinder(arc, [0, 0, 5.0]), lower=0.25, upper=0.75, name="band")
     >>> u, s = [0.0, np.pi / 2], [0.0, 1.0]                   # panel coordinates: s runs lower..upper
     >>> band.points3d(u, s).round(9).tolist(), band.points2d(u, s).round(9).tolist()
     ([[10.0, 0.0, 1.25], [0.0, 10.0, 3.75]], [[0.0, 1.25], [15.707963268, 3.75]])
-    >>> band.motion = Isometry.reflection([0, 0, 0], [1, 0, 0])  # mirrored in the plane x = 0
+    >>> from dataclasses import replace
+    >>> band = replace(band, motion=RigidMotion.reflection([0, 0, 0], [1, 0, 0]))  # mirrored in x = 0
     >>> band.points3d([0.0], [0.0]).round(9).tolist(), round(float(band.normals([0.0])[0, 0]), 9)
     ([[-10.0, 0.0, 1.25]], 1.0)
     """
@@ -188,10 +204,13 @@ class Panel:
     patch: object
     lower: Bound = 0.0
     upper: Bound = 1.0
-    motion: Isometry = IDENTITY
-    placement: Isometry = IDENTITY_2D
+    motion: RigidMotion = IDENTITY
+    placement: RigidMotion = IDENTITY_2D
     name: str = ""
     creased: tuple = ()      # which of "lower" / "upper" are creases (also where the bound is 0 or 1)
+
+    def __post_init__(self):
+        object.__setattr__(self, "creased", tuple(as_side(s, f"panel {self.name!r}: creased") for s in self.creased))
 
     @property
     def domain(self) -> tuple[float, float]:
@@ -253,3 +272,11 @@ class Panel:
 def _surface_args(patch):
     weights = None if patch.p.weights is None else np.stack([patch.p.weights] * 2, axis=1)
     return patch.poles, weights, patch.p.knots, np.array([0.0, 0.0, 1.0, 1.0]), patch.p.degree, 1
+
+
+def as_side(side, what: str) -> Side:
+    """``side`` as a :class:`Side`, or an InputError naming ``what``."""
+    try:
+        return Side(side)
+    except ValueError:
+        raise InputError(f"{what}: expected 'lower' or 'upper', got {side!r}") from None

@@ -1,5 +1,5 @@
 """The sheet thickened into solids: each panel built from its own geometry rather than by OCCT's
-offset, and the rule for the thickness.
+offset (the thickness rule itself is :mod:`nurbsfold.sheet.thickness`).
 
 OCCT's ``BRepOffset_MakeOffset`` cannot offset a face with a singular edge (a cone reaching its
 apex) and has crashed on whole creased shells.  A developable panel has a simple offset: its normal
@@ -18,7 +18,8 @@ import numpy as np
 
 from .. import _occ
 from ..geometry.fitting import fit_curve
-from ..errors import ExportError, InputError
+from ..errors import ExportError
+from .thickness import check_thickness
 from ..geometry.nurbs import NurbsCurve, common_basis
 
 _FIT = 1e-9
@@ -33,13 +34,6 @@ class SheetSolid:
     volume: float
     solids: int
     checked: bool = False      # every part passed BRepCheck as it was built (no need to check again)
-
-
-def check_thickness(thickness) -> None:
-    """Raise :class:`InputError` unless ``thickness`` is a non-zero number of mm (not NaN): the
-    one rule for a sheet's thickness (negative: the solid lies on the sheet's other side)."""
-    if not (isinstance(thickness, (int, float)) and thickness == thickness) or thickness == 0:
-        raise InputError(f"thickness: must be a non-zero number of mm, got {thickness!r}")
 
 
 def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:

@@ -11,6 +11,8 @@ The names of :mod:`.construction` are re-exported here (``nurbsfold.methods.cons
 'nurbsfold.methods.constructive.construction'
 """
 
-from .construction import Cone, Construction, Cylinder, construct, crease_terms, solutions_2d
+from .construction import (Cone, Construction, Cylinder, GeneratedCone, GeneratedCylinder, construct, crease_terms,
+                           solutions_2d)
 
-__all__ = ["Cone", "Cylinder", "Construction", "construct", "crease_terms", "solutions_2d"]
+__all__ = ["Cone", "Cylinder", "Construction", "GeneratedCone", "GeneratedCylinder", "construct", "crease_terms",
+           "solutions_2d"]

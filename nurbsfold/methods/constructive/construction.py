@@ -1,4 +1,4 @@
-"""Method (b): the constructive crease, per ruling, in closed form (DESIGN.md 2(b); Lotus-style).
+"""Method (b): the constructive crease, per ruling, in closed form (the paper's method (b); Lotus-style).
 
 From an input panel X = p + v·e (folded, 3D) with its flat image X̃ = p̃ + v·ẽ (|e| = |ẽ|), a
 **cone** with apex A (3D) and A' (2D) is generated across the crease found on every ruling where
@@ -32,7 +32,7 @@ from ...sheet.collisions import FLAT_FOLD, fold_defects
 from ...sheet.crease import Crease
 from ...geometry.fitting import fit_curve
 from ...errors import GeometryError, InputError
-from ...sheet.panel import IDENTITY, Isometry, Panel, SplineCut, rigid_fit
+from ...sheet.panel import IDENTITY, RigidMotion, Panel, SplineCut, rigid_fit
 from ...geometry.patch import DevelopablePatch
 
 _SAMPLES = 129          # rulings on which v* is checked (errors name the first bad one)
@@ -81,12 +81,32 @@ class Cylinder:
     length: float
 
 
-@dataclass
+@dataclass(frozen=True)
+class GeneratedCone:
+    """The cone a step generated: its 3D ``apex`` and the apex's image ``apex_2d`` (A') in the
+    flat pattern."""
+
+    apex: np.ndarray
+    apex_2d: np.ndarray
+
+
+@dataclass(frozen=True)
+class GeneratedCylinder:
+    """The cylinder a step generated: its unit 3D ruling ``direction`` and the direction's image
+    ``direction_2d`` (d') in the flat pattern."""
+
+    direction: np.ndarray
+    direction_2d: np.ndarray
+
+
+@dataclass(frozen=True)
 class Construction:
     """The result of one constructive step: the trimmed input, the generated panel, the crease.
 
-    ``apex_2d`` (cone) or ``direction_2d`` (cylinder) is the generator's image in the flat pattern;
-    ``fit_error`` the error of the crease's spline fit t(u) to v*(u) (in units of v).
+    ``generator`` is what was generated, with its image in the flat pattern: a
+    :class:`GeneratedCone` or a :class:`GeneratedCylinder` (``apex_2d`` / ``direction_2d`` and
+    ``apex`` / ``direction`` read through to it, ``None`` for the other kind); ``fit_error`` the
+    error of the crease's spline fit t(u) to v*(u) (in units of v).
 
     Examples
     --------
@@ -109,23 +129,40 @@ class Construction:
     input: Panel
     generated: Panel
     crease: Crease
-    apex_2d: np.ndarray | None
-    direction_2d: np.ndarray | None
+    generator: GeneratedCone | GeneratedCylinder
     fit_error: float
-    direction: np.ndarray | None = None     # the cylinder's 3D direction, as d' is for 2D
-    apex: np.ndarray | None = None          # the cone's 3D apex, as A' is for 2D
+
+    @property
+    def apex(self) -> np.ndarray | None:
+        """The cone's 3D apex (``None`` for a cylinder)."""
+        return getattr(self.generator, "apex", None)
+
+    @property
+    def apex_2d(self) -> np.ndarray | None:
+        """The cone's apex in the flat pattern, A' (``None`` for a cylinder)."""
+        return getattr(self.generator, "apex_2d", None)
+
+    @property
+    def direction(self) -> np.ndarray | None:
+        """The cylinder's 3D ruling direction (``None`` for a cone)."""
+        return getattr(self.generator, "direction", None)
+
+    @property
+    def direction_2d(self) -> np.ndarray | None:
+        """The cylinder's direction in the flat pattern, d' (``None`` for a cone)."""
+        return getattr(self.generator, "direction_2d", None)
 
     def isometry_error(self, samples: int = 2001) -> float:
         """max over a dense check grid of the 3D/2D mismatch of distances to the apex (cone) or
         of heights along the direction (cylinder), relative to the input patch size."""
         u = np.linspace(*self.crease.domain, samples)
         g3, g2 = self.crease.points3d(u), self.crease.points2d(u, 0)
-        if self.apex_2d is not None:
-            # the generator's apex: a cone over a straight crease is a planar patch (no apex kind)
-            apex = self.apex if self.apex is not None else self.generated.patch.apex
-            err = np.abs(np.linalg.norm(g3 - apex, axis=1) - np.linalg.norm(g2 - self.apex_2d, axis=1))
+        g = self.generator
+        if isinstance(g, GeneratedCone):
+            # the generator's apex (a cone over a straight crease is a planar patch: no apex kind)
+            err = np.abs(np.linalg.norm(g3 - g.apex, axis=1) - np.linalg.norm(g2 - g.apex_2d, axis=1))
         else:
-            h3, h2 = (g3 - g3[0]) @ self.direction, (g2 - g2[0]) @ self.direction_2d
+            h3, h2 = (g3 - g3[0]) @ g.direction, (g2 - g2[0]) @ g.direction_2d
             err = np.abs(h3 - h2)
         return float(err.max()) / self.input.patch.size
 
@@ -457,13 +494,12 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
                     name=f"crease {panel.name} | {gen_name}")
     _check_fold(crease, u, gen_name, "apex" if is_cone else "direction")
-    return Construction(trimmed, gen_panel, crease, sol2d if is_cone else None,
-                        None if is_cone else sol2d, fit_error,
-                        None if is_cone else _direction(generator), _apex(generator) if is_cone else None)
+    made = GeneratedCone(_apex(generator), sol2d) if is_cone else GeneratedCylinder(_direction(generator), sol2d)
+    return Construction(trimmed, gen_panel, crease, made, fit_error)
 
 
 def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
-               apex2d) -> tuple[Isometry, float]:
+               apex2d) -> tuple[RigidMotion, float]:
     """The proper 2D rigid motion putting the generated patch's development on the crease (and
     its apex on A'), with the largest remaining distance."""
     s = 0.0 if crease_side == "lower" else 1.0

@@ -1,4 +1,4 @@
-"""Method (a): isometry enforcement on meshes (DESIGN.md 2(a)).
+"""Method (a): isometry enforcement on meshes (the paper's method (a)).
 
 :func:`solve` drives a set of :mod:`~nurbsfold.methods.isometry.goals` to zero residual with one of two
 backends over the same goals:
@@ -13,7 +13,7 @@ backends over the same goals:
   onto its linearised constraint; a vertex moves by ``Σ w·m / Σ w`` plus the damped velocity; it
   stops when the mean squared speed falls below a threshold.  Linear convergence.
 
-The seed's steps: :func:`flatten` makes the planar twin of a folded mesh, :func:`equalize` moves
+The steps of method (a): :func:`flatten` makes the planar twin of a folded mesh, :func:`equalize` moves
 the folded mesh (or both) until every edge equals its twin.
 
 Examples

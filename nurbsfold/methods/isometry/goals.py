@@ -1,4 +1,4 @@
-"""Goals for isometry enforcement (method (a), DESIGN.md 2(a)), in the manner of Kangaroo.
+"""Goals for isometry enforcement (method (a), the paper's method (a)), in the manner of Kangaroo.
 
 A goal is a vector of residuals over a flat coordinate vector ``x``, with its sparse Jacobian,
 a weight and a name.  Both backends of :func:`~nurbsfold.methods.isometry.enforcement.solve` use only these:

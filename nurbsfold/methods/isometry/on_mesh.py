@@ -1,7 +1,7 @@
 """Method (a) on a mesh of one's own: flatten (if no twin is given), equalize, label the creases.
 
 A folded OBJ mesh carries no panels, rulings or creases.  :func:`isometry_on_mesh` runs the
-seed's steps 2 and 3 on it with default goals (the generic part of
+steps 2 and 3 of method (a) (flatten, equalize) on it with default goals (the generic part of
 :func:`nurbsfold.designs.tripod_isometry.equalize_goals`):
 
 - **EqualLength** on every bracing edge (edges and one diagonal per quad) between 3D and 2D;
@@ -25,7 +25,7 @@ pattern as drawn (the DXF's MOUNTAIN / VALLEY layers).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -230,5 +230,5 @@ def isometry_on_mesh(mesh: FoldMesh, *, anchors=None, method: str = "newton", to
         raise GeometryError(f"the solve folded quad {f} {list(result.mesh.faces[f])} through itself along its "
                             f"diagonal ({len(bad)} such quads; indices counted from 0)")
     mm = crease_model(result.mesh, crease_angle=crease_angle, name=name)
-    mm.history = {"equalize": result} if flat is None else {"flatten": flat, "equalize": result}
+    mm = replace(mm, history={"equalize": result} if flat is None else {"flatten": flat, "equalize": result})
     return MeshIsometry(mm, flat, result, reoriented, time.perf_counter() - t0)

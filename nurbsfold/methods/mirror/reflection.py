@@ -1,4 +1,4 @@
-"""Method (c): mirror reflection (DESIGN.md 2(c)).
+"""Method (c): mirror reflection (the paper's method (c)).
 
 Slice the sheet with a plane Π (n·(x − o) = 0) and reflect the part on the side the normal points
 to; keep the other.  On every ruling the crease is at v* = n·(o − p) / n·e, so the crease is an exact
@@ -30,7 +30,7 @@ from ...sheet.collisions import fold_defects
 from ...sheet.crease import Crease
 from ...errors import GeometryError, InputError
 from ...sheet.model import FoldedModel
-from ...sheet.panel import Isometry, Panel, PlaneCut, bound_values
+from ...sheet.panel import RigidMotion, Panel, PlaneCut, bound_values
 
 _RULING_SAMPLES = 257
 
@@ -169,7 +169,7 @@ def _moved(crease: Crease, panels: list[Panel]) -> Crease:
 
 
 def _reflect(panels, origin, normal, k: int, size: float, selected=None):
-    mirror = Isometry.reflection(origin, normal)
+    mirror = RigidMotion.reflection(origin, normal)
     out, creases, cut_any = [], [], False
     for panel in panels:
         if selected is not None and panel.name not in selected and panel.name.split(".")[0] not in selected:
@@ -221,5 +221,5 @@ def _reflect(panels, origin, normal, k: int, size: float, selected=None):
     return out, creases
 
 
-def _with_motion(panel: Panel, motion: Isometry) -> Panel:
+def _with_motion(panel: Panel, motion: RigidMotion) -> Panel:
     return replace(panel, motion=motion)
