@@ -134,7 +134,18 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
 
 def write_mesh_outputs(model, out_dir, name: str, *, method: str = "a", **options) -> dict:
     """:func:`write_outputs` with ``method`` "a" by default, as mesh models of method (a) had it:
-    the same pipeline and writers for any model."""
+    the same pipeline and writers for any model.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from nurbsfold import build_isometry_tripod, write_mesh_outputs
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_mesh_outputs(mm, out, "tripod-a-plane")
+    >>> report["method"], report["mesh"]["creases"], report["solid"]["construction"]
+    ('a', 9, 'per-face prisms')
+    """
     return write_outputs(model, out_dir, name, method=method, **options)
 
 
