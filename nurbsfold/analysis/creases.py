@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .curves import (Inflection, Piece, analytic_frame, arc_length, discrete_frame, inflections,
-                     polyline_deviation, split_curve)
+                     polyline_deviation, split_into_pieces)
 from .fits import plane_fit
 from .options import AnalysisOptions
 
@@ -113,7 +113,7 @@ def crease_report(s: CreaseSamples, index: int, options: AnalysisOptions) -> Cre
     else:
         curved = kappa * scale > 10 * options.curve
     breaks = np.flatnonzero(np.diff(s.part) != 0) + 1
-    pieces = split_curve(p, breaks, tol=options.curve, polyline=s.polyline)
+    pieces = split_into_pieces(p, breaks, tol=options.curve, polyline=s.polyline)
     # torsion is a property of the curved pieces: on a straight piece its formula divides
     # rounding by |d1 x d2|² ~ 0 (the curve's own derivatives, but no frame to twist)
     twisted = np.array(curved, bool)

@@ -21,7 +21,7 @@ from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
 from .preview import write_preview
-from ..sheet.solid import check_thickness
+from ..sheet.thickness import check_thickness
 from .step import write_step_solid, write_step_surface
 from .svg import write_svg
 
@@ -186,6 +186,23 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         if "json" in kinds:
             write_report(report, stage / f"{name}.json")
     return report
+
+
+def write_mesh_outputs(model, out_dir, name: str, *, method: str = "a", **options) -> dict:
+    """:func:`write_outputs` with ``method`` "a" by default, as mesh models of method (a) had it:
+    the same pipeline and writers for any model.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from nurbsfold import build_isometry_tripod, write_mesh_outputs
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_mesh_outputs(mm, out, "tripod-a-plane")
+    >>> report["method"], report["mesh"]["creases"], report["solid"]["construction"]
+    ('a', 9, 'per-face prisms')
+    """
+    return write_outputs(model, out_dir, name, method=method, **options)
 
 
 def solid_report(solid, thickness: float) -> dict:
