@@ -178,9 +178,12 @@ def pattern_rotation(pattern: FlatPattern) -> float:
     if values[1] > 1.2 * values[0]:
         direction = vectors[:, 1]
     else:
+        def off_chord(p):                   # largest |chord x (point - start)|: 0 on a straight edge
+            c, r = p[-1, :2] - p[0, :2], p[:, :2] - p[0, :2]
+            return float(np.abs(c[0] * r[:, 1] - c[1] * r[:, 0]).max())
+
         chords = [p[-1, :2] - p[0, :2] for p in outline
-                  if np.abs(np.cross(p[-1, :2] - p[0, :2], p[:, :2] - p[0, :2])).max()
-                  <= 1e-9 * max(np.linalg.norm(p[-1, :2] - p[0, :2]), 1e-300) ** 2]
+                  if off_chord(p) <= 1e-9 * max(np.linalg.norm(p[-1, :2] - p[0, :2]), 1e-300) ** 2]
         if not chords:
             return 0.0
         direction = max(chords, key=np.linalg.norm)
