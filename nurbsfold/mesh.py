@@ -30,7 +30,6 @@ from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
 from .errors import FileFormatError, InputError
@@ -274,13 +273,11 @@ def conformal_map(v3: np.ndarray, tris: np.ndarray) -> np.ndarray:
     rhs = -(M[:, pinned] @ values)
     z = np.zeros(2 * n)
     z[pinned] = values
-    A = (Mf.T @ Mf).tocsr()
-    perm = nested_dissection(A, np.repeat(v3, 2, axis=0)[free])
-    lu = spla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                   options={"SymmetricMode": True})
-    zf = np.empty(len(free))
-    zf[perm] = lu.solve((Mf.T @ rhs)[perm])
-    z[free] = zf
+    from .methods.sparse_solve import NormalSolver      # sparse Cholesky, SuperLU as the fallback
+    normal = NormalSolver(Mf, np.repeat(v3, 2, axis=0)[free])
+    normal.assemble(Mf)
+    normal.factor(0.0)
+    z[free] = normal.solve(Mf.T @ rhs)
     return z.reshape(n, 2)
 
 
@@ -304,35 +301,6 @@ def newell_vectors(points: np.ndarray, polygons) -> np.ndarray:
     return out
 
 
-def nested_dissection(A, pos: np.ndarray, leaf: int = 64) -> np.ndarray:
-    """Geometric nested dissection of the symmetric pattern of ``A`` (a fill-reducing order for
-    the factorisation): split the unknowns at the median of their points' widest axis, the
-    unknowns of one half coupled to the other half form the separator, ordered last."""
-    A = sp.csr_matrix(A)
-    side = np.zeros(A.shape[0], np.int8)
-    out, todo = [], [(np.arange(A.shape[0]), 0)]
-    while todo:
-        ids, depth = todo.pop()
-        if depth < 0:
-            out.append(ids)
-            continue
-        p = pos[ids]
-        axis = int(np.argmax(np.ptp(p, axis=0))) if len(ids) > leaf else 0
-        right = p[:, axis] > np.median(p[:, axis]) if len(ids) > leaf else np.zeros(len(ids), bool)
-        if not right.any() or right.all():
-            out.append(ids)
-            continue
-        side[ids[~right]], side[ids[right]] = 1, 2
-        left = ids[~right]
-        sub = A[left]
-        coupled = np.bincount(np.repeat(np.arange(len(left)), np.diff(sub.indptr)),
-                              side[sub.indices] == 2, minlength=len(left)) > 0
-        side[ids] = 0
-        todo += [(left[coupled], -1), (ids[right], depth + 1), (left[~coupled], depth + 1)]
-    return np.concatenate(out)
-
-
-# --- OBJ --------------------------------------------------------------------------------------
 _IGNORED = {"vt", "vn", "vp", "l", "p", "o", "g", "s", "mtllib", "usemtl", "cstype", "deg", "bmat", "step",
             "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "mg", "lod",
             "usemap", "maplib", "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "c_interp", "d_interp"}

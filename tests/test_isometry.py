@@ -287,17 +287,16 @@ def test_bad_inputs():
 
 
 def test_linear_solver_backends_agree(monkeypatch):
-    """CHOLMOD (cholespy) and the SuperLU fallback reach the same converged mesh along the same
-    iterations; a failing factorisation falls back to the next."""
+    """CHOLMOD (cvxopt, supernodal; cholespy, simplicial) and the SuperLU fallback reach the same
+    converged mesh along the same iterations; a failing factorisation falls back to the next."""
     from nurbsfold.methods import sparse_solve
 
     v3, quads, v2 = cylinder(12, 9)
     mesh = FoldMesh(smooth_bump(v3, 0.01) + 1e-3 * np.random.default_rng(5).normal(size=v3.shape), quads, v2)
     size = np.linalg.norm(np.ptp(v3, axis=0))
     results = {}
-    for backends in [("cholmod", "superlu"), ("superlu",)]:
-        if backends[0] == "cholmod":
-            pytest.importorskip("cholespy")
+    for backends in [("cholmod", "superlu"), ("cholespy", "superlu"), ("superlu",)]:
+        pytest.importorskip({"cholmod": "cvxopt"}.get(backends[0], backends[0]).replace("superlu", "scipy"))
         monkeypatch.setattr(sparse_solve, "BACKENDS", backends)
         res = equalize(mesh, anchors=[0])
         assert res.converged and res.linear_solver == backends[0]
@@ -341,9 +340,8 @@ def test_normal_solver_matches_dense(seed):
     pos = np.concatenate([np.repeat(pts, 3, axis=0), [[0.0, 0, 0], [0, 0, 0]]])
     A = (J.T @ J).toarray()
     b = rng.normal(size=J.shape[1])
-    for backends in [("cholmod",), ("superlu",)]:
-        if backends[0] == "cholmod":
-            pytest.importorskip("cholespy")
+    for backends in [("cholmod",), ("cholespy",), ("superlu",)]:
+        pytest.importorskip({"cholmod": "cvxopt"}.get(backends[0], backends[0]).replace("superlu", "scipy"))
         s = NormalSolver(J, pos, leaf=int(rng.integers(2, 30)), backends=backends)
         s.assemble(J)
         s.factor(0.05)

@@ -113,6 +113,21 @@ def _displace_creases(mm: MeshModel, v3: np.ndarray, guess: float) -> None:
         v3[row[1:-1]] = a + t[1:-1, None] * (b - a)
 
 
+def straighten_twin(guessed: MeshModel, mesh: FoldMesh) -> FoldMesh:
+    """The planar twin with every ruling straight again: the inner vertices of each ruling of
+    ``guessed`` put back on the chord of its ends, at their fractions along the 3D ruling.
+
+    The least-squares twin of a non-developable guess is free to bend a ruling cut into
+    segments (collinear vertices brace nothing across it); the rulings are straight in 3D, and
+    the equalize step keeps them straight in both frames, so it starts from straight ones."""
+    v2 = mesh.vertices2d.copy()
+    for _, row in guessed.rulings:
+        if len(row) > 2:
+            t = _fractions(mesh.vertices3d, row)
+            v2[row[1:-1]] = v2[row[0]] + t[1:-1, None] * (v2[row[-1]] - v2[row[0]])
+    return FoldMesh(mesh.vertices3d, mesh.faces, v2)
+
+
 def _fractions(v3, row):
     d = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(v3[row], axis=0), axis=1))]
     return d / d[-1]
@@ -227,7 +242,7 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
     # the guess is not developable: the twin is a least-squares one, settled within a few steps
     flat = flatten(guessed.mesh, method=method, tol=tol, max_iter=20 if method == "newton" else None,
                    progress=report("flatten"))
-    mesh = flat.mesh
+    mesh = straighten_twin(guessed, flat.mesh)
     goals = equalize_goals(guessed, mesh, variant, rod_weight=rod_weight, stay=stay)
     result = solve(mesh, goals, method, tol=tol, fix=None, progress=report("equalize"))
     mm = guessed.with_mesh(result.mesh, history={"flatten": flat, "equalize": result})

@@ -177,10 +177,10 @@ class _Problem:
     def residuals(self, x, weights):
         """Stacked weighted normalised residuals and the largest relative residual."""
         parts, worst = [], 0.0
-        for g, w, s in zip(self.soft, weights, self.scale):
+        for g, w, s in zip(self.soft, weights, self.scale):       # a faded goal keeps its rows (zero):
+            r = np.asarray(g.residuals(x), float) / s              # one pattern, one analysis per solve
+            parts.append(np.sqrt(w) * r)
             if w > 0:
-                r = np.asarray(g.residuals(x), float) / s
-                parts.append(np.sqrt(w) * r)
                 worst = max(worst, float(np.max(np.abs(r), initial=0.0)))
         return (np.concatenate(parts) if parts else np.zeros(0)), worst
 
@@ -189,14 +189,13 @@ class _Problem:
         cached while the goals' patterns repeat."""
         rows, cols, vals, m = [], [], [], 0
         for g, w, s in zip(self.soft, weights, self.scale):
-            if w > 0:
-                J = g.jacobian(x).tocoo()
-                if J.shape[1] != len(x):
-                    raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
-                rows.append(J.row + m)
-                cols.append(J.col)
-                vals.append(J.data * (np.sqrt(w) * self.size / s))
-                m += J.shape[0]
+            J = g.jacobian(x).tocoo()
+            if J.shape[1] != len(x):
+                raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
+            rows.append(J.row + m)
+            cols.append(J.col)
+            vals.append(J.data * (np.sqrt(w) * self.size / s))
+            m += J.shape[0]
         rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
         nf, c = len(self.free), self._jac
         if c is None or c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)):
@@ -246,7 +245,7 @@ class _Problem:
 
 def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
     x, history, mu, slow = p.x.copy(), [], 1e-3, 0
-    it, converged, stalled, solvers, used, known = 0, False, False, {}, [], None
+    it, converged, stalled, solver, used, known = 0, False, False, None, [], None
     for it in range(max_iter + 1):
         w = p.weights(it, horizon)
         r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
@@ -259,10 +258,8 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
         if it == max_iter or stalled or not len(p.free):       # every coordinate locked: nothing to move
             break
         J = p.jacobian(x, w)
-        key = tuple(wi > 0 for wi in w)
-        if key not in solvers:                     # the pattern changes only when a goal fades out
-            solvers[key] = NormalSolver(J, p.position[p.free])
-        solver = solvers[key]
+        if solver is None:                          # the pattern is fixed: faded goals keep zero rows
+            solver = NormalSolver(J, p.position[p.free])
         solver.assemble(J)
         g, cost = J.T @ r, float(r @ r)
         floor = 1e-12 * max(solver.diagonal_mean(), 1e-300)
@@ -272,13 +269,15 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
             if solver.backend not in used:
                 used.append(solver.backend)
             dy = solver.solve(-g)
-            x_try = x.copy()
-            x_try[p.free] += dy * p.size
-            r_try, worst_try = p.residuals(x_try, w)
-            actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + J @ dy) ** 2))
-            if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
-                mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
-                x, known = x_try, (w, (r_try, worst_try))       # the next iteration's residuals, if w stays
+            step = _line_search(p, x, w, r, J @ dy, dy, cost)
+            if step is not None:
+                alpha, actual, pred, x, known = step
+                known = (w, known)                          # the next iteration's residuals, if w stays
+                if alpha < 1:                               # the model overshot: trust it less
+                    mu *= 2
+                else:
+                    mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
+                dy = alpha * dy
                 break
             mu *= 4
         else:
@@ -287,6 +286,22 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
         slow = slow + 1 if actual <= 1e-10 * cost or np.max(np.abs(dy), initial=0) <= 1e-14 else 0
         stalled = slow >= 3 and not p.decaying(w)
     return x, it, np.array(history), converged, "+".join(used)
+
+
+def _line_search(p: _Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
+    """The Levenberg–Marquardt step ``dy``, or a fraction ``α = 1, 1/2, 1/4`` of it, accepted when
+    the cost falls by a fair part of what the linear model predicts for it (no refactorisation
+    for the shorter steps).  Returns ``(α, actual, predicted, x, (r, worst))`` or ``None``."""
+    alpha = 1.0
+    for _ in range(tries):
+        x_try = x.copy()
+        x_try[p.free] += alpha * dy * p.size
+        r_try, worst_try = p.residuals(x_try, w)
+        actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
+        if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
+            return alpha, actual, pred, x_try, (r_try, worst_try)
+        alpha /= 2
+    return None
 
 
 def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol):

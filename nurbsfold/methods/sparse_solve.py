@@ -2,14 +2,17 @@
 :mod:`~nurbsfold.methods.isometry`.
 
 :class:`NormalSolver` is bound to one sparsity pattern of ``J`` (the goals acting): it does the
-symbolic work once — the pattern of ``JᵀJ``, a geometric nested-dissection order and where every
-entry goes — and then, per Jacobian, assembles ``JᵀJ`` by one ``bincount`` and, per ``λ``,
-factorises and solves with a well-kept sparse library.  Backends, tried in the order of
-:data:`BACKENDS`:
+symbolic work once — the pattern of ``JᵀJ`` and where every entry goes — and then, per Jacobian,
+assembles ``JᵀJ`` by one ``bincount`` and, per ``λ``, factorises and solves with a well-kept sparse
+library.  Backends, tried in the order of :data:`BACKENDS`:
 
-- ``"cholmod"``: CHOLMOD through ``cholespy`` (simplicial LLᵀ with its own METIS ordering; it
-  redoes the analysis on every factorisation).
-- ``"superlu"``: scipy's SuperLU in symmetric mode on the nested-dissection order.
+- ``"cholmod"``: CHOLMOD through ``cvxopt`` (supernodal LLᵀ on BLAS; the symbolic analysis — the
+  fill-reducing order and the supernodes — is done once per pattern, every later factorisation
+  is numeric only).
+- ``"cholespy"``: CHOLMOD through ``cholespy`` (simplicial LLᵀ; it redoes the analysis on every
+  factorisation, several times slower from about 10k unknowns).
+- ``"superlu"``: scipy's SuperLU in symmetric mode on a geometric nested-dissection order (the
+  pure-scipy fallback).
 
 A backend that fails (not installed, or the matrix not numerically positive definite) is
 skipped for the rest of the solve; SuperLU (an LU) is the last resort.
@@ -18,11 +21,14 @@ Examples
 --------
 >>> import scipy.sparse as sp
 >>> J = sp.csr_matrix(np.array([[1.0, -1.0, 0.0], [0.0, 1.0, -1.0], [0.0, 0.0, 1.0]]))
->>> s = NormalSolver(J, np.arange(9.0).reshape(3, 3))
->>> s.assemble(J)
->>> s.factor(0.0)
->>> bool(np.allclose((J.T @ J) @ s.solve(np.ones(3)), 1.0))
-True
+>>> for backends in (["cholmod"], ["cholespy"], ["superlu"]):
+...     s = NormalSolver(J, np.arange(9.0).reshape(3, 3), backends=backends)
+...     s.assemble(J)
+...     s.factor(0.0)
+...     print(s.backend, bool(np.allclose((J.T @ J) @ s.solve(np.ones(3)), 1.0)))
+cholmod True
+cholespy True
+superlu True
 """
 
 from __future__ import annotations
@@ -34,7 +40,7 @@ import scipy.sparse.linalg as spla
 __all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite"]
 
 #: the backends tried, in order (a module-level switch: tests force a fallback by editing it)
-BACKENDS = ("cholmod", "superlu")
+BACKENDS = ("cholmod", "cholespy", "superlu")
 
 
 class NotPositiveDefinite(ArithmeticError):
@@ -91,9 +97,10 @@ def _dissect(adj: sp.csr_matrix, pos: np.ndarray, weight: np.ndarray, leaf: floa
 class NormalSolver:
     """``(JᵀJ + λI) dy = b`` for Jacobians with the pattern of ``J`` (CSR, no duplicates).
 
-    ``pos`` (one point per column) drives the fill-reducing order; columns at the same point
-    (the coordinates of a vertex) are kept together.  Use: :meth:`assemble` a Jacobian, then
-    :meth:`factor` with a damping and :meth:`solve` as often as wanted.
+    ``pos`` (one point per column) drives the nested-dissection order of the SuperLU fallback;
+    columns at the same point (the coordinates of a vertex) are kept together.  Use:
+    :meth:`assemble` a Jacobian, then :meth:`factor` with a damping and :meth:`solve` as often as
+    wanted; the symbolic analysis of a backend is kept for every later :meth:`factor`.
     """
 
     def __init__(self, J, pos, *, leaf: int = 96, backends=None):
@@ -102,40 +109,27 @@ class NormalSolver:
         n = J.shape[1]
         self.n, self.backends = n, list(BACKENDS if backends is None else backends)
         self.indptr_J, self.indices_J = J.indptr.copy(), J.indices.copy()
-        # the nested-dissection order, on the graph of the columns grouped by point
-        _, grp, weight = np.unique(np.asarray(pos, float), axis=0, return_inverse=True, return_counts=True)
-        grp, ng = grp.ravel(), len(weight)
-        Jg = sp.csr_matrix((np.ones(len(J.indices)), grp[J.indices], J.indptr.copy()), shape=(J.shape[0], ng))
-        Jg.sum_duplicates()
-        adj = (Jg.T @ Jg).tocsr()
-        gpos = np.zeros((ng, np.shape(pos)[1]))
-        gpos[grp] = pos
-        tree = _dissect(adj, gpos, weight, leaf)
-        members = np.split(np.argsort(grp, kind="stable"), np.cumsum(weight)[:-1])
-        perm = [np.concatenate([members[g] for g in nodes]) if len(nodes) else np.zeros(0, np.int64)
-                for nodes, _ in tree]
-        self.perm = np.concatenate(perm).astype(np.int64)
-        where = np.empty(n, np.int64)
-        where[self.perm] = np.arange(n)
+        self._pos, self._leaf, self._J = np.asarray(pos, float), leaf, J
         # products J[r, a] J[r, b] per row (a ≤ b, grouped by the row length) go to the lower
-        # triangle in the elimination order, CSC: column-sorted, then row-sorted
+        # triangle, CSC: column-sorted, then row-sorted
         count = np.diff(J.indptr)
         self.groups, keys = [], []
         for k in np.unique(count[count > 0]):
             rows = np.flatnonzero(count == k)
             ia, ib = np.triu_indices(k)
             src = J.indptr[rows][:, None] + np.arange(k)
-            c = where[J.indices[src]]
+            c = J.indices[src].astype(np.int64)
             self.groups.append((src, ia, ib))
             keys.append((np.minimum(c[:, ia], c[:, ib]) * n + np.maximum(c[:, ia], c[:, ib])).ravel())
-        keys.append(np.arange(n) * (n + 1))               # the diagonal always (λ goes there)
+        keys.append(np.arange(n, dtype=np.int64) * (n + 1))        # the diagonal always (λ goes there)
         key, target = np.unique(np.concatenate(keys), return_inverse=True)
         self.target = target[:len(target) - n]           # the products (not the added diagonal)
         self.cols, self.rows = key // n, key % n
         self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.cols, minlength=n))])
         self.diag = self.indptr[:-1]                      # the diagonal leads every column
-        self._lu = self._chol = None
+        self._lu = self._chol = self._factor = self._symbolic = self._perm = None
         self.backend, self.data = None, None
+        self.factorisations = 0
 
     def assemble(self, J):
         """Set the matrix ``JᵀJ`` (``J`` with the pattern this solver was made for)."""
@@ -157,35 +151,72 @@ class NormalSolver:
             try:
                 getattr(self, "_factor_" + name)(lam)
                 self.backend = name
+                self.factorisations += 1
                 return
-            except (ImportError, NotPositiveDefinite, ValueError, RuntimeError, np.linalg.LinAlgError):
+            except (ImportError, ArithmeticError, ValueError, RuntimeError, np.linalg.LinAlgError):
                 if name == "superlu":
                     raise
                 self.backends.pop(0)
         raise RuntimeError("no linear solver backend left")
 
     def solve(self, b) -> np.ndarray:
-        b = np.asarray(b, float)[self.perm]
+        b = np.asarray(b, float)
         if self.backend == "cholmod":
+            from cvxopt import matrix
+            from cvxopt.cholmod import solve
+            y = matrix(b.copy())
+            solve(self._factor, y)
+            return np.asarray(y).ravel()
+        if self.backend == "cholespy":
             y = np.zeros(self.n)
             self._chol.solve(np.ascontiguousarray(b), y)
-        else:
-            y = self._lu.solve(b)
+            return y
         x = np.empty(self.n)
-        x[self.perm] = y
+        x[self._perm] = self._lu.solve(b[self._perm])
         return x
 
-    def _factor_cholmod(self, lam):
-        from cholespy import CholeskySolverD, MatrixType
+    def _shifted(self, lam):
         data = self.data.copy()
         data[self.diag] += lam
+        return data
+
+    def _factor_cholmod(self, lam):
+        from cvxopt import cholmod, matrix, spmatrix
+        if self._symbolic is None:                        # the matrix and its analysis: once per pattern
+            self._symbolic = spmatrix(matrix(self._shifted(lam)), matrix(self.rows.astype(np.int64)),
+                                      matrix(self.cols.astype(np.int64)), (self.n, self.n))
+            cholmod.options["supernodal"] = 2
+            self._factor = cholmod.symbolic(self._symbolic, uplo="L")
+        else:
+            self._symbolic.V = matrix(self._shifted(lam))
+        cholmod.numeric(self._symbolic, self._factor)
+
+    def _factor_cholespy(self, lam):
+        from cholespy import CholeskySolverD, MatrixType
         self._chol = None
-        self._chol = CholeskySolverD(self.n, self.rows.astype(np.int32), self.cols.astype(np.int32), data,
-                                     MatrixType.COO)
+        self._chol = CholeskySolverD(self.n, self.rows.astype(np.int32), self.cols.astype(np.int32),
+                                     self._shifted(lam), MatrixType.COO)
 
     def _factor_superlu(self, lam):
-        data = self.data.copy()
-        data[self.diag] += lam
-        low = sp.csc_matrix((data, self.rows, self.indptr), shape=(self.n, self.n))
-        full = (low + sp.tril(low, -1, format="csc").T).tocsc()
+        if self._perm is None:
+            self._perm = _nested_dissection(self._J, self._pos, self._leaf)
+        low = sp.csc_matrix((self._shifted(lam), self.rows, self.indptr), shape=(self.n, self.n))
+        full = (low + sp.tril(low, -1, format="csc").T).tocsc()[self._perm][:, self._perm].tocsc()
         self._lu = spla.splu(full, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+
+
+def _nested_dissection(J: sp.csr_matrix, pos: np.ndarray, leaf: float) -> np.ndarray:
+    """A fill-reducing order of the columns of ``J`` for ``JᵀJ``: :func:`_dissect` on the graph
+    of the columns grouped by point."""
+    _, grp, weight = np.unique(pos, axis=0, return_inverse=True, return_counts=True)
+    grp, ng = grp.ravel(), len(weight)
+    Jg = sp.csr_matrix((np.ones(len(J.indices)), grp[J.indices], J.indptr.copy()), shape=(J.shape[0], ng))
+    Jg.sum_duplicates()
+    adj = (Jg.T @ Jg).tocsr()
+    gpos = np.zeros((ng, pos.shape[1]))
+    gpos[grp] = pos
+    tree = _dissect(adj, gpos, weight, leaf)
+    members = np.split(np.argsort(grp, kind="stable"), np.cumsum(weight)[:-1])
+    perm = [np.concatenate([members[g] for g in nodes]) if len(nodes) else np.zeros(0, np.int64)
+            for nodes, _ in tree]
+    return np.concatenate(perm).astype(np.int64)
