@@ -12,9 +12,10 @@ import os
 import re
 import sys
 import time
+import warnings
 from pathlib import Path
 
-from .errors import InputError, NurbsfoldError
+from .errors import InputError, NurbsfoldError, SolveWarning
 
 
 class _Progress:
@@ -70,6 +71,20 @@ def _number(kind, accept, rule: str):
 _thickness = _number(float, lambda v: v > 0, "a positive number of mm")
 _count = _number(int, lambda v: v >= 2, "2 or more")
 _distance = _number(float, lambda v: v >= 0, "a distance >= 0 mm")
+_iterations = _number(int, lambda v: v >= 1, "1 or more")
+_tolerance = _number(float, lambda v: 0 < v < 1, "a number in (0, 1)")
+
+
+def _solver_options(p, tol_default: str) -> None:
+    """``--solver``, ``--max-iter`` and ``--tol`` of a method (a) command."""
+    p.add_argument("--solver", choices=["newton", "relax"], default="newton",
+                   help="method a: newton (sparse Levenberg-Marquardt, default) or relax "
+                        "(Kangaroo-style dynamic relaxation)")
+    p.add_argument("--max-iter", type=_iterations, default=None, metavar="N",
+                   help="method a: the equalize step's budget (default 100 newton iterations, 20000 relax "
+                        "sweeps); relax stopped by it writes its best state with a warning")
+    p.add_argument("--tol", type=_tolerance, default=None, metavar="TOL",
+                   help=f"method a: largest relative residual to reach (default {tol_default})")
 
 
 def cmd_mirror(args) -> int:
@@ -113,14 +128,20 @@ class _SolveProgress:
     """Solver iterations on one line of stderr: ``equalize: iteration k, residual r``."""
 
     def __init__(self, quiet: bool):
-        self.quiet, self.tty = quiet, sys.stderr.isatty()
+        self.quiet, self.tty, self.start = quiet, sys.stderr.isatty(), time.perf_counter()
 
     def __call__(self, step: str, iteration: int, residual: float):
         if self.quiet:
             return
-        line = f"{step}: iteration {iteration}, largest residual {residual:.2e}"
+        line = (f"{step}: iteration {iteration}, largest residual {residual:.2e} "
+                f"({time.perf_counter() - self.start:.1f} s)")
         sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
         sys.stderr.flush()
+
+
+def _unconverged(res) -> str:
+    """``", stopped above tol at residual r"`` for a solve that returned without converging."""
+    return "" if res.converged else f", stopped above tol at residual {res.history[-1, 0]:.1e}"
 
 
 def cmd_tripod_a(args) -> int:
@@ -136,7 +157,8 @@ def cmd_tripod_a(args) -> int:
     variant = args.variant or "straight"
     params = TripodParameters.with_overrides(_overrides(args.set, TripodParameters))
     tri = build_isometry_tripod(variant, params, resolution=args.resolution, guess=args.guess,
-                                method=args.solver, progress=_SolveProgress(args.quiet))
+                                method=args.solver, tol=args.tol or 1e-12, max_iter=args.max_iter,
+                                progress=_SolveProgress(args.quiet))
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
     t0 = time.perf_counter()
@@ -146,14 +168,15 @@ def cmd_tripod_a(args) -> int:
     report = write_mesh_outputs(
         tri.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
         parameters={"variant": variant, **params.as_dict(), "resolution": args.resolution,
-                    "guess_mm": args.guess, "solver": args.solver},
+                    "guess_mm": args.guess, "solver": args.solver, "tol": args.tol or 1e-12,
+                    "max_iter": args.max_iter},
         timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
         extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()})
     progress.done()
     m = report["metrics"]
     print(f"{name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
           f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
-          f"({args.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
+          f"({args.solver}{_unconverged(tri.equalize)}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
           f"{fit.facet_distance:.1e}")
     print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")
     return 0
@@ -164,8 +187,9 @@ def cmd_tripod(args) -> int:
 
     if args.method == "a":
         return cmd_tripod_a(args)
-    if args.resolution is not None or args.solver != "newton" or args.guess is not None:
-        raise InputError("--resolution, --solver and --guess apply to --method a only")
+    if (args.resolution is not None or args.solver != "newton" or args.guess is not None
+            or args.max_iter is not None or args.tol is not None):
+        raise InputError("--resolution, --solver, --max-iter, --tol and --guess apply to --method a only")
     if args.method == "b":
         from .designs.tripod import TripodParameters, build_tripod
 
@@ -274,9 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="output folder (default: out)")
     tripod.add_argument("--resolution", type=_count, default=None, metavar="N",
                         help="method a: strips per curved panel (default 16)")
-    tripod.add_argument("--solver", choices=["newton", "relax"], default="newton",
-                        help="method a: newton (sparse Levenberg-Marquardt, default) or relax "
-                             "(Kangaroo-style dynamic relaxation)")
+    _solver_options(tripod, "1e-12")
     tripod.add_argument("--guess", type=_distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
@@ -293,7 +315,15 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", SolveWarning)
+            code = args.func(args)
+        for w in caught:                 # one line each, after the summary (the files are written)
+            if issubclass(w.category, SolveWarning):
+                print(f"nurbsfold: warning: {w.message}", file=sys.stderr)
+            else:
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        return code
     except NurbsfoldError as exc:
         print(f"nurbsfold: error: {exc}", file=sys.stderr)
         return 2

@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from .cli import _Progress, _SolveProgress, _number, _summary, _thickness
+from .cli import _Progress, _SolveProgress, _number, _solver_options, _summary, _thickness, _unconverged
 from .errors import InputError
 
 _WORDS = {2: "two", 3: "three"}
@@ -108,8 +108,7 @@ def register(subparsers) -> None:
     m.add_argument("--flat", metavar="FLAT.obj", help="OBJ file of the planar twin, same faces (default: flatten)")
     m.add_argument("--anchor", action="append", metavar="I,J,...",
                    help="vertices held where they are, counted from 0 in the OBJ's order (repeatable)")
-    m.add_argument("--solver", choices=["newton", "relax"], default="newton",
-                   help="newton (sparse Levenberg-Marquardt, default) or relax (Kangaroo-style dynamic relaxation)")
+    _solver_options(m, "1e-12 newton, 1e-10 relax")
     m.add_argument("--crease-angle", type=_angle, default=None, metavar="DEG",
                    help="edges folding more than this are creases (default 20)")
     _outputs(m)
@@ -188,15 +187,15 @@ def cmd_isometry(args) -> int:
     t0 = time.perf_counter()
     mesh = read_meshes(args.input, args.flat)
     t_read = time.perf_counter() - t0
-    result = isometry_on_mesh(mesh, anchors=anchors, method=args.solver, crease_angle=crease_angle,
-                              name=name, progress=_SolveProgress(args.quiet))
+    result = isometry_on_mesh(mesh, anchors=anchors, method=args.solver, tol=args.tol, max_iter=args.max_iter,
+                              crease_angle=crease_angle, name=name, progress=_SolveProgress(args.quiet))
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
     progress = _Progress(MESH_STEPS, args.quiet)
     report = write_mesh_outputs(
         result.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
         parameters={"input": str(args.input), "flat": args.flat, "anchors": anchors, "solver": args.solver,
-                    "crease_angle_deg": crease_angle},
+                    "tol": args.tol, "max_iter": args.max_iter, "crease_angle_deg": crease_angle},
         timings={"read": t_read, "solve": result.build_time}, progress=progress,
         extra_report={"solve": result.as_dict()})
     progress.done()
@@ -204,6 +203,6 @@ def cmd_isometry(args) -> int:
     print(f"{name}: {m['vertices']} vertices, {m['faces']} faces, {mesh_info['panels']} panels, "
           f"{mesh_info['creases']} creases; isometry {m['isometry']:.1e}, quads planar {m['planarity']:.1e}, "
           f"angle defect {m['angle_defect']:.1e} rad; equalize {result.equalize.iterations} iterations "
-          f"({args.solver}), twin {'given' if result.flatten is None else 'flattened'}")
+          f"({args.solver}{_unconverged(result.equalize)}), twin {'given' if result.flatten is None else 'flattened'}")
     print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")
     return 0

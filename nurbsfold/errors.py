@@ -74,6 +74,11 @@ class GeometryError(NurbsfoldError):
     """
 
 
+class SolveWarning(UserWarning):
+    """A relaxation that stopped at its budget (``max_iter``) above its tolerance: the result is
+    its best state, with the residual it reached (``SolveResult.converged`` is ``False``)."""
+
+
 class FileFormatError(NurbsfoldError):
     """A file cannot be read as the format it claims (broken STEP, no faces, ...).
 

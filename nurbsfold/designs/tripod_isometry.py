@@ -198,8 +198,8 @@ def equalize_goals(guessed: MeshModel, mesh: FoldMesh, variant: str, *, rod_weig
 
 def build_isometry_tripod(variant: str = "straight", parameters: TripodParameters | None = None, *,
                           resolution: int = DEFAULT_RESOLUTION, segments: int = 1, guess: float = DEFAULT_GUESS,
-                          method: str = "newton", tol: float = 1e-12, rod_weight: float = 1e-2, stay: float = 1e-2, progress=None,
-                          **overrides) -> IsometryTripod:
+                          method: str = "newton", tol: float = 1e-12, max_iter: int | None = None,
+                          rod_weight: float = 1e-2, stay: float = 1e-2, progress=None, **overrides) -> IsometryTripod:
     """Build the tripod by method (a): guess, flatten, equalize.
 
     Parameters
@@ -217,6 +217,10 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
     method : {"newton", "relax"}
     tol : float
         Convergence tolerance of the equalize step (relative to the size).
+    max_iter : int, optional
+        The equalize step's budget (default: :func:`~nurbsfold.methods.isometry.solve`'s).  A
+        ``relax`` solve that reaches it above ``tol`` returns its best state with a
+        :class:`~nurbsfold.errors.SolveWarning` (``equalize.converged`` is then ``False``).
     progress : callable, optional
         ``progress(step, iteration, residual)``.
 
@@ -244,7 +248,7 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
                    progress=report("flatten"))
     mesh = straighten_twin(guessed, flat.mesh)
     goals = equalize_goals(guessed, mesh, variant, rod_weight=rod_weight, stay=stay)
-    result = solve(mesh, goals, method, tol=tol, fix=None, progress=report("equalize"))
+    result = solve(mesh, goals, method, tol=tol, max_iter=max_iter, fix=None, progress=report("equalize"))
     mm = guessed.with_mesh(result.mesh, history={"flatten": flat, "equalize": result})
     _refuse_folded_quads(mm, variant)
     return IsometryTripod(mm, variant, par, int(resolution), defect, flat, result, time.perf_counter() - t0)
@@ -266,9 +270,5 @@ def _refuse_folded_quads(mm: MeshModel, variant: str) -> None:
 
 def solve_report(tri: IsometryTripod) -> dict:
     """The solver figures of the three steps, for the JSON report."""
-    def one(res: SolveResult) -> dict:
-        return {"method": res.method, "iterations": res.iterations, "converged": res.converged,
-                "residuals": res.residuals, "history": res.history.tolist()}
-
     return {"resolution": tri.resolution, "guess_angle_defect_rad": tri.guess_defect,
-            "flatten": one(tri.flatten), "equalize": one(tri.equalize), "build_time_s": tri.build_time}
+            "flatten": tri.flatten.as_dict(), "equalize": tri.equalize.as_dict(), "build_time_s": tri.build_time}

@@ -142,10 +142,11 @@ class Goal:
         self.weight, self.decay, self.frame = weight, bool(decay), frame
         self.name = name or type(self).__name__.lower()
         self._frame: Frame | None = None
+        self._pattern = None
 
     def bind(self, layout: Layout, x0: np.ndarray) -> None:
         """Called by the solver before the first iteration; resolves the frame."""
-        self._frame = layout.frame(self.frame)
+        self._frame, self._pattern = layout.frame(self.frame), None
 
     def points(self, x, frame=None) -> np.ndarray:
         return (self._frame if frame is None else frame).points(x)
@@ -158,6 +159,22 @@ class Goal:
 
     def jacobian(self, x: np.ndarray) -> sp.spmatrix:
         raise NotImplementedError
+
+    def jacobian_values(self, x: np.ndarray):
+        """The Jacobian's entries in the order of ``jacobian(x).tocoo()``, for goals whose pattern
+        never changes (:meth:`pattern`); ``None`` (the default) when not provided, and ``relax``
+        rebuilds the sparse Jacobian instead."""
+        return None
+
+    def pattern(self, n: int):
+        """``(rows, cols, shape)`` of the Jacobian's entries, cached (for :meth:`jacobian_values`)."""
+        if self._pattern is None or self._pattern[2][1] != n:
+            self._pattern = self._entries() + ((self._n_rows(), n),)
+        return self._pattern
+
+    def _sparse(self, x):
+        rows, cols, shape = self.pattern(len(x))
+        return coo(rows, cols, self.jacobian_values(x), shape)
 
     def locate(self, rows) -> list[str]:
         """Describe residual rows for messages (``"edge (3, 7)"``); default ``"row k"``."""
@@ -228,11 +245,19 @@ class Length(Goal):
         return np.linalg.norm(p[self.edges[:, 0]] - p[self.edges[:, 1]], axis=1) - self.target
 
     def jacobian(self, x):
+        return self._sparse(x)
+
+    def jacobian_values(self, x):
         p = self.points(x)
         u, _ = _unit(p[self.edges[:, 0]] - p[self.edges[:, 1]])
-        k, d = u.shape
-        cols = self.cols(self.edges).reshape(k, 2 * d)
-        return coo(np.repeat(np.arange(k), 2 * d), cols, np.concatenate([u, -u], 1), (k, len(x)))
+        return np.concatenate([u, -u], 1).ravel()
+
+    def _n_rows(self):
+        return len(self.edges)
+
+    def _entries(self):
+        k, d = len(self.edges), self._frame.dim
+        return np.repeat(np.arange(k), 2 * d), self.cols(self.edges).reshape(-1)
 
     def locate(self, rows):
         return [f"edge ({self.edges[r, 0]}, {self.edges[r, 1]})" for r in rows]
@@ -269,6 +294,7 @@ class EqualLength(Goal):
 
     def bind(self, layout, x0):
         self._frame, self._twin = (layout.frame(f) for f in self.frames)
+        self._pattern = None
         if self._frame.count != self._twin.count:
             raise InputError(f"{self.name}: frames {self.frames} have different vertex counts")
         _check_range(self, self.edges)
@@ -279,13 +305,22 @@ class EqualLength(Goal):
         return np.linalg.norm(a[e[:, 0]] - a[e[:, 1]], axis=1) - np.linalg.norm(b[e[:, 0]] - b[e[:, 1]], axis=1)
 
     def jacobian(self, x):
+        return self._sparse(x)
+
+    def jacobian_values(self, x):
         a, b = self.points(x), self.points(x, self._twin)
-        e, k = self.edges, len(self.edges)
+        e = self.edges
         ua, _ = _unit(a[e[:, 0]] - a[e[:, 1]])
         ub, _ = _unit(b[e[:, 0]] - b[e[:, 1]])
+        return np.concatenate([ua, -ua, -ub, ub], 1).ravel()
+
+    def _n_rows(self):
+        return len(self.edges)
+
+    def _entries(self):
+        e, k = self.edges, len(self.edges)
         cols = np.concatenate([self.cols(e).reshape(k, -1), self.cols(e, self._twin).reshape(k, -1)], 1)
-        vals = np.concatenate([ua, -ua, -ub, ub], 1)
-        return coo(np.repeat(np.arange(k), cols.shape[1]), cols, vals, (k, len(x)))
+        return np.repeat(np.arange(k), cols.shape[1]), cols.ravel()
 
     locate = Length.locate
 
@@ -324,8 +359,17 @@ class Anchor(Goal):
         return (self.points(x)[self.vertices] - self.targets).ravel()
 
     def jacobian(self, x):
+        return self._sparse(x)
+
+    def jacobian_values(self, x):
+        return np.ones(self.vertices.size * self._frame.dim)
+
+    def _n_rows(self):
+        return self.vertices.size * self._frame.dim
+
+    def _entries(self):
         cols = self.cols(self.vertices).ravel()
-        return coo(np.arange(len(cols)), cols, np.ones(len(cols)), (len(cols), len(x)))
+        return np.arange(len(cols)), cols
 
     def fixed(self):
         return (self.cols(self.vertices).ravel(), self.targets.ravel()) if np.isinf(self.weight) else None
@@ -370,8 +414,16 @@ class OnPlane(Goal):
         return (self.points(x)[self.vertices] - self.origin) @ self.normal
 
     def jacobian(self, x):
-        k = len(self.vertices)
-        return coo(np.repeat(np.arange(k), 3), self.cols(self.vertices), np.tile(self.normal, k), (k, len(x)))
+        return self._sparse(x)
+
+    def jacobian_values(self, x):
+        return np.tile(self.normal, len(self.vertices))
+
+    def _n_rows(self):
+        return len(self.vertices)
+
+    def _entries(self):
+        return np.repeat(np.arange(len(self.vertices)), 3), self.cols(self.vertices).ravel()
 
     def locate(self, rows):
         return [f"vertex {self.vertices[r]}" for r in rows]
@@ -487,16 +539,23 @@ class Planarize(Goal):
         _, _, _, det, _, pn, _, qn = self._parts(x)
         return det / (pn * qn)
 
-    def jacobian(self, x):
+    def jacobian_values(self, x):
         u, v, w, det, ph, pn, qh, qn = self._parts(x)
         N = (pn * qn)[:, None]
         db, dc, dd = np.cross(v, w), np.cross(w, u), np.cross(u, v)
         dN = {"a": -ph * qn[:, None], "b": -qh * pn[:, None], "c": ph * qn[:, None], "d": qh * pn[:, None]}
         D = {"a": -(db + dc + dd), "b": db, "c": dc, "d": dd}
         r = (det / (pn * qn))[:, None]
-        vals = np.concatenate([D[k] / N - r * dN[k] / N for k in "abcd"], 1)
-        k = len(self.quads)
-        return coo(np.repeat(np.arange(k), 12), self.cols(self.quads).reshape(k, 12), vals, (k, len(x)))
+        return np.concatenate([D[k] / N - r * dN[k] / N for k in "abcd"], 1).ravel()
+
+    def jacobian(self, x):
+        return self._sparse(x)
+
+    def _n_rows(self):
+        return len(self.quads)
+
+    def _entries(self):
+        return np.repeat(np.arange(len(self.quads)), 12), self.cols(self.quads).reshape(-1)
 
     def locate(self, rows):
         return [f"quad {tuple(self.quads[r].tolist())}" for r in rows]
@@ -558,15 +617,23 @@ class Rod(Goal):
         return (t1 - t0).ravel() - self._rest
 
     def jacobian(self, x):
+        return self._sparse(x)
+
+    def jacobian_values(self, x):
         t0, n0, t1, n1 = self._tangents(x)
-        k, d = t0.shape
-        eye = np.eye(d)
+        eye = np.eye(t0.shape[1])
         P0 = (eye - t0[:, :, None] * t0[:, None, :]) / n0[:, None, None]
         P1 = (eye - t1[:, :, None] * t1[:, None, :]) / n1[:, None, None]
-        blocks = np.concatenate([P0, -P0 - P1, P1], axis=2)            # (k, d, 3d): prev, cur, next
+        return np.concatenate([P0, -P0 - P1, P1], axis=2).ravel()      # (k, d, 3d): prev, cur, next
+
+    def _n_rows(self):
+        return len(self.triples) * self._frame.dim
+
+    def _entries(self):
+        k, d = len(self.triples), self._frame.dim
         cols = np.broadcast_to(self.cols(self.triples[:, :3]).reshape(k, 1, 3 * d), (k, d, 3 * d))
         rows = np.broadcast_to(np.arange(k * d).reshape(k, d, 1), (k, d, 3 * d))
-        return coo(rows, cols, blocks, (k * d, len(x)))
+        return rows.ravel(), cols.ravel()
 
     def locate(self, rows):
         d = self._frame.dim

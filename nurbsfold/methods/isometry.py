@@ -10,8 +10,10 @@ backends over the same goals:
   convergence is quadratic, also where the solution is not isolated (rigid motions, the planar
   twin's free placement).
 - ``"relax"``: Kangaroo's projective dynamic relaxation.  Every residual row proposes the move
-  onto its linearised constraint; a vertex moves by ``Σ w·m / Σ w`` plus the damped velocity; it
-  stops when the mean squared speed falls below a threshold.  Linear convergence.
+  onto its linearised constraint; a coordinate moves by its velocity and ``Σ w·m / Σ w`` on top,
+  and its velocity is damped only where the move reverses it; it stops at ``tol``, at its
+  budget (then with its best state and a warning) or when the mean squared speed falls below a
+  threshold.  Linear convergence.
 
 The seed's steps: :func:`flatten` makes the planar twin of a folded mesh, :func:`equalize` moves
 the folded mesh (or both) until every edge equals its twin.
@@ -33,13 +35,14 @@ Examples
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ..errors import GeometryError, InputError
+from ..errors import GeometryError, InputError, SolveWarning
 from ..mesh import FoldMesh, conformal_map
 from .goals import Anchor, EqualLength, Frame, Goal, Layout, Length, Planarize, Rod
 from .sparse_solve import NormalSolver
@@ -107,6 +110,12 @@ class SolveResult:
     def points(self, frame=None) -> np.ndarray:
         """The solved points of one frame (``"3d"``, ``"2d"``; default the first)."""
         return self.layout.frame(frame).points(self.x).copy()
+
+    def as_dict(self) -> dict:
+        """The solver figures for a JSON report: method, iterations, converged, message (the
+        warning of a relaxation stopped at its budget), residuals per goal, history."""
+        return {"method": self.method, "iterations": self.iterations, "converged": self.converged,
+                "message": self.message, "residuals": self.residuals, "history": self.history.tolist()}
 
 
 def _layout(data) -> tuple[np.ndarray, Layout, float, FoldMesh | None]:
@@ -217,10 +226,11 @@ class _Problem:
                 meas[g.name] = res[g.name] = m
         return res, meas
 
-    def stall_message(self, x, weights, tol, method, it) -> str:
+    def stall_message(self, x, weights, tol, method, it, budget) -> str:
         res, _ = self.report(x, weights)
         worst = max(res.values())
-        lines = [f"{method} solve stalled at max relative residual {worst:.3g} (tol {tol:g}) after {it} iterations;"
+        stop = ("stopped at its budget" if method == "relax" and it >= budget else "stalled")
+        lines = [f"{method} solve {stop} at max relative residual {worst:.3g} (tol {tol:g}) after {it} iterations;"
                  " largest residuals:"]
         for g, s in sorted(zip(self.soft, self.scale), key=lambda gs: -res[gs[0].name])[:3]:
             if res[g.name] <= tol:
@@ -304,42 +314,77 @@ def _line_search(p: _Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     return None
 
 
+class _Projections:
+    """Kangaroo's moves of one goal: every residual row's projection ``-r g / |g|²`` onto its
+    linearised constraint, summed per free coordinate.  The Jacobian's pattern is read once; per
+    sweep only its values (:meth:`~nurbsfold.methods.goals.Goal.jacobian_values`) are computed."""
+
+    def __init__(self, goal, p: _Problem, x):
+        self.goal, self.nf, self.colmap = goal, len(p.free), p.colmap
+        self.fast = goal.jacobian_values(x) is not None
+        if self.fast:
+            rows, cols, _ = goal.pattern(len(x))
+            self._bind(rows, cols)
+
+    def _bind(self, rows, cols):
+        self.rows, c = rows, self.colmap[cols]
+        self.keep = np.flatnonzero(c >= 0)
+        self.c = c[self.keep]
+        self.count = np.bincount(self.c, minlength=self.nf).astype(float)
+
+    def moves(self, x, r):
+        """``(Σ moves, Σ counts)`` per free coordinate."""
+        if self.fast:
+            vals = self.goal.jacobian_values(x)
+        else:                                               # a goal of one's own: its sparse Jacobian
+            J = self.goal.jacobian(x).tocoo()
+            self._bind(J.row, J.col)
+            vals = J.data
+        g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
+        move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
+        return np.bincount(self.c, move[self.keep], minlength=self.nf), self.count
+
+
 def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol):
-    x, v, history = p.x.copy(), np.zeros(len(p.free)), []
-    it, converged, nf = 0, False, len(p.free)
+    """Kangaroo's update: the momentum step, the mean of the goals' projections on top, and the
+    velocity damped only in the coordinates where the new move reverses it.  Returns the best
+    state met once the decaying goals have faded."""
+    x, nf, history = p.x.copy(), len(p.free), []
+    v = np.zeros(nf)
+    goals = [_Projections(g, p, x) for g in p.soft]
+    best, it, converged = (np.inf, x.copy()), 0, False
     for it in range(max_iter + 1):
         w = p.weights(it, horizon)
         xp = x.copy()
-        xp[p.free] += damping * v
+        xp[p.free] += v                                    # the momentum step
         sum_wm, sum_w, worst = np.zeros(nf), np.zeros(nf), 0.0
-        for g, wg, s in zip(p.soft, w, p.scale):
+        for proj, wg, s in zip(goals, w, p.scale):
             if wg <= 0:
                 continue
-            r = np.asarray(g.residuals(xp), float)
+            r = np.asarray(proj.goal.residuals(xp), float)
             worst = max(worst, float(np.max(np.abs(r), initial=0.0)) / s)
-            J = g.jacobian(xp).tocoo()
-            g2 = np.bincount(J.row, J.data ** 2, minlength=len(r))
-            move = -r[J.row] * J.data / np.where(g2 > 0, g2, 1.0)[J.row]
-            c = p.colmap[J.col]
-            keep = c >= 0
-            sum_wm += np.bincount(c[keep], wg * move[keep], minlength=nf)
-            sum_w += np.bincount(c[keep], np.full(keep.sum(), wg), minlength=nf)
+            m, count = proj.moves(xp, r)
+            sum_wm += wg * m
+            sum_w += wg * count
         history.append((worst, time.perf_counter() - t0))
         if progress is not None:
             progress(it, worst)
-        if worst <= tol and not p.decaying(w):
-            x, converged = xp, True
-            break
-        if it == max_iter or not nf:
-            x = xp
+        settled = not p.decaying(w)
+        if settled and worst < best[0]:
+            best = (worst, xp)
+        if (worst <= tol and settled) or it == max_iter or not nf or not np.isfinite(worst):
+            converged = worst <= tol and settled
             break
         delta = np.divide(sum_wm, sum_w, out=np.zeros(nf), where=sum_w > 0)
-        x_new = xp.copy()
-        x_new[p.free] += delta
-        v = (x_new - x)[p.free]
-        x = x_new
-        if it > 0 and np.mean(v ** 2) / p.size ** 2 < speed_tol and not p.decaying(w):
+        v = np.where(v * delta < 0, damping * v, v) + delta
+        x = xp
+        x[p.free] += delta
+        if it > 0 and settled and np.mean(v ** 2) / p.size ** 2 < speed_tol:
             break
+    if not converged and np.isfinite(best[0]):
+        x = best[1]
+    elif converged:
+        x = xp
     return x, it, np.array(history), converged
 
 
@@ -364,13 +409,17 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     fix : str or list of str, optional
         Frames held still (``fix="2d"``: move only the folded mesh).
     check : bool
-        Raise :class:`GeometryError` when the solve ends above ``tol``; ``False`` returns the
-        result with ``converged=False``.
+        ``newton``: raise :class:`GeometryError` when the solve stalls above ``tol``.  ``relax``:
+        warn (:class:`~nurbsfold.errors.SolveWarning`) when it stops at ``max_iter`` above
+        ``tol``, and return its best state.  ``False``: return the result with
+        ``converged=False``, silently.
     decay_iterations : int, optional
-        Over how many iterations decaying goals fade out; default 8 (newton), max_iter // 4 (relax).
+        Over how many iterations decaying goals fade out; default 8 (newton), 400 or
+        ``max_iter // 4`` if less (relax).
     damping, speed_tol : float
-        ``relax`` only: the fraction of the velocity kept per sweep, and the mean squared speed
-        (relative to the size squared) below which it stops.
+        ``relax`` only: the fraction of a coordinate's velocity kept when its new move reverses
+        it (Kangaroo's rule: no damping otherwise), and the mean squared speed (relative to the
+        size squared) below which it stops.
 
     Returns
     -------
@@ -400,7 +449,7 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if max_iter is None:
         max_iter = 100 if method == "newton" else 20000
     if decay_iterations is None:
-        decay_iterations = 8 if method == "newton" else max(max_iter // 4, 1)
+        decay_iterations = 8 if method == "newton" else max(min(400, max_iter // 4), 1)
     if not 0 <= damping < 1:
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
     x0, layout, size, mesh = _layout(mesh_or_coordinates)
@@ -418,9 +467,11 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if final != hist[-1, 0]:
         hist = np.vstack([hist, [final, time.perf_counter() - t0]])
     res, meas = p.report(x, w)
-    message = "converged" if ok else p.stall_message(x, w, tol, method, it)
+    message = "converged" if ok else p.stall_message(x, w, tol, method, it, max_iter)
     if not ok and check:
-        raise GeometryError(message)
+        if method != "relax" or not np.isfinite(final):
+            raise GeometryError(message)
+        warnings.warn(message + " (returned its best state)", SolveWarning, stacklevel=2)
     out_mesh = None
     if mesh is not None:
         f2 = layout.frames.get("2d")

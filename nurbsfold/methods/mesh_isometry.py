@@ -58,14 +58,10 @@ class MeshIsometry:
 
     def as_dict(self) -> dict:
         """The solver figures, for the JSON report."""
-        def one(res):
-            return None if res is None else {
-                "method": res.method, "iterations": res.iterations, "converged": res.converged,
-                "residuals": res.residuals, "history": res.history.tolist()}
-
         return {"twin": "flattened" if self.flatten is not None else "given",
-                "faces_reversed": self.reoriented, "flatten": one(self.flatten),
-                "equalize": one(self.equalize), "build_time_s": self.build_time}
+                "faces_reversed": self.reoriented,
+                "flatten": None if self.flatten is None else self.flatten.as_dict(),
+                "equalize": self.equalize.as_dict(), "build_time_s": self.build_time}
 
 
 #: A planar twin whose z varies more than this (relative to its size) is refused.
@@ -173,7 +169,7 @@ def _anchors(mesh: FoldMesh, anchors) -> np.ndarray:
 
 
 def isometry_on_mesh(mesh: FoldMesh, *, anchors=None, method: str = "newton", tol: float | None = None,
-                     stay: float = DEFAULT_STAY, crease_angle: float = DEFAULT_CREASE_ANGLE,
+                     max_iter: int | None = None, stay: float = DEFAULT_STAY, crease_angle: float = DEFAULT_CREASE_ANGLE,
                      name: str = "mesh", progress=None) -> MeshIsometry:
     """Make a folded mesh isometric to its planar twin (see the module docstring).
 
@@ -187,6 +183,10 @@ def isometry_on_mesh(mesh: FoldMesh, *, anchors=None, method: str = "newton", to
     tol : float, optional
         Convergence tolerance of the equalize step (relative to the mesh size); default 1e-12
         for ``newton``, 1e-10 for ``relax`` (linear convergence: thousands of sweeps).
+    max_iter : int, optional
+        The equalize step's budget (default: :func:`~nurbsfold.methods.isometry.solve`'s); a
+        ``relax`` solve that reaches it above ``tol`` returns its best state with a
+        :class:`~nurbsfold.errors.SolveWarning`.
     stay : float
         Weight of the decaying pull towards the given mesh.
     crease_angle : float
@@ -223,7 +223,7 @@ def isometry_on_mesh(mesh: FoldMesh, *, anchors=None, method: str = "newton", to
         goals.append(Anchor(locked, name="anchor"))
     if len(mesh.quads):
         goals.append(Planarize(mesh.quads))
-    result = solve(mesh, goals, method, tol=tol, fix=None if flat is not None else "2d",
+    result = solve(mesh, goals, method, tol=tol, max_iter=max_iter, fix=None if flat is not None else "2d",
                    progress=report("equalize"))
     bad = folded_quads(result.mesh)
     if len(bad):
