@@ -345,6 +345,27 @@ def objs(sampled, tmp_path_factory):
     return d
 
 
+def test_relax_at_its_budget_writes_its_best_state(objs, tmp_path, capsys):
+    """--max-iter stops relax above --tol: exit 0, every file written, one warning line, the
+    residual and the message in the JSON report, the FOLD file's edges as far off as reported."""
+    out = tmp_path / "o"
+    assert main(["isometry", str(objs / "folded.obj"), "--solver", "relax", "--max-iter", "40", "--tol", "1e-13",
+                 "--name", "budget", "-o", str(out), "-q"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("nurbsfold: warning: relax solve stopped at its budget")
+    report = json.loads((out / "budget.json").read_text())
+    eq = report["solve"]["equalize"]
+    assert not eq["converged"] and eq["iterations"] == 40 and "stopped at its budget" in eq["message"]
+    assert report["parameters"]["max_iter"] == 40 and report["parameters"]["tol"] == 1e-13
+    fold, l3, l2, size = _fold_lengths(out / "budget.fold")
+    assert 1e-13 < np.abs(l3 - l2).max() / size <= 1.01 * eq["residuals"]["equallength"]
+    assert {p.name for p in out.iterdir()} >= {"budget.step", "budget.dxf", "budget.fold", "budget.json"}
+    with pytest.raises(SystemExit) as exc:
+        main(["isometry", str(objs / "folded.obj"), "--max-iter", "0", "-o", str(tmp_path / "no")])
+    assert exc.value.code == 2 and "--max-iter: must be 1 or more" in capsys.readouterr().err
+    assert not (tmp_path / "no").exists()
+
+
 def _fold_lengths(path):
     fold = read_fold(path)
     e = fold.edges

@@ -10,7 +10,7 @@ import pytest
 
 from nurbsfold.cli import main
 from nurbsfold.designs.tripod_isometry import DEFAULT_RESOLUTION, build_isometry_tripod, guess_mesh
-from nurbsfold.errors import InputError
+from nurbsfold.errors import InputError, SolveWarning
 from nurbsfold.mesh_metrics import angle_defects
 from nurbsfold.methods.strip_fit import fit_strip, fit_strips
 
@@ -94,12 +94,24 @@ def _loop(edges):
     return np.array(loop)
 
 
-def test_relax_backend_on_the_same_goals():
+def test_relax_returns_its_best_state_at_its_budget():
+    """relax stopped by --max-iter above tol: a warning, its best state (the least residual met
+    once the decaying goals faded), the residual in the result; newton converges on the same goals."""
     a = build_isometry_tripod("plane", resolution=4)
-    with pytest.raises(Exception) as info:       # relax stalls above 1e-12 on this budget ...
-        build_isometry_tripod("plane", resolution=4, method="relax")
-    assert "relax" in str(info.value)
-    assert a.equalize.converged                   # ... where newton converges
+    with pytest.warns(SolveWarning, match=r"relax solve stopped at its budget at max relative residual .* "
+                                          r"after 300 iterations"):
+        b = build_isometry_tripod("plane", resolution=4, method="relax", max_iter=300)
+    assert a.equalize.converged and not b.equalize.converged
+    h = b.equalize.history[:, 0]
+    assert h[-1] == pytest.approx(h[300 // 4:].min(), rel=1e-12) and h[-1] < 1e-4     # decay: 75 sweeps
+    # the residual reported is the returned mesh's, measured here from its edges and its twin's
+    mesh = b.mesh_model.mesh
+    e = mesh.bracing_edges
+    mismatch = np.abs(np.linalg.norm(np.diff(mesh.vertices3d[e], axis=1)[:, 0], axis=1)
+                      - np.linalg.norm(np.diff(mesh.vertices2d[e], axis=1)[:, 0], axis=1))
+    size = b.flatten.mesh.size                    # the solver's length unit: the start's size
+    assert mismatch.max() / size == pytest.approx(b.equalize.residuals["equallength"], rel=1e-9)
+    assert b.equalize.message.startswith("relax solve stopped at its budget")
 
 
 def test_nurbs_fit_converges_with_resolution():

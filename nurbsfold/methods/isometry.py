@@ -371,7 +371,7 @@ def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol
             progress(it, worst)
         settled = not p.decaying(w)
         if settled and worst < best[0]:
-            best = (worst, xp)
+            best = (worst, xp.copy())
         if (worst <= tol and settled) or it == max_iter or not nf or not np.isfinite(worst):
             converged = worst <= tol and settled
             break
@@ -409,9 +409,9 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     fix : str or list of str, optional
         Frames held still (``fix="2d"``: move only the folded mesh).
     check : bool
-        ``newton``: raise :class:`GeometryError` when the solve stalls above ``tol``.  ``relax``:
-        warn (:class:`~nurbsfold.errors.SolveWarning`) when it stops at ``max_iter`` above
-        ``tol``, and return its best state.  ``False``: return the result with
+        Raise :class:`GeometryError` when the solve stalls above ``tol``; but ``relax`` stopped
+        by its budget ``max_iter`` above ``tol`` warns (:class:`~nurbsfold.errors.SolveWarning`)
+        and returns its best state.  ``False``: return the result with
         ``converged=False``, silently.
     decay_iterations : int, optional
         Over how many iterations decaying goals fade out; default 8 (newton), 400 or
@@ -469,7 +469,7 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     res, meas = p.report(x, w)
     message = "converged" if ok else p.stall_message(x, w, tol, method, it, max_iter)
     if not ok and check:
-        if method != "relax" or not np.isfinite(final):
+        if method != "relax" or not np.isfinite(final) or it < max_iter:     # stalled, not out of budget
             raise GeometryError(message)
         warnings.warn(message + " (returned its best state)", SolveWarning, stacklevel=2)
     out_mesh = None
