@@ -30,7 +30,7 @@ import tracemalloc
 import numpy as np
 
 from nurbsfold.designs.tripod_isometry import equalize_goals, guess_mesh, straighten_twin
-from nurbsfold.methods.isometry import flatten, solve
+from nurbsfold.methods.isometry.enforcement import flatten, solve
 
 TOL = 1e-10
 TARGETS = {10000: 2.0, 100000: 30.0}
