@@ -6,7 +6,7 @@
    the constructive crease's closed form v*(u), against evaluating the directrix alone (baseline);
 2. the tripod's rebuild per variant and the exports of tripod-b-straight (``bench_tripod``);
 3. method (a): newton vs relax on the same tripod meshes of about 1k and 10k vertices
-   (``bench_isometry``; ``--quick`` only 1k; 100k with ``bench_isometry.py --huge``);
+   (``bench_isometry``; ``--quick`` only 1k; 100k with ``bench_isometry.py``'s default sizes);
 4. method (b): the convergence order of the constructive crease (cubic and quintic fits of t(u));
 5. the mirror bench (read, fold, export a STEP sheet).
 """
@@ -71,7 +71,7 @@ def per_ruling_rates(n: int = 100_000) -> dict:
 def isometry(quick: bool) -> dict:
     sizes = [1000] if quick else [1000, 10000]
     print(f"\nmethod (a): newton vs relax on tripod meshes ({', '.join(map(str, sizes))} vertices; "
-          "100k: bench_isometry.py --huge)")
+          "100k: bench_isometry.py with its default sizes)")
     return bench_isometry.main(["--sizes", *map(str, sizes)])     # relax gets 10x newton's time, <= 120 s
 
 

@@ -348,3 +348,29 @@ def test_normal_solver_matches_dense(seed):
         assert s.backend == backends[0]
         x = s.solve(b)
         assert np.max(np.abs((A + 0.05 * np.eye(len(b))) @ x - b)) < 1e-9 * np.max(np.abs(b))
+
+
+@pytest.mark.parametrize("method", ["newton", "relax"])
+def test_interrupt_keeps_the_last_state(method):
+    """Ctrl-C during a solve (here raised by the progress callback at iteration 1): the solve
+    returns the state whose residual it reported last, with a warning, not converged."""
+    from nurbsfold.errors import SolveWarning
+
+    v3, quads, v2 = cylinder(12, 9)
+    mesh = FoldMesh(smooth_bump(v3, 0.01), quads, v2)
+    seen = []
+
+    def progress(it, residual):
+        seen.append(residual)
+        if it == 1:
+            raise KeyboardInterrupt
+
+    with pytest.warns(SolveWarning, match=f"{method} solve interrupted .* after 1 iterations"):
+        res = equalize(mesh, anchors=[0], method=method, progress=progress, decay_iterations=0)
+    assert not res.converged and res.iterations == 1 and len(seen) == 2 and seen[-1] > 1e-10
+    state = res.history[-1, 0]
+    assert state == pytest.approx(seen[-1] if method == "newton" else seen[0], rel=1e-12)   # relax: its best
+    e = mesh.bracing_edges
+    l3 = np.linalg.norm(np.diff(res.mesh.vertices3d[e], axis=1)[:, 0], axis=1)
+    l2 = np.linalg.norm(np.diff(res.mesh.vertices2d[e], axis=1)[:, 0], axis=1)
+    assert np.abs(l3 - l2).max() / mesh.size == pytest.approx(res.residuals["equallength"], rel=1e-9)

@@ -253,10 +253,12 @@ class _Problem:
         return f"coordinate {col}"
 
 
-def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
+def _newton(p: _Problem, tol, max_iter, horizon, progress, t0, state):
     x, history, mu, slow = p.x.copy(), [], 1e-3, 0
     it, converged, stalled, solver, used, known = 0, False, False, None, [], None
+    state["history"] = history
     for it in range(max_iter + 1):
+        state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
         w = p.weights(it, horizon)
         r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
         history.append((worst, time.perf_counter() - t0))
@@ -323,7 +325,7 @@ class _Projections:
         self.goal, self.nf, self.colmap = goal, len(p.free), p.colmap
         self.fast = goal.jacobian_values(x) is not None
         if self.fast:
-            rows, cols, _ = goal.pattern(len(x))
+            rows, cols, _ = goal.pattern(x)
             self._bind(rows, cols)
 
     def _bind(self, rows, cols):
@@ -345,7 +347,7 @@ class _Projections:
         return np.bincount(self.c, move[self.keep], minlength=self.nf), self.count
 
 
-def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol):
+def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, state):
     """Kangaroo's update: the momentum step, the mean of the goals' projections on top, and the
     velocity damped only in the coordinates where the new move reverses it.  Returns the best
     state met once the decaying goals have faded."""
@@ -353,7 +355,9 @@ def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol
     v = np.zeros(nf)
     goals = [_Projections(g, p, x) for g in p.soft]
     best, it, converged = (np.inf, x.copy()), 0, False
+    state["history"] = history
     for it in range(max_iter + 1):
+        state.update(x=best[1] if np.isfinite(best[0]) else x, it=it)     # x is a fresh copy each sweep
         w = p.weights(it, horizon)
         xp = x.copy()
         xp[p.free] += v                                    # the momentum step
@@ -405,7 +409,9 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     max_iter : int, optional
         Default 100 (newton) or 20000 (relax).
     progress : callable, optional
-        Called as ``progress(iteration, max_residual)`` every iteration.
+        Called as ``progress(iteration, max_residual)`` every iteration.  A ``KeyboardInterrupt``
+        (Ctrl-C, or raised by ``progress``) ends the solve with its last accepted state (``relax``:
+        its best) and a :class:`~nurbsfold.errors.SolveWarning`; ``converged`` is ``False``.
     fix : str or list of str, optional
         Frames held still (``fix="2d"``: move only the folded mesh).
     check : bool
@@ -454,22 +460,31 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
     x0, layout, size, mesh = _layout(mesh_or_coordinates)
     p = _Problem(x0, layout, goals, fix, size)
-    t0 = time.perf_counter()
-    if method == "newton":
-        x, it, hist, ok, linear = _newton(p, tol, int(max_iter), decay_iterations, progress, t0)
-    else:
-        x, it, hist, ok = _relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol)
-        linear = ""
+    t0, state, interrupted = time.perf_counter(), {}, False
+    try:
+        if method == "newton":
+            x, it, hist, ok, linear = _newton(p, tol, int(max_iter), decay_iterations, progress, t0, state)
+        else:
+            x, it, hist, ok = _relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol,
+                                     state)
+            linear = ""
+    except KeyboardInterrupt:                  # Ctrl-C: the last accepted (relax: best) state is kept
+        if "x" not in state:
+            raise
+        x, it, hist, ok, linear, interrupted = state["x"], state["it"], np.array(state["history"]), False, "", True
+        hist = hist[:it + 1] if len(hist) else np.zeros((0, 2))
     w = p.weights(it, decay_iterations)
     final = p.residuals(x, w)[1]
     if not ok and final <= tol and not p.decaying(w):      # relax: settled on the manifold
         ok = True
-    if final != hist[-1, 0]:
+    if not len(hist) or final != hist[-1, 0]:
         hist = np.vstack([hist, [final, time.perf_counter() - t0]])
     res, meas = p.report(x, w)
     message = "converged" if ok else p.stall_message(x, w, tol, method, it, max_iter)
+    if interrupted:
+        message = message.replace(" stalled ", " interrupted ", 1)
     if not ok and check:
-        if method != "relax" or not np.isfinite(final) or it < max_iter:     # stalled, not out of budget
+        if not interrupted and (method != "relax" or not np.isfinite(final) or it < max_iter):   # stalled
             raise GeometryError(message)
         warnings.warn(message + " (returned its best state)", SolveWarning, stacklevel=2)
     out_mesh = None

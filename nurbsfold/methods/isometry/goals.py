@@ -158,7 +158,9 @@ class Goal:
         raise NotImplementedError
 
     def jacobian(self, x: np.ndarray) -> sp.spmatrix:
-        raise NotImplementedError
+        if type(self).jacobian_values is Goal.jacobian_values:
+            raise NotImplementedError
+        return self._sparse(x)
 
     def jacobian_values(self, x: np.ndarray):
         """The Jacobian's entries in the order of ``jacobian(x).tocoo()``, for goals whose pattern
@@ -166,14 +168,14 @@ class Goal:
         rebuilds the sparse Jacobian instead."""
         return None
 
-    def pattern(self, n: int):
+    def pattern(self, x):
         """``(rows, cols, shape)`` of the Jacobian's entries, cached (for :meth:`jacobian_values`)."""
-        if self._pattern is None or self._pattern[2][1] != n:
-            self._pattern = self._entries() + ((self._n_rows(), n),)
+        if self._pattern is None or self._pattern[2][1] != len(x):
+            self._pattern = self._entries() + ((len(self.residuals(x)), len(x)),)
         return self._pattern
 
     def _sparse(self, x):
-        rows, cols, shape = self.pattern(len(x))
+        rows, cols, shape = self.pattern(x)
         return coo(rows, cols, self.jacobian_values(x), shape)
 
     def locate(self, rows) -> list[str]:
@@ -244,16 +246,11 @@ class Length(Goal):
         p = self.points(x)
         return np.linalg.norm(p[self.edges[:, 0]] - p[self.edges[:, 1]], axis=1) - self.target
 
-    def jacobian(self, x):
-        return self._sparse(x)
-
     def jacobian_values(self, x):
         p = self.points(x)
         u, _ = _unit(p[self.edges[:, 0]] - p[self.edges[:, 1]])
         return np.concatenate([u, -u], 1).ravel()
 
-    def _n_rows(self):
-        return len(self.edges)
 
     def _entries(self):
         k, d = len(self.edges), self._frame.dim
@@ -304,9 +301,6 @@ class EqualLength(Goal):
         e = self.edges
         return np.linalg.norm(a[e[:, 0]] - a[e[:, 1]], axis=1) - np.linalg.norm(b[e[:, 0]] - b[e[:, 1]], axis=1)
 
-    def jacobian(self, x):
-        return self._sparse(x)
-
     def jacobian_values(self, x):
         a, b = self.points(x), self.points(x, self._twin)
         e = self.edges
@@ -314,8 +308,6 @@ class EqualLength(Goal):
         ub, _ = _unit(b[e[:, 0]] - b[e[:, 1]])
         return np.concatenate([ua, -ua, -ub, ub], 1).ravel()
 
-    def _n_rows(self):
-        return len(self.edges)
 
     def _entries(self):
         e, k = self.edges, len(self.edges)
@@ -358,14 +350,9 @@ class Anchor(Goal):
     def residuals(self, x):
         return (self.points(x)[self.vertices] - self.targets).ravel()
 
-    def jacobian(self, x):
-        return self._sparse(x)
-
     def jacobian_values(self, x):
         return np.ones(self.vertices.size * self._frame.dim)
 
-    def _n_rows(self):
-        return self.vertices.size * self._frame.dim
 
     def _entries(self):
         cols = self.cols(self.vertices).ravel()
@@ -413,14 +400,9 @@ class OnPlane(Goal):
     def residuals(self, x):
         return (self.points(x)[self.vertices] - self.origin) @ self.normal
 
-    def jacobian(self, x):
-        return self._sparse(x)
-
     def jacobian_values(self, x):
         return np.tile(self.normal, len(self.vertices))
 
-    def _n_rows(self):
-        return len(self.vertices)
 
     def _entries(self):
         return np.repeat(np.arange(len(self.vertices)), 3), self.cols(self.vertices).ravel()
@@ -548,11 +530,6 @@ class Planarize(Goal):
         r = (det / (pn * qn))[:, None]
         return np.concatenate([D[k] / N - r * dN[k] / N for k in "abcd"], 1).ravel()
 
-    def jacobian(self, x):
-        return self._sparse(x)
-
-    def _n_rows(self):
-        return len(self.quads)
 
     def _entries(self):
         return np.repeat(np.arange(len(self.quads)), 12), self.cols(self.quads).reshape(-1)
@@ -616,9 +593,6 @@ class Rod(Goal):
         t0, _, t1, _ = self._tangents(x)
         return (t1 - t0).ravel() - self._rest
 
-    def jacobian(self, x):
-        return self._sparse(x)
-
     def jacobian_values(self, x):
         t0, n0, t1, n1 = self._tangents(x)
         eye = np.eye(t0.shape[1])
@@ -626,8 +600,6 @@ class Rod(Goal):
         P1 = (eye - t1[:, :, None] * t1[:, None, :]) / n1[:, None, None]
         return np.concatenate([P0, -P0 - P1, P1], axis=2).ravel()      # (k, d, 3d): prev, cur, next
 
-    def _n_rows(self):
-        return len(self.triples) * self._frame.dim
 
     def _entries(self):
         k, d = len(self.triples), self._frame.dim
