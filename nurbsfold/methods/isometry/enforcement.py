@@ -281,7 +281,7 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0, state):
             if solver.backend not in used:
                 used.append(solver.backend)
             dy = solver.solve(-g)
-            step = _line_search(p, x, w, r, J @ dy, dy, cost)
+            step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
             if step is not None:
                 alpha, actual, pred, x, known = step
                 known = (w, known)                          # the next iteration's residuals, if w stays
@@ -303,7 +303,9 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0, state):
 def _line_search(p: _Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     """The Levenberg–Marquardt step ``dy``, or a fraction ``α = 1, 1/2, 1/4`` of it, accepted when
     the cost falls by a fair part of what the linear model predicts for it (no refactorisation
-    for the shorter steps).  Returns ``(α, actual, predicted, x, (r, worst))`` or ``None``."""
+    for the shorter steps).  Returns ``(α, actual, predicted, x, (r, worst))`` or ``None``.
+    The solver uses one try while decaying goals act: there a larger damping, not a shorter
+    step, spreads the correction (shorter Gauss–Newton steps kink a mesh's outline)."""
     alpha = 1.0
     for _ in range(tries):
         x_try = x.copy()
@@ -354,7 +356,7 @@ def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol
     x, nf, history = p.x.copy(), len(p.free), []
     v = np.zeros(nf)
     goals = [_Projections(g, p, x) for g in p.soft]
-    best, it, converged = (np.inf, x.copy()), 0, False
+    best, it, converged, gained = (np.inf, x.copy()), 0, False, 0
     state["history"] = history
     for it in range(max_iter + 1):
         state.update(x=best[1] if np.isfinite(best[0]) else x, it=it)     # x is a fresh copy each sweep
@@ -375,6 +377,7 @@ def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol
             progress(it, worst)
         settled = not p.decaying(w)
         if settled and worst < best[0]:
+            gained = it if worst < (1 - 1e-6) * best[0] else gained
             best = (worst, xp.copy())
         if (worst <= tol and settled) or it == max_iter or not nf or not np.isfinite(worst):
             converged = worst <= tol and settled
@@ -383,7 +386,7 @@ def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol
         v = np.where(v * delta < 0, damping * v, v) + delta
         x = xp
         x[p.free] += delta
-        if it > 0 and settled and np.mean(v ** 2) / p.size ** 2 < speed_tol:
+        if settled and it - gained > 100 and np.mean(v ** 2) / p.size ** 2 < speed_tol:   # at rest, no gain
             break
     if not converged and np.isfinite(best[0]):
         x = best[1]
@@ -425,7 +428,8 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     damping, speed_tol : float
         ``relax`` only: the fraction of a coordinate's velocity kept when its new move reverses
         it (Kangaroo's rule: no damping otherwise), and the mean squared speed (relative to the
-        size squared) below which it stops.
+        size squared) below which it stops as stalled, once its residual has not fallen for 100
+        sweeps.
 
     Returns
     -------
