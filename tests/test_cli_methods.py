@@ -360,10 +360,6 @@ def test_relax_at_its_budget_writes_its_best_state(objs, tmp_path, capsys):
     fold, l3, l2, size = _fold_lengths(out / "budget.fold")
     assert 1e-13 < np.abs(l3 - l2).max() / size <= 1.01 * eq["residuals"]["equallength"]
     assert {p.name for p in out.iterdir()} >= {"budget.step", "budget.dxf", "budget.fold", "budget.json"}
-    with pytest.raises(SystemExit) as exc:
-        main(["isometry", str(objs / "folded.obj"), "--max-iter", "0", "-o", str(tmp_path / "no")])
-    assert exc.value.code == 2 and "--max-iter: must be 1 or more" in capsys.readouterr().err
-    assert not (tmp_path / "no").exists()
 
 
 def _fold_lengths(path):
@@ -516,7 +512,9 @@ def test_isometry_refuses(tmp_path, capsys, mesh, twin, extra, error, messages):
     (["--crease-angle", "180"], "argument --crease-angle: must be an angle in [0, 180) degrees"),
     (["--solver", "kangaroo"], "argument --solver: invalid choice"),
     (["--thickness", "0"], "argument --thickness: must be a positive number of mm"),
-], ids=["anchor-word", "anchor-fraction", "angle-nan", "angle-180", "solver", "thickness"])
+    (["--max-iter", "0"], "argument --max-iter: must be 1 or more"),
+    (["--tol", "1"], "argument --tol: must be a number in (0, 1)"),
+], ids=["anchor-word", "anchor-fraction", "angle-nan", "angle-180", "solver", "thickness", "max-iter", "tol"])
 def test_isometry_refuses_arguments(tmp_path, capsys, argv, message):
     files = _mesh_files(tmp_path)
     cli_refuses(capsys, ["isometry", str(files["folded"]), "--flat", str(files["twin"]), *argv], tmp_path / "out",
