@@ -287,17 +287,16 @@ def test_bad_inputs():
 
 
 def test_linear_solver_backends_agree(monkeypatch):
-    """CHOLMOD (cholespy) and the SuperLU fallback reach the same converged mesh along the same
-    iterations; a failing factorisation falls back to the next."""
+    """CHOLMOD (cvxopt, supernodal; cholespy, simplicial) and the SuperLU fallback reach the same
+    converged mesh along the same iterations; a failing factorisation falls back to the next."""
     from nurbsfold.methods.isometry import sparse_solve
 
     v3, quads, v2 = cylinder(12, 9)
     mesh = FoldMesh(smooth_bump(v3, 0.01) + 1e-3 * np.random.default_rng(5).normal(size=v3.shape), quads, v2)
     size = np.linalg.norm(np.ptp(v3, axis=0))
     results = {}
-    for backends in [("cholmod", "superlu"), ("superlu",)]:
-        if backends[0] == "cholmod":
-            pytest.importorskip("cholespy")
+    for backends in [("cholmod", "superlu"), ("cholespy", "superlu"), ("superlu",)]:
+        pytest.importorskip({"cholmod": "cvxopt"}.get(backends[0], backends[0]).replace("superlu", "scipy"))
         monkeypatch.setattr(sparse_solve, "BACKENDS", backends)
         res = equalize(mesh, anchors=[0])
         assert res.converged and res.linear_solver == backends[0]
@@ -341,12 +340,37 @@ def test_normal_solver_matches_dense(seed):
     pos = np.concatenate([np.repeat(pts, 3, axis=0), [[0.0, 0, 0], [0, 0, 0]]])
     A = (J.T @ J).toarray()
     b = rng.normal(size=J.shape[1])
-    for backends in [("cholmod",), ("superlu",)]:
-        if backends[0] == "cholmod":
-            pytest.importorskip("cholespy")
+    for backends in [("cholmod",), ("cholespy",), ("superlu",)]:
+        pytest.importorskip({"cholmod": "cvxopt"}.get(backends[0], backends[0]).replace("superlu", "scipy"))
         s = NormalSolver(J, pos, leaf=int(rng.integers(2, 30)), backends=backends)
         s.assemble(J)
         s.factor(0.05)
         assert s.backend == backends[0]
         x = s.solve(b)
         assert np.max(np.abs((A + 0.05 * np.eye(len(b))) @ x - b)) < 1e-9 * np.max(np.abs(b))
+
+
+@pytest.mark.parametrize("method", ["newton", "relax"])
+def test_interrupt_keeps_the_last_state(method):
+    """Ctrl-C during a solve (here raised by the progress callback at iteration 1): the solve
+    returns the state whose residual it reported last, with a warning, not converged."""
+    from nurbsfold.errors import SolveWarning
+
+    v3, quads, v2 = cylinder(12, 9)
+    mesh = FoldMesh(smooth_bump(v3, 0.01), quads, v2)
+    seen = []
+
+    def progress(it, residual):
+        seen.append(residual)
+        if it == 1:
+            raise KeyboardInterrupt
+
+    with pytest.warns(SolveWarning, match=f"{method} solve interrupted .* after 1 iterations"):
+        res = equalize(mesh, anchors=[0], method=method, progress=progress, decay_iterations=0)
+    assert not res.converged and res.iterations == 1 and len(seen) == 2 and seen[-1] > 1e-10
+    state = res.history[-1, 0]
+    assert state == pytest.approx(seen[-1] if method == "newton" else seen[0], rel=1e-12)   # relax: its best
+    e = mesh.bracing_edges
+    l3 = np.linalg.norm(np.diff(res.mesh.vertices3d[e], axis=1)[:, 0], axis=1)
+    l2 = np.linalg.norm(np.diff(res.mesh.vertices2d[e], axis=1)[:, 0], axis=1)
+    assert np.abs(l3 - l2).max() / mesh.size == pytest.approx(res.residuals["equallength"], rel=1e-9)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .common import Progress, SolveProgress, add_output_kinds, count, distance, overrides, summary, thickness
+from .common import (Progress, SolveProgress, add_output_kinds, add_solver_options, count, distance, overrides,
+                     summary, thickness, unconverged)
 
 
 def register(subparsers) -> None:
@@ -32,11 +33,10 @@ def register(subparsers) -> None:
                         help="output folder (default: out)")
     tripod.add_argument("--resolution", type=count, default=None, metavar="N",
                         help="method a: strips per curved panel (default 16)")
-    tripod.add_argument("--solver", choices=["newton", "relax"], default="newton",
-                        help="method a: newton (sparse Levenberg-Marquardt, default) or relax "
-                             "(Kangaroo-style dynamic relaxation)")
+    add_solver_options(tripod, "1e-12")
     tripod.add_argument("--guess", type=distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
+    add_solver_options(tripod, "1e-12")
     add_output_kinds(tripod)
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=run)
@@ -46,7 +46,8 @@ def _variant(args):
     from ..export.variant import Variant, parameters_class
 
     variant = Variant(method=args.method, variant=args.variant, thickness=args.thickness, fuse=args.fuse,
-                      resolution=args.resolution, guess=args.guess, solver=args.solver)
+                      resolution=args.resolution, guess=args.guess, solver=args.solver, tol=args.tol,
+                      max_iter=args.max_iter)
     variant.check()
     variant.overrides = overrides(args.set, parameters_class(args.method))
     return variant
@@ -70,7 +71,7 @@ def run(args) -> int:
     m, tri, fit = built.report["metrics"], built.design, built.fit
     print(f"{variant.name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
           f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
-          f"({variant.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
+          f"({variant.solver}{unconverged(tri.equalize)}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
           f"{fit.facet_distance:.1e}")
     print(f"wrote {len(built.report['files'])} files to {args.output}: {', '.join(built.report['files'])}")
     return 0

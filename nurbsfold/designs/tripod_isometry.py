@@ -113,6 +113,21 @@ def _displace_creases(mm: MeshModel, v3: np.ndarray, guess: float) -> None:
         v3[row[1:-1]] = a + t[1:-1, None] * (b - a)
 
 
+def straighten_twin(guessed: MeshModel, mesh: FoldMesh) -> FoldMesh:
+    """The planar twin with every ruling straight again: the inner vertices of each ruling of
+    ``guessed`` put back on the chord of its ends, at their fractions along the 3D ruling.
+
+    The least-squares twin of a non-developable guess is free to bend a ruling cut into
+    segments (collinear vertices brace nothing across it); the rulings are straight in 3D, and
+    the equalize step keeps them straight in both frames, so it starts from straight ones."""
+    v2 = mesh.vertices2d.copy()
+    for _, row in guessed.rulings:
+        if len(row) > 2:
+            t = _fractions(mesh.vertices3d, row)
+            v2[row[1:-1]] = v2[row[0]] + t[1:-1, None] * (v2[row[-1]] - v2[row[0]])
+    return FoldMesh(mesh.vertices3d, mesh.faces, v2)
+
+
 def _fractions(v3, row):
     d = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(v3[row], axis=0), axis=1))]
     return d / d[-1]
@@ -183,8 +198,8 @@ def equalize_goals(guessed: MeshModel, mesh: FoldMesh, variant: str, *, rod_weig
 
 def build_isometry_tripod(variant: str = "straight", parameters: TripodParameters | None = None, *,
                           resolution: int = DEFAULT_RESOLUTION, segments: int = 1, guess: float = DEFAULT_GUESS,
-                          method: str = "newton", tol: float = 1e-12, rod_weight: float = 1e-2, stay: float = 1e-2, progress=None,
-                          **overrides) -> IsometryTripod:
+                          method: str = "newton", tol: float = 1e-12, max_iter: int | None = None,
+                          rod_weight: float = 1e-2, stay: float = 1e-2, progress=None, **overrides) -> IsometryTripod:
     """Build the tripod by method (a): guess, flatten, equalize.
 
     Parameters
@@ -202,6 +217,10 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
     method : {"newton", "relax"}
     tol : float
         Convergence tolerance of the equalize step (relative to the size).
+    max_iter : int, optional
+        The equalize step's budget (default: :func:`~nurbsfold.methods.isometry.solve`'s).  A
+        ``relax`` solve that reaches it above ``tol`` returns its best state with a
+        :class:`~nurbsfold.errors.SolveWarning` (``equalize.converged`` is then ``False``).
     progress : callable, optional
         ``progress(step, iteration, residual)``.
 
@@ -227,9 +246,9 @@ def build_isometry_tripod(variant: str = "straight", parameters: TripodParameter
     # the guess is not developable: the twin is a least-squares one, settled within a few steps
     flat = flatten(guessed.mesh, method=method, tol=tol, max_iter=20 if method == "newton" else None,
                    progress=report("flatten"))
-    mesh = flat.mesh
+    mesh = straighten_twin(guessed, flat.mesh)
     goals = equalize_goals(guessed, mesh, variant, rod_weight=rod_weight, stay=stay)
-    result = solve(mesh, goals, method, tol=tol, fix=None, progress=report("equalize"))
+    result = solve(mesh, goals, method, tol=tol, max_iter=max_iter, fix=None, progress=report("equalize"))
     mm = guessed.with_mesh(result.mesh, history={"flatten": flat, "equalize": result})
     _refuse_folded_quads(mm, variant)
     return IsometryTripod(mm, variant, par, int(resolution), defect, flat, result, time.perf_counter() - t0)
@@ -251,9 +270,5 @@ def _refuse_folded_quads(mm: MeshModel, variant: str) -> None:
 
 def solve_report(tri: IsometryTripod) -> dict:
     """The solver figures of the three steps, for the JSON report."""
-    def one(res: SolveResult) -> dict:
-        return {"method": res.method, "iterations": res.iterations, "converged": res.converged,
-                "residuals": res.residuals, "history": res.history.tolist()}
-
     return {"resolution": tri.resolution, "guess_angle_defect_rad": tri.guess_defect,
-            "flatten": one(tri.flatten), "equalize": one(tri.equalize), "build_time_s": tri.build_time}
+            "flatten": tri.flatten.as_dict(), "equalize": tri.equalize.as_dict(), "build_time_s": tri.build_time}

@@ -22,7 +22,7 @@ Examples
 >>> Variant(method="c", resolution=8).check()
 Traceback (most recent call last):
 ...
-nurbsfold.errors.InputError: --resolution, --solver and --guess apply to --method a only
+nurbsfold.errors.InputError: --resolution, --solver, --max-iter, --tol and --guess apply to --method a only
 """
 
 from __future__ import annotations
@@ -54,7 +54,8 @@ def parameters_class(method: str):
 class Variant:
     """What ``nurbsfold tripod`` takes: the method, the variant (``None``: the method's default),
     the parameters changed from their defaults (``--set``), the sheet thickness, ``fuse`` (b and
-    c) and method a's ``resolution``, ``guess`` and ``solver`` (``None``: their defaults)."""
+    c) and method a's ``resolution``, ``guess``, ``solver``, ``tol`` and ``max_iter`` (``None``:
+    their defaults)."""
 
     method: str = "b"
     variant: str | None = None
@@ -64,6 +65,8 @@ class Variant:
     resolution: int | None = None
     guess: float | None = None
     solver: str = "newton"
+    tol: float | None = None
+    max_iter: int | None = None
     design: str = "tripod"
 
     @property
@@ -84,8 +87,9 @@ class Variant:
         if self.method == "a":
             if self.fuse:
                 raise InputError("--fuse applies to --method b and c (method a writes one prism per mesh face)")
-        elif self.resolution is not None or self.solver != "newton" or self.guess is not None:
-            raise InputError("--resolution, --solver and --guess apply to --method a only")
+        elif (self.resolution is not None or self.solver != "newton" or self.guess is not None
+              or self.tol is not None or self.max_iter is not None):
+            raise InputError("--resolution, --solver, --max-iter, --tol and --guess apply to --method a only")
 
     def parameters(self):
         """The method's parameter set with the overrides applied (validated)."""
@@ -142,13 +146,15 @@ def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress)
     resolution = variant.resolution or DEFAULT_RESOLUTION
     guess = DEFAULT_GUESS if variant.guess is None else variant.guess
     tri = build_isometry_tripod(variant.variant_name, params, resolution=resolution, guess=guess,
-                                method=variant.solver, progress=solve_progress)
+                                method=variant.solver, tol=variant.tol or 1e-12, max_iter=variant.max_iter,
+                                progress=solve_progress)
     t0 = time.perf_counter()
     fit = fit_strips(tri.mesh_model)
     report = write_outputs(
         tri.mesh_model, out_dir, variant.name, thickness=variant.thickness, method=METHOD_LABELS["a"],
         parameters={"variant": variant.variant_name, **params.as_dict(), "resolution": resolution,
-                    "guess_mm": guess, "solver": variant.solver},
+                    "guess_mm": guess, "solver": variant.solver, "tol": variant.tol or 1e-12,
+                    "max_iter": variant.max_iter},
         timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
         extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs)
     return BuiltVariant(report, tri, fit)

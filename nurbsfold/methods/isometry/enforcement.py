@@ -10,8 +10,10 @@ backends over the same goals:
   convergence is quadratic, also where the solution is not isolated (rigid motions, the planar
   twin's free placement).
 - ``"relax"``: Kangaroo's projective dynamic relaxation.  Every residual row proposes the move
-  onto its linearised constraint; a vertex moves by ``Σ w·m / Σ w`` plus the damped velocity; it
-  stops when the mean squared speed falls below a threshold.  Linear convergence.
+  onto its linearised constraint; a coordinate moves by its velocity and ``Σ w·m / Σ w`` on top,
+  and its velocity is damped only where the move reverses it; it stops at ``tol``, at its
+  budget (then with its best state and a warning) or when the mean squared speed falls below a
+  threshold.  Linear convergence.
 
 The steps of method (a): :func:`flatten` makes the planar twin of a folded mesh, :func:`equalize` moves
 the folded mesh (or both) until every edge equals its twin.
@@ -33,13 +35,14 @@ Examples
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ...errors import GeometryError, InputError
+from ...errors import GeometryError, InputError, SolveWarning
 from ...meshes.fold_mesh import FoldMesh, conformal_map
 from .goals import Anchor, EqualLength, Frame, Goal, Layout, Length, Planarize, Rod
 from .sparse_solve import NormalSolver
@@ -107,6 +110,12 @@ class SolveResult:
     def points(self, frame=None) -> np.ndarray:
         """The solved points of one frame (``"3d"``, ``"2d"``; default the first)."""
         return self.layout.frame(frame).points(self.x).copy()
+
+    def as_dict(self) -> dict:
+        """The solver figures for a JSON report: method, iterations, converged, message (the
+        warning of a relaxation stopped at its budget), residuals per goal, history."""
+        return {"method": self.method, "iterations": self.iterations, "converged": self.converged,
+                "message": self.message, "residuals": self.residuals, "history": self.history.tolist()}
 
 
 def _layout(data) -> tuple[np.ndarray, Layout, float, FoldMesh | None]:
@@ -177,10 +186,10 @@ class _Problem:
     def residuals(self, x, weights):
         """Stacked weighted normalised residuals and the largest relative residual."""
         parts, worst = [], 0.0
-        for g, w, s in zip(self.soft, weights, self.scale):
+        for g, w, s in zip(self.soft, weights, self.scale):       # a faded goal keeps its rows (zero):
+            r = np.asarray(g.residuals(x), float) / s              # one pattern, one analysis per solve
+            parts.append(np.sqrt(w) * r)
             if w > 0:
-                r = np.asarray(g.residuals(x), float) / s
-                parts.append(np.sqrt(w) * r)
                 worst = max(worst, float(np.max(np.abs(r), initial=0.0)))
         return (np.concatenate(parts) if parts else np.zeros(0)), worst
 
@@ -189,14 +198,13 @@ class _Problem:
         cached while the goals' patterns repeat."""
         rows, cols, vals, m = [], [], [], 0
         for g, w, s in zip(self.soft, weights, self.scale):
-            if w > 0:
-                J = g.jacobian(x).tocoo()
-                if J.shape[1] != len(x):
-                    raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
-                rows.append(J.row + m)
-                cols.append(J.col)
-                vals.append(J.data * (np.sqrt(w) * self.size / s))
-                m += J.shape[0]
+            J = g.jacobian(x).tocoo()
+            if J.shape[1] != len(x):
+                raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
+            rows.append(J.row + m)
+            cols.append(J.col)
+            vals.append(J.data * (np.sqrt(w) * self.size / s))
+            m += J.shape[0]
         rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
         nf, c = len(self.free), self._jac
         if c is None or c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)):
@@ -218,10 +226,11 @@ class _Problem:
                 meas[g.name] = res[g.name] = m
         return res, meas
 
-    def stall_message(self, x, weights, tol, method, it) -> str:
+    def stall_message(self, x, weights, tol, method, it, budget) -> str:
         res, _ = self.report(x, weights)
         worst = max(res.values())
-        lines = [f"{method} solve stalled at max relative residual {worst:.3g} (tol {tol:g}) after {it} iterations;"
+        stop = ("stopped at its budget" if method == "relax" and it >= budget else "stalled")
+        lines = [f"{method} solve {stop} at max relative residual {worst:.3g} (tol {tol:g}) after {it} iterations;"
                  " largest residuals:"]
         for g, s in sorted(zip(self.soft, self.scale), key=lambda gs: -res[gs[0].name])[:3]:
             if res[g.name] <= tol:
@@ -244,10 +253,12 @@ class _Problem:
         return f"coordinate {col}"
 
 
-def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
+def _newton(p: _Problem, tol, max_iter, horizon, progress, t0, state):
     x, history, mu, slow = p.x.copy(), [], 1e-3, 0
-    it, converged, stalled, solvers, used, known = 0, False, False, {}, [], None
+    it, converged, stalled, solver, used, known = 0, False, False, None, [], None
+    state["history"] = history
     for it in range(max_iter + 1):
+        state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
         w = p.weights(it, horizon)
         r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
         history.append((worst, time.perf_counter() - t0))
@@ -259,10 +270,8 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
         if it == max_iter or stalled or not len(p.free):       # every coordinate locked: nothing to move
             break
         J = p.jacobian(x, w)
-        key = tuple(wi > 0 for wi in w)
-        if key not in solvers:                     # the pattern changes only when a goal fades out
-            solvers[key] = NormalSolver(J, p.position[p.free])
-        solver = solvers[key]
+        if solver is None:                          # the pattern is fixed: faded goals keep zero rows
+            solver = NormalSolver(J, p.position[p.free])
         solver.assemble(J)
         g, cost = J.T @ r, float(r @ r)
         floor = 1e-12 * max(solver.diagonal_mean(), 1e-300)
@@ -272,13 +281,15 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
             if solver.backend not in used:
                 used.append(solver.backend)
             dy = solver.solve(-g)
-            x_try = x.copy()
-            x_try[p.free] += dy * p.size
-            r_try, worst_try = p.residuals(x_try, w)
-            actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + J @ dy) ** 2))
-            if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
-                mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
-                x, known = x_try, (w, (r_try, worst_try))       # the next iteration's residuals, if w stays
+            step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
+            if step is not None:
+                alpha, actual, pred, x, known = step
+                known = (w, known)                          # the next iteration's residuals, if w stays
+                if alpha < 1:                               # the model overshot: trust it less
+                    mu *= 2
+                else:
+                    mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
+                dy = alpha * dy
                 break
             mu *= 4
         else:
@@ -289,42 +300,98 @@ def _newton(p: _Problem, tol, max_iter, horizon, progress, t0):
     return x, it, np.array(history), converged, "+".join(used)
 
 
-def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol):
-    x, v, history = p.x.copy(), np.zeros(len(p.free)), []
-    it, converged, nf = 0, False, len(p.free)
+def _line_search(p: _Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
+    """The Levenberg–Marquardt step ``dy``, or a fraction ``α = 1, 1/2, 1/4`` of it, accepted when
+    the cost falls by a fair part of what the linear model predicts for it (no refactorisation
+    for the shorter steps).  Returns ``(α, actual, predicted, x, (r, worst))`` or ``None``.
+    The solver uses one try while decaying goals act: there a larger damping, not a shorter
+    step, spreads the correction (shorter Gauss–Newton steps kink a mesh's outline)."""
+    alpha = 1.0
+    for _ in range(tries):
+        x_try = x.copy()
+        x_try[p.free] += alpha * dy * p.size
+        r_try, worst_try = p.residuals(x_try, w)
+        actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
+        if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
+            return alpha, actual, pred, x_try, (r_try, worst_try)
+        alpha /= 2
+    return None
+
+
+class _Projections:
+    """Kangaroo's moves of one goal: every residual row's projection ``-r g / |g|²`` onto its
+    linearised constraint, summed per free coordinate.  The Jacobian's pattern is read once; per
+    sweep only its values (:meth:`~nurbsfold.methods.goals.Goal.jacobian_values`) are computed."""
+
+    def __init__(self, goal, p: _Problem, x):
+        self.goal, self.nf, self.colmap = goal, len(p.free), p.colmap
+        self.fast = goal.jacobian_values(x) is not None
+        if self.fast:
+            rows, cols, _ = goal.pattern(x)
+            self._bind(rows, cols)
+
+    def _bind(self, rows, cols):
+        self.rows, c = rows, self.colmap[cols]
+        self.keep = np.flatnonzero(c >= 0)
+        self.c = c[self.keep]
+        self.count = np.bincount(self.c, minlength=self.nf).astype(float)
+
+    def moves(self, x, r):
+        """``(Σ moves, Σ counts)`` per free coordinate."""
+        if self.fast:
+            vals = self.goal.jacobian_values(x)
+        else:                                               # a goal of one's own: its sparse Jacobian
+            J = self.goal.jacobian(x).tocoo()
+            self._bind(J.row, J.col)
+            vals = J.data
+        g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
+        move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
+        return np.bincount(self.c, move[self.keep], minlength=self.nf), self.count
+
+
+def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, state):
+    """Kangaroo's update: the momentum step, the mean of the goals' projections on top, and the
+    velocity damped only in the coordinates where the new move reverses it.  Returns the best
+    state met once the decaying goals have faded."""
+    x, nf, history = p.x.copy(), len(p.free), []
+    v = np.zeros(nf)
+    goals = [_Projections(g, p, x) for g in p.soft]
+    best, it, converged, gained = (np.inf, x.copy()), 0, False, 0
+    state["history"] = history
     for it in range(max_iter + 1):
+        state.update(x=best[1] if np.isfinite(best[0]) else x, it=it)     # x is a fresh copy each sweep
         w = p.weights(it, horizon)
         xp = x.copy()
-        xp[p.free] += damping * v
+        xp[p.free] += v                                    # the momentum step
         sum_wm, sum_w, worst = np.zeros(nf), np.zeros(nf), 0.0
-        for g, wg, s in zip(p.soft, w, p.scale):
+        for proj, wg, s in zip(goals, w, p.scale):
             if wg <= 0:
                 continue
-            r = np.asarray(g.residuals(xp), float)
+            r = np.asarray(proj.goal.residuals(xp), float)
             worst = max(worst, float(np.max(np.abs(r), initial=0.0)) / s)
-            J = g.jacobian(xp).tocoo()
-            g2 = np.bincount(J.row, J.data ** 2, minlength=len(r))
-            move = -r[J.row] * J.data / np.where(g2 > 0, g2, 1.0)[J.row]
-            c = p.colmap[J.col]
-            keep = c >= 0
-            sum_wm += np.bincount(c[keep], wg * move[keep], minlength=nf)
-            sum_w += np.bincount(c[keep], np.full(keep.sum(), wg), minlength=nf)
+            m, count = proj.moves(xp, r)
+            sum_wm += wg * m
+            sum_w += wg * count
         history.append((worst, time.perf_counter() - t0))
         if progress is not None:
             progress(it, worst)
-        if worst <= tol and not p.decaying(w):
-            x, converged = xp, True
-            break
-        if it == max_iter or not nf:
-            x = xp
+        settled = not p.decaying(w)
+        if settled and worst < best[0]:
+            gained = it if worst < (1 - 1e-6) * best[0] else gained
+            best = (worst, xp.copy())
+        if (worst <= tol and settled) or it == max_iter or not nf or not np.isfinite(worst):
+            converged = worst <= tol and settled
             break
         delta = np.divide(sum_wm, sum_w, out=np.zeros(nf), where=sum_w > 0)
-        x_new = xp.copy()
-        x_new[p.free] += delta
-        v = (x_new - x)[p.free]
-        x = x_new
-        if it > 0 and np.mean(v ** 2) / p.size ** 2 < speed_tol and not p.decaying(w):
+        v = np.where(v * delta < 0, damping * v, v) + delta
+        x = xp
+        x[p.free] += delta
+        if settled and it - gained > 100 and np.mean(v ** 2) / p.size ** 2 < speed_tol:   # at rest, no gain
             break
+    if not converged and np.isfinite(best[0]):
+        x = best[1]
+    elif converged:
+        x = xp
     return x, it, np.array(history), converged
 
 
@@ -345,17 +412,24 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     max_iter : int, optional
         Default 100 (newton) or 20000 (relax).
     progress : callable, optional
-        Called as ``progress(iteration, max_residual)`` every iteration.
+        Called as ``progress(iteration, max_residual)`` every iteration.  A ``KeyboardInterrupt``
+        (Ctrl-C, or raised by ``progress``) ends the solve with its last accepted state (``relax``:
+        its best) and a :class:`~nurbsfold.errors.SolveWarning`; ``converged`` is ``False``.
     fix : str or list of str, optional
         Frames held still (``fix="2d"``: move only the folded mesh).
     check : bool
-        Raise :class:`GeometryError` when the solve ends above ``tol``; ``False`` returns the
-        result with ``converged=False``.
+        Raise :class:`GeometryError` when the solve stalls above ``tol``; but ``relax`` stopped
+        by its budget ``max_iter`` above ``tol`` warns (:class:`~nurbsfold.errors.SolveWarning`)
+        and returns its best state.  ``False``: return the result with
+        ``converged=False``, silently.
     decay_iterations : int, optional
-        Over how many iterations decaying goals fade out; default 8 (newton), max_iter // 4 (relax).
+        Over how many iterations decaying goals fade out; default 8 (newton), 400 or
+        ``max_iter // 4`` if less (relax).
     damping, speed_tol : float
-        ``relax`` only: the fraction of the velocity kept per sweep, and the mean squared speed
-        (relative to the size squared) below which it stops.
+        ``relax`` only: the fraction of a coordinate's velocity kept when its new move reverses
+        it (Kangaroo's rule: no damping otherwise), and the mean squared speed (relative to the
+        size squared) below which it stops as stalled, once its residual has not fallen for 100
+        sweeps.
 
     Returns
     -------
@@ -385,27 +459,38 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if max_iter is None:
         max_iter = 100 if method == "newton" else 20000
     if decay_iterations is None:
-        decay_iterations = 8 if method == "newton" else max(max_iter // 4, 1)
+        decay_iterations = 8 if method == "newton" else max(min(400, max_iter // 4), 1)
     if not 0 <= damping < 1:
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
     x0, layout, size, mesh = _layout(mesh_or_coordinates)
     p = _Problem(x0, layout, goals, fix, size)
-    t0 = time.perf_counter()
-    if method == "newton":
-        x, it, hist, ok, linear = _newton(p, tol, int(max_iter), decay_iterations, progress, t0)
-    else:
-        x, it, hist, ok = _relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol)
-        linear = ""
+    t0, state, interrupted = time.perf_counter(), {}, False
+    try:
+        if method == "newton":
+            x, it, hist, ok, linear = _newton(p, tol, int(max_iter), decay_iterations, progress, t0, state)
+        else:
+            x, it, hist, ok = _relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol,
+                                     state)
+            linear = ""
+    except KeyboardInterrupt:                  # Ctrl-C: the last accepted (relax: best) state is kept
+        if "x" not in state:
+            raise
+        x, it, hist, ok, linear, interrupted = state["x"], state["it"], np.array(state["history"]), False, "", True
+        hist = hist[:it + 1] if len(hist) else np.zeros((0, 2))
     w = p.weights(it, decay_iterations)
     final = p.residuals(x, w)[1]
     if not ok and final <= tol and not p.decaying(w):      # relax: settled on the manifold
         ok = True
-    if final != hist[-1, 0]:
+    if not len(hist) or final != hist[-1, 0]:
         hist = np.vstack([hist, [final, time.perf_counter() - t0]])
     res, meas = p.report(x, w)
-    message = "converged" if ok else p.stall_message(x, w, tol, method, it)
+    message = "converged" if ok else p.stall_message(x, w, tol, method, it, max_iter)
+    if interrupted:
+        message = message.replace(" stalled ", " interrupted ", 1)
     if not ok and check:
-        raise GeometryError(message)
+        if not interrupted and (method != "relax" or not np.isfinite(final) or it < max_iter):   # stalled
+            raise GeometryError(message)
+        warnings.warn(message + " (returned its best state)", SolveWarning, stacklevel=2)
     out_mesh = None
     if mesh is not None:
         f2 = layout.frames.get("2d")
@@ -452,7 +537,7 @@ def flatten(mesh: FoldMesh, *, method: str = "newton", unfold: bool = False, tol
         start = c @ np.linalg.svd(c, full_matrices=False)[2][:2].T
     else:
         tris = np.concatenate([mesh.triangles, mesh.quads[:, [0, 1, 2]], mesh.quads[:, [0, 2, 3]]])
-        start = conformal_map(mesh.vertices3d, tris)
+        start = conformal_map(mesh.vertices3d, tris, NormalSolver)
     l2 = np.linalg.norm(start[edges[:, 0]] - start[edges[:, 1]], axis=1)
     start = start * (lengths @ l2) / (l2 @ l2)
     tri = np.concatenate([mesh.triangles, mesh.quads[:, :3]])
