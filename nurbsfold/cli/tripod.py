@@ -36,7 +36,6 @@ def register(subparsers) -> None:
     add_solver_options(tripod, "1e-12")
     tripod.add_argument("--guess", type=distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
-    add_solver_options(tripod, "1e-12")
     add_output_kinds(tripod)
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=run)
