@@ -86,7 +86,7 @@ class Crease:
     @cached_property
     def curve2d(self) -> NurbsCurve:
         """The crease in the flat pattern as a 2D B-spline (fitted to 1e-10 of the patch size)."""
-        return fit_curve(self.points2d, self.patch.p, 1e-10 * self.patch.size)
+        return fit_curve(self.points2d, self.panels[0].basis, 1e-10 * self.patch.size)
 
     def fold_angle(self, u) -> np.ndarray:
         """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0).
@@ -125,7 +125,10 @@ class Crease:
         u = np.atleast_1d(np.asarray(u, float))
         d = [p.points2d(u, np.ones_like(u)) - p.points2d(u, np.zeros_like(u)) for p in self.panels]
         cross = d[0][:, 0] * d[1][:, 1] - d[0][:, 1] * d[1][:, 0]
-        return np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1)))
+        angle = np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1)))
+        # where a panel narrows to a point (a crease ending on another) its ruling has no direction
+        tiny = 1e-9 * self.patch.size
+        return np.where(np.minimum(*(np.linalg.norm(x, axis=1) for x in d)) > tiny, angle, 0.0)
 
     @cached_property
     def assignment(self) -> str:

@@ -20,7 +20,7 @@ import numpy as np
 from .crease import Crease
 from .develop import fit_curve, interior_samples, ruled_strain
 from .errors import GeometryError, InputError
-from .nurbs import NurbsCurve
+from .nurbs import NurbsCurve, restricted
 from .panel import Isometry, Panel
 from .pattern import FlatPattern, PatternCurve
 from .patch import DevelopablePatch
@@ -227,6 +227,14 @@ class FoldedModel:
         """Whether the ``side`` bound of ``panel`` is (part of) a crease."""
         return any(p is panel and sd == side for c in self.creases for p, sd in zip(c.panels, c.sides))
 
+    def is_split_end(self, panel: Panel, end: str) -> bool:
+        """Whether end ruling ``end`` ("start" or "end") of ``panel`` is where another panel of the
+        same patch begins: a ruling inside the sheet, where a plane split the panel (it is no
+        outline)."""
+        u = panel.domain[0 if end == "start" else 1]
+        other = 1 if end == "start" else 0
+        return any(q is not panel and q.patch is panel.patch and q.domain[other] == u for q in self.panels)
+
     # ---------------------------------------------------------------------------- metrics
     def metrics(self, samples: int = 48) -> Metrics:
         """Measure the model (see :class:`Metrics`)."""
@@ -235,7 +243,7 @@ class FoldedModel:
         size = self.size
         m = Metrics()
         for panel in self.panels:
-            u, du = interior_samples(panel.patch.p.breakpoints, samples)
+            u, du = interior_samples(panel.basis.breakpoints, samples)
             s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
             m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
             uu, ss = np.meshgrid(u, s, indexing="ij")
@@ -292,14 +300,15 @@ class FoldedModel:
                 if max(np.linalg.norm(ends - middle, axis=1)) <= 1e-9 * panel.patch.size:
                     continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
                 if isinstance(bound, float):
-                    c = dev.curve(bound).transformed(place.matrix, place.offset)
+                    c = dev.curve(bound)
+                    c = (c if panel.span is None else restricted(c, panel.domain)).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
                     s_side = 0.0 if side == "lower" else 1.0
                     c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
-                                  panel.patch.p, 1e-10 * panel.patch.size)
+                                  panel.basis, 1e-10 * panel.patch.size)
                 curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
-                if not self.is_seam_end(panel.patch, end):
+                if not self.is_seam_end(panel.patch, end) and not self.is_split_end(panel, end):
                     a, b = panel.points2d([u, u], [0.0, 1.0])
                     if np.linalg.norm(b - a) > 1e-9 * max(panel.patch.size, 1e-300):
                         curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))

@@ -514,3 +514,24 @@ def split_curve(curve: NurbsCurve, u: float) -> tuple[NurbsCurve, NurbsCurve]:
         weights = None if curve.weights is None else ctrl[:, -1]
         pieces.append(NurbsCurve(k, kn, ctrl[:, :-1] / ctrl[:, -1:], weights))
     return pieces[0], pieces[1]
+
+
+def restricted(curve: NurbsCurve, domain) -> NurbsCurve:
+    """The piece of ``curve`` over ``domain`` = (a, b), a sub-interval of its own (exact: the same
+    curve, by :func:`split_curve` at a and b where they lie inside).
+
+    >>> import numpy as np
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 1.0, 0.0, np.pi)
+    >>> piece = restricted(arc, (0.5, 2.0))
+    >>> piece.domain, bool(np.abs(piece([0.5, 1.0, 2.0]) - arc([0.5, 1.0, 2.0])).max() < 1e-15)
+    ((0.5, 2.0), True)
+    """
+    a, b = float(domain[0]), float(domain[1])
+    u0, u1 = curve.domain
+    if not u0 <= a < b <= u1:
+        raise InputError(f"restrict: ({a}, {b}) is not a sub-interval of the domain ({u0}, {u1})")
+    if a > u0:
+        curve = split_curve(curve, a)[1]
+    if b < u1:
+        curve = split_curve(curve, b)[0]
+    return curve

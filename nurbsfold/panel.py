@@ -17,7 +17,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .nurbs import NurbsCurve, fit_rational, product_knots
+from .nurbs import NurbsCurve, fit_rational, product_knots, restricted
 
 
 @dataclass(frozen=True)
@@ -70,12 +70,14 @@ def rigid_fit(src, dst) -> tuple[Isometry, float]:
 
 @dataclass(frozen=True, eq=False)
 class PlaneCut:
-    """The crease of plane (origin, unit normal) on a patch moved by ``motion``."""
+    """The crease of plane (origin, unit normal) on a patch moved by ``motion``, over the u
+    interval ``span`` (the whole patch when ``None``)."""
 
     patch: object
     origin: np.ndarray
     normal: np.ndarray
     motion: Isometry
+    span: tuple | None = None
 
     def terms(self, u):
         """α(u), β(u) with v*(u) = α / β: α = n·(o − M p), β = n·(R e)."""
@@ -109,8 +111,9 @@ class PlaneCut:
             b_hat = eh @ rn
             return b_hat[:, None] * ph + a_hat[:, None] * eh, b_hat * w
 
-        degree, knots = product_knots(patch.p.knots, patch.p.degree, 2)
-        return _exact_or_fitted(patch, hom, degree, knots)
+        basis = patch.p if self.span is None else restricted(patch.p, self.span)
+        degree, knots = product_knots(basis.knots, basis.degree, 2)
+        return _exact_or_fitted(patch, hom, degree, knots, basis)
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +148,7 @@ Bound = float | PlaneCut | SplineCut
 MAX_EXACT_DEGREE = 13
 
 
-def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray) -> NurbsCurve:
+def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray, basis=None) -> NurbsCurve:
     if degree <= MAX_EXACT_DEGREE:
         return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
     from .develop import fit_curve
@@ -154,7 +157,7 @@ def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray) -> NurbsCurve:
         num, w = hom(u)
         return num / w[:, None]
 
-    return fit_curve(points, patch.p, 1e-11 * patch.size, degree=5)
+    return fit_curve(points, patch.p if basis is None else basis, 1e-11 * patch.size, degree=5)
 
 
 def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
@@ -192,10 +195,18 @@ class Panel:
     placement: Isometry = IDENTITY_2D
     name: str = ""
     creased: tuple = ()      # which of "lower" / "upper" are creases (also where the bound is 0 or 1)
+    span: tuple | None = None  # the panel's u interval when it covers only part of the patch
 
     @property
     def domain(self) -> tuple[float, float]:
-        return self.patch.domain
+        """The panel's u interval: ``span``, or the patch's whole domain."""
+        return self.patch.domain if self.span is None else (float(self.span[0]), float(self.span[1]))
+
+    @property
+    def basis(self) -> NurbsCurve:
+        """The patch's directrix restricted to the panel's u interval (exact): its knots are the
+        breakpoints that fits and samples of the panel respect."""
+        return self.patch.p if self.span is None else restricted(self.patch.p, self.domain)
 
     def v(self, u, s) -> np.ndarray:
         """The patch parameter v of panel coordinates (u, s)."""
@@ -230,9 +241,11 @@ class Panel:
         """The exact 3D curve of the ``"lower"`` or ``"upper"`` boundary, on the unmoved patch."""
         bound = self.lower if side == "lower" else self.upper
         if isinstance(bound, (PlaneCut, SplineCut)):
-            return bound.curve3d
-        p, q = self.patch.p, self.patch.q
-        return p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
+            curve = bound.curve3d
+        else:
+            p, q = self.patch.p, self.patch.q
+            curve = p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
+        return curve if self.span is None else restricted(curve, self.domain)
 
     def face(self):
         """The panel as a build123d Face on the exact patch surface, moved by ``motion``."""
@@ -242,7 +255,14 @@ class Panel:
         u0, u1 = self.domain
         a0, a1 = lo(np.array([u0, u1]))
         b0, b1 = hi(np.array([u0, u1]))
-        loop = [lo, NurbsCurve.line(a1, b1), hi.reversed(), NurbsCurve.line(b0, a0)]
+        # an end where the panel narrows to a point (a crease through its corner) has no edge
+        tiny = 1e-12 * self.patch.size
+        loop = [lo]
+        if np.linalg.norm(b1 - a1) > tiny:
+            loop.append(NurbsCurve.line(a1, b1))
+        loop.append(hi.reversed())
+        if np.linalg.norm(a0 - b0) > tiny:
+            loop.append(NurbsCurve.line(b0, a0))
         surface = _occ.surface_to_occ(*_surface_args(self.patch))
         face = _occ.face_from_wire_on_surface(surface, loop)
         if self.motion.is_identity:

@@ -299,8 +299,11 @@ def _cyl_sheet():
     ([([0, 0, 100.0], [0, 0, 1.0])], GeometryError, "misses"),
     ([([0, 0, 100.0], [0, 0, -1.0])], GeometryError, "misses"),     # all beyond: no crease either
     ([([0, 0, 15.0], [0, 0, 1.0]), ([0, 0, 200.0], [0, 0, 1.0])], GeometryError, "plane 2 .*misses"),
-    ([([5, 0, 0.0], [1, 0, 0.0])], GeometryError, "parallel"),
-    ([([0, 0, 30.0], [1, 0, 0.1])], GeometryError, "leave"),
+    ([([5, 0, 0.0], [1, 0, 0.0])], GeometryError, r"ruling u=1\.0\d+ of 'patch 0' lies in the plane"),
+    ([([10.0, 0, 60.0], [1, 0, 1.0])], GeometryError, r"only touches the sheet \(at ruling u=0 of 'patch 0'"),
+    ([([0, 0, 0.0], [0, 0, 1.0])], GeometryError, "only touches"),           # the sheet's bottom edge
+    ([(np.full(3, 5 * np.sqrt(2)) * [1, 1, 0], [1, 1, 0])], GeometryError,  # tangent along a ruling
+     r"ruling u=0\.\d+ of 'patch 0' lies in the plane"),
     ([([0, 0, 30.0], [0, 0, 0.0])], InputError, "zero length"),
     ([([0, 0, np.nan], [0, 0, 1.0])], InputError, "non-finite"),
     ([([0, 0], [0, 0, 1.0])], InputError, "origin, normal"),
@@ -309,11 +312,6 @@ def _cyl_sheet():
 def test_errors(planes, error, match):
     with pytest.raises(error, match=match):
         mirror_fold(_cyl_sheet(), planes)
-
-
-def test_leave_error_names_the_ruling():
-    with pytest.raises(GeometryError, match=r"ruling u=\d"):
-        mirror_fold(_cyl_sheet(), [([0, 0, 30.0], [1, 0, 0.1])])
 
 
 # ----------------------------------------------------------------------------- collisions

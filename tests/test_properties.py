@@ -77,7 +77,7 @@ def model_accuracy(model, samples: int = 8) -> tuple[float, float]:
     """(largest panel strain, largest 2D crease gap / size), as FoldedModel.metrics measures them."""
     strain = 0.0
     for panel in model.panels:
-        u, du = interior_samples(panel.patch.p.breakpoints, samples)
+        u, du = interior_samples(panel.basis.breakpoints, samples)
         strain = max(strain, _panel_strain(panel, u, np.linspace(0.02, 0.98, 3), du))
     size, gap = model.size, 0.0
     for crease in model.creases:

@@ -61,7 +61,7 @@ _COPLANAR_KINDS = ("plane", "cylinder", "cone")
 def _adaptive_count(panel, tol: float) -> int:
     """Rulings needed on ``panel`` so that both boundary curves sag less than ``tol``."""
     u0, u1 = panel.domain
-    bp = panel.patch.p.breakpoints
+    bp = panel.basis.breakpoints
     u = np.unique(np.concatenate([np.linspace(a, b, 65) for a, b in zip(bp[:-1], bp[1:])]))
     worst = 0.0
     for side in ("lower", "upper"):

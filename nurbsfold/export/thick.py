@@ -42,19 +42,19 @@ def panel_solid(panel, thickness: float):
         return panel.normals(u)
 
     def offset_curve(v_of_u):
-        return fit_curve(lambda u: folded(u, v_of_u(u)) + thickness * normal(u), patch.p, tol)
+        return fit_curve(lambda u: folded(u, v_of_u(u)) + thickness * normal(u), panel.basis, tol)
 
     lower = lambda u: panel.v(u, np.zeros_like(u))      # noqa: E731
     upper = lambda u: panel.v(u, np.ones_like(u))       # noqa: E731
     # the offset surface: p + tN and q + tN of the whole patch, ruled (same rulings)
-    off_p = fit_curve(lambda u: folded(u, np.zeros_like(u)) + thickness * normal(u), patch.p, tol)
-    off_q = fit_curve(lambda u: folded(u, np.ones_like(u)) + thickness * normal(u), patch.p, tol)
+    off_p = fit_curve(lambda u: folded(u, np.zeros_like(u)) + thickness * normal(u), panel.basis, tol)
+    off_q = fit_curve(lambda u: folded(u, np.ones_like(u)) + thickness * normal(u), panel.basis, tol)
     off_p, off_q = common_basis([off_p, off_q])
     surface = _occ.surface_to_occ(np.stack([off_p.poles, off_q.poles], axis=1), None, off_p.knots,
                                   np.array([0.0, 0.0, 1.0, 1.0]), off_p.degree, 1)
     # side faces run from the panel's edges (fitted like their offsets, so both rows of the ruled
     # side surface share one polynomial basis; sewing closes the 1e-9 gap to the exact edge)
-    lo_mid, hi_mid = (fit_curve(lambda u, f=f: folded(u, f(u)), patch.p, tol) for f in (lower, upper))
+    lo_mid, hi_mid = (fit_curve(lambda u, f=f: folded(u, f(u)), panel.basis, tol) for f in (lower, upper))
     lo_off, hi_off = offset_curve(lower), offset_curve(upper)
     u0, u1 = panel.domain
     faces = [panel.face(), _ruled_face(lo_mid, lo_off), _ruled_face(hi_mid, hi_off)]

@@ -1,4 +1,4 @@
-"""Method (c): mirror reflection (DESIGN.md 2(c)).
+"""Method (c): mirror reflection (paper, section 2 (c)).
 
 Slice the sheet with a plane Π (n·(x − o) = 0) and reflect the part on the side the normal points
 to; keep the other.  On every ruling the crease is at v* = n·(o − p) / n·e, so the crease is an exact
@@ -6,7 +6,9 @@ NURBS (a product of the patch's splines), it lies in Π, and its rulings continu
 it in the development (Fuchs–Tabachnikov): the flat pattern is the development of the input,
 unchanged, with the crease drawn at v*.  The fold angle is ρ = 2γ with cos γ = |n_S·n_Π|.
 
-Several planes are applied in sequence; each acts on the sheet as the earlier ones left it.
+Several planes are applied in sequence; each acts on the sheet as the earlier ones left it.  A
+plane need not cross every ruling: panels are split where its crease meets their bounding curves
+(:mod:`nurbsfold.methods.slicing`).
 
 Examples
 --------
@@ -29,9 +31,8 @@ import numpy as np
 from ..crease import Crease
 from ..errors import GeometryError, InputError
 from ..model import FoldedModel
-from ..panel import Isometry, Panel, PlaneCut, bound_values
-
-_RULING_SAMPLES = 257
+from ..panel import Isometry, Panel, PlaneCut
+from .slicing import crossings, heights, side, split
 
 
 def _plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
@@ -66,13 +67,20 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
         about 0.1 s for a few panels, 1 s for two dozen).  ``False`` skips it, e.g. for the
         intermediate steps of a design checked once at its end.
 
+    Each plane may enter and leave a panel through its bounding curves (its boundary, earlier
+    creases, trimming curves), cut it in several separate pieces, pass through a corner or end on
+    an earlier crease: the panel is split at the rulings where the crease meets its bounds (exact
+    roots, :mod:`nurbsfold.methods.slicing`), each piece lies wholly on one side or is crossed by
+    the crease on every ruling.  The pieces of one plane's crease that join end to end on the sheet
+    form one crease (``crease k on <panel>``), separate ones are numbered (``crease k.1 on ...``).
+
     Raises
     ------
     GeometryError
-        When a plane misses the sheet, when a ruling the crease must cross is parallel to the
-        plane, or when a crease would leave its face through a boundary curve (it must cross
-        every ruling of the panels it cuts) — each naming the plane, the panel and the ruling;
-        and when the folded sheet passes through itself, naming two panels that collide.
+        When a plane misses the sheet or only touches it (at a point), when a ruling lies in a
+        plane (the plane contains it, or is tangent to the sheet along it) or a panel lies in it —
+        each naming the plane, the panel and the ruling; and when the folded sheet passes through
+        itself, naming two panels that collide.
 
     Examples
     --------
@@ -103,8 +111,7 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     if unknown:
         raise InputError(f"only: no panel named {sorted(unknown)[0]!r} in the model")
     for k, (origin, normal) in enumerate(planes):
-        panels, new = _reflect(panels, origin, normal, k, size, selected)
-        creases = [_moved(c, panels) for c in creases] + new
+        panels, creases = _reflect(panels, creases, origin, normal, k, size, selected)
     folded = FoldedModel(panels, creases, model.seams, name=name or model.name, tolerance=model.tolerance)
     if check_collisions:
         require_no_collisions(folded, f"folded by {len(planes)} plane{'s' * (len(planes) > 1)}")
@@ -121,66 +128,125 @@ def require_no_collisions(model: FoldedModel, how: str) -> None:
                             "far, or move the plane")
 
 
-def _moved(crease: Crease, panels: list[Panel]) -> Crease:
-    """The crease re-attached to the current panel objects (panels are replaced when moved)."""
-    new = []
-    for old, side in zip(crease.panels, crease.sides):
-        bound = getattr(old, side)
-        new.append(next((p for p in panels if p.patch is old.patch and getattr(p, side) is bound), old))
-    return Crease(tuple(new), crease.sides, name=crease.name)
-
-
-def _reflect(panels, origin, normal, k: int, size: float, selected=None):
+def _reflect(panels, creases, origin, normal, k: int, size: float, selected=None):
+    """One plane: split the panels it acts on where its crease meets their bounds, reflect the
+    pieces beyond it, cut the pieces it crosses; returns the new panels and creases."""
+    plane = f"plane {k + 1}"
     mirror = Isometry.reflection(origin, normal)
-    out, creases, cut_any = [], [], False
+
+    def acts(panel):
+        return selected is None or panel.name in selected or panel.name.split(".")[0] in selected
+
+    at = {id(p): crossings(p, PlaneCut(p.patch, origin, normal, p.motion), size, plane)
+          for p in panels if acts(p)}
+    at = _shared_splits(panels, creases, at)
+    out, cut_creases, succ = [], [], {}
+    pieces = {id(p): split(p, at.get(id(p), ()), f".{k + 1}") for p in panels}
     for panel in panels:
-        if selected is not None and panel.name not in selected and panel.name.split(".")[0] not in selected:
-            out.append(panel)
-            continue
-        u = np.linspace(*panel.domain, _RULING_SAMPLES)
-        cut = PlaneCut(panel.patch, origin, normal, panel.motion)
-        alpha, beta = cut.terms(u)
-        lo, hi = bound_values(panel.lower, u), bound_values(panel.upper, u)
-        e_len = np.linalg.norm(panel.patch.rulings(u)[1][0], axis=1)
-        eps = 1e-12 * size
-        heights = np.stack([lo * beta - alpha, hi * beta - alpha])  # n·(X − o), folded, at lo / hi
-        if np.all(heights >= -eps) and np.any(heights > eps):
-            out.append(_with_motion(panel, panel.motion.then(mirror)))   # wholly beyond: reflect
-            continue
-        if np.all(heights <= eps):
-            out.append(panel)                                            # wholly near: keep
-            continue
-        sin_angle = np.abs(beta) / e_len
-        j = int(np.argmin(sin_angle))
-        if sin_angle[j] <= 1e-9 or np.any(np.sign(beta) != np.sign(beta[0])):
-            raise GeometryError(
-                f"plane {k + 1}: ruling u={u[j]:.6g} of {panel.name!r} is parallel to the plane "
-                f"(sin = {sin_angle[j]:.2g}) where the crease must cross it"
-            )
-        # a crease may end in a corner of the panel (it meets the boundary exactly on a ruling)
-        crosses = (heights[0] * heights[1] < 0) | (np.abs(heights).min(axis=0) <= 1e-9 * size)
-        if not np.all(crosses):
-            i = int(np.argmin(crosses))
-            raise GeometryError(
-                f"plane {k + 1}: the crease would leave {panel.name!r} through a boundary curve near "
-                f"ruling u={u[i]:.6g}; it must cross every ruling of the panel it cuts"
-            )
-        cut_any = True
-        kept = set(panel.creased)
-        below = Panel(panel.patch, panel.lower, cut, panel.motion, panel.placement, f"{panel.name}.{k + 1}a",
-                      tuple(sorted((kept & {"lower"}) | {"upper"})))
-        above = Panel(panel.patch, cut, panel.upper, panel.motion, panel.placement, f"{panel.name}.{k + 1}b",
-                      tuple(sorted((kept & {"upper"}) | {"lower"})))
-        if heights[1, 0] > 0:
-            above = _with_motion(above, panel.motion.then(mirror))
-        else:
-            below = _with_motion(below, panel.motion.then(mirror))
-        out += [below, above]
-        creases.append(Crease((below, above), name=f"crease {k + 1} on {panel.name}"))
-    if not cut_any:
-        raise GeometryError(f"plane {k + 1} (origin {origin.tolist()}, normal {np.round(normal, 6).tolist()}) "
-                            "misses the sheet: it crosses none of its panels, so it makes no crease")
-    return out, creases
+        parts = pieces[id(panel)]
+        for piece in parts:
+            base = piece.name if len(parts) > 1 else f"{panel.name}.{k + 1}"
+            cut = PlaneCut(piece.patch, origin, normal, piece.motion, span=piece.domain)
+            where = side(piece, cut, size) if acts(panel) else "near"
+            if where == "in":
+                raise GeometryError(f"{plane}: {piece.name!r} lies in the plane (the plane is tangent to "
+                                    f"the sheet along its rulings u in [{piece.domain[0]:.6g}, "
+                                    f"{piece.domain[1]:.6g}]); move or tilt the plane")
+            if where != "cut":
+                moved = _with_motion(piece, piece.motion.then(mirror)) if where == "beyond" else piece
+                out.append(moved)
+                succ[(id(piece), "lower")] = succ[(id(piece), "upper")] = moved
+                continue
+            kept = set(piece.creased)
+            below = replace(piece, upper=cut, name=f"{base}a", creased=tuple(sorted((kept & {"lower"}) | {"upper"})))
+            above = replace(piece, lower=cut, name=f"{base}b", creased=tuple(sorted((kept & {"upper"}) | {"lower"})))
+            if heights(piece, cut, [np.mean(piece.domain)])[1, 0] > 0:
+                above = _with_motion(above, piece.motion.then(mirror))
+            else:
+                below = _with_motion(below, piece.motion.then(mirror))
+            out += [below, above]
+            succ[(id(piece), "lower")], succ[(id(piece), "upper")] = below, above
+            cut_creases.append((Crease((below, above)), panel.name))
+    if not cut_creases:
+        raise GeometryError(_missed(panels, origin, normal, k, size, acts))
+    kept_creases = []
+    for crease in creases:
+        a, b = (pieces[id(p)] for p in crease.panels)
+        if len(a) != len(b):     # pragma: no cover - panels joined by a crease share their splits
+            raise GeometryError(f"{plane}: {crease.name!r} joins panels split differently")
+        for x, y in zip(a, b):
+            kept_creases.append(Crease((succ[(id(x), crease.sides[0])], succ[(id(y), crease.sides[1])]),
+                                       crease.sides, name=crease.name))
+    return out, kept_creases + _named(cut_creases, k, size)
+
+
+def _shared_splits(panels, creases, at: dict) -> dict:
+    """Panels joined by creases are parametrised by one u along them: split them all at every u
+    where any of them is split, so that their pieces meet ruling to ruling."""
+    index = {id(p): i for i, p in enumerate(panels)}
+    parent = list(range(len(panels)))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for crease in creases:
+        a, b = (index[id(p)] for p in crease.panels)
+        parent[root(a)] = root(b)
+    pooled: dict[int, list] = {}
+    for p in panels:
+        pooled.setdefault(root(index[id(p)]), []).extend(at.get(id(p), ()))
+    out = {}
+    for p in panels:
+        u0, u1 = p.domain
+        merge = 1e-9 * (u1 - u0)
+        us = []
+        for u in sorted(pooled[root(index[id(p)])]):
+            if u0 + merge < u < u1 - merge and (not us or u - us[-1] > merge):
+                us.append(u)
+        out[id(p)] = np.array(us)
+    return out
+
+
+def _named(cut_creases, k: int, size: float) -> list[Crease]:
+    """Name the crease pieces of plane k: one crease where they join end to end on the sheet
+    (``crease k on <panel>``), several (``crease k.1 on ...``, ``crease k.2 on ...``) where they are
+    separate."""
+    creases = [c for c, _ in cut_creases]
+    ends = [np.hstack([c.points3d(np.array(c.domain)), c.points2d(np.array(c.domain))]) for c in creases]
+    parent = list(range(len(creases)))
+
+    def root(i):
+        while parent[i] != i:
+            i = parent[i]
+        return i
+
+    tol = 1e-9 * size
+    for i in range(len(creases)):
+        for j in range(i):
+            d = np.linalg.norm(ends[i][:, None, :] - ends[j][None, :, :], axis=2)
+            if d.min() <= tol:
+                parent[root(i)] = root(j)
+    roots = list(dict.fromkeys(root(i) for i in range(len(creases))))
+    for i, (crease, panel_name) in enumerate(cut_creases):
+        label = f"{k + 1}" if len(roots) == 1 else f"{k + 1}.{roots.index(root(i)) + 1}"
+        crease.name = f"crease {label} on {panel_name}"
+    return creases
+
+
+def _missed(panels, origin, normal, k: int, size: float, acts) -> str:
+    where = f"plane {k + 1} (origin {origin.tolist()}, normal {np.round(normal, 6).tolist()})"
+    for p in panels:
+        if acts(p):
+            u = np.linspace(*p.domain, 257)
+            h = heights(p, PlaneCut(p.patch, origin, normal, p.motion), u)
+            i = int(np.argmin(np.abs(h).min(axis=0)))
+            if np.abs(h[:, i]).min() <= 1e-9 * size:
+                return (f"{where} only touches the sheet (at ruling u={u[i]:.6g} of {p.name!r}): it crosses "
+                        "none of its panels, so it makes no crease")
+    return f"{where} misses the sheet: it crosses none of its panels, so it makes no crease"
 
 
 def _with_motion(panel: Panel, motion: Isometry) -> Panel:

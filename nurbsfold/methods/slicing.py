@@ -1,0 +1,139 @@
+"""Slicing panels by a plane: where the crease of method (c) enters and leaves a panel.
+
+On every ruling the plane Π (n·(x − o) = 0) meets the moved patch at v*(u) = α(u) / β(u)
+(:class:`~nurbsfold.panel.PlaneCut`).  A panel's ruling runs from its lower bound to its upper
+bound; the signed heights h(u) = n·(X(u, bound(u)) − o) = bound(u)·β(u) − α(u) of its two ends
+tell where the ruling lies: both ≤ 0 on the near side, both ≥ 0 beyond, opposite signs where the
+crease crosses it.  The crease enters or leaves the panel where a height changes sign — where it
+meets a bounding curve (a boundary, an earlier crease, a trimming curve) — or touches zero; those
+u are roots of h, an exact expression in the patch's B-splines, bracketed on a dense set of rulings
+and refined by Brent's method to rounding (touches by a bounded minimisation of |h|).
+
+Split at those u, every piece of the panel either lies wholly on one side of Π or is crossed on
+each of its rulings, so that the crease is a graph v = v*(u) over the piece
+(paper, section 2 (c): the slice is a plane section of the surface).
+
+Examples
+--------
+A plane nearly along the rulings of a cylinder wall enters through its top and leaves through its
+bottom: the wall is split at the two rulings where the crease meets them.
+
+>>> import numpy as np
+>>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve
+>>> from nurbsfold.panel import PlaneCut
+>>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+>>> wall = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])]).panels[0]
+>>> n = np.array([-1.0, 1.0, 0.2]) / np.sqrt(2.04)
+>>> cut = PlaneCut(wall.patch, np.array([0, 0, 20.0]), n, wall.motion)
+>>> u = crossings(wall, cut, 100.0, "plane 1")                   # where it meets v = 1, then v = 0
+>>> x = wall.patch.points(u, [1.0, 0.0])
+>>> angle = np.pi / 4 + np.array([-1, 1]) * np.arcsin(0.08 / np.sqrt(2))   # the closed form
+>>> bool(np.abs(np.arctan2(x[:, 1], x[:, 0]) - angle).max() < 1e-15)
+True
+>>> bool(np.abs(heights(wall, cut, u)).min(axis=0).max() < 1e-13)  # on the plane to rounding
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from ..errors import GeometryError
+from ..panel import Panel, PlaneCut, bound_values
+
+_SAMPLES = 513
+_RTOL = 4 * np.finfo(float).eps     # brentq's finest: the root to rounding
+#: Roots closer than this (relative to the panel's u interval) to an end or to each other are one.
+_MERGE = 1e-9
+
+
+def heights(panel: Panel, cut: PlaneCut, u) -> np.ndarray:
+    """Signed heights above the plane of the panel's lower and upper bounds at ``u``, shape (2, n)."""
+    u = np.atleast_1d(np.asarray(u, float))
+    alpha, beta = cut.terms(u)
+    return np.stack([bound_values(panel.lower, u) * beta - alpha, bound_values(panel.upper, u) * beta - alpha])
+
+
+def crossings(panel: Panel, cut: PlaneCut, size: float, plane: str) -> np.ndarray:
+    """The u strictly inside the panel where the crease meets its lower or upper bound (roots and
+    touching points of the bounds' heights), sorted.
+
+    Raises GeometryError, naming ``plane``, the panel and the ruling, where a ruling lies in the
+    plane (the plane contains it, or is tangent to the sheet along it)."""
+    u0, u1 = panel.domain
+    inside = panel.basis.breakpoints
+    u = np.unique(np.r_[np.linspace(u0, u1, _SAMPLES), inside])
+    h = heights(panel, cut, u)
+    found = []
+    for row in (0, 1):
+        def f(t, row=row):
+            return float(heights(panel, cut, [t])[row, 0])
+
+        found += _roots(f, u, h[row])
+    merge = _MERGE * (u1 - u0)
+    roots = []
+    for r in sorted(found):
+        if u0 + merge < r < u1 - merge and (not roots or r - roots[-1] > merge):
+            roots.append(r)
+    eps = 1e-9 * size
+    for r in [u0, *roots, u1]:
+        lo, hi = heights(panel, cut, [r])[:, 0]
+        width = np.abs(bound_values(panel.upper, np.array([r])) - bound_values(panel.lower, np.array([r])))[0]
+        length = width * np.linalg.norm(panel.patch.rulings([r])[1][0][0])
+        if abs(lo) <= eps and abs(hi) <= eps and length > eps:
+            raise GeometryError(
+                f"{plane}: ruling u={r:.6g} of {panel.name!r} lies in the plane (the plane contains it or "
+                "touches the sheet along it), so the crease would run along a ruling, not across the "
+                "rulings; move or tilt the plane")
+    return np.array(roots)
+
+
+def _roots(f, u: np.ndarray, h: np.ndarray) -> list[float]:
+    """Roots of f between the samples (u, h): sign changes refined by brentq, and zeros that a
+    pair of close roots or a touching point hides between samples (found from the local minima
+    of |h|)."""
+    out = [float(t) for t in u[h == 0]]
+    change = np.flatnonzero(h[:-1] * h[1:] < 0)
+    for i in change:
+        out.append(brentq(f, u[i], u[i + 1], xtol=1e-300, rtol=_RTOL, maxiter=200))
+    a = np.abs(h)
+    minima = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] > 0)) + 1
+    for i in minima:
+        if h[i - 1] * h[i] <= 0 or h[i] * h[i + 1] <= 0:
+            continue                 # a sign change next to it: found above
+        s = np.sign(h[i])
+        best = minimize_scalar(lambda t: s * f(t), bounds=(u[i - 1], u[i + 1]), method="bounded",
+                               options={"xatol": 1e-14 * max(1.0, abs(u[i]))})
+        t, g = float(best.x), float(best.fun)
+        if g < 0:                    # the curve dips across and back: two roots
+            out.append(brentq(f, u[i - 1], t, xtol=1e-300, rtol=_RTOL, maxiter=200))
+            out.append(brentq(f, t, u[i + 1], xtol=1e-300, rtol=_RTOL, maxiter=200))
+        elif g <= 1e-12 * max(float(a.max()), 1e-300):
+            out.append(t)            # touches zero
+    return out
+
+
+def split(panel: Panel, at, suffix: str) -> list[Panel]:
+    """``panel`` cut at the rulings ``at`` (sorted, inside its u interval) into consecutive panels,
+    named ``{name}{suffix}.1``, ``.2``, ... (the panel itself when ``at`` is empty)."""
+    if not len(at):
+        return [panel]
+    ends = [panel.domain[0], *at, panel.domain[1]]
+    return [replace(panel, span=(float(a), float(b)), name=f"{panel.name}{suffix}.{j + 1}")
+            for j, (a, b) in enumerate(zip(ends[:-1], ends[1:]))]
+
+
+def side(panel: Panel, cut: PlaneCut, size: float) -> str:
+    """Where ``panel`` (a piece between crossings) lies: ``"near"`` (height ≤ 0), ``"beyond"``
+    (≥ 0, not all in the plane), ``"cut"`` (crossed by the crease on every ruling) or ``"in"``
+    (in the plane)."""
+    mid = heights(panel, cut, [np.mean(panel.domain)])[:, 0]
+    eps = 1e-12 * size
+    if np.abs(mid).max() <= eps:
+        return "in"
+    if mid.min() >= -eps:
+        return "beyond"
+    return "near" if mid.max() <= eps else "cut"
