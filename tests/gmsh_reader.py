@@ -61,7 +61,7 @@ def panel_areas_gmsh(path, panels, order: int = 24) -> list[float]:
             vc = float(panel.v([uc], [0.5])[0])
             target = panel.points3d([uc], [0.5])[0]
             tag = min(tags, key=lambda t: np.linalg.norm(np.array(gmsh.model.getValue(2, t, [uc, vc])) - target))
-            bp = panel.patch.p.breakpoints
+            bp = panel.basis.breakpoints
             us = np.concatenate([(a + b) / 2 + (b - a) / 2 * x for a, b in zip(bp[:-1], bp[1:])])
             wu = np.concatenate([(b - a) / 2 * w for a, b in zip(bp[:-1], bp[1:])])
             lo = panel.v(us, np.zeros_like(us))
