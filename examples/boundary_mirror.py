@@ -1,9 +1,9 @@
 """Method (c) in general position from the command line: a generalised cylinder (a cubic
 directrix, rulings 100 mm long, written to STEP as another CAD tool would hand it over) folded by
 a plane across every ruling (its top turned down) and a second plane nearly along the rulings,
-which enters through the bottom boundary curve, crosses the first crease and leaves through the
-end ruling of the turned-down part: ``nurbsfold mirror`` splits the panels where the crease meets
-their bounds, and the two creases meet at a vertex of the pattern.
+which meets the wall in two separate creases: an arch that enters and leaves through the bottom
+boundary curve, and one from the bottom boundary to the end ruling.  ``nurbsfold mirror`` splits
+the panels at the rulings where the creases meet the boundary (and the first crease with them).
 
     python examples/boundary_mirror.py OUT_DIR
 """
@@ -20,7 +20,7 @@ import numpy as np
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 
 RULING = 100.0   # mm
-PLANES = ["0,0,80,0.25,0.35,1", "24,11.52,50,-0.3861,-0.9225,0.12"]
+PLANES = ["0,0,80,0.25,0.35,1", "18,10.71,40,-0.118,-0.993,0.2"]
 
 
 def wall() -> DevelopablePatch:
@@ -48,9 +48,9 @@ def main(out_dir="out") -> dict:
     report = json.loads((out / "wall.json").read_text())
     m = report["metrics"]
     names = [c["name"] for c in m["creases"]]
-    # crease 1 in three pieces (crease 2 crosses it), crease 2 on both sides of crease 1
-    assert sorted({n.split(" on ")[0] for n in names}) == ["crease 1", "crease 2"], names
-    assert report["model"]["creases"] == 5, report["model"]
+    # crease 1 split at the three rulings where the two separate creases of plane 2 meet the boundary
+    assert sorted(n.split(" on ")[0] for n in names) == ["crease 1"] * 4 + ["crease 2.1", "crease 2.2"], names
+    assert report["model"]["panels"] == 10, report["model"]
     assert m["isometry"] <= 1e-12 and m["crease_gap"] <= 1e-12 and m["developability"] <= 1e-10, m
     assert all(c["planarity"] <= 1e-12 for c in m["creases"]), m["creases"]
     return report

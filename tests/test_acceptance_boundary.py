@@ -1,7 +1,7 @@
 """Acceptance test of method (c) in general position: the example ``examples/boundary_mirror.py``
 (a generalised cylinder, cubic directrix, rulings 100 mm, handed over as STEP; a plane across every
-ruling and a second one nearly along the rulings, entering through a boundary curve and crossing
-the first crease) folded by ``nurbsfold mirror``, every output re-read by a reader that is not
+ruling and a second one nearly along the rulings, meeting the wall in two separate creases that
+enter and leave through its boundary curves) folded by ``nurbsfold mirror``, every output re-read by a reader that is not
 nurbsfold's own: gmsh (areas and principal curvatures of the surface STEP), ezdxf (the outline's
 area), the json+numpy FOLD reader (2D/3D edge lengths, planar faces, crease vertices in their planes).
 """
@@ -19,9 +19,9 @@ import pytest
 from fold_reader import read_fold
 from gmsh_reader import _opened, panel_areas_gmsh, read_step_gmsh
 from nurbsfold.cli import main
-from nurbsfold.io import read_sheet
+from nurbsfold.sheet.io import read_sheet
 from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.panel import Isometry
+from nurbsfold.sheet.panel import Isometry
 from test_cli_methods import _outline_area
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
@@ -47,14 +47,14 @@ def run(tmp_path_factory):
 
 def test_panels_split_where_the_crease_meets_the_boundary(run):
     _, model = run
-    assert len(model.panels) == 8 and len(model.creases) == 5
+    assert len(model.panels) == 10 and len(model.creases) == 6
     spans = sorted({p.domain for p in model.panels})
-    assert len(spans) == 3 and spans[0][0] == 0.0 and spans[-1][1] == 1.0    # split at two rulings
-    # the first split: crease 2 meets the bottom boundary curve v = 0 there, on plane 2
+    assert len(spans) == 4 and spans[0][0] == 0.0 and spans[-1][1] == 1.0    # split at three rulings
+    # at each split the crease of plane 2 meets the bottom boundary curve v = 0, on plane 2
     (o, n), size = _planes()[1], model.size
-    u = spans[0][1]
-    bottom = model.panels[0].patch.points([u], [0.0])[0]
-    assert abs((bottom - o) @ n) / np.linalg.norm(n) <= 1e-12 * size
+    for u in [a for a, _ in spans[1:]]:
+        bottom = model.panels[0].patch.points([u], [0.0])[0]
+        assert abs((bottom - o) @ n) / np.linalg.norm(n) <= 1e-12 * size
 
 
 def test_surface_area_and_curvature_by_gmsh(run):

@@ -15,7 +15,7 @@ from conftest import circular_cylinder
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 from nurbsfold.errors import GeometryError
 from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
+from nurbsfold.sheet.model import FoldedModel
 
 R, H = 10.0, 60.0        # the wall: radius, height; x = R cos θ, y = R sin θ, θ in [0, π/2]
 
@@ -150,7 +150,7 @@ def test_a_second_plane_crossing_the_first_crease_meets_it_at_a_vertex():
 
 @pytest.mark.parametrize("plane, match", [
     (([R, 0, 0], [-1, 0, 1.0]), r"plane 1 .* only touches the sheet \(at ruling u=0 of 'patch 0'\)"),
-    (([0, 0, 30.0], [0, 0, 1.0]), None),                       # the horizontal cut still works
+    (([0, 0, 30.0], [0.3, 0.2, 1.0]), None),                   # a cut across every ruling still works
 ])
 def test_touching_and_plain_cuts(plane, match):
     if match:

@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from nurbsfold import DevelopablePatch, FoldedModel
 from nurbsfold.errors import NurbsfoldError
 from nurbsfold.methods.mirror import mirror_fold, require_no_collisions
-from nurbsfold.nurbs import split_curve
+from nurbsfold.geometry.nurbs import split_curve
 from test_properties import check_step, clear_error, default, model_accuracy, point, slow, space_curves
 
 BOUND = 1e-12
