@@ -276,6 +276,8 @@ class FoldedModel:
         for seam in self.seams:
             for pa in self.panels_of(seam.patch_a):
                 for pb in self.panels_of(seam.patch_b):
+                    if not (_reaches(pa, seam.end_a) and _reaches(pb, seam.end_b)):
+                        continue           # a piece split off inside its patch: not on this seam
                     ca = edge_coordinates(pa, seam.end_a, t)
                     cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
                     xa, xb = pa.points3d(*ca), pb.points3d(*cb)
@@ -372,6 +374,15 @@ def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) ->
     rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
                 for m in (panel.motion, panel.placement))
     return max(strain, rigid)
+
+
+def _reaches(panel: Panel, end: str) -> bool:
+    """Whether ``panel`` reaches its patch's ``end`` ruling ("start" / "end"; always true for the
+    "lower" / "upper" edges)."""
+    if end not in ("start", "end"):
+        return True
+    k = 0 if end == "start" else 1
+    return panel.domain[k] == panel.patch.domain[k]
 
 
 def _shift(dx: float) -> Isometry:
