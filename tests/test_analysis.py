@@ -19,7 +19,7 @@ from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.designs.tripod_mirror import build_mirror_tripod
 from nurbsfold.errors import FileFormatError, InputError
 from nurbsfold.export.fold import write_fold_document
-from nurbsfold.export.mesh_outputs import mesh_fold_dict
+from nurbsfold.export.fold import fold_dict
 from nurbsfold.export.step import write_step_surface
 from nurbsfold.meshes.fold_mesh import write_obj
 
@@ -62,7 +62,7 @@ def a_files(folder, tripod_a):
     mm = tripod_a.mesh_model
     obj, fold = folder / "tripod-a-plane.obj", folder / "tripod-a-plane.fold"
     write_obj(obj, mm.mesh.vertices3d, mm.mesh.faces)
-    write_fold_document(mesh_fold_dict(mm), fold)
+    write_fold_document(fold_dict(mm), fold)
     return obj, fold
 
 
@@ -112,6 +112,28 @@ def test_b_creases_curved_parts_non_planar_straight_parts_lines(b_step):
         assert c.assignment in ("M", "V") and abs(c.fold_angle_deg["min"]) > 30
         ft = c.fuchs_tabachnikov
         assert ft["aligned"] is False and ft["agrees_with_planarity"] is True and ft["max_mismatch_deg"] > 5
+
+
+@pytest.fixture(scope="module")
+def basic_b():
+    model = build_tripod("basic").model
+    return model, analyze(model)
+
+
+def test_symmetric_creases_have_equal_torsion(folder, basic_b):
+    """The (b) basic tripod is symmetric under the rotation by 120 deg: its three creases have the
+    same curvature and torsion, read from the model and from its STEP file (torsion is measured on
+    the curved pieces of the exact edge curves, not on the straight ones, where it is undefined)."""
+    model, from_model = basic_b
+    path = folder / "tripod-b-basic-surface.step"
+    write_step_surface(model, path, model.shell())
+    for result in (from_model, analyze(path)):
+        assert len(result.creases) == 3
+        tau = np.array([c.torsion["max_abs"] for c in result.creases])
+        kappa = np.array([c.curvature["max"] for c in result.creases])
+        assert tau.min() > 1e-4, tau                      # the creases are twisted (not planar)
+        assert np.ptp(tau) <= 1e-6 * tau.max(), tau
+        assert np.ptp(kappa) <= 1e-6 * kappa.max(), kappa
 
 
 def test_b_straight_thin_faces_and_creases_ending_at_corners(folder):

@@ -12,12 +12,12 @@ import os
 import sys
 
 from ..errors import NurbsfoldError
-from . import advise, analyze, compare, construct, isometry, mirror, tripod
+from . import advise, analyze, batch, compare, construct, isometry, mirror, tripod
 from .common import Parser
 
 #: The commands in the order of ``nurbsfold --help``: each module has ``register(subparsers)``
 #: and ``run(args)``.
-COMMANDS = (mirror, tripod, construct, isometry, analyze, advise, compare)
+COMMANDS = (mirror, tripod, construct, isometry, analyze, advise, compare, batch)
 
 
 def build_parser() -> argparse.ArgumentParser:

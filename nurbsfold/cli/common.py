@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+from .._words import count as counted
 from ..errors import InputError
 
 class Progress:
@@ -19,8 +20,11 @@ class Progress:
         self.total, self.count, self.quiet = total, 0, quiet
         self.start = time.perf_counter()
         self.tty = sys.stderr.isatty()
+        self.before = None            # called before each step (e.g. to end a solver's line)
 
     def __call__(self, label: str):
+        if self.before:
+            self.before()
         self.count += 1
         if self.quiet:
             return
@@ -86,11 +90,18 @@ class SolveProgress:
     """Solver iterations on one line of stderr: ``equalize: iteration k, residual r``."""
 
     def __init__(self, quiet: bool):
-        self.quiet, self.tty = quiet, sys.stderr.isatty()
+        self.quiet, self.tty, self.shown = quiet, sys.stderr.isatty(), False
+
+    def finish(self):
+        """End the solver's line on a terminal (once)."""
+        if self.shown and self.tty:
+            sys.stderr.write("\n")
+        self.shown = False
 
     def __call__(self, step: str, iteration: int, residual: float):
         if self.quiet:
             return
+        self.shown = True
         line = f"{step}: iteration {iteration}, largest residual {residual:.2e}"
         sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
         sys.stderr.flush()
@@ -98,11 +109,30 @@ class SolveProgress:
 
 def summary(report: dict, out_dir) -> None:
     m = report["metrics"]
-    print(f"{report['name']}: {report['model']['panels']} panels, {report['model']['creases']} creases; "
+    solid = (f"; solid {report['solid']['construction']}, {report['solid']['volume_mm3']:.6g} mm3"
+             if "solid" in report else "")
+    print(f"{report['name']}: {counted(report['model']['panels'], 'panel')}, {counted(report['model']['creases'], 'crease')}; "
           f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
-          f"G1 {m['g1']:.1e} rad; solid {report['solid']['construction']}, "
-          f"{report['solid']['volume_mm3']:.6g} mm3")
+          f"G1 {m['g1']:.1e} rad{solid}")
     print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")
+
+
+def _output_list(text: str) -> tuple:
+    from ..export.bundle import output_kinds
+
+    try:
+        return output_kinds(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("outputs: ")) from None
+
+
+def add_output_kinds(parser) -> None:
+    """``--outputs LIST``: the kinds of output files to write (default all)."""
+    from ..export.bundle import OUTPUT_KINDS
+
+    parser.add_argument("--outputs", type=_output_list, default=None, metavar="LIST",
+                        help=f"write only these outputs, comma-separated from {','.join(OUTPUT_KINDS)} "
+                             "(default all; the metrics are measured in any case)")
 
 
 class Parser(argparse.ArgumentParser):

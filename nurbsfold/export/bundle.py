@@ -1,5 +1,10 @@
 """All outputs of one model in one go: STEP solid and surface, DXF, SVG, FOLD, PNG and a JSON
-report, staged and moved into the output folder only when every file was written."""
+report, staged and moved into the output folder only when every file was written.
+
+One pipeline for every model: :func:`write_outputs` asks the model only what the model protocol
+(:class:`~nurbsfold.sheet.protocol.SheetModel`) defines, so a smooth
+:class:`~nurbsfold.sheet.model.FoldedModel` (methods (b), (c)) and a mesh
+:class:`~nurbsfold.meshes.model.MeshModel` (method (a)) go through the same writers."""
 
 from __future__ import annotations
 
@@ -16,22 +21,59 @@ from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
 from .preview import write_preview
+from ..sheet.solid import check_thickness
 from .step import write_step_solid, write_step_surface
 from .svg import write_svg
 
 #: The suffixes written for a model called ``name``: ``name.step``, ``name-surface.step``, ...
 OUTPUTS = (".step", "-surface.step", ".dxf", ".svg", ".fold", ".png", ".json")
-_REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model",
-                "timings_s", "files"}
+#: The output kinds by name (``--outputs step,dxf``) and their suffixes, in writing order.
+OUTPUT_KINDS = dict(zip(("step", "surface", "dxf", "svg", "fold", "png", "json"), OUTPUTS))
+#: How many steps :func:`write_outputs` reports to its ``progress`` callback (every output).
+STEPS = 9
+_REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model", "mesh",
+                "timings_s", "files", "flat_size_mm"}
 
 
-def preview_data(model, samples: int = 33):
-    panels = [panel.grid(samples, 5)[2] for panel in model.panels]
-    creases = []
-    for crease in model.creases:
-        u = np.linspace(*crease.domain, 4 * samples)
-        creases.append((crease.points3d(u), "VALLEY" if crease.assignment == "V" else "MOUNTAIN"))
-    return panels, creases
+def output_kinds(outputs=None) -> tuple[str, ...]:
+    """The output kinds ``outputs`` names, in writing order: ``None`` for all of them, or names
+    of :data:`OUTPUT_KINDS` as an iterable or one comma-separated string.
+
+    Examples
+    --------
+    >>> output_kinds("json, dxf")
+    ('dxf', 'json')
+    >>> output_kinds(None) == tuple(OUTPUT_KINDS)
+    True
+    >>> output_kinds("dxf,stl")
+    Traceback (most recent call last):
+    ...
+    nurbsfold.errors.InputError: outputs: unknown kind 'stl' (known: step, surface, dxf, svg, fold, png, json)
+    """
+    if outputs is None:
+        return tuple(OUTPUT_KINDS)
+    names = outputs.split(",") if isinstance(outputs, str) else list(outputs)
+    names = [str(n).strip() for n in names if str(n).strip()]
+    for n in names:
+        if n not in OUTPUT_KINDS:
+            raise InputError(f"outputs: unknown kind {n!r} (known: {', '.join(OUTPUT_KINDS)})")
+    if not names:
+        raise InputError(f"outputs: name at least one of {', '.join(OUTPUT_KINDS)}")
+    return tuple(k for k in OUTPUT_KINDS if k in names)
+
+
+def output_steps(outputs=None) -> int:
+    """How many steps :func:`write_outputs` reports to ``progress`` for the kinds ``outputs``:
+    the flat pattern and the metrics, one per file but the JSON, and the shell before the
+    surface STEP."""
+    kinds = output_kinds(outputs)
+    return 2 + sum(k != "json" for k in kinds) + ("surface" in kinds)
+
+
+def flat_size(pattern) -> list[float]:
+    """Width and height of the flat pattern's bounding box, mm."""
+    x0, y0, x1, y1 = pattern.bounds()
+    return [x1 - x0, y1 - y0]
 
 
 def report_header(name: str, method: str, parameters: dict | None) -> dict:
@@ -56,15 +98,23 @@ def timed_steps(timings: dict, progress=None):
 
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
-                  progress=None, extra_report: dict | None = None) -> dict:
+                  progress=None, extra_report: dict | None = None, outputs=None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
-    ``progress(step_name)`` is called before each step (the CLI prints it).  ``extra_report`` is
-    merged into the report's top level (e.g. a construction's figures); its keys must not be
-    the report's own (:class:`InputError`).  Files appear in
-    ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
-    DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with
-    fixed metadata); the STEP files differ only in their time stamps.
+    ``model`` is any :class:`~nurbsfold.sheet.protocol.SheetModel`: a
+    :class:`~nurbsfold.sheet.model.FoldedModel` or a :class:`~nurbsfold.meshes.model.MeshModel`
+    (which needs its planar twin, ``mesh.vertices2d``, and takes no ``fuse``).  The files are
+    ``name`` + each suffix of :data:`OUTPUTS`; ``thickness`` (mm, non-zero; negative: on the
+    sheet's other side) is the STEP solid's.  ``progress(step_name)`` is called before each of
+    the :data:`STEPS` steps (the CLI prints it); ``timings`` (seconds) is extended by them.
+    ``extra_report`` is merged into the report's top level (e.g. a construction's figures or
+    solver histories); its keys must not be the report's own (:class:`InputError`).  Files appear
+    in ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
+    DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with fixed
+    metadata); the STEP files differ only in their time stamps.  ``outputs`` limits the files to
+    some kinds of :data:`OUTPUT_KINDS` (:func:`output_kinds`; default all, :func:`output_steps`
+    counts the steps); the report, with the metrics and the flat pattern's size
+    (``flat_size_mm``), is returned in any case.
 
     Examples
     --------
@@ -81,7 +131,20 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     ['wall-surface.step', 'wall.dxf', 'wall.fold', 'wall.json', 'wall.png', 'wall.step', 'wall.svg']
     >>> report["model"]["creases"], report["solid"]["solids"], report["metrics"]["isometry"] < 1e-10
     (1, 2, True)
+
+    The tripod of method (a), a mesh model, through the same writers:
+
+    >>> from nurbsfold import build_isometry_tripod
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_outputs(mm, out, "tripod-a-plane", method="a")
+    ...     files = sorted(os.listdir(out))
+    >>> files
+    ['tripod-a-plane-surface.step', 'tripod-a-plane.dxf', 'tripod-a-plane.fold', 'tripod-a-plane.json', 'tripod-a-plane.png', 'tripod-a-plane.step', 'tripod-a-plane.svg']
+    >>> report["mesh"]["creases"], report["solid"]["construction"], report["metrics"]["isometry"] < 1e-10
+    (9, 'per-face prisms', True)
     """
+    check_thickness(thickness)
     extra = dict(extra_report or {})
     clash = sorted(set(extra) & _REPORT_KEYS)
     if clash:
@@ -89,26 +152,39 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     timings = dict(timings or {})
     report = report_header(name, method, parameters)
     step = timed_steps(timings, progress)
+    kinds = output_kinds(outputs)
     with atomic_bundle(out_dir) as stage:
-        shell = step("shell", model.shell)
-        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
-        step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
+        if "surface" in kinds:
+            shell = step("shell", model.shell)
+        if "step" in kinds:
+            solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
+            report["solid"] = solid_report(solid, thickness)
+        if "surface" in kinds:
+            step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
-        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
-        step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
-        step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
-        step("png", lambda: write_preview(stage / f"{name}.png", pattern, *preview_data(model),
-                                          title=f"{name} ({method})" if method else name))
+        if "dxf" in kinds:
+            step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
+        if "svg" in kinds:
+            step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
+        if "fold" in kinds:
+            step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
+
+        def png():
+            picture = model.preview()
+            write_preview(stage / f"{name}.png", pattern, picture.panels, picture.creases,
+                          title=f"{name} ({method})" if method else name, facets=picture.facets)
+
+        if "png" in kinds:
+            step("png", png)
         metrics = step("metrics", model.metrics)
         report["metrics"] = metrics.as_dict()
-        report["solid"] = solid_report(solid, thickness)
-        report["model"] = {"panels": len(model.panels), "creases": len(model.creases),
-                           "seams": len(model.seams), "size_mm": model.size,
-                           "patch_kinds": sorted({p.kind for p in model.patches})}
+        report["flat_size_mm"] = flat_size(pattern)
+        report.update(model.summary())
         report["timings_s"] = timings
-        report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
+        report["files"] = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
         report.update(extra)
-        write_report(report, stage / f"{name}.json")
+        if "json" in kinds:
+            write_report(report, stage / f"{name}.json")
     return report
 
 
@@ -134,6 +210,6 @@ def write_report(report: dict, path) -> Path:
     return Path(path)
 
 
-def output_paths(out_dir, name: str) -> list[Path]:
-    """The paths :func:`write_outputs` writes."""
-    return [Path(out_dir) / f"{name}{suffix}" for suffix in OUTPUTS]
+def output_paths(out_dir, name: str, outputs=None) -> list[Path]:
+    """The paths :func:`write_outputs` writes (for the kinds ``outputs``, default all)."""
+    return [Path(out_dir) / f"{name}{OUTPUT_KINDS[k]}" for k in output_kinds(outputs)]
