@@ -24,7 +24,7 @@ from .metrics import Metrics
 from ..geometry.fitting import fit_curve
 from ..geometry.strain import interior_samples, ruled_strain
 from ..errors import GeometryError, InputError
-from ..geometry.nurbs import NurbsCurve
+from ..geometry.nurbs import NurbsCurve, restricted
 from .panel import RigidMotion, Panel
 from .pattern import FlatPattern, PatternCurve
 from ..geometry.patch import DevelopablePatch
@@ -253,6 +253,14 @@ class FoldedModel:
         """Whether the ``side`` bound of ``panel`` is (part of) a crease."""
         return any(p is panel and sd == side for c in self.creases for p, sd in zip(c.panels, c.sides))
 
+    def is_split_end(self, panel: Panel, end: str) -> bool:
+        """Whether end ruling ``end`` ("start" or "end") of ``panel`` is where another panel of the
+        same patch begins: a ruling inside the sheet, where a plane split the panel (it is no
+        outline)."""
+        u = panel.domain[0 if end == "start" else 1]
+        other = 1 if end == "start" else 0
+        return any(q is not panel and q.patch is panel.patch and q.domain[other] == u for q in self.panels)
+
     # ---------------------------------------------------------------------------- metrics
     def metrics(self, samples: int = 48) -> Metrics:
         """Measure the model (see :class:`Metrics`)."""
@@ -261,7 +269,7 @@ class FoldedModel:
         size = self.size
         m = Metrics.smooth()
         for panel in self.panels:
-            u, du = interior_samples(panel.patch.p.breakpoints, samples)
+            u, du = interior_samples(panel.basis.breakpoints, samples)
             s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
             m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
             uu, ss = np.meshgrid(u, s, indexing="ij")
@@ -290,6 +298,8 @@ class FoldedModel:
         for seam in self.seams:
             for pa in self.panels_of(seam.patch_a):
                 for pb in self.panels_of(seam.patch_b):
+                    if not (_reaches(pa, seam.end_a) and _reaches(pb, seam.end_b)):
+                        continue           # a piece split off inside its patch: not on this seam
                     ca = edge_coordinates(pa, seam.end_a, t)
                     cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
                     xa, xb = pa.points3d(*ca), pb.points3d(*cb)
@@ -320,14 +330,15 @@ class FoldedModel:
                 if max(np.linalg.norm(ends - middle, axis=1)) <= self.tolerance.geometric * panel.patch.size:
                     continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
                 if isinstance(bound, float):
-                    c = dev.curve(bound).transformed(place.matrix, place.offset)
+                    c = dev.curve(bound)
+                    c = (c if panel.span is None else restricted(c, panel.domain)).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
                     s_side = 0.0 if side == "lower" else 1.0
                     c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
-                                  panel.patch.p, self.tolerance.fit * panel.patch.size)
+                                  panel.basis, self.tolerance.fit * panel.patch.size)
                 curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
-                if not self.is_seam_end(panel.patch, end):
+                if not self.is_seam_end(panel.patch, end) and not self.is_split_end(panel, end):
                     a, b = panel.points2d([u, u], [0.0, 1.0])
                     if np.linalg.norm(b - a) > self.tolerance.geometric * max(panel.patch.size, 1e-300):
                         curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
@@ -419,6 +430,15 @@ def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) ->
     rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
                 for m in (panel.motion, panel.placement))
     return max(strain, rigid)
+
+
+def _reaches(panel: Panel, end: str) -> bool:
+    """Whether ``panel`` reaches its patch's ``end`` ruling ("start" / "end"; always true for the
+    "lower" / "upper" edges)."""
+    if end not in ("start", "end"):
+        return True
+    k = 0 if end == "start" else 1
+    return panel.domain[k] == panel.patch.domain[k]
 
 
 def _shift(dx: float) -> RigidMotion:
