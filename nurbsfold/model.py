@@ -310,7 +310,8 @@ class FoldedModel:
                            for x, y in zip(a, b)]
         for crease in self.creases:
             layer = "VALLEY" if crease.assignment == "V" else "MOUNTAIN"
-            curves.append(PatternCurve(crease.curve2d, layer, crease.name))
+            curves.append(PatternCurve(crease.curve2d, layer, crease.name, crease.fold_angle,
+                                       crease.assignment))
         return FlatPattern(tuple(curves))
 
     # ------------------------------------------------------------------------------ B-rep

@@ -7,7 +7,7 @@ was developed.  All coordinates are in millimetres.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -17,6 +17,10 @@ from .nurbs import NurbsCurve
 
 #: The drawing layers, in drawing order.
 LAYERS = ("OUTLINE", "MOUNTAIN", "VALLEY", "RULINGS")
+#: The layers of crease tooling (:mod:`nurbsfold.export.tooling`): perforation dashes, cut through
+#: the sheet, and score lines, cut part way; drawn after :data:`LAYERS`, only when they hold curves.
+TOOLING_LAYERS = ("PERFORATION", "SCORE")
+ALL_LAYERS = LAYERS + TOOLING_LAYERS
 
 # Samples per knot span used for the bounding box (a rational arc span bulges at most 90 deg).
 _BOUNDS_SAMPLES_PER_SPAN = 64
@@ -31,22 +35,33 @@ class PatternCurve:
     curve:
         A 2D :class:`~nurbsfold.nurbs.NurbsCurve` (``dim == 2``), in mm.
     layer:
-        One of :data:`LAYERS`.
+        One of :data:`ALL_LAYERS`.
     name:
         A free label, e.g. ``"crease 1"`` or ``"panel 0 boundary"``.
+    fold_angle:
+        For a crease (or a piece of one): ``fold_angle(u)``, its signed fold angle in radians at
+        the curve's parameters ``u`` (valley > 0, see :meth:`nurbsfold.crease.Crease.fold_angle`);
+        ``None`` for other curves.  Not part of equality.
+    assignment:
+        ``"M"`` or ``"V"`` for a crease or its tooling (a perforation or a score keeps the
+        assignment of its crease), ``""`` otherwise.
     """
 
     curve: NurbsCurve
     layer: str
     name: str = ""
+    fold_angle: object = field(default=None, compare=False, repr=False)
+    assignment: str = ""
 
     def __post_init__(self):
         if not isinstance(self.curve, NurbsCurve):
             raise InputError(f"curve {self.name!r}: expected a NurbsCurve, got {type(self.curve).__name__}")
         if self.curve.dim != 2:
             raise InputError(f"curve {self.name!r}: expected a 2D curve, got dimension {self.curve.dim}")
-        if self.layer not in LAYERS:
-            raise InputError(f"curve {self.name!r}: layer must be one of {LAYERS}, got {self.layer!r}")
+        if self.layer not in ALL_LAYERS:
+            raise InputError(f"curve {self.name!r}: layer must be one of {ALL_LAYERS}, got {self.layer!r}")
+        if self.assignment not in ("", "M", "V"):
+            raise InputError(f"curve {self.name!r}: assignment must be 'M', 'V' or '', got {self.assignment!r}")
 
 
 def _dense_parameters(curve: NurbsCurve, per_span: int) -> np.ndarray:
@@ -139,13 +154,13 @@ class FlatPattern:
         return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
     def by_layer(self, layer: str) -> tuple[PatternCurve, ...]:
-        """The curves on ``layer`` (one of :data:`LAYERS`), in their original order.
+        """The curves on ``layer`` (one of :data:`ALL_LAYERS`), in their original order.
 
         Raises
         ------
         InputError
             If ``layer`` is not a known layer name.
         """
-        if layer not in LAYERS:
-            raise InputError(f"layer: must be one of {LAYERS}, got {layer!r}")
+        if layer not in ALL_LAYERS:
+            raise InputError(f"layer: must be one of {ALL_LAYERS}, got {layer!r}")
         return tuple(c for c in self.curves if c.layer == layer)

@@ -2,7 +2,9 @@
 
 The drawing is in millimetres: ``width``/``height`` carry the ``mm`` unit and the ``viewBox``
 uses the pattern coordinates with ``y`` negated, so the picture reads as in the DXF (y up).
-Every layer is one ``<g id="LAYER">`` with the stroke style of the DXF layer.
+Every layer is one ``<g id="LAYER">`` with the stroke style of the DXF layer, both from a shop
+profile (:mod:`nurbsfold.export.profiles`); the tooling layers (perforation, score) only when
+they hold curves.
 
 Curves are written exactly where SVG allows it and sampled otherwise:
 
@@ -11,6 +13,9 @@ Curves are written exactly where SVG allows it and sampled otherwise:
 * rational curves and higher degrees become ``<polyline>`` elements whose chord error is below
   ``tolerance`` (adaptive subdivision until the deviation at the midpoint and quarter points of
   every chord is below a quarter of the tolerance).
+
+With ``curves="arcs"`` or ``"polyline"`` every curve is one ``<path>`` of ``A`` (circular arc)
+or ``L`` segments from :mod:`nurbsfold.export.cutter_curves`, each outline loop one closed path.
 """
 
 from __future__ import annotations
@@ -20,19 +25,13 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from ..errors import InputError
 from ..nurbs import NurbsCurve
-from ..pattern import LAYERS, FlatPattern
+from ..pattern import LAYERS, TOOLING_LAYERS, FlatPattern
 from ._atomic import atomic_write
 
-#: Layer name -> SVG stroke attributes (lengths in mm).
-LAYER_STYLES = {
-    "OUTLINE": {"stroke": "#000000", "stroke-width": "0.25"},
-    "MOUNTAIN": {"stroke": "#ff0000", "stroke-width": "0.25", "stroke-dasharray": "6 1.5 1 1.5"},
-    "VALLEY": {"stroke": "#0000ff", "stroke-width": "0.25", "stroke-dasharray": "4 2"},
-    "RULINGS": {"stroke": "#b4b4b4", "stroke-width": "0.1"},
-}
-
 _MAX_INTERVALS = 200_000
+
 
 
 def _fmt(v: float) -> str:
@@ -136,8 +135,32 @@ def _curve_element(curve: NurbsCurve, tolerance: float, title: str) -> str:
     return f'<polyline points="{" ".join(_xy(p) for p in pts)}">{inner}</polyline>'
 
 
+def _path_element(path, title: str) -> str:
+    """A cutter path as ``<path>``: ``L`` for straight segments, ``A`` for arcs (y negated, so
+    a counter-clockwise arc has sweep flag 0), ``Z`` for a closed loop."""
+    from .cutter_curves import arc_geometry
+
+    d = [f"M {_xy(path.points[0])}"]
+    for a, b, bulge in path.segments():
+        if bulge == 0.0:
+            d.append(f"L {_xy(b)}")
+            continue
+        _, r, _, sweep = arc_geometry(a, b, bulge)
+        d.append(f"A {_fmt(r)} {_fmt(r)} 0 {int(abs(sweep) > np.pi)} {int(sweep < 0)} {_xy(b)}")
+    if path.closed:
+        d.append("Z")
+    inner = f"<title>{escape(title)}</title>" if title else ""
+    return f'<path d="{" ".join(d)}">{inner}</path>'
+
+
+def _layer_elements(pattern: FlatPattern, layer: str, curves: str, tolerance: float, drawing) -> list[str]:
+    if drawing is not None:
+        return [_path_element(path, name) for name, path in drawing.by_layer(layer)]
+    return [_curve_element(item.curve, tolerance, item.name) for item in pattern.by_layer(layer)]
+
+
 def svg_text(pattern: FlatPattern, *, rulings: bool = True, tolerance: float = 0.01,
-             margin: float = 0.0) -> str:
+             margin: float = 0.0, profile="default", curves: str = "spline") -> str:
     """The SVG document of ``pattern`` as a string.
 
     Parameters
@@ -150,13 +173,29 @@ def svg_text(pattern: FlatPattern, *, rulings: bool = True, tolerance: float = 0
         Chord error of sampled curves, mm.
     margin:
         Blank border around the pattern bounds, mm.
+    profile:
+        A shop profile (name, file or :class:`~nurbsfold.export.profiles.Profile`) for the
+        group ids and strokes.
+    curves:
+        ``"spline"`` (exact Bézier paths where SVG allows), ``"arcs"`` or ``"polyline"``
+        (cutter paths within ``tolerance``).
 
     Returns
     -------
     str
         A standalone SVG 1.1 document.
     """
-    xmin, ymin, xmax, ymax = pattern.bounds()
+    from .cutter_curves import CURVE_MODES, cutter_drawing, path_bounds
+    from .profiles import load_profile
+
+    if curves not in CURVE_MODES:
+        raise InputError(f"--curves: must be one of {CURVE_MODES}, got {curves!r}")
+    profile = load_profile(profile)
+    drawing = None if curves == "spline" else cutter_drawing(pattern, curves, tolerance)
+    if drawing is None:
+        xmin, ymin, xmax, ymax = pattern.bounds()
+    else:
+        xmin, ymin, xmax, ymax = path_bounds([p for lay, _, p in drawing.items if rulings or lay != "RULINGS"])
     x0, y0 = xmin - margin, -(ymax + margin)
     w, h = xmax - xmin + 2 * margin, ymax - ymin + 2 * margin
     lines = [
@@ -165,20 +204,22 @@ def svg_text(pattern: FlatPattern, *, rulings: bool = True, tolerance: float = 0
         f'width="{_fmt(w)}mm" height="{_fmt(h)}mm" '
         f'viewBox="{_fmt(x0)} {_fmt(y0)} {_fmt(w)} {_fmt(h)}">',
     ]
-    for layer in LAYERS:
+    layers = [*LAYERS, *(layer for layer in TOOLING_LAYERS if pattern.by_layer(layer))]
+    for layer in layers:
         if layer == "RULINGS" and not rulings:
             continue
-        style = " ".join(f"{k}={quoteattr(v)}" for k, v in LAYER_STYLES[layer].items())
-        lines.append(f'  <g id="{layer}" fill="none" stroke-linecap="round" {style}>')
-        for item in pattern.by_layer(layer):
-            lines.append("    " + _curve_element(item.curve, tolerance, item.name))
+        layer_style = profile.style(layer)
+        style = " ".join(f"{k}={quoteattr(v)}" for k, v in layer_style.svg_attributes().items())
+        lines.append(f'  <g id="{layer_style.name}" fill="none" stroke-linecap="round" {style}>')
+        for element in _layer_elements(pattern, layer, curves, tolerance, drawing):
+            lines.append("    " + element)
         lines.append("  </g>")
     lines.append("</svg>")
     return "\n".join(lines) + "\n"
 
 
 def write_svg(pattern: FlatPattern, path, *, rulings: bool = True, tolerance: float = 0.01,
-              margin: float = 0.0) -> Path:
+              margin: float = 0.0, profile="default", curves: str = "spline") -> Path:
     """Write ``pattern`` as an SVG drawing in mm, atomically.
 
     Parameters
@@ -193,6 +234,8 @@ def write_svg(pattern: FlatPattern, path, *, rulings: bool = True, tolerance: fl
         Chord error of the sampled (rational or high-degree) curves, mm.
     margin:
         Blank border around the pattern bounds, mm.
+    profile, curves:
+        As for :func:`svg_text`.
 
     Returns
     -------
@@ -204,7 +247,8 @@ def write_svg(pattern: FlatPattern, path, *, rulings: bool = True, tolerance: fl
     ExportError
         If the file cannot be written.
     """
-    text = svg_text(pattern, rulings=rulings, tolerance=tolerance, margin=margin)
+    text = svg_text(pattern, rulings=rulings, tolerance=tolerance, margin=margin, profile=profile,
+                    curves=curves)
     with atomic_write(path, "w") as fh:
         fh.write(text)
     return Path(path)
