@@ -73,11 +73,13 @@ _distance = _number(float, lambda v: v >= 0, "a distance >= 0 mm")
 
 
 def cmd_mirror(args) -> int:
+    from .cli_shop import shop_options
     from .export.bundle import write_outputs
     from .io import read_sheet
     from .methods.mirror import mirror_fold
 
     planes = [_plane(p, i) for i, p in enumerate(args.plane)]
+    shop = shop_options(args)
     t0 = time.perf_counter()
     sheet = read_sheet(args.input)
     t_read = time.perf_counter() - t0
@@ -88,7 +90,7 @@ def cmd_mirror(args) -> int:
         model, args.output, Path(args.input).stem, thickness=args.thickness, fuse=args.fuse,
         method="c (mirror)",
         parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
-        timings={"read": t_read, "fold": t_fold}, progress=progress)
+        timings={"read": t_read, "fold": t_fold}, progress=progress, shop=shop)
     progress.done()
     _summary(report, args.output)
     return 0
@@ -129,8 +131,11 @@ def cmd_tripod_a(args) -> int:
     from .export.mesh_outputs import MESH_STEPS, write_mesh_outputs
     from .methods.strip_fit import fit_strips
 
+    from .cli_shop import refuse_shop_options
+
     if args.fuse:
         raise InputError("--fuse applies to --method b and c (method a writes one prism per mesh face)")
+    refuse_shop_options(args, "--method b and c (method a writes its mesh's edges)")
     args.resolution = args.resolution or DEFAULT_RESOLUTION
     args.guess = DEFAULT_GUESS if args.guess is None else args.guess
     variant = args.variant or "straight"
@@ -160,12 +165,14 @@ def cmd_tripod_a(args) -> int:
 
 
 def cmd_tripod(args) -> int:
+    from .cli_shop import shop_options
     from .export.bundle import write_outputs
 
     if args.method == "a":
         return cmd_tripod_a(args)
     if args.resolution is not None or args.solver != "newton" or args.guess is not None:
         raise InputError("--resolution, --solver and --guess apply to --method a only")
+    shop = shop_options(args)
     if args.method == "b":
         from .designs.tripod import TripodParameters, build_tripod
 
@@ -187,7 +194,8 @@ def cmd_tripod(args) -> int:
     parameters = {"variant": variant, **params.as_dict(), **solved}
     report = write_outputs(tripod.model, args.output, name, thickness=args.thickness, fuse=args.fuse,
                            method=method, parameters=parameters,
-                           timings={"build": tripod.build_time}, progress=progress)
+                           timings={"build": tripod.build_time}, progress=progress,
+                           shop=shop)
     progress.done()
     _summary(report, args.output)
     return 0
@@ -233,6 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="nurbsfold", description="Exact curved-crease folding on B-rep NURBS.")
     from . import __version__
 
+    from . import cli_shop
+
     parser.add_argument("--version", action="version", version=f"nurbsfold {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     mirror = sub.add_parser(
@@ -251,6 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     mirror.add_argument("--fuse", action="store_true",
                         help="fuse the panel solids into one solid (slow: minutes for many panels)")
     mirror.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    cli_shop.add_shop_options(mirror)
     mirror.set_defaults(func=cmd_mirror)
     tripod = sub.add_parser(
         "tripod", help="build the curved-folded tripod and write all its outputs",
@@ -280,6 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
     tripod.add_argument("--guess", type=_distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    cli_shop.add_shop_options(tripod)
     tripod.set_defaults(func=cmd_tripod)
     from . import cli_analysis, cli_compare, cli_methods
 

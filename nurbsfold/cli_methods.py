@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 from .cli import _Progress, _SolveProgress, _number, _summary, _thickness
+from .cli_shop import add_shop_options
 from .errors import InputError
 
 _WORDS = {2: "two", 3: "three"}
@@ -100,6 +101,7 @@ def register(subparsers) -> None:
     c.add_argument("--choose", type=int, choices=[0, 1], default=None,
                    help="which of the two 2D solutions (default: the one whose pattern does not overlap the input)")
     _outputs(c)
+    add_shop_options(c)
     c.set_defaults(func=cmd_construct)
 
     m = subparsers.add_parser("isometry", help="make a folded OBJ mesh isometric to its flat pattern (method a)",
@@ -133,6 +135,8 @@ def _name(args) -> str:
 
 def cmd_construct(args) -> int:
     """``nurbsfold construct``: one constructive step on a STEP face, all outputs."""
+    from .cli_shop import shop_options
+
     from .export.bundle import write_outputs
     from .io import read_patches
     from .methods.constructive import Cone, Cylinder
@@ -167,7 +171,7 @@ def cmd_construct(args) -> int:
                     "apex": args.apex, "direction": args.direction, "length_mm": args.length,
                     "through": args.through, "tangent": args.tangent},
         timings={"read": t_read, "construct": t_build}, progress=progress,
-        extra_report={"construction": info})
+        extra_report={"construction": info}, shop=shop_options(args))
     progress.done()
     _summary(report, args.output)
     crease = report["metrics"]["creases"][0]

@@ -15,14 +15,18 @@ from ..errors import InputError
 from ._atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
+from .origami_svg import write_origami_svg
 from .preview import write_preview
+from .shop import ShopOptions, shop_report
 from .step import write_step_solid, write_step_surface
 from .svg import write_svg
 
 #: The suffixes written for a model called ``name``: ``name.step``, ``name-surface.step``, ...
 OUTPUTS = (".step", "-surface.step", ".dxf", ".svg", ".fold", ".png", ".json")
 _REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model",
-                "timings_s", "files"}
+                "timings_s", "files", "shop"}
+#: The back-side file written when the tooling asks for one (:mod:`nurbsfold.export.tooling`).
+BACK_SIDE = "-back.dxf"
 
 
 def _preview_data(model, samples: int = 33):
@@ -56,7 +60,7 @@ def timed_steps(timings: dict, progress=None):
 
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
-                  progress=None, extra_report: dict | None = None) -> dict:
+                  progress=None, extra_report: dict | None = None, shop: ShopOptions | None = None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
     ``progress(step_name)`` is called before each step (the CLI prints it).  ``extra_report`` is
@@ -65,6 +69,11 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     ``out_dir`` only if all of them were written; a failure leaves the folder as it was.  The
     DXF, SVG and FOLD files are byte-identical for the same model (the DXF is written with
     fixed metadata); the STEP files differ only in their time stamps.
+
+    ``shop`` (:class:`~nurbsfold.export.shop.ShopOptions`) sets the profile, curve mode, DXF
+    version and crease tooling of the DXF and SVG; with a back-side tooling it also writes
+    ``name-back.dxf``.  The report's ``shop`` entry measures the pattern for a quote
+    (:func:`~nurbsfold.export.shop.shop_report`).
 
     Examples
     --------
@@ -94,8 +103,13 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
         step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
-        step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
-        step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
+        options = shop or ShopOptions()
+        tooled = options.tooled(pattern)
+        files = [f"{name}{suffix}" for suffix in OUTPUTS]
+        step("dxf", lambda: _write_dxfs(tooled, options, stage, name))
+        step("svg", lambda: _write_svg(pattern, tooled, options, stage / f"{name}.svg"))
+        if tooled.back is not None:
+            files.insert(3, f"{name}{BACK_SIDE}")
         step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
         step("png", lambda: write_preview(stage / f"{name}.png", pattern, *_preview_data(model),
                                           title=f"{name} ({method})" if method else name))
@@ -105,11 +119,28 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         report["model"] = {"panels": len(model.panels), "creases": len(model.creases),
                            "seams": len(model.seams), "size_mm": model.size,
                            "patch_kinds": sorted({p.kind for p in model.patches})}
+        report["shop"] = shop_report(pattern, tooled, options)
         report["timings_s"] = timings
-        report["files"] = [f"{name}{suffix}" for suffix in OUTPUTS]
+        report["files"] = files
         report.update(extra)
         write_report(report, stage / f"{name}.json")
     return report
+
+
+def _write_dxfs(tooled, options: ShopOptions, stage: Path, name: str) -> None:
+    """The DXF of the tooled pattern, and the back-side DXF if there is one."""
+    write_dxf(tooled.front, stage / f"{name}.dxf", deterministic=True, **options.dxf_options())
+    if tooled.back is not None:
+        write_dxf(tooled.back, stage / f"{name}{BACK_SIDE}", deterministic=True, **options.dxf_options())
+
+
+def _write_svg(pattern, tooled, options: ShopOptions, path: Path) -> None:
+    """The SVG: the tooled pattern as a drawing, or the whole creases for Origami Simulator."""
+    if options.profile.svg == "origami-simulator":
+        write_origami_svg(pattern, path, tolerance=options.tolerance)
+    else:
+        write_svg(tooled.front, path, profile=options.profile, curves=options.curves,
+                  tolerance=options.tolerance)
 
 
 def solid_report(solid, thickness: float) -> dict:

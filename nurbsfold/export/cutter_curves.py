@@ -49,6 +49,7 @@ CURVE_MODES = ("spline", "arcs", "polyline")
 _SAMPLES = 32           # curve points checked per biarc
 _MAX_DEPTH = 40
 _MAX_ARC = np.pi / 2    # the largest included angle of one arc of a biarc
+_STRAIGHT = 1e-9        # an arc of smaller bulge (sagitta / half chord) is written straight
 
 
 @dataclass(frozen=True)
@@ -134,7 +135,8 @@ def _bulge(start, tangent, end) -> float:
     """The bulge of the arc leaving ``start`` along ``tangent`` through ``end``."""
     chord = end - start
     theta = 2.0 * np.arctan2(tangent[0] * chord[1] - tangent[1] * chord[0], tangent @ chord)
-    return float(np.tan(theta / 4))
+    bulge = float(np.tan(theta / 4))
+    return 0.0 if abs(bulge) < _STRAIGHT else bulge
 
 
 def biarc(p1, t1, p2, t2):
@@ -204,9 +206,10 @@ def _fit_biarcs(curve: NurbsCurve, tolerance: float):
 
 def _distance_to_segment_set(q: np.ndarray, p: np.ndarray) -> float:
     """Distance of the point ``p`` from the polyline through ``q`` (the biarc's joint from the curve)."""
-    if len(q) < 2:
-        return float(np.linalg.norm(q - p, axis=1).min())
-    return float(min(_distance_to_segment(a, b, p[None])[0] for a, b in zip(q[:-1], q[1:])))
+    a, d = q[:-1], np.diff(q, axis=0)
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + t[:, None] * d - p, axis=1)))
 
 
 def curve_path(curve: NurbsCurve, mode: str, tolerance: float) -> CutterPath:

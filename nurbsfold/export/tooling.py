@@ -212,8 +212,8 @@ def apply_tooling(pattern: FlatPattern, tooling: Tooling) -> Tooled:
 
 def back_side(front: FlatPattern, scores: list[PatternCurve]) -> FlatPattern:
     """The back-side pattern: ``front``'s outline and the ``scores`` mirrored about the vertical
-    line through the middle of ``front``'s box (x -> xmin + xmax − x), for the sheet turned over."""
-    xmin, _, xmax, _ = front.bounds()
+    line through the middle of the outline's box (x -> xmin + xmax − x), for the sheet turned over."""
+    xmin, _, xmax, _ = FlatPattern(front.by_layer("OUTLINE")).bounds()
     mirror = np.diag([-1.0, 1.0])
     offset = np.array([xmin + xmax, 0.0])
 
