@@ -501,11 +501,27 @@ def write_step(shape, path, *, check: bool = True) -> None:
     Interface_Static.SetCVal_s("write.step.unit", "MM")
     if writer.Transfer(shape, STEPControl_AsIs) != IFSelect_RetDone:
         raise ExportError(f"{path}: OCCT could not translate the shape to STEP")
+    write_step_atomically(writer, path)
+
+
+def write_step_atomically(writer, path, postprocess=None) -> None:
+    """Let an OCCT STEP ``writer`` (translated already) write to a temporary file in the folder
+    of ``path`` and move it into place; a failure leaves no file (:class:`ExportError`).
+    ``postprocess(text) -> text`` rewrites the file's text before it is moved."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ExportError(f"{path}: the folder {folder} does not exist")
     fd, tmp = tempfile.mkstemp(suffix=".step.tmp", dir=folder)
     os.close(fd)
     try:
         if writer.Write(tmp) != IFSelect_RetDone:
             raise ExportError(f"{path}: OCCT failed to write the STEP file")
+        if postprocess is not None:
+            with open(tmp, encoding="latin-1") as fh:
+                text = postprocess(fh.read())
+            with open(tmp, "w", encoding="latin-1", newline="") as fh:
+                fh.write(text)
         os.chmod(tmp, default_file_mode())
         os.replace(tmp, path)
     finally:

@@ -94,3 +94,19 @@ def boundary_bounds_gmsh(path, samples: int = 257):
             points.append(np.array(gmsh.model.getValue(1, tag, list(t))).reshape(-1, 3))
     points = np.concatenate(points)
     return np.array([points.min(axis=0), points.max(axis=0)])
+
+
+def step_labels_gmsh(path) -> list[tuple[str, tuple]]:
+    """The name and colour (r, g, b, a in 0..255) gmsh reads for every solid of a STEP file
+    (``Geometry.OCCImportLabels``: the names of the STEP products, the colours of their styles)."""
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("Geometry.OCCImportLabels", 1)
+        gmsh.model.add("labels")
+        gmsh.model.occ.importShapes(str(path))
+        gmsh.model.occ.synchronize()
+        return [(gmsh.model.getEntityName(3, tag), tuple(gmsh.model.getColor(3, tag)))
+                for _, tag in gmsh.model.getEntities(3)]
+    finally:
+        gmsh.finalize()

@@ -17,13 +17,14 @@ unless another is named; ``[...]`` the models of the parametrized tests):
 
 | writer | file | reader | compared with the model | round trip |
 |---|---|---|---|---|
-| ``export.bundle.write_outputs`` via ``export.step.write_step_solid`` (``_occ.write_step``) | ``NAME.step`` | gmsh | solids = panels, faces = 6 per four-sided panel, volume = area x thickness to t/2R and = the report's, boundary box holds the sheet's and is within the thickness of it | ``test_step_solid[smooth]`` |
+| ``export.bundle.write_outputs`` via ``export.step.write_step_solid`` (``_occ_xcaf.write_step_assembly``) | ``NAME.step`` | gmsh | solids = panels, faces = 6 per four-sided panel, volume = area x thickness to t/2R and = the report's, boundary box holds the sheet's and is within the thickness of it; the assembly and panel names and colours (gmsh's label import) | ``test_step_solid[smooth]`` |
 | ... via ``export.step.write_step_surface`` | ``NAME-surface.step`` | gmsh | faces = panels, total area = the panels' area, box of gmsh's boundary curves = the sheet's | ``test_step_surface[smooth]`` |
 | ... via ``export.dxf.write_dxf`` | ``NAME.dxf`` | ezdxf | audit, layers, units, $EXTMIN/$EXTMAX = the entities' box, outline loop area (ezdxf's flattening) = development area, MOUNTAIN/VALLEY entities = creases by assignment with their lengths, RULINGS count | ``test_dxf[smooth]`` |
 | ... via ``export.svg.write_svg`` | ``NAME.svg`` | svgelements | layer groups, shapes per layer, outline area, crease and ruling lengths, size in mm: = the DXF's | ``test_svg[smooth]`` |
 | ... via ``export.fold.write_fold`` | ``NAME.fold`` | ``fold_reader`` | V - E + F = 1, closed boundary, M/V edges on the creases and as long, face areas = area, 2D = 3D edge lengths | ``test_fold[smooth]``; edge by edge and frame by frame: ``test_fold.py`` |
 | ... via ``export.preview.write_preview`` | ``NAME.png`` | matplotlib, PIL | size = ``_SIZE`` x ``_DPI``, both panes drawn | ``test_png[smooth]`` |
 | ... via ``export.bundle.write_report`` | ``NAME.json`` | json | = the returned report; metrics = ``model.metrics()`` recomputed, model counts, files = the folder | ``test_report[smooth]`` |
+| ... with shop options (``export.shop.ShopOptions``: tooling with a back side, arcs, polylines, R12, profiles) | ``NAME.dxf``, ``NAME-back.dxf``, ``NAME.svg`` (also for Origami Simulator), the report's ``shop`` entry | ezdxf, shapely, ``origami_reader`` | dashes and bridges by arc length, scores mirrored, distances to the exact curves, G1, closed loops, layers and colours, report figures | ``test_shop.py`` |
 | ``export.mesh_outputs.write_mesh_outputs`` (``_occ.write_step``, ``fold.write_fold_document``, the writers above) | the same seven | the same | the same, from the mesh: facet areas, boundary, fold signs, B/M/V/F edge counts, one prism per facet, volume = area x thickness | the same tests ``[mesh-a]``, ``[mesh-ruling]``; edge by edge: ``test_mesh_outputs.py`` |
 | ``mesh.write_obj`` | ``.obj`` (3D and 2D) | ``obj_reader`` | vertices and faces exactly, comments | ``test_obj`` |
 | ``analysis.Analysis.write_json`` | ``.json`` | json | = ``Analysis.to_dict()``; crease lengths per assignment and patch areas = the model's | ``test_analysis_json[step, fold]`` |
@@ -61,7 +62,7 @@ from PIL import Image
 from scipy.spatial import cKDTree
 
 from fold_reader import read_fold
-from gmsh_reader import boundary_bounds_gmsh, read_step_gmsh
+from gmsh_reader import boundary_bounds_gmsh, read_step_gmsh, step_labels_gmsh
 from obj_reader import read_obj
 from svg_reader import read_svg, shape_length, shape_points
 from test_compare import _table
@@ -73,6 +74,7 @@ from nurbsfold.cli import main
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
 from nurbsfold.export import preview
 from nurbsfold.export.bundle import write_outputs
+from nurbsfold.export.step import KIND_COLOURS
 from nurbsfold.export.mesh_outputs import write_mesh_outputs
 from nurbsfold.mesh import write_obj
 from nurbsfold.mesh_model import ruling_mesh
@@ -359,6 +361,15 @@ def test_step_solid(bundle):
     tol = 1e-6 * t.size
     assert np.all(box[0] <= t.bounds[0] + tol) and np.all(box[1] >= t.bounds[1] - tol)
     assert np.all(box[0] >= t.bounds[0] - THICKNESS - tol) and np.all(box[1] <= t.bounds[1] + THICKNESS + tol)
+    if bundle.kind == "smooth":                 # an assembly named after the model, panels named and coloured
+        labels = step_labels_gmsh(path)
+        kinds = [p.patch.kind for p in bundle.model.panels]
+        expected = [f"{bundle.name}/panel {k + 1} ({kind})" for k, kind in enumerate(kinds)]
+        assert len(labels) == len(expected)
+        for (name, rgba), want, kind in zip(labels, expected, kinds):
+            assert name.startswith(f"Shapes/{bundle.name}/") and name.endswith(want), (name, want)
+            srgb = np.array(KIND_COLOURS[kind]) * 255
+            np.testing.assert_allclose(rgba[:3], srgb, atol=1.0)
 
 
 # ------------------------------------------------------------------------------- DXF, ezdxf

@@ -372,3 +372,18 @@ def test_cli_shop_errors_one_line(capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all(line.startswith("nurbsfold: error:") for line in err)
     assert not (tmp_path / "x").exists()
+
+
+# ------------------------------------------------------------------------ STEP names, colours
+def test_step_assembly_names_and_colours_read_by_gmsh(tmp_path, tripod):
+    from gmsh_reader import step_labels_gmsh
+    from nurbsfold.export.step import KIND_COLOURS, write_step_solid
+
+    write_step_solid(tripod, tmp_path / "t.step", 1.0, name="tripod-b-straight")
+    labels = step_labels_gmsh(tmp_path / "t.step")
+    kinds = [p.patch.kind for p in tripod.panels]
+    assert len(labels) == len(kinds) and len(set(kinds)) >= 3          # planes, cones, cylinders
+    for k, ((name, rgba), kind) in enumerate(zip(labels, kinds)):
+        assert name.startswith("Shapes/tripod-b-straight/")             # the assembly
+        assert name.endswith(f"tripod-b-straight/panel {k + 1} ({kind})")
+        np.testing.assert_allclose(rgba[:3], np.array(KIND_COLOURS[kind]) * 255, atol=1.0)

@@ -100,7 +100,8 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     step = timed_steps(timings, progress)
     with atomic_bundle(out_dir) as stage:
         shell = step("shell", model.shell)
-        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
+        solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse,
+                                                                  name=name))
         step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
         options = shop or ShopOptions()
