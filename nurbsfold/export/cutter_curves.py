@@ -6,9 +6,9 @@ into a :class:`CutterPath` — vertices with a *bulge* per segment (``tan(θ/4)`
 signed included angle θ, 0 for a straight segment: the DXF LWPOLYLINE convention) — and joins the
 outline pieces into one closed path per boundary loop.
 
-* ``arcs``: **biarc fitting**.  Each knot span of the curve is covered by pairs of circular arcs
-  that leave and reach its ends with the curve's own tangents (the biarc of equal tangent
-  lengths; Bolton 1975, as in common CAM practice), halved where a curve point lies farther
+* ``arcs``: **biarc fitting**.  Each smooth piece of the curve (between corners) is covered by pairs of circular arcs
+  that leave and reach its ends with the curve's own tangents (the biarc whose two tangent
+  lengths are equal), halved where a curve point lies farther
   than half the tolerance from the pair, checked at 32 points per piece.  The arcs meet with a
   common tangent (G1) inside a curve; corners of the curve (C0 knots) stay corners.
 * ``polyline``: vertices at parameters whose chord error is below the tolerance
@@ -102,28 +102,9 @@ def arc_geometry(a, b, bulge: float):
     return c, r, float(np.arctan2(*(a - c)[::-1])), float(sweep)
 
 
-def _distance_to_segment(a, b, q):
-    d = b - a
-    dd = float(d @ d)
-    t = np.clip(((q - a) @ d) / dd, 0.0, 1.0) if dd > 0 else np.zeros(len(q))
-    return np.linalg.norm(a + t[:, None] * d - q, axis=1)
-
-
-def _distance_to_arc(a, b, bulge, q):
-    if bulge == 0.0:
-        return _distance_to_segment(a, b, q)
-    c, r, a0, sweep = arc_geometry(a, b, bulge)
-    rel = q - c
-    phi = np.arctan2(rel[:, 1], rel[:, 0]) - a0
-    phi = np.mod(phi if sweep > 0 else -phi, 2 * np.pi)
-    inside = phi <= abs(sweep)
-    radial = np.abs(np.linalg.norm(rel, axis=1) - r)
-    ends = np.minimum(np.linalg.norm(q - a, axis=1), np.linalg.norm(q - b, axis=1))
-    return np.where(inside, radial, ends)
-
-
 def _distance_to_path(path: CutterPath, q: np.ndarray) -> np.ndarray:
-    return np.min([_distance_to_arc(a, b, bulge, q) for a, b, bulge in path.segments()], axis=0)
+    return np.min([_arc_distances(a[None], b[None], np.array([bulge]), q[None])[0]
+                   for a, b, bulge in path.segments()], axis=0)
 
 
 def _unit(v):
@@ -131,85 +112,110 @@ def _unit(v):
     return v / np.where(n > 0, n, 1.0)
 
 
-def _bulge(start, tangent, end) -> float:
-    """The bulge of the arc leaving ``start`` along ``tangent`` through ``end``."""
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _dot(a, b):
+    return np.einsum("...i,...i->...", a, b)
+
+
+def _bulges(start, tangent, end) -> np.ndarray:
+    """The bulges of the arcs leaving ``start`` along ``tangent`` through ``end`` (rows)."""
     chord = end - start
-    theta = 2.0 * np.arctan2(tangent[0] * chord[1] - tangent[1] * chord[0], tangent @ chord)
-    bulge = float(np.tan(theta / 4))
-    return 0.0 if abs(bulge) < _STRAIGHT else bulge
+    bulge = np.tan(0.5 * np.arctan2(_cross(tangent, chord), _dot(tangent, chord)))
+    return np.where(np.abs(bulge) < _STRAIGHT, 0.0, bulge)
 
 
-def biarc(p1, t1, p2, t2):
-    """The biarc from ``p1`` (unit tangent ``t1``) to ``p2`` (unit tangent ``t2``) with equal
-    tangent lengths: ``(joint, bulge1, bulge2)``, or ``None`` where none exists."""
+def biarcs(p1, t1, p2, t2):
+    """The biarcs with equal tangent lengths from the rows of ``p1`` (unit tangents ``t1``) to
+    ``p2`` (unit tangents ``t2``): ``(joint, bulge1, bulge2, exists)``."""
     v = p2 - p1
-    vv = float(v @ v)
-    if vv == 0.0:
-        return None
-    t = t1 + t2
-    denom = 2.0 * (1.0 - float(t1 @ t2))
-    vt = float(v @ t)
-    if denom < 1e-12:
-        if v @ t2 <= 0:
-            return None
-        d = vv / (4.0 * float(v @ t2))
-    else:
-        d = (-vt + np.sqrt(vt * vt + denom * vv)) / denom
-    if not d > 0:
-        return None
-    joint = (p1 + p2 + d * (t1 - t2)) / 2
-    b1 = _bulge(p1, t1, joint)
-    b2 = -_bulge(p2, -t2, joint)
-    return joint, b1, b2
+    vv, vt, vt2 = _dot(v, v), _dot(v, t1 + t2), _dot(v, t2)
+    denom = 2.0 * (1.0 - _dot(t1, t2))
+    parallel = denom < 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = np.where(parallel, vv / (4.0 * vt2),
+                     (-vt + np.sqrt(vt * vt + denom * vv)) / np.where(parallel, 1.0, denom))
+    exists = (vv > 0) & np.isfinite(d) & (d > 0) & (~parallel | (vt2 > 0))
+    d = np.where(exists, d, 0.0)
+    joint = (p1 + p2 + d[:, None] * (t1 - t2)) / 2
+    return joint, _bulges(p1, t1, joint), -_bulges(p2, -t2, joint), exists
 
 
-def _c0_breaks(curve: NurbsCurve) -> set:
+def _arc_distances(a, b, bulge, q):
+    """Distances of the points ``q`` (n, s, 2) from the arcs (or segments, bulge 0) ``a``-``b``."""
+    chord = b - a
+    length = np.linalg.norm(chord, axis=1)
+    dd = np.where(length > 0, length**2, 1.0)
+    t = np.clip(_dot(q - a[:, None], chord[:, None]) / dd[:, None], 0.0, 1.0)
+    straight = np.linalg.norm(a[:, None] + t[..., None] * chord[:, None] - q, axis=2)
+    sweep = 4.0 * np.arctan(bulge)
+    half = np.abs(np.sin(sweep / 2))
+    curved = bulge != 0
+    r = np.where(curved, length / (2.0 * np.where(curved, half, 1.0)), 0.0)
+    left = np.stack([-chord[:, 1], chord[:, 0]], axis=1) / np.where(length > 0, length, 1.0)[:, None]
+    c = (a + b) / 2 + (np.sign(bulge) * r * np.cos(sweep / 2))[:, None] * left
+    rel = q - c[:, None]
+    a0 = np.arctan2(a[:, 1] - c[:, 1], a[:, 0] - c[:, 0])
+    phi = np.arctan2(rel[..., 1], rel[..., 0]) - a0[:, None]
+    phi = np.mod(np.where(sweep[:, None] > 0, phi, -phi), 2 * np.pi)
+    radial = np.abs(np.linalg.norm(rel, axis=2) - r[:, None])
+    ends = np.minimum(np.linalg.norm(q - a[:, None], axis=2), np.linalg.norm(q - b[:, None], axis=2))
+    arc = np.where(phi <= np.abs(sweep)[:, None], radial, ends)
+    return np.where(curved[:, None], arc, straight)
+
+
+def _polyline_distances(q, p):
+    """Distance of each point ``p`` (n, 2) from the polyline through the rows of ``q`` (n, s, 2)."""
+    a, d = q[:, :-1], np.diff(q, axis=1)
+    dd = _dot(d, d)
+    t = np.clip(_dot(p[:, None] - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return np.min(np.linalg.norm(a + t[..., None] * d - p[:, None], axis=2), axis=1)
+
+
+def _c0_breaks(curve: NurbsCurve) -> np.ndarray:
     bp, counts = np.unique(curve.knots, return_counts=True)
-    return {float(b) for b, m in zip(bp[1:-1], counts[1:-1]) if m >= curve.degree}
-
-
-def _tangent(curve, u, side, c0, span):
-    at = u - 1e-9 * span if side < 0 and float(u) in c0 else u
-    return _unit(curve.derivatives([at], 1)[1][0])
+    return np.array([b for b, m in zip(bp[1:-1], counts[1:-1]) if m >= curve.degree])
 
 
 def _fit_biarcs(curve: NurbsCurve, tolerance: float):
+    """Biarcs over the curve's smooth pieces (between its C0 knots), intervals halved (all of one
+    level at once) until they fit."""
     limit = tolerance / 2
     c0 = _c0_breaks(curve)
-    bp = curve.breakpoints
-    points, bulges = [curve([bp[0]])[0]], []
-    stack = [(float(a), float(b), 0) for a, b in zip(bp[:-1], bp[1:])][::-1]
-    while stack:
-        ua, ub, depth = stack.pop()
-        span = ub - ua
-        p1, p2 = points[-1], curve([ub])[0]
-        t1, t2 = _tangent(curve, ua, +1, c0, span), _tangent(curve, ub, -1, c0, span)
-        fit = biarc(p1, t1, p2, t2)
-        ok = False
-        if fit is not None:
-            joint, b1, b2 = fit
-            if max(abs(b1), abs(b2)) <= np.tan(_MAX_ARC / 4):
-                q = curve(np.linspace(ua, ub, _SAMPLES + 2)[1:-1])
-                dev = np.minimum(_distance_to_arc(p1, joint, b1, q), _distance_to_arc(joint, p2, b2, q))
-                back = _distance_to_segment_set(q, joint)
-                ok = float(dev.max()) <= limit and back <= limit
-        if ok:
-            points += [joint, p2]
-            bulges += [b1, b2]
-        elif depth >= _MAX_DEPTH:
-            raise InputError(f"--curves arcs: no biarcs within {tolerance} mm near parameter {ua:.6g}")
-        else:
-            mid = (ua + ub) / 2
-            stack += [(mid, ub, depth + 1), (ua, mid, depth + 1)]
-    return np.array(points), np.array(bulges)
-
-
-def _distance_to_segment_set(q: np.ndarray, p: np.ndarray) -> float:
-    """Distance of the point ``p`` from the polyline through ``q`` (the biarc's joint from the curve)."""
-    a, d = q[:-1], np.diff(q, axis=0)
-    dd = np.einsum("ij,ij->i", d, d)
-    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(a + t[:, None] * d - p, axis=1)))
+    bp = np.r_[curve.domain[0], c0, curve.domain[1]]       # start from the curve's smooth pieces
+    lo, hi = bp[:-1].astype(float), bp[1:].astype(float)
+    frac = np.linspace(0.0, 1.0, _SAMPLES + 2)[1:-1]
+    accepted = []
+    for _ in range(_MAX_DEPTH + 1):
+        if not len(lo):
+            break
+        span = hi - lo
+        p1, p2 = curve(lo), curve(hi)
+        t1 = _unit(curve.derivatives(lo, 1)[1])
+        # at a corner (C0 knot) the tangent arriving is the one of the span before it
+        t2 = _unit(curve.derivatives(np.where(np.isin(hi, c0), hi - 1e-9 * span, hi), 1)[1])
+        joint, b1, b2, exists = biarcs(p1, t1, p2, t2)
+        q = curve((lo[:, None] + frac[None, :] * span[:, None]).ravel()).reshape(len(lo), len(frac), -1)
+        dev = np.minimum(_arc_distances(p1, joint, b1, q), _arc_distances(joint, p2, b2, q)).max(axis=1)
+        ok = (exists & (np.maximum(np.abs(b1), np.abs(b2)) <= np.tan(_MAX_ARC / 4))
+              & (dev <= limit) & (_polyline_distances(q, joint) <= limit))
+        accepted.append((lo[ok], joint[ok], p2[ok], b1[ok], b2[ok]))
+        mid = (lo[~ok] + hi[~ok]) / 2
+        lo, hi = np.r_[lo[~ok], mid], np.r_[mid, hi[~ok]]
+    else:
+        raise InputError(f"--curves arcs: no biarcs within {tolerance} mm near parameter {lo[0]:.6g}")
+    if len(lo):
+        raise InputError(f"--curves arcs: no biarcs within {tolerance} mm near parameter {lo[0]:.6g}")
+    starts, joints, ends, b1, b2 = (np.concatenate(x) for x in zip(*accepted))
+    order = np.argsort(starts)
+    points = np.empty((2 * len(order) + 1, joints.shape[1]))
+    points[0] = curve(bp[:1])[0]
+    points[1::2], points[2::2] = joints[order], ends[order]
+    bulges = np.empty(2 * len(order))
+    bulges[0::2], bulges[1::2] = b1[order], b2[order]
+    return points, bulges
 
 
 def curve_path(curve: NurbsCurve, mode: str, tolerance: float) -> CutterPath:

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..nurbs import Integral, NurbsCurve, split_curve
+from ..nurbs import Integral, NurbsCurve
 from ..pattern import FlatPattern, PatternCurve
 
 #: The tools a crease can be made with.
@@ -152,15 +152,40 @@ def dash_intervals(length: float, cut: float, bridge: float) -> np.ndarray:
     return np.stack([starts, starts + cut], axis=1)
 
 
+def _insert(knots: np.ndarray, pw: np.ndarray, p: int, u: float):
+    """Boehm's insertion of the knot ``u`` until it has multiplicity ``p`` (vectorised per pass)."""
+    while (s := int(np.sum(knots == u))) < p:
+        k = int(np.searchsorted(knots, u, side="right")) - 1
+        i = np.arange(k - p + 1, k - s + 1)
+        a = ((u - knots[i]) / (knots[i + p] - knots[i]))[:, None]
+        pw = np.concatenate([pw[: k - p + 1], (1 - a) * pw[i - 1] + a * pw[i], pw[k - s:]])
+        knots = np.insert(knots, k + 1, u)
+    return knots, pw
+
+
 def _sub_curve(curve: NurbsCurve, a: float, b: float) -> NurbsCurve:
-    """``curve`` between the parameters ``a < b``, exactly (knot insertion)."""
+    """``curve`` between the parameters ``a < b``, exactly (knot insertion on the homogeneous
+    poles, as :func:`nurbsfold.nurbs.split_curve` does, but vectorised)."""
+    p = curve.degree
+    w = np.ones(len(curve.poles)) if curve.weights is None else curve.weights
+    knots, pw = curve.knots.astype(float), np.hstack([curve.poles * w[:, None], w[:, None]])
     u0, u1 = curve.domain
-    piece = curve
-    if b < u1:
-        piece = split_curve(piece, b)[0]
-    if a > u0:
-        piece = split_curve(piece, a)[1]
-    return piece
+    # only the poles of the spans that [a, b] meets matter: cut the (unclamped) window out first
+    first = int(np.searchsorted(knots, a, side="right")) - 1
+    last = min(int(np.searchsorted(knots, b, side="right")) - 1, len(pw) - 1)
+    knots, pw = knots[first - p: last + p + 2], pw[first - p: last + 1]
+    if b < u1:                         # keep the part before b
+        knots, pw = _insert(knots, pw, p, b)
+        cut = int(np.searchsorted(knots, b, side="left"))
+        knots = np.r_[knots[: cut + p], b]
+        pw = pw[: len(knots) - p - 1]
+    if a > u0:                         # keep the part after a
+        knots, pw = _insert(knots, pw, p, a)
+        cut = int(np.searchsorted(knots, a, side="left"))
+        knots = np.r_[a, knots[cut:]]
+        pw = pw[cut - 1:]
+    weights = None if curve.weights is None else pw[:, -1]
+    return NurbsCurve(p, knots, pw[:, :-1] / pw[:, -1:], weights)
 
 
 def perforation(item: PatternCurve, cut: float, bridge: float) -> tuple[list[PatternCurve], float]:
