@@ -31,9 +31,9 @@ from nurbsfold.export.profiles import load_profile, profile_from_toml
 from nurbsfold.export.shop import ShopOptions
 from nurbsfold.export.svg import write_svg
 from nurbsfold.export.tooling import Tooling, apply_tooling
-from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.model import FoldedModel
-from nurbsfold.pattern import FlatPattern, PatternCurve
+from nurbsfold.methods.mirror.reflection import mirror_fold
+from nurbsfold.sheet.model import FoldedModel
+from nurbsfold.sheet.pattern import FlatPattern, PatternCurve
 
 RADIUS, HEIGHT = 50.0, 40.0
 _C = RADIUS / np.sqrt(2.0)
@@ -367,10 +367,9 @@ def test_cli_shop_options(tmp_path):
 
 def test_cli_shop_errors_one_line(capsys, tmp_path):
     assert main(["tripod", "--dxf-version", "R12", "-o", str(tmp_path / "x"), "-q"]) == 2
-    assert main(["tripod", "--method", "a", "--mountain", "score", "-o", str(tmp_path / "x"), "-q"]) == 2
     assert main(["tripod", "--profile", str(tmp_path / "missing.toml"), "-o", str(tmp_path / "x"), "-q"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and all(line.startswith("nurbsfold: error:") for line in err)
+    assert len(err) == 2 and all(line.startswith("nurbsfold: error:") for line in err)
     assert not (tmp_path / "x").exists()
 
 

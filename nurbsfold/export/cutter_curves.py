@@ -1,7 +1,7 @@
 """Cutter-safe curves: a flat pattern's NURBS as lines and circular arcs, or as polylines.
 
 Many laser and CAM programs read only lines, arcs and polylines, and offset for the kerf only
-along closed loops.  This module turns each curve of a :class:`~nurbsfold.pattern.FlatPattern`
+along closed loops.  This module turns each curve of a :class:`~nurbsfold.sheet.pattern.FlatPattern`
 into a :class:`CutterPath` — vertices with a *bulge* per segment (``tan(θ/4)`` of the arc's
 signed included angle θ, 0 for a straight segment: the DXF LWPOLYLINE convention) — and joins the
 outline pieces into one closed path per boundary loop.
@@ -12,7 +12,7 @@ outline pieces into one closed path per boundary loop.
   than half the tolerance from the pair, checked at 32 points per piece.  The arcs meet with a
   common tangent (G1) inside a curve; corners of the curve (C0 knots) stay corners.
 * ``polyline``: vertices at parameters whose chord error is below the tolerance
-  (:func:`nurbsfold.export.svg.adaptive_parameters`).
+  (:func:`adaptive_parameters`).
 
 Degree-1 curves (lines, polylines) are written as their vertices, exactly, in either mode.
 
@@ -23,7 +23,7 @@ others) clockwise, as CAM kerf offsets expect.
 Examples
 --------
 >>> import numpy as np
->>> from nurbsfold.nurbs import NurbsCurve
+>>> from nurbsfold.geometry.nurbs import NurbsCurve
 >>> arc3 = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
 >>> quarter = NurbsCurve(arc3.degree, arc3.knots, arc3.poles[:, :2], arc3.weights)
 >>> path = curve_path(quarter, "arcs", 0.01)
@@ -40,16 +40,62 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..nurbs import NurbsCurve
-from ..pattern import FlatPattern
-from .svg import adaptive_parameters
+from ..geometry.nurbs import NurbsCurve
+from ..sheet.pattern import FlatPattern
 
 #: The ways curves can be written.
 CURVE_MODES = ("spline", "arcs", "polyline")
+_MAX_INTERVALS = 200_000
 _SAMPLES = 32           # curve points checked per biarc
 _MAX_DEPTH = 40
 _MAX_ARC = np.pi / 2    # the largest included angle of one arc of a biarc
 _STRAIGHT = 1e-9        # an arc of smaller bulge (sagitta / half chord) is written straight
+
+
+def _chord_deviation(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distance of points ``q`` from the segments ``a``-``b`` (all shape (m, 2))."""
+    d = b - a
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", q - a, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(a + t[:, None] * d - q, axis=1)
+
+
+def adaptive_parameters(curve: NurbsCurve, tolerance: float = 0.01) -> np.ndarray:
+    """Parameters of a polyline approximating ``curve`` with chord error below ``tolerance``.
+
+    Every knot span starts with 4 intervals; an interval is halved while the curve point at
+    its midpoint or quarter points lies farther than ``tolerance / 4`` from its chord.
+
+    Parameters
+    ----------
+    curve:
+        The curve.
+    tolerance:
+        The admissible chord error, in the units of the curve.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing parameters from the start to the end of the domain.
+    """
+    bp = curve.breakpoints
+    u = np.concatenate([np.linspace(bp[i], bp[i + 1], 5)[:-1] for i in range(len(bp) - 1)])
+    lo, hi = u, np.r_[u[1:], bp[-1]]
+    done = []
+    limit = tolerance / 4
+    while len(lo):
+        fr = np.array([0.25, 0.5, 0.75])
+        q = curve((lo[:, None] + fr[None, :] * (hi - lo)[:, None]).ravel()).reshape(len(lo), 3, -1)
+        a, b = curve(lo), curve(hi)
+        dev = np.max([_chord_deviation(a, b, q[:, j]) for j in range(3)], axis=0)
+        ok = (dev <= limit) | ((hi - lo) <= 1e-12 * (bp[-1] - bp[0]))
+        done.append(lo[ok])
+        mid = (lo[~ok] + hi[~ok]) / 2
+        lo, hi = np.r_[lo[~ok], mid], np.r_[mid, hi[~ok]]
+        if sum(len(d) for d in done) + len(lo) > _MAX_INTERVALS:
+            raise ValueError(f"adaptive_parameters: more than {_MAX_INTERVALS} intervals needed")
+    return np.r_[np.sort(np.concatenate(done)), bp[-1]]
 
 
 @dataclass(frozen=True)

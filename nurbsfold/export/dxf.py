@@ -7,7 +7,7 @@ group 999, at the top of the file).  Layer names, colours and linetypes come fro
 default) curves keep their exact NURBS definition: a two-pole degree-1 curve becomes a ``LINE``, a longer degree-1
 curve an ``LWPOLYLINE`` (the same point set, exactly; closed when its last pole repeats its
 first, e.g. a mesh outline loop), every other curve a ``SPLINE`` whose
-degree, knots, control points and weights are those of the :class:`~nurbsfold.nurbs.NurbsCurve`
+degree, knots, control points and weights are those of the :class:`~nurbsfold.geometry.nurbs.NurbsCurve`
 unchanged (2D poles at ``z = 0``).  With ``curves="arcs"`` or ``"polyline"`` every curve is
 one LWPOLYLINE (R12: POLYLINE) of arcs (bulges) or straight segments within ``tolerance``, and
 the outline one closed polyline per boundary loop (:mod:`nurbsfold.export.cutter_curves`).
@@ -23,10 +23,10 @@ import ezdxf
 import numpy as np
 from ezdxf.entities import Spline
 
+from ..atomic import atomic_write
 from ..errors import InputError
-from ..nurbs import NurbsCurve
-from ..pattern import TOOLING_LAYERS, FlatPattern
-from ._atomic import atomic_write
+from ..geometry.nurbs import NurbsCurve
+from ..sheet.pattern import TOOLING_LAYERS, FlatPattern
 from .cutter_curves import CURVE_MODES, cutter_drawing, path_bounds
 from .profiles import load_profile
 

@@ -25,10 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExportError
-from ..pattern import FlatPattern
-from ._atomic import atomic_write
-from .cutter_curves import cutter_drawing, path_bounds
-from .svg import _fmt, _xy, adaptive_parameters
+from ..sheet.pattern import FlatPattern
+from ..atomic import atomic_write
+from .cutter_curves import adaptive_parameters, cutter_drawing, path_bounds
+from .svg import _fmt, _xy
 
 #: Origami Simulator's colours by role.
 COLOURS = {"border": "#000000", "mountain": "#ff0000", "valley": "#0000ff", "facet": "#ffff00",

@@ -2,7 +2,7 @@
 
 Shops read the layers of a flat pattern by name and colour, and they do not agree: CAD
 convention draws mountains red, while in many laser shops a red hairline means *cut*.  A profile
-maps each pattern layer (:data:`nurbsfold.pattern.ALL_LAYERS`) to a :class:`LayerStyle` — the
+maps each pattern layer (:data:`nurbsfold.sheet.pattern.ALL_LAYERS`) to a :class:`LayerStyle` — the
 DXF layer name, ACI colour and linetype, and the SVG stroke — and says which SVG to write
 (``svg = "drawing"``, the pattern with the DXF's layers, or ``"origami-simulator"``, see
 :mod:`nurbsfold.export.origami_svg`).  Built-in profiles (:data:`BUILTIN`):
@@ -49,7 +49,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import InputError
-from ..pattern import ALL_LAYERS
+from ..sheet.pattern import ALL_LAYERS
 
 SVG_KINDS = ("drawing", "origami-simulator")
 _LINETYPES = ("CONTINUOUS", "CENTER", "CENTERX2", "CENTER2", "DASHED", "DASHEDX2", "DASHED2",

@@ -10,8 +10,8 @@ fold-angle range of every crease.
 Examples
 --------
 >>> import numpy as np
->>> from nurbsfold.nurbs import NurbsCurve
->>> from nurbsfold.pattern import FlatPattern, PatternCurve
+>>> from nurbsfold.geometry.nurbs import NurbsCurve
+>>> from nurbsfold.sheet.pattern import FlatPattern, PatternCurve
 >>> square = NurbsCurve(1, [0, 0, 1, 2, 3, 4, 4], [[0, 0], [40, 0], [40, 30], [0, 30], [0, 0]])
 >>> crease = NurbsCurve.line([20.0, 0.0], [20.0, 30.0])
 >>> pattern = FlatPattern((PatternCurve(square, "OUTLINE"),
@@ -20,7 +20,7 @@ Examples
 >>> r = shop_report(pattern, options.tooled(pattern), options)
 >>> r["flat_size_mm"], r["sheet_area_mm2"], r["perforations"], r["cut_length_mm"]
 ([40.0, 30.0], 1200.0, 6, 164.0)
->>> r["crease_length_mm"], r["creases"][0]["fold_angle_deg"]
+>>> {k: round(v, 9) for k, v in r["crease_length_mm"].items()}, r["creases"][0]["fold_angle_deg"]
 ({'M': 0.0, 'V': 30.0, 'score': 0.0}, [57.29578, 57.29578])
 """
 
@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..pattern import FlatPattern
+from ..sheet.pattern import FlatPattern
 from .cutter_curves import cutter_drawing
 from .dxf import R12_UNIT_COMMENT, check_options
 from .profiles import load_profile

@@ -25,12 +25,11 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from ..atomic import atomic_write
 from ..errors import InputError
-from ..nurbs import NurbsCurve
-from ..pattern import LAYERS, TOOLING_LAYERS, FlatPattern
-from ._atomic import atomic_write
-
-_MAX_INTERVALS = 200_000
+from ..geometry.nurbs import NurbsCurve
+from ..sheet.pattern import LAYERS, TOOLING_LAYERS, FlatPattern
+from .cutter_curves import CURVE_MODES, adaptive_parameters, arc_geometry, cutter_drawing, path_bounds
 
 
 
@@ -77,52 +76,6 @@ def bezier_segments(curve: NurbsCurve) -> list[np.ndarray]:
     return [poles[j * p : j * p + p + 1] for j in range(spans)]
 
 
-def _chord_deviation(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Distance of points ``q`` from the segments ``a``-``b`` (all shape (m, 2))."""
-    d = b - a
-    dd = np.einsum("ij,ij->i", d, d)
-    t = np.where(dd > 0, np.einsum("ij,ij->i", q - a, d) / np.where(dd > 0, dd, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    return np.linalg.norm(a + t[:, None] * d - q, axis=1)
-
-
-def adaptive_parameters(curve: NurbsCurve, tolerance: float = 0.01) -> np.ndarray:
-    """Parameters of a polyline approximating ``curve`` with chord error below ``tolerance``.
-
-    Every knot span starts with 4 intervals; an interval is halved while the curve point at
-    its midpoint or quarter points lies farther than ``tolerance / 4`` from its chord.
-
-    Parameters
-    ----------
-    curve:
-        The curve.
-    tolerance:
-        The admissible chord error, in the units of the curve.
-
-    Returns
-    -------
-    numpy.ndarray
-        Increasing parameters from the start to the end of the domain.
-    """
-    bp = curve.breakpoints
-    u = np.concatenate([np.linspace(bp[i], bp[i + 1], 5)[:-1] for i in range(len(bp) - 1)])
-    lo, hi = u, np.r_[u[1:], bp[-1]]
-    done = []
-    limit = tolerance / 4
-    while len(lo):
-        fr = np.array([0.25, 0.5, 0.75])
-        q = curve((lo[:, None] + fr[None, :] * (hi - lo)[:, None]).ravel()).reshape(len(lo), 3, -1)
-        a, b = curve(lo), curve(hi)
-        dev = np.max([_chord_deviation(a, b, q[:, j]) for j in range(3)], axis=0)
-        ok = (dev <= limit) | ((hi - lo) <= 1e-12 * (bp[-1] - bp[0]))
-        done.append(lo[ok])
-        mid = (lo[~ok] + hi[~ok]) / 2
-        lo, hi = np.r_[lo[~ok], mid], np.r_[mid, hi[~ok]]
-        if sum(len(d) for d in done) + len(lo) > _MAX_INTERVALS:
-            raise ValueError(f"adaptive_parameters: more than {_MAX_INTERVALS} intervals needed")
-    return np.r_[np.sort(np.concatenate(done)), bp[-1]]
-
-
 def _curve_element(curve: NurbsCurve, tolerance: float, title: str) -> str:
     inner = f"<title>{escape(title)}</title>" if title else ""
     if not curve.is_rational and curve.degree <= 3:
@@ -138,8 +91,6 @@ def _curve_element(curve: NurbsCurve, tolerance: float, title: str) -> str:
 def _path_element(path, title: str) -> str:
     """A cutter path as ``<path>``: ``L`` for straight segments, ``A`` for arcs (y negated, so
     a counter-clockwise arc has sweep flag 0), ``Z`` for a closed loop."""
-    from .cutter_curves import arc_geometry
-
     d = [f"M {_xy(path.points[0])}"]
     for a, b, bulge in path.segments():
         if bulge == 0.0:
@@ -185,7 +136,6 @@ def svg_text(pattern: FlatPattern, *, rulings: bool = True, tolerance: float = 0
     str
         A standalone SVG 1.1 document.
     """
-    from .cutter_curves import CURVE_MODES, cutter_drawing, path_bounds
     from .profiles import load_profile
 
     if curves not in CURVE_MODES:

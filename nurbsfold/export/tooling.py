@@ -3,7 +3,7 @@
 A curved crease in card or sheet metal is made by cutting along it: **perforated** (cut through in
 dashes, the bridges between them holding the sheet), **scored** (cut or pressed part way, one
 continuous line) or left as a drawn **line** (folded by hand along the mark).  Here every crease of
-a :class:`~nurbsfold.pattern.FlatPattern` is turned into that geometry, per assignment:
+a :class:`~nurbsfold.sheet.pattern.FlatPattern` is turned into that geometry, per assignment:
 
 * ``perforate``: dashes of exactly ``cut`` mm of arc length with bridges of exactly ``bridge``
   mm between them, along the exact crease (each dash the crease's own NURBS between two
@@ -24,8 +24,8 @@ vertical axis) registers with it.
 Examples
 --------
 >>> import numpy as np
->>> from nurbsfold.nurbs import NurbsCurve
->>> from nurbsfold.pattern import FlatPattern, PatternCurve
+>>> from nurbsfold.geometry.nurbs import NurbsCurve
+>>> from nurbsfold.sheet.pattern import FlatPattern, PatternCurve
 >>> crease = PatternCurve(NurbsCurve.line([0.0, 0.0], [20.0, 0.0]), "MOUNTAIN", "crease 1")
 >>> tooled = apply_tooling(FlatPattern((crease,)), Tooling(mountain="perforate", cut=3.0, bridge=1.0))
 >>> [c.layer for c in tooled.front.curves][:2], len(tooled.front.curves)
@@ -41,8 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..nurbs import Integral, NurbsCurve
-from ..pattern import FlatPattern, PatternCurve
+from ..geometry.nurbs import Integral, NurbsCurve
+from ..sheet.pattern import FlatPattern, PatternCurve
 
 #: The tools a crease can be made with.
 TOOLS = ("line", "perforate", "score")
@@ -112,7 +112,7 @@ def parameters_at_lengths(curve: NurbsCurve, lengths, integral: Integral | None 
 
     Examples
     --------
-    >>> from nurbsfold.nurbs import NurbsCurve
+    >>> from nurbsfold.geometry.nurbs import NurbsCurve
     >>> quarter = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
     >>> u = parameters_at_lengths(quarter, [5 * np.pi / 2])        # half way along the arc
     >>> np.round(quarter(u), 9).tolist()
@@ -165,7 +165,7 @@ def _insert(knots: np.ndarray, pw: np.ndarray, p: int, u: float):
 
 def _sub_curve(curve: NurbsCurve, a: float, b: float) -> NurbsCurve:
     """``curve`` between the parameters ``a < b``, exactly (knot insertion on the homogeneous
-    poles, as :func:`nurbsfold.nurbs.split_curve` does, but vectorised)."""
+    poles, as :func:`nurbsfold.geometry.nurbs.split_curve` does, but vectorised)."""
     p = curve.degree
     w = np.ones(len(curve.poles)) if curve.weights is None else curve.weights
     knots, pw = curve.knots.astype(float), np.hstack([curve.poles * w[:, None], w[:, None]])
