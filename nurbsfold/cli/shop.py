@@ -35,8 +35,8 @@ def add_shop_options(parser) -> None:
 
 def shop_options(args):
     """The :class:`~nurbsfold.export.shop.ShopOptions` of parsed ``args``."""
-    from .export.shop import ShopOptions
-    from .export.tooling import Tooling
+    from ..export.shop import ShopOptions
+    from ..export.tooling import Tooling
 
     tooling = Tooling(mountain=args.mountain, valley=args.valley, cut=args.cut, bridge=args.bridge,
                       back=args.back_side)
