@@ -15,6 +15,7 @@ import time
 
 from ..errors import InputError
 from .common import Progress, add_outputs, number, numbers, output_name, summary
+from .shop import add_shop_options, shop_options
 
 _POINT = "U,V or X,Y,Z"
 _length = number(float, lambda v: v > 0, "a positive length in mm")
@@ -59,6 +60,7 @@ def register(subparsers) -> None:
     c.add_argument("--choose", type=int, choices=[0, 1], default=None,
                    help="which of the two 2D solutions (default: the one whose pattern does not overlap the input)")
     add_outputs(c)
+    add_shop_options(c)
     c.set_defaults(func=run)
 
 
@@ -101,7 +103,7 @@ def run(args) -> int:
                     "apex": args.apex, "direction": args.direction, "length_mm": args.length,
                     "through": args.through, "fractions": args.fractions, "tangent": args.tangent},
         timings={"read": t_read, "construct": t_build}, progress=progress,
-        extra_report={"construction": info})
+        extra_report={"construction": info}, shop=shop_options(args))
     progress.done()
     summary(report, args.output)
     crease = report["metrics"]["creases"][0]

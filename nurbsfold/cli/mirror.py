@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 from .common import Progress, plane, summary, thickness
+from .shop import add_shop_options, shop_options
 
 def register(subparsers) -> None:
     """Add ``mirror`` to an argparse sub-parsers object (what ``parser.add_subparsers()``
@@ -29,6 +30,7 @@ def register(subparsers) -> None:
                         help="a crease whose fold angle reaches 180 deg or changes sign along it: "
                              "refuse it (default) or keep it and report it in the metrics")
     mirror.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    add_shop_options(mirror)
     mirror.set_defaults(func=run)
 
 
@@ -38,6 +40,7 @@ def run(args) -> int:
     from ..methods.mirror.reflection import mirror_fold
 
     planes = [plane(p, i) for i, p in enumerate(args.plane)]
+    shop = shop_options(args)
     t0 = time.perf_counter()
     sheet = read_sheet(args.input)
     t_read = time.perf_counter() - t0
@@ -48,7 +51,7 @@ def run(args) -> int:
         model, args.output, Path(args.input).stem, thickness=args.thickness, fuse=args.fuse,
         method="c (mirror)",
         parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
-        timings={"read": t_read, "fold": t_fold}, progress=progress)
+        timings={"read": t_read, "fold": t_fold}, progress=progress, shop=shop)
     progress.done()
     summary(report, args.output)
     return 0

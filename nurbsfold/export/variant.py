@@ -2,7 +2,7 @@
 built and exported in one call, the way ``nurbsfold tripod`` does it and ``nurbsfold batch`` does
 it for every row of a table.
 
-The tripod (seed section 4) by the three methods of the paper's comparison: (a) isometry
+The tripod (the paper's case study) by the three methods of the paper's comparison: (a) isometry
 enforcement on a guessed ruling mesh (:mod:`nurbsfold.designs.tripod_isometry`), (b) the
 constructive method (:mod:`nurbsfold.designs.tripod`) and (c) mirror reflection
 (:mod:`nurbsfold.designs.tripod_mirror`).
@@ -108,19 +108,20 @@ class BuiltVariant:
 
 
 def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
-                  solve_progress=None) -> BuiltVariant:
+                  solve_progress=None, shop=None) -> BuiltVariant:
     """Build ``variant`` and write its outputs (the kinds ``outputs``, default all) into
     ``out_dir`` as ``tripod-METHOD-VARIANT.*``.
 
     ``progress(step)`` is called before each export step; ``solve_progress(step, iteration,
-    residual)`` during method a's solves.  Raises what the build or the export raises (a
+    residual)`` during method a's solves; ``shop`` (:class:`~nurbsfold.export.shop.ShopOptions`)
+    sets the DXF and SVG for a cutter (default: today's files).  Raises what the build or the export raises (a
     :class:`~nurbsfold.errors.NurbsfoldError` for a refused variant).
     """
     variant.check()
     params = variant.parameters()
     name, method = variant.name, METHOD_LABELS[variant.method]
     if variant.method == "a":
-        return _build_isometry(variant, params, out_dir, outputs, progress, solve_progress)
+        return _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop)
     if variant.method == "b":
         from ..designs.tripod import build_tripod
 
@@ -135,11 +136,11 @@ def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
     parameters = {"variant": variant.variant_name, **params.as_dict(), **solved}
     report = write_outputs(design.model, out_dir, name, thickness=variant.thickness, fuse=variant.fuse,
                            method=method, parameters=parameters, timings={"build": design.build_time},
-                           progress=progress, outputs=outputs)
+                           progress=progress, outputs=outputs, shop=shop)
     return BuiltVariant(report, design)
 
 
-def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress) -> BuiltVariant:
+def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop) -> BuiltVariant:
     from ..designs.tripod_isometry import DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod, solve_report
     from ..methods.isometry.strip_fit import fit_strips
 
@@ -156,5 +157,5 @@ def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress)
                     "guess_mm": guess, "solver": variant.solver, "tol": variant.tol or 1e-12,
                     "max_iter": variant.max_iter},
         timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
-        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs)
+        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs, shop=shop)
     return BuiltVariant(report, tri, fit)

@@ -34,6 +34,7 @@ class SheetSolid:
     volume: float
     solids: int
     checked: bool = False      # every part passed BRepCheck as it was built (no need to check again)
+    parts: tuple | None = None  # the panel solids, one per panel, when they were not fused
 
 
 def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
@@ -46,7 +47,8 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
     if fused is not None:
         return SheetSolid(fused, "one solid", _occ.volume(fused), 1)
     compound = _occ.compound(parts)
-    return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts))
+    return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts),
+                      parts=tuple(parts))
 
 
 def _ruled_face(a: NurbsCurve, b: NurbsCurve):
