@@ -57,8 +57,7 @@ def mirror_plane(patch: DevelopablePatch) -> tuple[np.ndarray, np.ndarray]:
 
 def build_taijitu() -> FoldedModel:
     yin = tangent_strip("yin")
-    yang = yin.transformed(HALF_TURN)
-    yang.name = "yang"
+    yang = yin.transformed(HALF_TURN, name="yang")
     model = FoldedModel.from_patches([yin, yang], name="taijitu")
     for patch in (yin, yang):
         model = mirror_fold(model, [mirror_plane(patch)], only=[patch.name], name="taijitu")

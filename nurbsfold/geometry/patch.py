@@ -293,13 +293,15 @@ class DevelopablePatch:
         surface = _occ.surface_to_occ(self.poles, weights, self.p.knots, [0, 0, 1, 1], self.p.degree, 1)
         return _occ.face_from_surface(surface)
 
-    def transformed(self, matrix, offset=None) -> "DevelopablePatch":
-        """The patch moved by an affine isometry x -> matrix @ x + offset (exact, on the poles)."""
+    def transformed(self, matrix, offset=None, *, name: str | None = None) -> "DevelopablePatch":
+        """The patch moved by an affine isometry x -> matrix @ x + offset (exact, on the poles),
+        named ``name`` (default: this patch's name; patches are immutable)."""
         reg = self._regression
         if reg is not None:
             reg = (reg[0].transformed(matrix, offset), reg[1], reg[2])
         return DevelopablePatch(self.p.transformed(matrix, offset), self.q.transformed(matrix, offset),
-                                tolerance=self.tolerance, name=self.name, regression=reg)
+                                tolerance=self.tolerance, name=self.name if name is None else name,
+                                regression=reg)
 
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""
