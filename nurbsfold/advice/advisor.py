@@ -34,9 +34,6 @@ import re
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from ..errors import InputError
 
@@ -341,6 +338,9 @@ def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nd
 
 def _has_cycle(n: int, seams: np.ndarray, creases: np.ndarray) -> bool:
     """Whether the creases make a cycle among the smooth surfaces (panels joined by seams)."""
+    from scipy.sparse import coo_matrix            # scipy on first use: the CLI starts fast
+    from scipy.sparse.csgraph import connected_components
+
     seams, creases = np.asarray(seams, int).reshape(-1, 2), np.asarray(creases, int).reshape(-1, 2)
     graph = coo_matrix((np.ones(len(seams)), (seams[:, 0], seams[:, 1])), shape=(n, n))
     comp = connected_components(graph, directed=False)[1]
@@ -441,6 +441,10 @@ def _folded(model, tol):
                              (), e2, ()))
         ends.append(np.hstack([pieces[-1].points[[0, -1]], e2]))
     if pieces:
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+        from scipy.spatial import cKDTree
+
         ends = np.concatenate(ends) / size
         pairs = cKDTree(ends).query_pairs(tol, output_type="ndarray")
         labels = connected_components(coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])),

@@ -30,7 +30,6 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..sheet.crease import Crease
 from ..errors import GeometryError, InputError, NurbsfoldError
@@ -321,6 +320,8 @@ def _solve_straight(lay, par, start=None):
             return _closure(lay, par, x[:3], x[3:])
         except NurbsfoldError:
             return np.full(6, 10.0)
+
+    from scipy.optimize import least_squares      # imported on first solve: the CLI starts fast
 
     lower = np.r_[np.full(3, 1e-3 * par.size), np.full(3, -59.0)]
     upper = np.r_[np.full(3, np.inf), np.full(3, 79.0)]

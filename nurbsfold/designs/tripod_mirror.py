@@ -26,7 +26,6 @@ import time
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import GeometryError, InputError
 from ..methods.mirror.reflection import mirror_fold, require_no_collisions
@@ -121,6 +120,8 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters):
     """The two half-cylinders of leg k, each split where its crease meets the perimeter:
     ``{side: ([(upper patch, flipped), (tip patch, flipped)], [their perimeter bounds])}`` for
     side "+" (towards a_k) and "-"."""
+    from scipy.optimize import brentq                # on first use: the CLI starts fast
+
     full = leg_directrix(lay, k, par.radius, par._as_b())
     arc = Integral(full)
     total = float(arc(full.domain[1])[0])

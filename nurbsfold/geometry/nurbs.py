@@ -2,8 +2,11 @@
 
 A :class:`NurbsCurve` is a (rational) B-spline curve in any dimension: a degree, a full knot vector
 (clamped, length ``n + degree + 1``), ``n`` poles and optional positive weights.  Evaluation runs on
-homogeneous coordinates through :class:`scipy.interpolate.BSpline` (vectorised over parameters)
-and applies the quotient rule for derivatives, so derivatives are *analytic*, never differenced.
+homogeneous coordinates by de Boor's recurrence for the basis functions, vectorised over
+parameters in numpy (:class:`Spline`; the same values as :class:`scipy.interpolate.BSpline` to
+rounding, without its per-call overhead or its import), and applies the quotient rule for
+derivatives, so derivatives are *analytic*, never differenced.  Least-squares fits use
+:func:`scipy.interpolate.make_lsq_spline`, imported on first use.
 
 The same container serves 3D directrices and creases, 2D curves of the flat pattern and scalar
 functions (dimension 1).  Conversion to and from OCCT lives in :mod:`nurbsfold._occ`.
@@ -25,9 +28,74 @@ from functools import cached_property
 from math import comb
 
 import numpy as np
-from scipy.interpolate import BSpline, make_lsq_spline
 
 from ..errors import InputError
+
+
+def make_lsq_spline(u, y, knots, k):
+    """scipy's least-squares B-spline (imported on first use: ``import nurbsfold`` stays light)."""
+    from scipy.interpolate import make_lsq_spline as lsq
+
+    return lsq(u, y, knots, k=k)
+
+
+class Spline:
+    """A (non-rational) B-spline function: knots ``t``, coefficients ``c`` (n, dim), degree ``k``.
+
+    Evaluation finds each parameter's knot span (half-open ``[t_l, t_l+1)``, the last span closed,
+    extrapolating the end spans outside the domain, as :class:`scipy.interpolate.BSpline` with
+    ``extrapolate=True``) and computes the ``k + 1`` non-zero basis functions there by de Boor's
+    triangular recurrence (the NURBS Book, algorithm A2.2), all parameters at once.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = Spline(np.array([0., 0, 0, 1, 2, 2, 2]), np.array([[0.], [1], [3], [4]]), 2)
+    >>> s(np.array([0.0, 1.0, 2.0]))[:, 0].tolist()
+    [0.0, 2.0, 4.0]
+    >>> s.derivative()(np.array([2.0]))[:, 0].tolist()
+    [2.0]
+    """
+
+    __slots__ = ("t", "c", "k", "_last")
+
+    def __init__(self, t: np.ndarray, c: np.ndarray, k: int):
+        self.t, self.c, self.k = t, c, k
+        self._last = len(t) - k - 2            # index of the last knot span [t_n-1, t_n)
+
+    def basis(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Span index ``l`` (m,) and the non-zero basis values N_(l-k..l),k(u) (m, k + 1)."""
+        t, k = self.t, self.k
+        span = np.searchsorted(t, u, side="right") - 1
+        np.clip(span, k, self._last, out=span)
+        n = np.empty((len(u), k + 1))
+        n[:, 0] = 1.0
+        if k:
+            left = u[:, None] - t[span[:, None] + np.arange(0, -k, -1)]       # u - t[l - j + 1]
+            right = t[span[:, None] + np.arange(1, k + 1)] - u[:, None]       # t[l + j] - u
+            for j in range(1, k + 1):
+                saved = np.zeros(len(u))
+                for r in range(j):
+                    temp = n[:, r] / (right[:, r] + left[:, j - r - 1])
+                    n[:, r] = saved + right[:, r] * temp
+                    saved = left[:, j - r - 1] * temp
+                n[:, j] = saved
+        return span, n
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        span, n = self.basis(u)
+        idx = span[:, None] + np.arange(-self.k, 1)
+        return np.einsum("mj,mjd->md", n, self.c[idx])
+
+    def derivative(self) -> "Spline":
+        """The derivative spline, also across repeated interior knots (where it is one-sided)."""
+        t, c, k = self.t, self.c, self.k
+        if k == 0:
+            return Spline(t, np.zeros_like(c), 0)
+        dt = (t[k + 1 : -1] - t[1:-k - 1])[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
+        return Spline(t[1:-1], dc, k - 1)
 
 # Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 8 pieces per knot span
 # (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
@@ -206,16 +274,16 @@ class NurbsCurve:
         return np.unique(self.knots)
 
     @cached_property
-    def _homogeneous(self) -> list[BSpline]:
+    def _homogeneous(self) -> list[Spline]:
         """``[numerator, numerator', ...]`` splines of the homogeneous curve (w·P, w)."""
         if self.weights is None:
-            h = BSpline(self.knots, self.poles, self.degree, extrapolate=True)
+            h = Spline(self.knots, self.poles, self.degree)
         else:
             hp = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
-            h = BSpline(self.knots, hp, self.degree, extrapolate=True)
+            h = Spline(self.knots, hp, self.degree)
         out = [h]
         for _ in range(3):
-            out.append(_derivative(out[-1]))
+            out.append(out[-1].derivative())
         return out
 
     # ------------------------------------------------------------------------------ evaluation
@@ -317,18 +385,6 @@ class NurbsCurve:
         inner = np.concatenate([[b] * (m + raise_by) for b, m in mult.items()]) if mult else []
         knots = np.r_[[bp[0]] * (degree + 1), inner, [bp[-1]] * (degree + 1)]
         return _refit(self, degree, knots)
-
-
-def _derivative(spl: BSpline) -> BSpline:
-    """The derivative spline, also across repeated interior knots (where it is one-sided)."""
-    t, c, k = spl.t, spl.c, spl.k
-    if k == 0:
-        return BSpline(t, np.zeros_like(c), 0, extrapolate=True)
-    dt = (t[k + 1 : -1] - t[1:-k - 1])
-    dt = dt.reshape((-1,) + (1,) * (c.ndim - 1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
-    return BSpline(t[1:-1], dc, k - 1, extrapolate=True)
 
 
 def _refit(curve: NurbsCurve, degree: int, knots: np.ndarray) -> NurbsCurve:

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..errors import InputError
 from ..geometry.nurbs import NurbsCurve
@@ -71,6 +70,8 @@ def curve_bounds(curve: NurbsCurve) -> tuple[np.ndarray, np.ndarray]:
     if curve.degree == 1:
         poles = np.asarray(curve.poles, dtype=float)
         return poles.min(axis=0), poles.max(axis=0)
+    from scipy.optimize import minimize_scalar     # on first use: the CLI starts fast
+
     u = _dense_parameters(curve, _BOUNDS_SAMPLES_PER_SPAN)
     pts = curve(u)
     lo, hi = pts.min(axis=0), pts.max(axis=0)

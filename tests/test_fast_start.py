@@ -1,0 +1,95 @@
+"""Fast start: the CLI's help loads neither OpenCascade nor scipy's interpolation nor matplotlib,
+and the numpy B-spline evaluator that replaced scipy's gives scipy's and OCCT's values."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from OCP.gp import gp_Pnt, gp_Vec
+from scipy.interpolate import BSpline
+
+from nurbsfold import _occ
+from nurbsfold.geometry.nurbs import NurbsCurve, Spline
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("OCP", "build123d", "scipy.interpolate", "matplotlib")
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + [p for p in [env.get("PYTHONPATH")] if p])
+    return env
+
+
+def test_help_imports_no_heavy_module():
+    # exactly the command of the docs: -X importtime lists every module the process imported
+    run = subprocess.run([sys.executable, "-X", "importtime", "-m", "nurbsfold", "--help"],
+                         capture_output=True, text=True, env=_env(), cwd=ROOT, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "usage: nurbsfold" in run.stdout
+    imported = {line.split("|")[-1].strip() for line in run.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "nurbsfold.cli" in imported                       # the listing is what it claims
+    loaded = sorted(m for m in imported if m.split(".")[0] in ("OCP", "build123d", "matplotlib")
+                    or m == "scipy.interpolate" or m.startswith("scipy.interpolate."))
+    assert loaded == []
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["tripod", "--help"], ["advise", "--help"]])
+def test_sys_modules_after_help(argv):
+    code = ("import sys\nfrom nurbsfold.cli import main\n"
+            f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass\n"
+            f"print(sorted(m for m in sys.modules if any(m == h or m.startswith(h + '.') for h in {HEAVY!r})))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(),
+                         cwd=ROOT, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.strip().splitlines()[-1] == "[]"
+
+
+def _random_spline(rng, k: int, repeated: bool):
+    inner = np.sort(rng.uniform(0, 3, rng.integers(1, 7)))
+    if repeated:                       # a knot of multiplicity k: the spline is only C0 there
+        inner = np.sort(np.r_[inner, np.repeat(inner[0], max(k - 1, 0))])
+    t = np.r_[[0.0] * (k + 1), inner, [3.0] * (k + 1)]
+    return t, rng.normal(size=(len(t) - k - 1, 3))
+
+
+@pytest.mark.parametrize("k", range(0, 6))
+@pytest.mark.parametrize("repeated", [False, True])
+def test_spline_matches_scipy_bspline(k, repeated):
+    rng = np.random.default_rng(10 * k + repeated)
+    for _ in range(10):
+        t, c = _random_spline(rng, k, repeated)
+        # inside, outside (extrapolated end spans) and exactly at every knot
+        u = np.r_[rng.uniform(-0.5, 3.5, 300), t]
+        ours, ref = Spline(t, c, k), BSpline(t, c, k, extrapolate=True)
+        for nu in range(min(k, 3) + 1):
+            expect = ref(u, nu=nu)
+            np.testing.assert_allclose(ours(u), expect, rtol=0, atol=4e-15 * max(1.0, np.abs(expect).max()))
+            ours = ours.derivative()
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5])
+@pytest.mark.parametrize("rational", [False, True])
+def test_curve_matches_occt_at_and_between_knots(degree, rational):
+    rng = np.random.default_rng(degree + 7 * rational)
+    inner = np.sort(rng.uniform(0.1, 1.9, 4))
+    knots = np.r_[[0.0] * (degree + 1), inner, [2.0] * (degree + 1)]
+    n = len(knots) - degree - 1
+    curve = NurbsCurve(degree, knots, rng.normal(size=(n, 3)),
+                       rng.uniform(0.5, 2.0, n) if rational else None)
+    g = _occ.curve_to_occ(curve)
+    u = np.r_[np.linspace(0, 2, 57), inner]
+    ours = curve.derivatives(u, 1)
+    for x, p0, p1 in zip(u, *ours):
+        p, v = gp_Pnt(), gp_Vec()
+        g.D1(float(x), p, v)
+        np.testing.assert_allclose(p0, [p.X(), p.Y(), p.Z()], rtol=0, atol=1e-13)
+        if not np.any(np.isclose(x, inner, rtol=0, atol=1e-12)) or degree > 1:
+            # (a degree-1 curve's tangent jumps at its knots: the sides may differ)
+            np.testing.assert_allclose(p1, [v.X(), v.Y(), v.Z()], rtol=0, atol=1e-11 * max(1, np.abs(p1).max()))
