@@ -38,7 +38,7 @@ def _median_time(fn, repeat: int) -> float:
 def rebuild(repeat: int) -> dict:
     """Median rebuild time per variant (s), printed against the 20 ms target and a baseline."""
     par = T.TripodParameters()
-    lay = T._layout(par)
+    lay = T.layout(par)
     base = _median_time(lambda i: T._leg_panel(lay, 0, par.radius, par).patch.development.points([0.5], [0.5]),
                         repeat)
     print(f"rebuild after a parameter change (median of {repeat}); baseline = one leg patch "

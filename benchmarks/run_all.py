@@ -43,7 +43,7 @@ def per_ruling_rates(n: int = 100_000) -> dict:
     """Rulings per second of the core evaluations on a leg of the tripod (a rational quadratic
     generalised cylinder) and of the closed-form crease on it."""
     par = T.TripodParameters()
-    lay = T._layout(par)
+    lay = T.layout(par)
     legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
     apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
     (leg, tangent, hint), _ = T._crease_inputs(lay, legs, apices, 0)

@@ -1,5 +1,5 @@
-"""Fast start: the CLI's help loads neither OpenCascade nor scipy's interpolation nor matplotlib,
-and the numpy B-spline evaluator that replaced scipy's gives scipy's and OCCT's values."""
+"""Fast start: the CLI's help loads neither OpenCascade nor scipy's interpolation nor matplotlib
+(scipy's B-splines are imported on a curve's first evaluation, which still gives OCCT's values)."""
 
 from __future__ import annotations
 
@@ -11,10 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from OCP.gp import gp_Pnt, gp_Vec
-from scipy.interpolate import BSpline
 
 from nurbsfold import _occ
-from nurbsfold.geometry.nurbs import NurbsCurve, Spline
+from nurbsfold.geometry.nurbs import NurbsCurve
 
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("OCP", "build123d", "scipy.interpolate", "matplotlib")
@@ -49,29 +48,6 @@ def test_sys_modules_after_help(argv):
                          cwd=ROOT, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.strip().splitlines()[-1] == "[]"
-
-
-def _random_spline(rng, k: int, repeated: bool):
-    inner = np.sort(rng.uniform(0, 3, rng.integers(1, 7)))
-    if repeated:                       # a knot of multiplicity k: the spline is only C0 there
-        inner = np.sort(np.r_[inner, np.repeat(inner[0], max(k - 1, 0))])
-    t = np.r_[[0.0] * (k + 1), inner, [3.0] * (k + 1)]
-    return t, rng.normal(size=(len(t) - k - 1, 3))
-
-
-@pytest.mark.parametrize("k", range(0, 6))
-@pytest.mark.parametrize("repeated", [False, True])
-def test_spline_matches_scipy_bspline(k, repeated):
-    rng = np.random.default_rng(10 * k + repeated)
-    for _ in range(10):
-        t, c = _random_spline(rng, k, repeated)
-        # inside, outside (extrapolated end spans) and exactly at every knot
-        u = np.r_[rng.uniform(-0.5, 3.5, 300), t]
-        ours, ref = Spline(t, c, k), BSpline(t, c, k, extrapolate=True)
-        for nu in range(min(k, 3) + 1):
-            expect = ref(u, nu=nu)
-            np.testing.assert_allclose(ours(u), expect, rtol=0, atol=4e-15 * max(1.0, np.abs(expect).max()))
-            ours = ours.derivative()
 
 
 @pytest.mark.parametrize("degree", [1, 2, 3, 5])

@@ -2,11 +2,10 @@
 
 A :class:`NurbsCurve` is a (rational) B-spline curve in any dimension: a degree, a full knot vector
 (clamped, length ``n + degree + 1``), ``n`` poles and optional positive weights.  Evaluation runs on
-homogeneous coordinates by de Boor's recurrence for the basis functions, vectorised over
-parameters in numpy (:class:`Spline`; the same values as :class:`scipy.interpolate.BSpline` to
-rounding, without its per-call overhead or its import), and applies the quotient rule for
-derivatives, so derivatives are *analytic*, never differenced.  Least-squares fits use
-:func:`scipy.interpolate.make_lsq_spline`, imported on first use.
+homogeneous coordinates through :class:`scipy.interpolate.BSpline` (vectorised over parameters)
+and applies the quotient rule for derivatives, so derivatives are *analytic*, never differenced.
+scipy's interpolation package is imported on a curve's first evaluation or fit, not with this
+module: ``import nurbsfold`` and ``nurbsfold --help`` stay light.
 
 The same container serves 3D directrices and creases, 2D curves of the flat pattern and scalar
 functions (dimension 1).  Conversion to and from OCCT lives in :mod:`nurbsfold._occ`.
@@ -31,72 +30,6 @@ import numpy as np
 
 from ..errors import InputError
 
-
-def make_lsq_spline(u, y, knots, k):
-    """scipy's least-squares B-spline (imported on first use: ``import nurbsfold`` stays light)."""
-    from scipy.interpolate import make_lsq_spline as lsq
-
-    return lsq(u, y, knots, k=k)
-
-
-class Spline:
-    """A (non-rational) B-spline function: knots ``t``, coefficients ``c`` (n, dim), degree ``k``.
-
-    Evaluation finds each parameter's knot span (half-open ``[t_l, t_l+1)``, the last span closed,
-    extrapolating the end spans outside the domain, as :class:`scipy.interpolate.BSpline` with
-    ``extrapolate=True``) and computes the ``k + 1`` non-zero basis functions there by de Boor's
-    triangular recurrence (the NURBS Book, algorithm A2.2), all parameters at once.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> s = Spline(np.array([0., 0, 0, 1, 2, 2, 2]), np.array([[0.], [1], [3], [4]]), 2)
-    >>> s(np.array([0.0, 1.0, 2.0]))[:, 0].tolist()
-    [0.0, 2.0, 4.0]
-    >>> s.derivative()(np.array([2.0]))[:, 0].tolist()
-    [2.0]
-    """
-
-    __slots__ = ("t", "c", "k", "_last")
-
-    def __init__(self, t: np.ndarray, c: np.ndarray, k: int):
-        self.t, self.c, self.k = t, c, k
-        self._last = len(t) - k - 2            # index of the last knot span [t_n-1, t_n)
-
-    def basis(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Span index ``l`` (m,) and the non-zero basis values N_(l-k..l),k(u) (m, k + 1)."""
-        t, k = self.t, self.k
-        span = np.searchsorted(t, u, side="right") - 1
-        np.clip(span, k, self._last, out=span)
-        n = np.empty((len(u), k + 1))
-        n[:, 0] = 1.0
-        if k:
-            left = u[:, None] - t[span[:, None] + np.arange(0, -k, -1)]       # u - t[l - j + 1]
-            right = t[span[:, None] + np.arange(1, k + 1)] - u[:, None]       # t[l + j] - u
-            for j in range(1, k + 1):
-                saved = np.zeros(len(u))
-                for r in range(j):
-                    temp = n[:, r] / (right[:, r] + left[:, j - r - 1])
-                    n[:, r] = saved + right[:, r] * temp
-                    saved = left[:, j - r - 1] * temp
-                n[:, j] = saved
-        return span, n
-
-    def __call__(self, u: np.ndarray) -> np.ndarray:
-        span, n = self.basis(u)
-        idx = span[:, None] + np.arange(-self.k, 1)
-        return np.einsum("mj,mjd->md", n, self.c[idx])
-
-    def derivative(self) -> "Spline":
-        """The derivative spline, also across repeated interior knots (where it is one-sided)."""
-        t, c, k = self.t, self.c, self.k
-        if k == 0:
-            return Spline(t, np.zeros_like(c), 0)
-        dt = (t[k + 1 : -1] - t[1:-k - 1])[:, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
-        return Spline(t[1:-1], dc, k - 1)
-
 # Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 8 pieces per knot span
 # (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
 # curve that nearly stops).
@@ -105,6 +38,20 @@ _GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
 _PIECES_PER_SPAN = 8
 _REFINE_TOL = 1e-13          # relative to the integral of |f| over the domain
 _REFINE_LEVELS = 40
+
+
+def make_lsq_spline(u, y, knots, k):
+    """:func:`scipy.interpolate.make_lsq_spline`, imported on first use."""
+    from scipy.interpolate import make_lsq_spline as lsq
+
+    return lsq(u, y, knots, k=k)
+
+
+def _bspline(t, c, k):
+    """:class:`scipy.interpolate.BSpline` (extrapolating), imported on first use."""
+    from scipy.interpolate import BSpline
+
+    return BSpline(t, c, k, extrapolate=True)
 
 
 def _as_float_array(name: str, value, ndim: int) -> np.ndarray:
@@ -274,16 +221,17 @@ class NurbsCurve:
         return np.unique(self.knots)
 
     @cached_property
-    def _homogeneous(self) -> list[Spline]:
-        """``[numerator, numerator', ...]`` splines of the homogeneous curve (w·P, w)."""
+    def _homogeneous(self) -> list:
+        """``[numerator, numerator', ...]`` splines (scipy ``BSpline``) of the homogeneous curve
+        (w·P, w)."""
         if self.weights is None:
-            h = Spline(self.knots, self.poles, self.degree)
+            h = _bspline(self.knots, self.poles, self.degree)
         else:
             hp = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
-            h = Spline(self.knots, hp, self.degree)
+            h = _bspline(self.knots, hp, self.degree)
         out = [h]
         for _ in range(3):
-            out.append(out[-1].derivative())
+            out.append(_derivative(out[-1]))
         return out
 
     # ------------------------------------------------------------------------------ evaluation
@@ -385,6 +333,18 @@ class NurbsCurve:
         inner = np.concatenate([[b] * (m + raise_by) for b, m in mult.items()]) if mult else []
         knots = np.r_[[bp[0]] * (degree + 1), inner, [bp[-1]] * (degree + 1)]
         return _refit(self, degree, knots)
+
+
+def _derivative(spl):
+    """The derivative spline, also across repeated interior knots (where it is one-sided)."""
+    t, c, k = spl.t, spl.c, spl.k
+    if k == 0:
+        return _bspline(t, np.zeros_like(c), 0)
+    dt = (t[k + 1 : -1] - t[1:-k - 1])
+    dt = dt.reshape((-1,) + (1,) * (c.ndim - 1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
+    return _bspline(t[1:-1], dc, k - 1)
 
 
 def _refit(curve: NurbsCurve, degree: int, knots: np.ndarray) -> NurbsCurve:
