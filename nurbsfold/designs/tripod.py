@@ -122,6 +122,11 @@ class Tripod:
     tilts: np.ndarray             # per flap, deg (solved in 'straight')
     closure: float                # residual of the closure conditions ('straight'), relative
     build_time: float
+    #: the closure's Jacobian d(residual)/d(radii, tilts) at the solution ('straight': the
+    #: Broyden estimate, reused by a rebuild that starts from this tripod), else None
+    closure_jacobian: np.ndarray | None = None
+    #: residual evaluations the closure solve took ('straight')
+    closure_evaluations: int = 0
 
 
 # ------------------------------------------------------------------------------ layout
@@ -311,29 +316,97 @@ def _closure(lay, par, radii, tilts):
     return np.array(res)
 
 
-def _solve_straight(lay, par, start=None):
+def _closure_bounds(par):
+    lower = np.r_[np.full(3, 1e-3 * par.size), np.full(3, -59.0)]
+    upper = np.r_[np.full(3, np.inf), np.full(3, 79.0)]
+    return lower, upper
+
+
+def _broyden(f, x0, lower, upper, scale, jacobian=None, max_iter: int = 40):
+    """Newton steps on the closure with Broyden's rank-one updates of the Jacobian (the first
+    one by forward differences unless ``jacobian`` is given, e.g. a previous solve's), halved
+    back into the bounds and while the residual grows more than twofold.  Returns
+    (x, residual, jacobian, evaluations), or None where a step leaves the bounds or stalls
+    (then the caller falls back to the trust-region solve)."""
+    x = np.clip(x0, lower + 1e-9, upper - 1e-9)
+    fx = f(x)
+    count = 1
+    if jacobian is None:
+        jacobian = np.empty((len(fx), len(x)))
+        for j in range(len(x)):
+            h = 1e-7 * scale[j]
+            step = np.zeros(len(x))
+            step[j] = h
+            jacobian[:, j] = (f(x + step) - fx) / h
+            count += 1
+    jacobian = np.array(jacobian, dtype=float)
+    for _ in range(max_iter):
+        if np.abs(fx).max() <= 1e-14:
+            return x, fx, jacobian, count
+        try:
+            dx = -np.linalg.solve(jacobian, fx)
+        except np.linalg.LinAlgError:
+            return None
+        for _ in range(12):                       # backtrack into the bounds and to a smaller residual
+            x_new = x + dx
+            if np.all(x_new > lower) and np.all(x_new < upper):
+                f_new = f(x_new)
+                count += 1
+                if np.abs(f_new).max() < max(np.abs(fx).max() * 2, 1e-13):
+                    break
+            dx = dx / 2
+        else:
+            return None
+        df = f_new - fx
+        jacobian += np.outer(df - jacobian @ dx, dx) / np.dot(dx, dx)
+        if np.abs(f_new).max() >= np.abs(fx).max() and np.abs(dx / scale).max() < 1e-15:
+            return x_new, f_new, jacobian, count          # no further progress: at rounding
+        x, fx = x_new, f_new
+    return (x, fx, jacobian, count) if np.abs(fx).max() <= 1e-12 else None
+
+
+def _solve_straight(lay, par, start=None, method: str = "broyden"):
+    """Radii and tilts that close the straight variant's boundary into a triangle.
+
+    ``method="broyden"`` (default): Newton steps with Broyden updates (warm-started from
+    ``start``: its solution and Jacobian), falling back to ``"least_squares"``, the bounded
+    trust-region solve with a finite-difference Jacobian.  Returns (radii, tilts, residual,
+    jacobian or None, residual evaluations)."""
     x0 = np.r_[np.full(3, par.radius), np.full(3, par.tilt)] if start is None else \
         np.r_[start.radii, start.tilts]
+    calls = [0]
 
     def f(x):
+        calls[0] += 1
         try:
             return _closure(lay, par, x[:3], x[3:])
         except NurbsfoldError:
             return np.full(6, 10.0)
 
-    from scipy.optimize import least_squares      # imported on first solve: the CLI starts fast
+    lower, upper = _closure_bounds(par)
+    scale = np.r_[np.full(3, par.radius), np.full(3, 10.0)]
+    found = None
+    if method == "broyden":
+        warm = None if start is None else start.closure_jacobian
+        found = _broyden(f, x0, lower, upper, scale, warm)
+        if found is None and warm is not None:          # a stale Jacobian: estimate it afresh
+            found = _broyden(f, x0, lower, upper, scale)
+    elif method != "least_squares":
+        raise InputError(f"closure method {method!r}: must be 'broyden' or 'least_squares'")
+    if found is not None:
+        x, fx, jacobian, _ = found
+    else:
+        from scipy.optimize import least_squares      # imported on first solve: the CLI starts fast
 
-    lower = np.r_[np.full(3, 1e-3 * par.size), np.full(3, -59.0)]
-    upper = np.r_[np.full(3, np.inf), np.full(3, 79.0)]
-    sol = least_squares(f, np.clip(x0, lower + 1e-9, upper - 1e-9), bounds=(lower, upper),
-                        x_scale=np.r_[np.full(3, par.radius), np.full(3, 10.0)],
-                        xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
-    residual = float(np.abs(f(sol.x)).max())
+        sol = least_squares(f, np.clip(x0, lower + 1e-9, upper - 1e-9), bounds=(lower, upper),
+                            x_scale=scale, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=400)
+        x, fx, jacobian = sol.x, f(sol.x), None
+    residual = float(np.abs(fx).max())
     if residual > 1e-10:
         raise GeometryError(f"tripod 'straight': the boundary cannot be closed into a triangle for "
                             f"these proportions (closure residual {residual:.2g}); try another height, "
                             "size, truncation or leg_angle")
-    return sol.x[:3], sol.x[3:], residual
+    return x[:3], x[3:], residual, jacobian, calls[0]
 
 
 # ------------------------------------------------------------------------------- build
@@ -360,8 +433,9 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
         raise InputError(f"tripod parameter apex_height: {par.apex_height} mm must be below the "
                          f"height {par.height} mm")
     lay = layout(par)
+    jacobian, evaluations = None, 0
     if variant == "straight":
-        radii, tilts, closure = _solve_straight(lay, par, start)
+        radii, tilts, closure, jacobian, evaluations = _solve_straight(lay, par, start)
     else:
         radii, tilts, closure = np.full(3, par.radius), np.full(3, par.tilt), 0.0
     apices = [_apex(lay, k, tilts[k], par, variant) for k in range(3)]
@@ -418,7 +492,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
                           reversed=c.crease.sides[1] == "lower"))
     model = FoldedModel(panels, creases, seams, name=f"tripod-b-{variant}")
     return Tripod(model, variant, par, np.asarray(radii), np.asarray(tilts), closure,
-                  time.perf_counter() - t0)
+                  time.perf_counter() - t0, jacobian, evaluations)
 
 
 def place_flat(patch: DevelopablePatch):

@@ -4,7 +4,9 @@ A :class:`Development` maps patch parameters (u, v) to the plane: X̃(u, v) = p�
 |ẽ| = |e|, |p̃'| = |p'| and the same angle between directrix and ruling, oriented so that the
 surface normal X_u × X_v becomes +z.
 
-Closed forms, evaluated to rounding with Gauss–Legendre quadrature of analytic integrands:
+Closed forms, their integrals (arc lengths, turning angles) tabulated once per patch as piecewise
+polynomials from Gauss–Legendre quadrature of analytic integrands (:class:`~.nurbs.Integral`:
+exact to rounding at the knots, ~1e-13 in between, no quadrature per evaluated ruling):
 
 - plane: orthogonal projection onto the plane (exact: the development is a B-spline again);
 - cylinder: unroll the orthogonal section (arc length) against the height along the rulings;
@@ -183,7 +185,8 @@ def _develop_cone(patch) -> Development:
     def rulings(u):
         (p,), (e,) = patch.rulings(u)
         r = p - apex
-        w = w_and_speed(u)[0]
+        m = p + 0.5 * e - apex             # unit(m − A) as in w_and_speed, without derivatives
+        w = m / np.linalg.norm(m, axis=1)[:, None]
         phi = sign * angle(u)
         radial = np.stack([np.cos(phi), np.sin(phi)], axis=1)
         r_signed = _dot(r, w)          # |p − A|, signed along w (0 where p is the apex)

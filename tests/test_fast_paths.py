@@ -1,0 +1,83 @@
+"""The fast paths against the previous computation, on every tripod variant: arc lengths and
+turning angles from the piecewise polynomials tabulated once per patch (Integral.__call__)
+against the 16-point quadrature per query (Integral.quadrature) they replaced; the straight
+tripod's closure by Broyden steps against the trust-region solve."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nurbsfold.designs import tripod as T
+from nurbsfold.geometry.nurbs import Integral, NurbsCurve
+
+
+def _geometry(tri) -> np.ndarray:
+    """Patch points, development points and crease points of every panel and crease."""
+    out = []
+    for panel in tri.model.panels:
+        uu, vv = np.meshgrid(np.linspace(*panel.patch.domain, 9), np.linspace(0, 1, 5))
+        out += [panel.patch.points(uu, vv).ravel(), panel.patch.development.points(uu, vv).ravel()]
+    for crease in tri.model.creases:
+        out.append(crease.points3d(np.linspace(*crease.domain, 17)).ravel())
+    return np.concatenate(out)
+
+
+@pytest.fixture(scope="module")
+def quadrature_tripods():
+    """The tripods as computed before the fast paths (quadrature per query)."""
+    mp = pytest.MonkeyPatch()
+    mp.setattr(Integral, "__call__", Integral.quadrature)
+    try:
+        return {v: T.build_tripod(v) for v in T.VARIANTS}
+    finally:
+        mp.undo()
+
+
+@pytest.mark.parametrize("variant", T.VARIANTS)
+def test_tripod_same_geometry_as_quadrature(variant, quadrature_tripods):
+    fast, ref = T.build_tripod(variant), quadrature_tripods[variant]
+    assert fast.model.name == ref.model.name
+    a, b = _geometry(fast), _geometry(ref)
+    assert a.shape == b.shape
+    assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max())
+    np.testing.assert_allclose(fast.radii, ref.radii, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(fast.tilts, ref.tilts, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("curve", [
+    NurbsCurve.circular_arc([1, 2, 0], 3.0, 0.2, 5.5),
+    NurbsCurve(3, [0, 0, 0, 0, 0.2, 0.2, 0.6, 1, 1, 1, 1], np.random.default_rng(3).normal(size=(7, 3))),
+], ids=["arc", "cubic_double_knot"])
+def test_integral_polynomial_against_quadrature(curve):
+    s = Integral(curve)
+    u = np.r_[np.linspace(*curve.domain, 2001), curve.breakpoints]
+    total = s.quadrature([curve.domain[1]])[0]
+    assert np.abs(s(u) - s.quadrature(u)).max() <= 1e-13 * total
+    # at the knots: the tabulated sums themselves
+    fine, cumulative, _ = s._table
+    at = np.isin(fine, curve.breakpoints)
+    np.testing.assert_allclose(s(fine[at]), cumulative[at], rtol=1e-15, atol=1e-15 * total)
+    if curve.is_rational:          # the circle: arc length = radius x angle, in closed form
+        u = np.sort(u)
+        p = curve(u) - np.array([1, 2, 0])
+        angle = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+        np.testing.assert_allclose(s(u), 3.0 * (angle - angle[0]), rtol=0, atol=1e-13 * total)
+
+
+def test_straight_closure_broyden_same_solution_as_least_squares():
+    """Broyden's Newton steps (cold, then warm from the solved tripod with its Jacobian) against
+    the bounded trust-region solve with finite differences that they replaced."""
+    from dataclasses import replace
+
+    par = T.TripodParameters()
+    tri = T.build_tripod("straight", par)
+    for p, start in ((par, None), (replace(par, height=par.height + 0.02), tri)):
+        lay = T.layout(p)
+        radii, tilts, res, jac, calls = T._solve_straight(lay, p, start)
+        ref_radii, ref_tilts, ref_res, _, ref_calls = T._solve_straight(lay, p, method="least_squares")
+        assert res <= 1e-13 and ref_res <= 1e-13
+        np.testing.assert_allclose(radii, ref_radii, rtol=1e-12, atol=0)
+        np.testing.assert_allclose(tilts, ref_tilts, rtol=0, atol=1e-12)
+        assert jac.shape == (6, 6) and calls < ref_calls
+    assert tri.closure_evaluations > 0 and tri.closure_jacobian is not None
