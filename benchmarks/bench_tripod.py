@@ -29,9 +29,9 @@ from nurbsfold.advice.compare import convergence as study
 def _median_time(fn, repeat: int) -> float:
     times = []
     for i in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn(i)
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return statistics.median(times)
 
 

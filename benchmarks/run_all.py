@@ -1,7 +1,9 @@
 """Every figure the issues ask for, in one run, with a summary (about 5–10 minutes on 2 cores).
 
-    python benchmarks/run_all.py [--quick]
+    python benchmarks/run_all.py [--quick] [--table]
 
+0. the speed table of a parametric rebuild (``bench_speed``): every figure beside its target,
+   the ratio and a baseline measured in the same run (``--table``: only this);
 1. per-ruling evaluation rates (rulings per second, median of 5) of a patch, its development and
    the constructive crease's closed form v*(u), against evaluating the directrix alone (baseline);
 2. the tripod's rebuild per variant and the exports of tripod-b-straight (``bench_tripod``);
@@ -24,6 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench_isometry  # noqa: E402
+import bench_speed  # noqa: E402
 import bench_mirror  # noqa: E402
 import bench_tripod  # noqa: E402
 from nurbsfold.designs import tripod as T  # noqa: E402
@@ -33,9 +36,9 @@ from nurbsfold.methods.constructive.construction import Cone, crease_terms, solu
 def _median(fn, repeat: int = 5) -> float:
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return statistics.median(times)
 
 
@@ -61,7 +64,7 @@ def per_ruling_rates(n: int = 100_000) -> dict:
     }
     rates = {name: n / _median(fn) for name, fn in runs.items()}
     base = rates["directrix point (baseline)"]
-    print(f"per-ruling evaluation rates ({n} rulings, median of 5)")
+    print(f"per-ruling evaluation rates ({n} rulings, CPU median of 5)")
     print(f"{'evaluation':30s} {'rulings/s':>12s} {'x baseline time':>16s}")
     for name, r in rates.items():
         print(f"{name:30s} {r:12.3g} {base / r:16.2f}")
@@ -78,8 +81,13 @@ def isometry(quick: bool) -> dict:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats; (a) up to 10k vertices")
+    parser.add_argument("--table", action="store_true", help="only the speed table (bench_speed)")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
+    table = bench_speed.main(["--repeat", "1" if args.quick else "3"])
+    if args.table:
+        return
+    print()
     rates = per_ruling_rates()
     print()
     rebuild = bench_tripod.rebuild(3 if args.quick else 5)
@@ -89,6 +97,8 @@ def main(argv=None) -> None:
     print()
     bench_mirror.main(["--repeat", "1" if args.quick else "3"])
     print(f"\n===== summary ({time.perf_counter() - t0:.0f} s) =====")
+    for name, value, target, unit, _ in table:
+        print(f"{name.strip()}: {value:.3g} {unit} (target {target:.3g})")
     print(f"patch evaluation: {rates['patch point']:.3g} rulings/s; development {rates['development point']:.3g}; "
           f"closed-form crease {rates['crease v*(u), closed form']:.3g}")
     print("tripod (b) rebuild: " + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in rebuild.items() if k != "baseline")

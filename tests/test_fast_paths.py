@@ -81,3 +81,39 @@ def test_straight_closure_broyden_same_solution_as_least_squares():
         np.testing.assert_allclose(tilts, ref_tilts, rtol=0, atol=1e-12)
         assert jac.shape == (6, 6) and calls < ref_calls
     assert tri.closure_evaluations > 0 and tri.closure_jacobian is not None
+
+
+def _common_knots_by_loop(curves, degree):
+    """The common knot vector as common_basis computed it before (a loop over breakpoints)."""
+    bps = np.unique(np.concatenate([c.breakpoints for c in curves]))
+    inner = []
+    for b in bps[1:-1]:
+        m = max(int(np.sum(np.isclose(c.knots, b, rtol=0, atol=1e-14))) for c in curves)
+        inner += [b] * max(m, 1)
+    return np.r_[[bps[0]] * (degree + 1), inner, [bps[-1]] * (degree + 1)]
+
+
+def test_common_basis_knots_as_before_and_curves_unchanged():
+    from nurbsfold.geometry.nurbs import _common_knots, common_basis
+
+    rng = np.random.default_rng(5)
+    for trial in range(60):
+        curves = []
+        for j in range(3):
+            d = int(rng.integers(1, 4))
+            inner = np.unique(np.round(rng.uniform(0.05, 0.95, rng.integers(0, 6)), 2))
+            if len(inner) and j == 1 and d > 1:
+                inner = np.sort(np.r_[inner, inner[:1]])                        # a double knot
+            if len(inner) and j == 2 and trial % 2:
+                inner = np.sort(np.r_[inner[1:], inner[0] + 4e-15])             # within 1e-14 of one
+            knots = np.r_[[0.0] * (d + 1), inner, [1.0] * (d + 1)]
+            curves.append(NurbsCurve(d, knots, rng.normal(size=(len(knots) - d - 1, 3))))
+        degree = max(c.degree for c in curves)
+        lifted = [c.elevated_to(degree) for c in curves]
+        expect = _common_knots_by_loop(lifted, degree)
+        assert np.array_equal(_common_knots(lifted, degree), expect)
+        if trial % 2 == 0:             # (near-coincident knots make spans too short to refit)
+            u = np.linspace(0, 1, 101)
+            for c, o in zip(curves, common_basis(curves)):
+                assert np.array_equal(o.knots, expect)
+                assert np.abs(o(u) - c(u)).max() < 1e-12

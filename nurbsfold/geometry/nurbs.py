@@ -393,13 +393,22 @@ def common_basis(curves: list[NurbsCurve]) -> list[NurbsCurve]:
     if len(domains) != 1:
         lifted = [c.reparametrized(lifted[0].domain) for c in lifted]
     # union of breakpoints with the max multiplicity of each
-    bps = np.unique(np.concatenate([c.breakpoints for c in lifted]))
-    inner = []
-    for b in bps[1:-1]:
-        m = max(int(np.sum(np.isclose(c.knots, b, rtol=0, atol=1e-14))) for c in lifted)
-        inner += [b] * max(m, 1)
-    knots = np.r_[[bps[0]] * (degree + 1), inner, [bps[-1]] * (degree + 1)]
+    knots = _common_knots(lifted, degree)
     return [c if np.array_equal(c.knots, knots) else _refit(c, degree, knots) for c in lifted]
+
+
+def _common_knots(curves: list[NurbsCurve], degree: int) -> np.ndarray:
+    """The union of the curves' breakpoints, each with its largest multiplicity (knots within
+    1e-14 of a breakpoint counted as it), clamped for ``degree``: sorted searches, linear in the
+    number of knots."""
+    bps = np.unique(np.concatenate([c.breakpoints for c in curves]))
+    inner = bps[1:-1]
+    mult = np.ones(len(inner), dtype=int)
+    for c in curves:
+        near = (np.searchsorted(c.knots, inner + 1e-14, side="right")
+                - np.searchsorted(c.knots, inner - 1e-14, side="left"))
+        np.maximum(mult, near, out=mult)
+    return np.r_[[bps[0]] * (degree + 1), np.repeat(inner, mult), [bps[-1]] * (degree + 1)]
 
 
 class Integral:

@@ -1,0 +1,151 @@
+"""Benchmark: the speed figures of a parametric rebuild, each beside its target, the ratio, and a
+baseline measured in the same run (the previous computation where it is still in the library).
+
+    python benchmarks/bench_speed.py [--repeat N] [--rulings N] [--no-export] [--no-process]
+
+CPU seconds (``time.process_time``, median of N) for work in this process; wall seconds for
+subprocesses (``nurbsfold --help``, a whole ``nurbsfold tripod`` run) and for the exports (the
+per-step wall times ``write_outputs`` reports).  Baselines:
+
+- per-ruling crease v*: the same evaluation with ``Integral.quadrature`` (16-point rule per
+  ruling, the previous computation) in place of the tabulated piecewise polynomial;
+- the straight tripod: its closure solved by the trust-region solve with finite differences
+  (the previous solver), cold;
+- ``nurbsfold --help``: ``python -c "import numpy"``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from nurbsfold.designs import tripod as T
+from nurbsfold.geometry.nurbs import Integral
+from nurbsfold.methods.constructive.construction import Cone, crease_terms, solutions_2d
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cpu_median(fn, repeat: int) -> float:
+    """Median CPU seconds of ``fn(i)`` over ``repeat`` calls."""
+    times = []
+    for i in range(repeat):
+        t0 = time.process_time()
+        fn(i)
+        times.append(time.process_time() - t0)
+    return statistics.median(times)
+
+
+def wall(cmd: list[str]) -> float:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=tmp, env=env, check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+
+def _crease_setup():
+    par = T.TripodParameters()
+    lay = T.layout(par)
+    legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
+    apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
+    (leg, tangent, hint), _ = T._crease_inputs(lay, legs, apices, 0)
+    gen = Cone(apices[0])
+    cands, p13, p12 = solutions_2d(leg, gen, tangent=tangent)
+    a2 = min(cands, key=lambda c: np.linalg.norm(c - hint))
+    return leg, gen, a2, p13, p12
+
+
+def crease_rate(n: int, repeat: int, quadrature: bool = False) -> float:
+    """Rulings per CPU second of the constructive crease's v*(u) on a tripod leg (fresh patch
+    and development each time: the tabulation counts)."""
+    call = Integral.__call__
+    if quadrature:
+        Integral.__call__ = Integral.quadrature
+    try:
+        def run(_):
+            leg, gen, a2, p13, p12 = _crease_setup()
+            crease_terms(leg, np.linspace(*leg.patch.domain, n), gen, a2, p13, p12)
+        setup = cpu_median(lambda _: _crease_setup(), repeat)
+        return n / max(cpu_median(run, repeat) - setup, 1e-9)
+    finally:
+        Integral.__call__ = call
+
+
+def rows(args) -> list[tuple[str, float, float, str, float | None]]:
+    """(figure, measured, target, unit, baseline) per row; ratio = measured / target (rates:
+    target / measured), <= 1 where the target is met."""
+    par = T.TripodParameters()
+    out = []
+    for variant in ("plane", "basic"):
+        T.build_tripod(variant)
+        out.append((f"build_tripod (b) {variant}", cpu_median(
+            lambda i: T.build_tripod(variant, replace(par, height=par.height + 0.01 * i)), args.repeat),
+            0.020, "s", None))
+    lay = T.layout(par)
+    base = cpu_median(lambda _: T._solve_straight(lay, par, method="least_squares"), 1)
+    out.append(("build_tripod (b) straight, cold", cpu_median(
+        lambda i: T.build_tripod("straight", replace(par, height=par.height + 0.01 * i)), args.repeat),
+        0.020, "s", None))
+    out.append(("  its closure solve (base: trust region)", cpu_median(
+        lambda _: T._solve_straight(lay, par), 1), 0.020, "s", base))
+    previous = T.build_tripod("straight", par)
+    out.append(("build_tripod (b) straight, warm start", cpu_median(
+        lambda i: T.build_tripod("straight", replace(par, height=par.height + 0.01 * (i + 1)), start=previous),
+        args.repeat), 0.020, "s", None))
+    from nurbsfold.designs.tripod_mirror import build_mirror_tripod
+
+    build_mirror_tripod()
+    out.append(("mirror tripod (c) basic", cpu_median(lambda _: build_mirror_tripod(), args.repeat), 0.020, "s", None))
+    if args.export:
+        from nurbsfold.export.bundle import write_outputs
+
+        with tempfile.TemporaryDirectory() as tmp:
+            timings = write_outputs(previous.model, tmp, "tripod-b-straight", thickness=1.0, method="b")["timings_s"]
+        # the four files and what they are made from (the sewn shell, the flat pattern)
+        core = sum(timings.get(k, 0.0) for k in ("shell", "step solid", "step surface", "flat pattern", "dxf", "fold"))
+        out.append(("STEP + surface STEP + DXF + FOLD (wall)", core, 1.0, "s", None))
+        out.append(("all seven outputs (wall)", sum(timings.values()), 1.5, "s", None))
+    rate = crease_rate(args.rulings, args.repeat)
+    out.append(("per-ruling crease v* (base: quadrature)", rate, 1e6, "rulings/s",
+                crease_rate(args.rulings, args.repeat, quadrature=True)))
+    py = sys.executable
+    out.append(("nurbsfold --help (wall; base: import numpy)",
+                statistics.median(wall([py, "-m", "nurbsfold", "--help"]) for _ in range(3)), 0.3, "s",
+                statistics.median(wall([py, "-c", "import numpy"]) for _ in range(3))))
+    if args.process:
+        out.append(("nurbsfold tripod --method b --variant plane (wall)",
+                    wall([py, "-m", "nurbsfold", "tripod", "--method", "b", "--variant", "plane", "-o", "out"]),
+                    2.0, "s", None))
+    return out
+
+
+def main(argv=None) -> list:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--rulings", type=int, default=100_000)
+    parser.add_argument("--no-export", dest="export", action="store_false")
+    parser.add_argument("--no-process", dest="process", action="store_false")
+    args = parser.parse_args(argv)
+    table = rows(args)
+    print(f"speed figures (CPU s, median of {args.repeat}, unless marked wall); ratio <= 1: target met")
+    print(f"{'figure':52s} {'measured':>12s} {'target':>10s} {'ratio':>7s} {'baseline':>12s}")
+    for name, value, target, unit, base in table:
+        ratio = target / value if unit.endswith("/s") else value / target
+        b = "" if base is None else f"{base:12.4g}"
+        print(f"{name:52s} {value:12.4g} {target:10.3g} {ratio:7.2f} {b} {unit}")
+    print("test suite without slow tests: not timed here (the README's test command; 7+ min)")
+    return table
+
+
+if __name__ == "__main__":
+    main()
