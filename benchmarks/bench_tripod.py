@@ -14,25 +14,16 @@
 from __future__ import annotations
 
 import argparse
-import statistics
 import tempfile
 import time
 from dataclasses import replace
 
 import numpy as np
 
+from bench_speed import cpu_median as _median_time
 from nurbsfold.designs import tripod as T
 from nurbsfold.export.bundle import write_outputs
 from nurbsfold.advice.compare import convergence as study
-
-
-def _median_time(fn, repeat: int) -> float:
-    times = []
-    for i in range(repeat):
-        t0 = time.process_time()
-        fn(i)
-        times.append(time.process_time() - t0)
-    return statistics.median(times)
 
 
 def rebuild(repeat: int) -> dict:
