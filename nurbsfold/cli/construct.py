@@ -25,8 +25,13 @@ CONSTRUCT = (
     "and write NAME.step (solid), NAME-surface.step, NAME.dxf, NAME.svg, NAME.fold, NAME.png and "
     "NAME.json: the trimmed face and the generated panel, joined by the crease (a file of several "
     "faces: --face K picks the input, the others are left out). A crease point is U,V (the face's "
-    "patch parameters: u along its curved direction, v in [0, 1] along its rulings) or X,Y,Z (a "
-    "point on the surface, within 1e-4 of its size). The tangent's component along the surface "
+    "patch parameters: u along its curved direction, over the range `nurbsfold analyze` prints, v "
+    "in [0, 1] along its rulings), FU,FV with --fractions (fractions of those ranges: 0.2,0.3 is a "
+    "fifth of the way along U and three tenths of the way up the ruling) or X,Y,Z (a point on the "
+    "surface, within 1e-4 of its size). A refused step names the face's U and V ranges and what "
+    "would work: the apex heights (or cylinder directions) that keep the crease inside the face, "
+    "with an apex (or direction) that builds, and where P2 may lie on its ruling. The tangent's "
+    "component along the surface "
     "normal is dropped. The summary and the report give the construction's own residual, its "
     "isometry error: how far the crease misses the cone's (or cylinder's) condition in 3D against "
     "2D, relative to the face's size.")
@@ -45,6 +50,9 @@ def register(subparsers) -> None:
                    help="cylinder: length of its rulings in mm (default: the input's longest ruling)")
     c.add_argument("--through", action="append", required=True, metavar="P",
                    help=f"a point of the crease on the input, {_POINT} (twice: P1 and P2; once with --tangent)")
+    c.add_argument("--fractions", action="store_true",
+                   help="each --through is FU,FV: fractions in [0, 1] of the face's U range and of V along "
+                        "the ruling there (0.5,0.5 is the middle of the face), instead of U,V or X,Y,Z")
     c.add_argument("--tangent", metavar="TX,TY,TZ", help="the crease's direction at P1 (input 2)")
     c.add_argument("--face", type=number(int, lambda v: v >= 1, "1 or more"), metavar="K",
                    help="the input face, counted from 1 (needed when the file has several)")
@@ -56,7 +64,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """``nurbsfold construct``: one constructive step on a STEP face, all outputs."""
-    from ..export.bundle import write_outputs
+    from ..export.bundle import STEPS, write_outputs
     from ..sheet.io import read_patches
     from ..methods.constructive.construction import Cone, Cylinder
     from ..methods.constructive.sheet_step import construct_on_sheet
@@ -68,7 +76,9 @@ def run(args) -> int:
         generator = Cone(numbers(args.apex, "--apex"))
     else:
         generator = Cylinder(numbers(args.direction, "--direction", names="DX,DY,DZ"), args.length)
-    points = [numbers(p, f"--through #{i + 1}", (2, 3), _POINT) for i, p in enumerate(args.through)]
+    points = [numbers(p, f"--through #{i + 1}", (2,) if args.fractions else (2, 3),
+                      "FU,FV (fractions, --fractions)" if args.fractions else _POINT)
+              for i, p in enumerate(args.through)]
     if args.tangent is None:
         if len(points) != 2:
             raise InputError(f"--through given {len(points)} time(s): give two crease points, or one with --tangent")
@@ -80,15 +90,16 @@ def run(args) -> int:
     t0 = time.perf_counter()
     patches = read_patches(args.input)
     t_read = time.perf_counter() - t0
-    step = construct_on_sheet(patches, generator, face=args.face, choose=args.choose, name=name, **inputs)
+    step = construct_on_sheet(patches, generator, face=args.face, choose=args.choose, name=name,
+                              fractions=args.fractions, **inputs)
     t_build = time.perf_counter() - t0 - t_read
-    progress = Progress(9, args.quiet)
+    progress = Progress(STEPS, args.quiet)
     info = step.as_dict()
     report = write_outputs(
         step.model, args.output, name, thickness=args.thickness, method="b (constructive)",
         parameters={"input": str(args.input), "face": args.face, "choose": args.choose,
                     "apex": args.apex, "direction": args.direction, "length_mm": args.length,
-                    "through": args.through, "tangent": args.tangent},
+                    "through": args.through, "fractions": args.fractions, "tangent": args.tangent},
         timings={"read": t_read, "construct": t_build}, progress=progress,
         extra_report={"construction": info})
     progress.done()

@@ -3,47 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import time
 
-from ..errors import InputError
-from .common import Progress, SolveProgress, count, distance, overrides, summary, thickness
-
-def _run_a(args) -> int:
-    from ..designs.tripod import TripodParameters
-    from ..designs.tripod_isometry import (DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod,
-                                           solve_report)
-    from ..export.mesh_outputs import MESH_STEPS, write_mesh_outputs
-    from ..methods.isometry.strip_fit import fit_strips
-
-    if args.fuse:
-        raise InputError("--fuse applies to --method b and c (method a writes one prism per mesh face)")
-    args.resolution = args.resolution or DEFAULT_RESOLUTION
-    args.guess = DEFAULT_GUESS if args.guess is None else args.guess
-    variant = args.variant or "straight"
-    params = TripodParameters.with_overrides(overrides(args.set, TripodParameters))
-    tri = build_isometry_tripod(variant, params, resolution=args.resolution, guess=args.guess,
-                                method=args.solver, progress=SolveProgress(args.quiet))
-    if not args.quiet and sys.stderr.isatty():
-        sys.stderr.write("\n")
-    t0 = time.perf_counter()
-    fit = fit_strips(tri.mesh_model)
-    name = f"tripod-a-{variant}"
-    progress = Progress(MESH_STEPS, args.quiet)
-    report = write_mesh_outputs(
-        tri.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
-        parameters={"variant": variant, **params.as_dict(), "resolution": args.resolution,
-                    "guess_mm": args.guess, "solver": args.solver},
-        timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
-        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()})
-    progress.done()
-    m = report["metrics"]
-    print(f"{name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
-          f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
-          f"({args.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
-          f"{fit.facet_distance:.1e}")
-    print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")
-    return 0
+from .common import Progress, SolveProgress, add_output_kinds, count, distance, overrides, summary, thickness
 
 
 def register(subparsers) -> None:
@@ -76,41 +37,42 @@ def register(subparsers) -> None:
                              "(Kangaroo-style dynamic relaxation)")
     tripod.add_argument("--guess", type=distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
+    add_output_kinds(tripod)
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=run)
 
 
+def _variant(args):
+    from ..export.variant import Variant, parameters_class
+
+    variant = Variant(method=args.method, variant=args.variant, thickness=args.thickness, fuse=args.fuse,
+                      resolution=args.resolution, guess=args.guess, solver=args.solver)
+    variant.check()
+    variant.overrides = overrides(args.set, parameters_class(args.method))
+    return variant
+
+
 def run(args) -> int:
-    from ..export.bundle import write_outputs
+    from ..export.bundle import output_steps
+    from ..export.variant import build_variant
 
-    if args.method == "a":
-        return _run_a(args)
-    if args.resolution is not None or args.solver != "newton" or args.guess is not None:
-        raise InputError("--resolution, --solver and --guess apply to --method a only")
-    if args.method == "b":
-        from ..designs.tripod import TripodParameters, build_tripod
-
-        variant = args.variant or "straight"
-        params = TripodParameters.with_overrides(overrides(args.set, TripodParameters))
-        tripod = build_tripod(variant, params)
-        solved = {"solved_radii_mm": tripod.radii.tolist(), "solved_tilts_deg": tripod.tilts.tolist(),
-                  "closure_residual": tripod.closure}
-        method = "b (constructive)"
-    else:
-        from ..designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
-
-        variant = args.variant or "basic"
-        params = MirrorTripodParameters.with_overrides(overrides(args.set, MirrorTripodParameters))
-        tripod = build_mirror_tripod(variant, params)
-        solved, method = {}, "c (mirror reflection)"
-    name = f"tripod-{args.method}-{variant}"
-    progress = Progress(9, args.quiet)
-    parameters = {"variant": variant, **params.as_dict(), **solved}
-    report = write_outputs(tripod.model, args.output, name, thickness=args.thickness, fuse=args.fuse,
-                           method=method, parameters=parameters,
-                           timings={"build": tripod.build_time}, progress=progress)
+    variant = _variant(args)
+    progress = Progress(output_steps(args.outputs), args.quiet)
+    solve_progress = SolveProgress(args.quiet) if variant.method == "a" else None
+    if solve_progress:
+        progress.before = solve_progress.finish    # keep the solver's last line on a terminal
+    built = build_variant(variant, args.output, outputs=args.outputs, progress=progress,
+                          solve_progress=solve_progress)
     progress.done()
-    summary(report, args.output)
+    if variant.method != "a":
+        summary(built.report, args.output)
+        return 0
+    m, tri, fit = built.report["metrics"], built.design, built.fit
+    print(f"{variant.name}: {m['vertices']} vertices, {m['faces']} faces; isometry {m['isometry']:.1e}, "
+          f"quads planar {m['planarity']:.1e}, equalize {tri.equalize.iterations} iterations "
+          f"({variant.solver}); NURBS fit: developability defect {fit.defect:.1e}, facets off the fit "
+          f"{fit.facet_distance:.1e}")
+    print(f"wrote {len(built.report['files'])} files to {args.output}: {', '.join(built.report['files'])}")
     return 0
 
 
