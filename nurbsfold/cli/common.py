@@ -118,7 +118,7 @@ def summary(report: dict, out_dir) -> None:
 
 
 def _output_list(text: str) -> tuple:
-    from ..export.bundle import output_kinds
+    from ..export.kinds import output_kinds
 
     try:
         return output_kinds(text)
@@ -128,7 +128,7 @@ def _output_list(text: str) -> tuple:
 
 def add_output_kinds(parser) -> None:
     """``--outputs LIST``: the kinds of output files to write (default all)."""
-    from ..export.bundle import OUTPUT_KINDS
+    from ..export.kinds import OUTPUT_KINDS
 
     parser.add_argument("--outputs", type=_output_list, default=None, metavar="LIST",
                         help=f"write only these outputs, comma-separated from {','.join(OUTPUT_KINDS)} "

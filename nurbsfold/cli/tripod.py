@@ -53,7 +53,7 @@ def _variant(args):
 
 
 def run(args) -> int:
-    from ..export.bundle import output_steps
+    from ..export.kinds import output_steps
     from ..export.variant import build_variant
 
     variant = _variant(args)
