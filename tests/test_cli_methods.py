@@ -345,6 +345,23 @@ def objs(sampled, tmp_path_factory):
     return d
 
 
+def test_relax_at_its_budget_writes_its_best_state(objs, tmp_path, capsys):
+    """--max-iter stops relax above --tol: exit 0, every file written, one warning line, the
+    residual and the message in the JSON report, the FOLD file's edges as far off as reported."""
+    out = tmp_path / "o"
+    assert main(["isometry", str(objs / "folded.obj"), "--solver", "relax", "--max-iter", "40", "--tol", "1e-13",
+                 "--name", "budget", "-o", str(out), "-q"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("nurbsfold: warning: relax solve stopped at its budget")
+    report = json.loads((out / "budget.json").read_text())
+    eq = report["solve"]["equalize"]
+    assert not eq["converged"] and eq["iterations"] == 40 and "stopped at its budget" in eq["message"]
+    assert report["parameters"]["max_iter"] == 40 and report["parameters"]["tol"] == 1e-13
+    fold, l3, l2, size = _fold_lengths(out / "budget.fold")
+    assert 1e-13 < np.abs(l3 - l2).max() / size <= 1.01 * eq["residuals"]["equallength"]
+    assert {p.name for p in out.iterdir()} >= {"budget.step", "budget.dxf", "budget.fold", "budget.json"}
+
+
 def _fold_lengths(path):
     fold = read_fold(path)
     e = fold.edges
@@ -494,8 +511,10 @@ def test_isometry_refuses(tmp_path, capsys, mesh, twin, extra, error, messages):
     (["--crease-angle", "nan"], "argument --crease-angle: must be an angle in [0, 180) degrees"),
     (["--crease-angle", "180"], "argument --crease-angle: must be an angle in [0, 180) degrees"),
     (["--solver", "kangaroo"], "argument --solver: invalid choice"),
-    (["--thickness", "0"], "argument --thickness: must be a positive number of mm"),
-], ids=["anchor-word", "anchor-fraction", "angle-nan", "angle-180", "solver", "thickness"])
+    (["--thickness", "0"], "argument --thickness: must be a non-zero number of mm"),
+    (["--max-iter", "0"], "argument --max-iter: must be 1 or more"),
+    (["--tol", "1"], "argument --tol: must be a number in (0, 1)"),
+], ids=["anchor-word", "anchor-fraction", "angle-nan", "angle-180", "solver", "thickness", "max-iter", "tol"])
 def test_isometry_refuses_arguments(tmp_path, capsys, argv, message):
     files = _mesh_files(tmp_path)
     cli_refuses(capsys, ["isometry", str(files["folded"]), "--flat", str(files["twin"]), *argv], tmp_path / "out",

@@ -14,7 +14,7 @@ Conventions
 * Shapes are returned as build123d objects (``Face``, ``Shell``, ``Solid``); functions accept
   either build123d objects or raw ``TopoDS_Shape``.
 Modules, one job each: :mod:`.convert` (B-splines, surfaces and faces to and from OCCT),
-:mod:`.step_io` (STEP files), :mod:`.shapes` (sewing, moving, splitting, offsetting, fusing,
+:mod:`.step_io` (STEP files), :mod:`.xcaf` (STEP assemblies with names and colours), :mod:`.shapes` (sewing, moving, splitting, offsetting, fusing,
 solids, prisms), :mod:`.queries` (what OCCT says about a face: bounds, surface data, curvature,
 adjacency, samples, triangulations), :mod:`.collisions` (faces passing through each other), and
 :mod:`.common` (what they share: sub-shapes, sewing, validity, area, volume).  This package
@@ -31,10 +31,11 @@ from .queries import (uv_bounds, face_surface_data, point_in_face, gaussian_curv
 from .shapes import (sew, mirror, transform, split_by_plane, thicken, fuse, compound, solid_from_faces,
                      polygon_face, prism)
 from .step_io import read_step_faces, write_step
+from .xcaf import write_step_assembly
 
 __all__ = ['is_valid', 'area', 'volume', 'curve_to_occ', 'curve_from_occ', 'surface_to_occ',
            'surface_from_occ', 'face_from_surface', 'face_from_wire_on_surface', 'uv_bounds',
            'face_surface_data', 'point_in_face', 'gaussian_curvature', 'face_info', 'face_inside',
            'face_properties', 'face_adjacency', 'edge_samples', 'triangulate', 'sew', 'mirror',
            'transform', 'split_by_plane', 'thicken', 'fuse', 'compound', 'solid_from_faces',
-           'polygon_face', 'prism', 'read_step_faces', 'write_step']
+           'polygon_face', 'prism', 'read_step_faces', 'write_step', 'write_step_assembly']

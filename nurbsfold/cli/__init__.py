@@ -10,8 +10,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 
-from ..errors import NurbsfoldError
+from ..errors import NurbsfoldError, SolveWarning
 from . import advise, analyze, batch, compare, construct, isometry, mirror, tripod
 from .common import Parser
 
@@ -36,7 +37,15 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", SolveWarning)
+            code = args.func(args)
+        for w in caught:                 # one line each, after the summary (the files are written)
+            if issubclass(w.category, SolveWarning):
+                print(f"nurbsfold: warning: {w.message}", file=sys.stderr)
+            else:
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        return code
     except NurbsfoldError as exc:
         print(f"nurbsfold: error: {exc}", file=sys.stderr)
         return 2

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from .._words import count as counted
 from ..errors import InputError
+from ..sheet.thickness import RULE
 
 class Progress:
     """A one-line progress display on stderr: ``[k/n] step (elapsed)``."""
@@ -66,9 +67,28 @@ def number(kind, accept, rule: str):
     return parse
 
 
-thickness = number(float, lambda v: v > 0, "a positive number of mm")
+thickness = number(float, lambda v: v != 0, RULE)              # the rule of sheet.thickness
 count = number(int, lambda v: v >= 2, "2 or more")
 distance = number(float, lambda v: v >= 0, "a distance >= 0 mm")
+iterations = number(int, lambda v: v >= 1, "1 or more")
+tolerance = number(float, lambda v: 0 < v < 1, "a number in (0, 1)")
+
+
+def add_solver_options(p, tol_default: str) -> None:
+    """``--solver``, ``--max-iter`` and ``--tol`` of a method (a) command."""
+    p.add_argument("--solver", choices=["newton", "relax"], default="newton",
+                   help="method a: newton (sparse Levenberg-Marquardt, default) or relax "
+                        "(Kangaroo-style dynamic relaxation)")
+    p.add_argument("--max-iter", type=iterations, default=None, metavar="N",
+                   help="method a: the equalize step's budget (default 100 newton iterations, 20000 relax "
+                        "sweeps); relax stopped by it writes its best state with a warning")
+    p.add_argument("--tol", type=tolerance, default=None, metavar="TOL",
+                   help=f"method a: largest relative residual to reach (default {tol_default})")
+
+
+def unconverged(res) -> str:
+    """``", stopped above tol at residual r"`` for a solve that returned without converging."""
+    return "" if res.converged else f", stopped above tol at residual {res.history[-1, 0]:.1e}"
 
 
 def overrides(pairs, parameters_class) -> dict:
@@ -91,6 +111,7 @@ class SolveProgress:
 
     def __init__(self, quiet: bool):
         self.quiet, self.tty, self.shown = quiet, sys.stderr.isatty(), False
+        self.start = time.perf_counter()
 
     def finish(self):
         """End the solver's line on a terminal (once)."""
@@ -102,7 +123,8 @@ class SolveProgress:
         if self.quiet:
             return
         self.shown = True
-        line = f"{step}: iteration {iteration}, largest residual {residual:.2e}"
+        line = (f"{step}: iteration {iteration}, largest residual {residual:.2e} "
+                f"({time.perf_counter() - self.start:.1f} s)")
         sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
         sys.stderr.flush()
 

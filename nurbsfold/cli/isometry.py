@@ -6,7 +6,7 @@ import sys
 import time
 
 from .._words import count
-from .common import Progress, SolveProgress, add_outputs, indices, number, output_name
+from .common import Progress, SolveProgress, add_outputs, add_solver_options, indices, number, output_name, unconverged
 
 _angle = number(float, lambda v: 0 <= v < 180, "an angle in [0, 180) degrees")
 
@@ -33,8 +33,7 @@ def register(subparsers) -> None:
     m.add_argument("--flat", metavar="FLAT.obj", help="OBJ file of the planar twin, same faces (default: flatten)")
     m.add_argument("--anchor", action="append", metavar="I,J,...",
                    help="vertices held where they are, counted from 0 in the OBJ's order (repeatable)")
-    m.add_argument("--solver", choices=["newton", "relax"], default="newton",
-                   help="newton (sparse Levenberg-Marquardt, default) or relax (Kangaroo-style dynamic relaxation)")
+    add_solver_options(m, "1e-12 newton, 1e-10 relax")
     m.add_argument("--crease-angle", type=_angle, default=None, metavar="DEG",
                    help="edges folding more than this are creases (default 20)")
     add_outputs(m)
@@ -52,15 +51,15 @@ def run(args) -> int:
     t0 = time.perf_counter()
     mesh = read_meshes(args.input, args.flat)
     t_read = time.perf_counter() - t0
-    result = isometry_on_mesh(mesh, anchors=anchors, method=args.solver, crease_angle=crease_angle,
-                              name=name, progress=SolveProgress(args.quiet))
+    result = isometry_on_mesh(mesh, anchors=anchors, method=args.solver, tol=args.tol, max_iter=args.max_iter,
+                              crease_angle=crease_angle, name=name, progress=SolveProgress(args.quiet))
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
     progress = Progress(STEPS, args.quiet)
     report = write_outputs(
         result.mesh_model, args.output, name, thickness=args.thickness, method="a (isometry enforcement)",
         parameters={"input": str(args.input), "flat": args.flat, "anchors": anchors, "solver": args.solver,
-                    "crease_angle_deg": crease_angle},
+                    "tol": args.tol, "max_iter": args.max_iter, "crease_angle_deg": crease_angle},
         timings={"read": t_read, "solve": result.build_time}, progress=progress,
         extra_report={"solve": result.as_dict()})
     progress.done()
@@ -68,6 +67,6 @@ def run(args) -> int:
     print(f"{name}: {m['vertices']} vertices, {m['faces']} faces, {count(mesh_info['panels'], 'panel')}, "
           f"{count(mesh_info['creases'], 'crease')}; isometry {m['isometry']:.1e}, quads planar {m['planarity']:.1e}, "
           f"angle defect {m['angle_defect']:.1e} rad; equalize {result.equalize.iterations} iterations "
-          f"({args.solver}), twin {'given' if result.flatten is None else 'flattened'}")
+          f"({args.solver}{unconverged(result.equalize)}), twin {'given' if result.flatten is None else 'flattened'}")
     print(f"wrote {len(report['files'])} files to {args.output}: {', '.join(report['files'])}")
     return 0

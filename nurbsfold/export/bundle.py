@@ -20,8 +20,10 @@ from ..errors import InputError
 from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
+from .origami_svg import write_origami_svg
 from .preview import write_preview
-from ..sheet.solid import check_thickness
+from .shop import ShopOptions, shop_report
+from ..sheet.thickness import check_thickness
 from .step import write_step_solid, write_step_surface
 from .kinds import OUTPUT_KINDS, OUTPUTS, output_kinds, output_steps  # noqa: F401 (re-exported)
 from .svg import write_svg
@@ -29,7 +31,9 @@ from .svg import write_svg
 #: How many steps :func:`write_outputs` reports to its ``progress`` callback (every output).
 STEPS = 9
 _REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model", "mesh",
-                "timings_s", "files", "flat_size_mm"}
+                "timings_s", "files", "flat_size_mm", "shop"}
+#: The back-side file written when the tooling asks for one (:mod:`nurbsfold.export.tooling`).
+BACK_SIDE = "-back.dxf"
 
 
 def flat_size(pattern) -> list[float]:
@@ -60,7 +64,8 @@ def timed_steps(timings: dict, progress=None):
 
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
-                  progress=None, extra_report: dict | None = None, outputs=None) -> dict:
+                  progress=None, extra_report: dict | None = None, outputs=None,
+                  shop: ShopOptions | None = None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
     ``model`` is any :class:`~nurbsfold.sheet.protocol.SheetModel`: a
@@ -77,6 +82,11 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     some kinds of :data:`OUTPUT_KINDS` (:func:`output_kinds`; default all, :func:`output_steps`
     counts the steps); the report, with the metrics and the flat pattern's size
     (``flat_size_mm``), is returned in any case.
+
+    ``shop`` (:class:`~nurbsfold.export.shop.ShopOptions`) sets the profile, curve mode, DXF
+    version and crease tooling of the DXF and SVG; with a back-side tooling it also writes
+    ``name-back.dxf``.  The report's ``shop`` entry measures the pattern for a quote
+    (:func:`~nurbsfold.export.shop.shop_report`).
 
     Examples
     --------
@@ -119,15 +129,21 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         if "surface" in kinds:
             shell = step("shell", model.shell)
         if "step" in kinds:
-            solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness, fuse=fuse))
+            solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness,
+                                                                fuse=fuse, name=name))
             report["solid"] = solid_report(solid, thickness)
         if "surface" in kinds:
             step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
+        options = shop or ShopOptions()
+        tooled = options.tooled(pattern)
+        files = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
         if "dxf" in kinds:
-            step("dxf", lambda: write_dxf(pattern, stage / f"{name}.dxf", deterministic=True))
+            step("dxf", lambda: _write_dxfs(tooled, options, stage, name))
+            if tooled.back is not None:
+                files.insert(files.index(f"{name}.dxf") + 1, f"{name}{BACK_SIDE}")
         if "svg" in kinds:
-            step("svg", lambda: write_svg(pattern, stage / f"{name}.svg"))
+            step("svg", lambda: _write_svg(pattern, tooled, options, stage / f"{name}.svg"))
         if "fold" in kinds:
             step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
 
@@ -142,12 +158,46 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         report["metrics"] = metrics.as_dict()
         report["flat_size_mm"] = flat_size(pattern)
         report.update(model.summary())
+        report["shop"] = shop_report(pattern, tooled, options)
         report["timings_s"] = timings
-        report["files"] = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
+        report["files"] = files
         report.update(extra)
         if "json" in kinds:
             write_report(report, stage / f"{name}.json")
     return report
+
+
+def write_mesh_outputs(model, out_dir, name: str, *, method: str = "a", **options) -> dict:
+    """:func:`write_outputs` with ``method`` "a" by default, as mesh models of method (a) had it:
+    the same pipeline and writers for any model.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from nurbsfold import build_isometry_tripod, write_mesh_outputs
+    >>> mm = build_isometry_tripod("plane", resolution=4).mesh_model
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = write_mesh_outputs(mm, out, "tripod-a-plane")
+    >>> report["method"], report["mesh"]["creases"], report["solid"]["construction"]
+    ('a', 9, 'per-face prisms')
+    """
+    return write_outputs(model, out_dir, name, method=method, **options)
+
+
+def _write_dxfs(tooled, options: ShopOptions, stage: Path, name: str) -> None:
+    """The DXF of the tooled pattern, and the back-side DXF if there is one."""
+    write_dxf(tooled.front, stage / f"{name}.dxf", deterministic=True, **options.dxf_options())
+    if tooled.back is not None:
+        write_dxf(tooled.back, stage / f"{name}{BACK_SIDE}", deterministic=True, **options.dxf_options())
+
+
+def _write_svg(pattern, tooled, options: ShopOptions, path: Path) -> None:
+    """The SVG: the tooled pattern as a drawing, or the whole creases for Origami Simulator."""
+    if options.profile.svg == "origami-simulator":
+        write_origami_svg(pattern, path, tolerance=options.tolerance)
+    else:
+        write_svg(tooled.front, path, profile=options.profile, curves=options.curves,
+                  tolerance=options.tolerance)
 
 
 def solid_report(solid, thickness: float) -> dict:

@@ -70,6 +70,24 @@ def _check_facets(facets) -> list:
     return out
 
 
+def fit_3d_axes(ax, points: np.ndarray, margin: float, exaggerate: bool = False) -> float:
+    """Limits of a 3D axes around ``points`` (k, 3) at equal scale, with ``margin`` of the largest
+    extent around them (a flat extent gets the margin as its size); with ``exaggerate``, the box
+    of a flat-ish model is drawn with its height scaled by :func:`vertical_exaggeration`.  Returns
+    the exaggeration used (1 for none)."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    span = hi - lo
+    pad = max(float(span.max()), 1e-9) * margin
+    ranges = np.maximum(span, pad)
+    centre = (lo + hi) / 2
+    for setter, c, r in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges):
+        setter(c - r / 2 - pad, c + r / 2 + pad)
+    exaggeration = vertical_exaggeration(span) if exaggerate else 1.0
+    box = ranges + 2 * pad
+    ax.set_box_aspect((box[0], box[1], box[2] * exaggeration))
+    return exaggeration
+
+
 def draw_folded(ax, panels, creases, facets=()) -> None:
     pts = []
     if len(facets):
@@ -93,19 +111,7 @@ def draw_folded(ax, panels, creases, facets=()) -> None:
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, linestyle=style, linewidth=width * 1.5,
                 zorder=10)
         pts.append(p)
-    exaggeration = 1.0
-    if pts:
-        allp = np.vstack(pts)
-        lo, hi = allp.min(axis=0), allp.max(axis=0)
-        span = hi - lo
-        pad = max(float(span.max()), 1e-9) * 0.02
-        ranges = np.maximum(span, pad)
-        centre = (lo + hi) / 2
-        for setter, c, r in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, ranges):
-            setter(c - r / 2 - pad, c + r / 2 + pad)
-        exaggeration = vertical_exaggeration(span)
-        box = ranges + 2 * pad
-        ax.set_box_aspect((box[0], box[1], box[2] * exaggeration))
+    exaggeration = fit_3d_axes(ax, np.vstack(pts), 0.02, exaggerate=True) if pts else 1.0
     from matplotlib.ticker import MaxNLocator
 
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):         # few ticks: their labels do not collide
@@ -178,9 +184,12 @@ def pattern_rotation(pattern: FlatPattern) -> float:
     if values[1] > 1.2 * values[0]:
         direction = vectors[:, 1]
     else:
+        def off_chord(p):                   # largest |chord x (point - start)|: 0 on a straight edge
+            c, r = p[-1, :2] - p[0, :2], p[:, :2] - p[0, :2]
+            return float(np.abs(c[0] * r[:, 1] - c[1] * r[:, 0]).max())
+
         chords = [p[-1, :2] - p[0, :2] for p in outline
-                  if np.abs(np.cross(p[-1, :2] - p[0, :2], p[:, :2] - p[0, :2])).max()
-                  <= 1e-9 * max(np.linalg.norm(p[-1, :2] - p[0, :2]), 1e-300) ** 2]
+                  if off_chord(p) <= 1e-9 * max(np.linalg.norm(p[-1, :2] - p[0, :2]), 1e-300) ** 2]
         if not chords:
             return 0.0
         direction = max(chords, key=np.linalg.norm)

@@ -2,7 +2,7 @@
 built and exported in one call, the way ``nurbsfold tripod`` does it and ``nurbsfold batch`` does
 it for every row of a table.
 
-The tripod (seed section 4) by the three methods of the paper's comparison: (a) isometry
+The tripod (the paper's case study) by the three methods of the paper's comparison: (a) isometry
 enforcement on a guessed ruling mesh (:mod:`nurbsfold.designs.tripod_isometry`), (b) the
 constructive method (:mod:`nurbsfold.designs.tripod`) and (c) mirror reflection
 (:mod:`nurbsfold.designs.tripod_mirror`).
@@ -22,7 +22,7 @@ Examples
 >>> Variant(method="c", resolution=8).check()
 Traceback (most recent call last):
 ...
-nurbsfold.errors.InputError: --resolution, --solver and --guess apply to --method a only
+nurbsfold.errors.InputError: --resolution, --solver, --max-iter, --tol and --guess apply to --method a only
 """
 
 from __future__ import annotations
@@ -54,7 +54,8 @@ def parameters_class(method: str):
 class Variant:
     """What ``nurbsfold tripod`` takes: the method, the variant (``None``: the method's default),
     the parameters changed from their defaults (``--set``), the sheet thickness, ``fuse`` (b and
-    c) and method a's ``resolution``, ``guess`` and ``solver`` (``None``: their defaults)."""
+    c) and method a's ``resolution``, ``guess``, ``solver``, ``tol`` and ``max_iter`` (``None``:
+    their defaults)."""
 
     method: str = "b"
     variant: str | None = None
@@ -64,6 +65,8 @@ class Variant:
     resolution: int | None = None
     guess: float | None = None
     solver: str = "newton"
+    tol: float | None = None
+    max_iter: int | None = None
     design: str = "tripod"
 
     @property
@@ -84,8 +87,9 @@ class Variant:
         if self.method == "a":
             if self.fuse:
                 raise InputError("--fuse applies to --method b and c (method a writes one prism per mesh face)")
-        elif self.resolution is not None or self.solver != "newton" or self.guess is not None:
-            raise InputError("--resolution, --solver and --guess apply to --method a only")
+        elif (self.resolution is not None or self.solver != "newton" or self.guess is not None
+              or self.tol is not None or self.max_iter is not None):
+            raise InputError("--resolution, --solver, --max-iter, --tol and --guess apply to --method a only")
 
     def parameters(self):
         """The method's parameter set with the overrides applied (validated)."""
@@ -104,19 +108,20 @@ class BuiltVariant:
 
 
 def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
-                  solve_progress=None) -> BuiltVariant:
+                  solve_progress=None, shop=None) -> BuiltVariant:
     """Build ``variant`` and write its outputs (the kinds ``outputs``, default all) into
     ``out_dir`` as ``tripod-METHOD-VARIANT.*``.
 
     ``progress(step)`` is called before each export step; ``solve_progress(step, iteration,
-    residual)`` during method a's solves.  Raises what the build or the export raises (a
+    residual)`` during method a's solves; ``shop`` (:class:`~nurbsfold.export.shop.ShopOptions`)
+    sets the DXF and SVG for a cutter (default: today's files).  Raises what the build or the export raises (a
     :class:`~nurbsfold.errors.NurbsfoldError` for a refused variant).
     """
     variant.check()
     params = variant.parameters()
     name, method = variant.name, METHOD_LABELS[variant.method]
     if variant.method == "a":
-        return _build_isometry(variant, params, out_dir, outputs, progress, solve_progress)
+        return _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop)
     if variant.method == "b":
         from ..designs.tripod import build_tripod
 
@@ -131,24 +136,26 @@ def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
     parameters = {"variant": variant.variant_name, **params.as_dict(), **solved}
     report = write_outputs(design.model, out_dir, name, thickness=variant.thickness, fuse=variant.fuse,
                            method=method, parameters=parameters, timings={"build": design.build_time},
-                           progress=progress, outputs=outputs)
+                           progress=progress, outputs=outputs, shop=shop)
     return BuiltVariant(report, design)
 
 
-def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress) -> BuiltVariant:
+def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop) -> BuiltVariant:
     from ..designs.tripod_isometry import DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod, solve_report
     from ..methods.isometry.strip_fit import fit_strips
 
     resolution = variant.resolution or DEFAULT_RESOLUTION
     guess = DEFAULT_GUESS if variant.guess is None else variant.guess
     tri = build_isometry_tripod(variant.variant_name, params, resolution=resolution, guess=guess,
-                                method=variant.solver, progress=solve_progress)
+                                method=variant.solver, tol=variant.tol or 1e-12, max_iter=variant.max_iter,
+                                progress=solve_progress)
     t0 = time.perf_counter()
     fit = fit_strips(tri.mesh_model)
     report = write_outputs(
         tri.mesh_model, out_dir, variant.name, thickness=variant.thickness, method=METHOD_LABELS["a"],
         parameters={"variant": variant.variant_name, **params.as_dict(), "resolution": resolution,
-                    "guess_mm": guess, "solver": variant.solver},
+                    "guess_mm": guess, "solver": variant.solver, "tol": variant.tol or 1e-12,
+                    "max_iter": variant.max_iter},
         timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
-        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs)
+        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs, shop=shop)
     return BuiltVariant(report, tri, fit)

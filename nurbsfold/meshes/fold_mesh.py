@@ -1,4 +1,4 @@
-"""Polygon meshes for method (a): a folded 3D mesh and its planar twin (DESIGN.md 2(a)).
+"""Polygon meshes for method (a): a folded 3D mesh and its planar twin (the paper's method (a)).
 
 :class:`FoldMesh` holds the folded state ``vertices3d (n, 3)``, optionally the planar twin
 ``vertices2d (n, 2)`` with the same topology, and the faces (triangles and quads).  The
@@ -244,9 +244,12 @@ class FoldMesh:
 
 
 # --- flattening and ordering helpers (vectorised) ---------------------------------------------
-def conformal_map(v3: np.ndarray, tris: np.ndarray) -> np.ndarray:
+def conformal_map(v3: np.ndarray, tris: np.ndarray, normal_solver=None) -> np.ndarray:
     """Least-squares conformal map of triangles ``(t, 3)`` to the plane (Lévy et al. 2002), two far
-    vertices pinned; exact up to a similarity on a developable mesh.  Returns ``(n, 2)``."""
+    vertices pinned; exact up to a similarity on a developable mesh.  Returns ``(n, 2)``.
+
+    ``normal_solver``: a class like :class:`nurbsfold.methods.isometry.sparse_solve.NormalSolver`
+    for the normal equations (default: scipy's SuperLU)."""
     p0, p1, p2 = (v3[tris[:, k]] for k in range(3))
     e1, l1 = _unit_rows(p1 - p0)
     nrm = np.cross(e1, p2 - p0)
@@ -274,13 +277,15 @@ def conformal_map(v3: np.ndarray, tris: np.ndarray) -> np.ndarray:
     rhs = -(M[:, pinned] @ values)
     z = np.zeros(2 * n)
     z[pinned] = values
-    A = (Mf.T @ Mf).tocsr()
-    perm = nested_dissection(A, np.repeat(v3, 2, axis=0)[free])
-    lu = spla.splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                   options={"SymmetricMode": True})
-    zf = np.empty(len(free))
-    zf[perm] = lu.solve((Mf.T @ rhs)[perm])
-    z[free] = zf
+    if normal_solver is None:
+        lu = spla.splu((Mf.T @ Mf).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+        z[free] = lu.solve(Mf.T @ rhs)
+    else:
+        normal = normal_solver(Mf, np.repeat(v3, 2, axis=0)[free])
+        normal.assemble(Mf)
+        normal.factor(0.0)
+        z[free] = normal.solve(Mf.T @ rhs)
     return z.reshape(n, 2)
 
 
@@ -289,35 +294,6 @@ def _unit_rows(v):
     return v / n[:, None], n
 
 
-def nested_dissection(A, pos: np.ndarray, leaf: int = 64) -> np.ndarray:
-    """Geometric nested dissection of the symmetric pattern of ``A`` (a fill-reducing order for
-    the factorisation): split the unknowns at the median of their points' widest axis, the
-    unknowns of one half coupled to the other half form the separator, ordered last."""
-    A = sp.csr_matrix(A)
-    side = np.zeros(A.shape[0], np.int8)
-    out, todo = [], [(np.arange(A.shape[0]), 0)]
-    while todo:
-        ids, depth = todo.pop()
-        if depth < 0:
-            out.append(ids)
-            continue
-        p = pos[ids]
-        axis = int(np.argmax(np.ptp(p, axis=0))) if len(ids) > leaf else 0
-        right = p[:, axis] > np.median(p[:, axis]) if len(ids) > leaf else np.zeros(len(ids), bool)
-        if not right.any() or right.all():
-            out.append(ids)
-            continue
-        side[ids[~right]], side[ids[right]] = 1, 2
-        left = ids[~right]
-        sub = A[left]
-        coupled = np.bincount(np.repeat(np.arange(len(left)), np.diff(sub.indptr)),
-                              side[sub.indices] == 2, minlength=len(left)) > 0
-        side[ids] = 0
-        todo += [(left[coupled], -1), (ids[right], depth + 1), (left[~coupled], depth + 1)]
-    return np.concatenate(out)
-
-
-# --- OBJ --------------------------------------------------------------------------------------
 _IGNORED = {"vt", "vn", "vp", "l", "p", "o", "g", "s", "mtllib", "usemtl", "cstype", "deg", "bmat", "step",
             "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "mg", "lod",
             "usemap", "maplib", "shadow_obj", "trace_obj", "ctech", "stech", "bevel", "c_interp", "d_interp"}

@@ -14,17 +14,19 @@ import numpy as np
 
 from ..geometry.fitting import fit_curve
 from ..geometry.nurbs import NurbsCurve
-from .panel import Panel
+from .panel import Panel, Side, as_side
 
 
-@dataclass(eq=False)
+@dataclass(frozen=True, eq=False)
 class Crease:
     """The crease where an edge of ``panels[0]`` meets an edge of ``panels[1]``.
 
     ``sides`` names which v-bound of each panel is the crease (``"upper"`` or ``"lower"``); both
     panels are parametrised by the same u along it.  A mirror crease joins two panels of one
     patch (the ``upper`` bound of the one below and the ``lower`` bound of the one above); a
-    constructive crease joins an input panel to the patch generated on it.
+    constructive crease joins an input panel to the patch generated on it.  A crease is immutable
+    and its curves are derived from its panels (cached on it): a model whose panel changes gets new
+    creases (:meth:`~nurbsfold.sheet.model.FoldedModel.replace_panel`), never a stale one.
 
     Examples
     --------
@@ -47,8 +49,12 @@ class Crease:
     """
 
     panels: tuple[Panel, Panel]
-    sides: tuple[str, str] = ("upper", "lower")
+    sides: tuple[Side, Side] = (Side.UPPER, Side.LOWER)
     name: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "panels", tuple(self.panels))
+        object.__setattr__(self, "sides", tuple(as_side(s, f"crease {self.name!r}: side") for s in self.sides))
 
     @staticmethod
     def _s(side: str) -> float:
@@ -85,8 +91,9 @@ class Crease:
 
     @cached_property
     def curve2d(self) -> NurbsCurve:
-        """The crease in the flat pattern as a 2D B-spline (fitted to 1e-10 of the patch size)."""
-        return fit_curve(self.points2d, self.patch.p, 1e-10 * self.patch.size)
+        """The crease in the flat pattern as a 2D B-spline (fitted to the patch tolerance's ``fit``,
+        1e-10 of the patch size by default)."""
+        return fit_curve(self.points2d, self.panels[0].basis, self.patch.tolerance.fit * self.patch.size)
 
     def fold_angle(self, u) -> np.ndarray:
         """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0).
@@ -127,7 +134,10 @@ class Crease:
         u = np.atleast_1d(np.asarray(u, float))
         d = [p.points2d(u, np.ones_like(u)) - p.points2d(u, np.zeros_like(u)) for p in self.panels]
         cross = d[0][:, 0] * d[1][:, 1] - d[0][:, 1] * d[1][:, 0]
-        return np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1)))
+        angle = np.abs(np.arctan2(cross, np.sum(d[0] * d[1], axis=1)))
+        # where a panel narrows to a point (a crease ending on another) its ruling has no direction
+        tiny = 1e-9 * self.patch.size
+        return np.where(np.minimum(*(np.linalg.norm(x, axis=1) for x in d)) > tiny, angle, 0.0)
 
     @cached_property
     def assignment(self) -> str:

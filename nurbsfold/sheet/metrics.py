@@ -40,7 +40,7 @@ class Metrics:
         mountain folding between 70.5 and 109.5 degrees), whether the fold angle reaches ±180°
         (``flat_folded``) and how often it changes sign along the crease
         (``fold_angle_sign_changes``; both are refused by the methods unless kept on request, see
-        :mod:`nurbsfold.sheet.collisions`); mesh model, a :class:`~nurbsfold.meshes.metrics.CreaseReport`.
+        :mod:`nurbsfold.sheet.collisions`); mesh model, a :class:`~nurbsfold.meshes.metrics.CreaseMetrics`.
 
     Smooth models only (``None`` on a mesh model):
 

@@ -24,8 +24,8 @@ from .metrics import Metrics
 from ..geometry.fitting import fit_curve
 from ..geometry.strain import interior_samples, ruled_strain
 from ..errors import GeometryError, InputError
-from ..geometry.nurbs import NurbsCurve
-from .panel import Isometry, Panel
+from ..geometry.nurbs import NurbsCurve, restricted
+from .panel import RigidMotion, Panel
 from .pattern import FlatPattern, PatternCurve
 from ..geometry.patch import DevelopablePatch
 from ..tolerances import DEFAULT, Tolerance
@@ -96,11 +96,69 @@ class FoldedModel:
                  *, name: str = "model", tolerance: Tolerance = DEFAULT):
         if not panels:
             raise InputError("model: no panels")
-        self.panels = list(panels)
-        self.creases = list(creases)
-        self.seams = list(seams)
+        self.panels = tuple(panels)
+        self.creases = tuple(creases)
+        self.seams = tuple(seams)
         self.name = name
         self.tolerance = tolerance
+        self._frozen = True
+
+    def __setattr__(self, name, value):
+        if self.__dict__.get("_frozen"):
+            raise AttributeError(f"model {self.name!r}: a FoldedModel is immutable ({name!r} cannot be set); "
+                                 "make a new one (replace_panel, or FoldedModel(panels, creases, seams))")
+        object.__setattr__(self, name, value)
+
+    # ------------------------------------------------------------------------ lookups
+    def panel_index(self, key) -> int:
+        """The index of a panel given by its index or its name.
+
+        Raises
+        ------
+        InputError
+            If no panel has that index or name (the message lists the names), or several have the name.
+        """
+        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+            if not -len(self.panels) <= key < len(self.panels):
+                raise InputError(f"model {self.name!r}: no panel {key} (it has {len(self.panels)})")
+            return int(key) % len(self.panels)
+        found = [k for k, p in enumerate(self.panels) if p.name == key]
+        if len(found) != 1:
+            how = "no" if not found else f"{len(found)} panels with the"
+            raise InputError(f"model {self.name!r}: {how} panel named {key!r}; panels: "
+                             f"{', '.join(repr(p.name) for p in self.panels)}")
+        return found[0]
+
+    def panel(self, key) -> Panel:
+        """A panel by its index or its name (see :meth:`panel_index`)."""
+        return self.panels[self.panel_index(key)]
+
+    def replace_panel(self, key, panel: Panel) -> "FoldedModel":
+        """A new model with the panel ``key`` (index or name) replaced by ``panel``; every crease
+        of the old panel is rebuilt on the new one (its curves derived anew), seams and the other
+        panels are kept.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dataclasses import replace
+        >>> from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+        >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+        >>> wall = mirror_fold(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])]),
+        ...                    [([0, 0, 80.0], [1, 1, 1])])
+        >>> top = wall.panel("patch 0.1b")
+        >>> moved = wall.replace_panel("patch 0.1b", replace(top, name="top"))
+        >>> [p.name for p in moved.creases[0].panels], [p.name for p in wall.creases[0].panels]
+        (['patch 0.1a', 'top'], ['patch 0.1a', 'patch 0.1b'])
+        """
+        from dataclasses import replace
+
+        k = self.panel_index(key)
+        old = self.panels[k]
+        panels = self.panels[:k] + (panel,) + self.panels[k + 1:]
+        creases = tuple(replace(c, panels=tuple(panel if p is old else p for p in c.panels))
+                        if any(p is old for p in c.panels) else c for c in self.creases)
+        return FoldedModel(panels, creases, self.seams, name=self.name, tolerance=self.tolerance)
 
     # --------------------------------------------------------------------------- building
     @classmethod
@@ -115,8 +173,8 @@ class FoldedModel:
         if not patches:
             raise InputError("patches: no patches given")
         size = max(p.size for p in patches)
-        tol = 1e-7 * size
-        placed: dict[int, Isometry] = {}
+        tol = tolerance.joint * size
+        placed: dict[int, RigidMotion] = {}
         seams: list[Seam] = []
         x_shift, done = None, set()
         for root in range(len(patches)):
@@ -195,6 +253,14 @@ class FoldedModel:
         """Whether the ``side`` bound of ``panel`` is (part of) a crease."""
         return any(p is panel and sd == side for c in self.creases for p, sd in zip(c.panels, c.sides))
 
+    def is_split_end(self, panel: Panel, end: str) -> bool:
+        """Whether end ruling ``end`` ("start" or "end") of ``panel`` is where another panel of the
+        same patch begins: a ruling inside the sheet, where a plane split the panel (it is no
+        outline)."""
+        u = panel.domain[0 if end == "start" else 1]
+        other = 1 if end == "start" else 0
+        return any(q is not panel and q.patch is panel.patch and q.domain[other] == u for q in self.panels)
+
     # ---------------------------------------------------------------------------- metrics
     def metrics(self, samples: int = 48) -> Metrics:
         """Measure the model (see :class:`Metrics`)."""
@@ -203,7 +269,7 @@ class FoldedModel:
         size = self.size
         m = Metrics.smooth()
         for panel in self.panels:
-            u, du = interior_samples(panel.patch.p.breakpoints, samples)
+            u, du = interior_samples(panel.basis.breakpoints, samples)
             s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
             m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
             uu, ss = np.meshgrid(u, s, indexing="ij")
@@ -232,10 +298,12 @@ class FoldedModel:
         for seam in self.seams:
             for pa in self.panels_of(seam.patch_a):
                 for pb in self.panels_of(seam.patch_b):
+                    if not (_reaches(pa, seam.end_a) and _reaches(pb, seam.end_b)):
+                        continue           # a piece split off inside its patch: not on this seam
                     ca = edge_coordinates(pa, seam.end_a, t)
                     cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
                     xa, xb = pa.points3d(*ca), pb.points3d(*cb)
-                    if np.abs(xa - xb).max() > 1e-6 * size:
+                    if np.abs(xa - xb).max() > self.tolerance.seam * size:
                         continue           # panels of these patches that do not meet here
                     na, nb = pa.normals(ca[0], ca[1]), pb.normals(cb[0], cb[1])
                     angle = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
@@ -259,19 +327,20 @@ class FoldedModel:
                     continue
                 ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
                 middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
-                if max(np.linalg.norm(ends - middle, axis=1)) <= 1e-9 * panel.patch.size:
+                if max(np.linalg.norm(ends - middle, axis=1)) <= self.tolerance.geometric * panel.patch.size:
                     continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
                 if isinstance(bound, float):
-                    c = dev.curve(bound).transformed(place.matrix, place.offset)
+                    c = dev.curve(bound)
+                    c = (c if panel.span is None else restricted(c, panel.domain)).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
                     s_side = 0.0 if side == "lower" else 1.0
                     c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
-                                  panel.patch.p, 1e-10 * panel.patch.size)
+                                  panel.basis, self.tolerance.fit * panel.patch.size)
                 curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
-                if not self.is_seam_end(panel.patch, end):
+                if not self.is_seam_end(panel.patch, end) and not self.is_split_end(panel, end):
                     a, b = panel.points2d([u, u], [0.0, 1.0])
-                    if np.linalg.norm(b - a) > 1e-9 * max(panel.patch.size, 1e-300):
+                    if np.linalg.norm(b - a) > self.tolerance.geometric * max(panel.patch.size, 1e-300):
                         curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
             if rulings:
                 us = np.linspace(*panel.domain, rulings + 2)[1:-1]
@@ -280,7 +349,8 @@ class FoldedModel:
                            for x, y in zip(a, b)]
         for crease in self.creases:
             layer = "VALLEY" if crease.assignment == "V" else "MOUNTAIN"
-            curves.append(PatternCurve(crease.curve2d, layer, crease.name))
+            curves.append(PatternCurve(crease.curve2d, layer, crease.name, crease.fold_angle,
+                                       crease.assignment))
         return FlatPattern(tuple(curves))
 
     # ------------------------------------------------------------------------------ B-rep
@@ -363,8 +433,17 @@ def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) ->
     return max(strain, rigid)
 
 
-def _shift(dx: float) -> Isometry:
-    return Isometry(np.eye(2), np.array([dx, 0.0]))
+def _reaches(panel: Panel, end: str) -> bool:
+    """Whether ``panel`` reaches its patch's ``end`` ruling ("start" / "end"; always true for the
+    "lower" / "upper" edges)."""
+    if end not in ("start", "end"):
+        return True
+    k = 0 if end == "start" else 1
+    return panel.domain[k] == panel.patch.domain[k]
+
+
+def _shift(dx: float) -> RigidMotion:
+    return RigidMotion(np.eye(2), np.array([dx, 0.0]))
 
 
 def _end_param(patch, end: str) -> float:
@@ -385,7 +464,7 @@ def _shared_ruling(a, b, tol: float):
 
 
 def _reverse_u(patch: DevelopablePatch) -> DevelopablePatch:
-    reg = patch._regression
+    reg = patch.regression
     if reg is not None:
         c, start, stop = reg
         reg = (c.reversed(), -start, -stop)  # c'(u) changes sign under u -> u0 + u1 - u
@@ -393,7 +472,7 @@ def _reverse_u(patch: DevelopablePatch) -> DevelopablePatch:
                             name=patch.name, regression=reg)
 
 
-def _align(a, ua: float, place_a: Isometry, b, ub: float) -> Isometry:
+def _align(a, ua: float, place_a: RigidMotion, b, ub: float) -> RigidMotion:
     """The 2D rigid motion putting b's development onto a's placed development along the shared
     ruling (a at ua, b at ub)."""
     a0, a1 = place_a(a.development.points([ua, ua], [0.0, 1.0]))
@@ -401,4 +480,4 @@ def _align(a, ua: float, place_a: Isometry, b, ub: float) -> Isometry:
     da, db = a1 - a0, b1 - b0
     ang = np.arctan2(da[1], da[0]) - np.arctan2(db[1], db[0])
     rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
-    return Isometry(rot, a0 - rot @ b0)
+    return RigidMotion(rot, a0 - rot @ b0)

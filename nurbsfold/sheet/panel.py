@@ -1,34 +1,36 @@
 """Panels: regions of a developable patch between two v-bounds, placed in 3D and in the pattern.
 
 A :class:`Panel` is the part u0 <= u <= u1, lower(u) <= v <= upper(u) of a
-:class:`~nurbsfold.geometry.patch.DevelopablePatch`, moved rigidly in 3D by an :class:`Isometry` (rotations
+:class:`~nurbsfold.geometry.patch.DevelopablePatch`, moved rigidly in 3D by an :class:`RigidMotion` (rotations
 and reflections: mirror folding composes reflections) and in the flat pattern by a 2D rigid
 motion of the patch's development.  Its points are addressed by (u, s), s in [0, 1]:
 v = lower(u) + s·(upper(u) − lower(u)).
 
 A v-bound is either a constant or a :class:`PlaneCut`, the crease where a plane meets the rulings
-of the *moved* patch, v*(u) = n·(o − M p(u)) / n·(M e(u)) (DESIGN.md 2(c)).
+of the *moved* patch, v*(u) = n·(o − M p(u)) / n·(M e(u)) (the paper's method (c)).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from functools import cached_property
 
 import numpy as np
 
-from ..geometry.nurbs import NurbsCurve, fit_rational, product_knots
+from ..errors import InputError
+from ..geometry.nurbs import NurbsCurve, fit_rational, product_knots, restricted
 
 
 @dataclass(frozen=True)
-class Isometry:
+class RigidMotion:
     """x -> matrix @ x + offset with an orthogonal ``matrix`` (det ±1)."""
 
     matrix: np.ndarray = field(default_factory=lambda: np.eye(3))
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
-    def reflection(cls, origin, normal) -> "Isometry":
+    def reflection(cls, origin, normal) -> "RigidMotion":
         """The mirror in the plane through ``origin`` with unit ``normal``."""
         n = np.asarray(normal, float) / np.linalg.norm(normal)
         m = np.eye(len(n)) - 2 * np.outer(n, n)
@@ -37,9 +39,9 @@ class Isometry:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x) @ self.matrix.T + self.offset
 
-    def then(self, other: "Isometry") -> "Isometry":
+    def then(self, other: "RigidMotion") -> "RigidMotion":
         """``other`` applied after ``self``."""
-        return Isometry(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
+        return RigidMotion(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
 
     @property
     def orientation(self) -> float:
@@ -51,11 +53,11 @@ class Isometry:
         return np.allclose(self.matrix, np.eye(len(self.offset))) and not np.any(self.offset)
 
 
-IDENTITY = Isometry()
-IDENTITY_2D = Isometry(np.eye(2), np.zeros(2))
+IDENTITY = RigidMotion()
+IDENTITY_2D = RigidMotion(np.eye(2), np.zeros(2))
 
 
-def rigid_fit(src, dst) -> tuple[Isometry, float]:
+def rigid_fit(src, dst) -> tuple[RigidMotion, float]:
     """The proper rigid motion (rotation + translation, no reflection) taking the points ``src``
     closest to ``dst`` (Kabsch), and the largest remaining distance."""
     src, dst = np.asarray(src, float), np.asarray(dst, float)
@@ -64,18 +66,20 @@ def rigid_fit(src, dst) -> tuple[Isometry, float]:
     fix = np.eye(src.shape[1])
     fix[-1, -1] = np.sign(np.linalg.det(uu @ vt))
     rot = (uu @ fix @ vt).T
-    motion = Isometry(rot, cd - rot @ cs)
+    motion = RigidMotion(rot, cd - rot @ cs)
     return motion, float(np.linalg.norm(motion(src) - dst, axis=1).max())
 
 
 @dataclass(frozen=True, eq=False)
 class PlaneCut:
-    """The crease of plane (origin, unit normal) on a patch moved by ``motion``."""
+    """The crease of plane (origin, unit normal) on a patch moved by ``motion``, over the u
+    interval ``span`` (the whole patch when ``None``)."""
 
     patch: object
     origin: np.ndarray
     normal: np.ndarray
-    motion: Isometry
+    motion: RigidMotion
+    span: tuple | None = None
 
     def terms(self, u):
         """α(u), β(u) with v*(u) = α / β: α = n·(o − M p), β = n·(R e)."""
@@ -95,7 +99,7 @@ class PlaneCut:
 
         With p = P/W, e = E/W (homogeneous), γ = p + (α/β)·e = [β̂ P + α̂ E] / (β̂ W), where
         α̂ = n·(oW − R P − tW), β̂ = n·R E are splines of the patch's basis: numerator and
-        denominator are exact products of splines (DESIGN.md 2(c)).
+        denominator are exact products of splines (the paper's method (c)).
         """
         patch, n, m = self.patch, self.normal, self.motion
         rn = m.matrix.T @ n                        # n·(R x) = (Rᵀn)·x
@@ -109,8 +113,9 @@ class PlaneCut:
             b_hat = eh @ rn
             return b_hat[:, None] * ph + a_hat[:, None] * eh, b_hat * w
 
-        degree, knots = product_knots(patch.p.knots, patch.p.degree, 2)
-        return _exact_or_fitted(patch, hom, degree, knots)
+        basis = patch.p if self.span is None else restricted(patch.p, self.span)
+        degree, knots = product_knots(basis.knots, basis.degree, 2)
+        return _exact_or_fitted(patch, hom, degree, knots, basis)
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +150,7 @@ Bound = float | PlaneCut | SplineCut
 MAX_EXACT_DEGREE = 13
 
 
-def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray) -> NurbsCurve:
+def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray, basis=None) -> NurbsCurve:
     if degree <= MAX_EXACT_DEGREE:
         return fit_rational(lambda u: hom(u)[0], lambda u: hom(u)[1], degree, knots)
     from ..geometry.fitting import fit_curve
@@ -154,7 +159,7 @@ def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray) -> NurbsCurve:
         num, w = hom(u)
         return num / w[:, None]
 
-    return fit_curve(points, patch.p, 1e-11 * patch.size, degree=5)
+    return fit_curve(points, patch.p if basis is None else basis, 1e-11 * patch.size, degree=5)
 
 
 def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
@@ -163,24 +168,38 @@ def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
     return np.full(np.shape(u), float(bound))
 
 
-@dataclass(eq=False)
+class Side(StrEnum):
+    """Which v-bound of a panel: ``lower`` (v at s = 0) or ``upper`` (s = 1).  A member equals,
+    prints and serialises as its value (``Side.UPPER == "upper"``; its repr is ``'upper'``)."""
+
+    LOWER = "lower"
+    UPPER = "upper"
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
+@dataclass(frozen=True, eq=False)
 class Panel:
     """A region of one patch, placed in 3D (``motion``) and in the flat pattern (``placement``).
 
     ``lower`` and ``upper`` bound v: numbers, or the curves (:class:`PlaneCut`, :class:`SplineCut`)
-    that mirror_fold and construct trim panels with; ``creased`` names the bounds that are creases.
+    that mirror_fold and construct trim panels with; ``creased`` names the bounds that are creases
+    (:class:`Side`).  A panel is immutable: a changed panel is a new one (``dataclasses.replace``),
+    and everything derived from it (its crease curves, its faces) is derived anew.
 
     Examples
     --------
     >>> import numpy as np
     >>> from nurbsfold import DevelopablePatch, NurbsCurve, Panel
-    >>> from nurbsfold.sheet.panel import Isometry
+    >>> from nurbsfold.sheet.panel import RigidMotion
     >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
     >>> band = Panel(DevelopablePatch.cylinder(arc, [0, 0, 5.0]), lower=0.25, upper=0.75, name="band")
     >>> u, s = [0.0, np.pi / 2], [0.0, 1.0]                   # panel coordinates: s runs lower..upper
     >>> band.points3d(u, s).round(9).tolist(), band.points2d(u, s).round(9).tolist()
     ([[10.0, 0.0, 1.25], [0.0, 10.0, 3.75]], [[0.0, 1.25], [15.707963268, 3.75]])
-    >>> band.motion = Isometry.reflection([0, 0, 0], [1, 0, 0])  # mirrored in the plane x = 0
+    >>> from dataclasses import replace
+    >>> band = replace(band, motion=RigidMotion.reflection([0, 0, 0], [1, 0, 0]))  # mirrored in x = 0
     >>> band.points3d([0.0], [0.0]).round(9).tolist(), round(float(band.normals([0.0])[0, 0]), 9)
     ([[-10.0, 0.0, 1.25]], 1.0)
     """
@@ -188,14 +207,25 @@ class Panel:
     patch: object
     lower: Bound = 0.0
     upper: Bound = 1.0
-    motion: Isometry = IDENTITY
-    placement: Isometry = IDENTITY_2D
+    motion: RigidMotion = IDENTITY
+    placement: RigidMotion = IDENTITY_2D
     name: str = ""
     creased: tuple = ()      # which of "lower" / "upper" are creases (also where the bound is 0 or 1)
+    span: tuple | None = None  # the panel's u interval when it covers only part of the patch
+
+    def __post_init__(self):
+        object.__setattr__(self, "creased", tuple(as_side(s, f"panel {self.name!r}: creased") for s in self.creased))
 
     @property
     def domain(self) -> tuple[float, float]:
-        return self.patch.domain
+        """The panel's u interval: ``span``, or the patch's whole domain."""
+        return self.patch.domain if self.span is None else (float(self.span[0]), float(self.span[1]))
+
+    @property
+    def basis(self) -> NurbsCurve:
+        """The patch's directrix restricted to the panel's u interval (exact): its knots are the
+        breakpoints that fits and samples of the panel respect."""
+        return self.patch.p if self.span is None else restricted(self.patch.p, self.domain)
 
     def v(self, u, s) -> np.ndarray:
         """The patch parameter v of panel coordinates (u, s)."""
@@ -230,9 +260,11 @@ class Panel:
         """The exact 3D curve of the ``"lower"`` or ``"upper"`` boundary, on the unmoved patch."""
         bound = self.lower if side == "lower" else self.upper
         if isinstance(bound, (PlaneCut, SplineCut)):
-            return bound.curve3d
-        p, q = self.patch.p, self.patch.q
-        return p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
+            curve = bound.curve3d
+        else:
+            p, q = self.patch.p, self.patch.q
+            curve = p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
+        return curve if self.span is None else restricted(curve, self.domain)
 
     def face(self):
         """The panel as a build123d Face on the exact patch surface, moved by ``motion``."""
@@ -242,7 +274,14 @@ class Panel:
         u0, u1 = self.domain
         a0, a1 = lo(np.array([u0, u1]))
         b0, b1 = hi(np.array([u0, u1]))
-        loop = [lo, NurbsCurve.line(a1, b1), hi.reversed(), NurbsCurve.line(b0, a0)]
+        # an end where the panel narrows to a point (a crease through its corner) has no edge
+        tiny = 1e-12 * self.patch.size
+        loop = [lo]
+        if np.linalg.norm(b1 - a1) > tiny:
+            loop.append(NurbsCurve.line(a1, b1))
+        loop.append(hi.reversed())
+        if np.linalg.norm(a0 - b0) > tiny:
+            loop.append(NurbsCurve.line(b0, a0))
         surface = _occ.surface_to_occ(*_surface_args(self.patch))
         face = _occ.face_from_wire_on_surface(surface, loop)
         if self.motion.is_identity:
@@ -253,3 +292,11 @@ class Panel:
 def _surface_args(patch):
     weights = None if patch.p.weights is None else np.stack([patch.p.weights] * 2, axis=1)
     return patch.poles, weights, patch.p.knots, np.array([0.0, 0.0, 1.0, 1.0]), patch.p.degree, 1
+
+
+def as_side(side, what: str) -> Side:
+    """``side`` as a :class:`Side`, or an InputError naming ``what``."""
+    try:
+        return Side(side)
+    except ValueError:
+        raise InputError(f"{what}: expected 'lower' or 'upper', got {side!r}") from None

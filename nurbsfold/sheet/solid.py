@@ -1,5 +1,5 @@
 """The sheet thickened into solids: each panel built from its own geometry rather than by OCCT's
-offset, and the rule for the thickness.
+offset (the thickness rule itself is :mod:`nurbsfold.sheet.thickness`).
 
 OCCT's ``BRepOffset_MakeOffset`` cannot offset a face with a singular edge (a cone reaching its
 apex) and has crashed on whole creased shells.  A developable panel has a simple offset: its normal
@@ -18,7 +18,8 @@ import numpy as np
 
 from .. import _occ
 from ..geometry.fitting import fit_curve
-from ..errors import ExportError, InputError
+from ..errors import ExportError
+from .thickness import check_thickness
 from ..geometry.nurbs import NurbsCurve, common_basis
 
 _FIT = 1e-9
@@ -33,13 +34,7 @@ class SheetSolid:
     volume: float
     solids: int
     checked: bool = False      # every part passed BRepCheck as it was built (no need to check again)
-
-
-def check_thickness(thickness) -> None:
-    """Raise :class:`InputError` unless ``thickness`` is a non-zero number of mm (not NaN): the
-    one rule for a sheet's thickness (negative: the solid lies on the sheet's other side)."""
-    if not (isinstance(thickness, (int, float)) and thickness == thickness) or thickness == 0:
-        raise InputError(f"thickness: must be a non-zero number of mm, got {thickness!r}")
+    parts: tuple | None = None  # the panel solids, one per panel, when they were not fused
 
 
 def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
@@ -52,7 +47,8 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
     if fused is not None:
         return SheetSolid(fused, "one solid", _occ.volume(fused), 1)
     compound = _occ.compound(parts)
-    return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts))
+    return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts),
+                      parts=tuple(parts))
 
 
 def _ruled_face(a: NurbsCurve, b: NurbsCurve):
@@ -76,19 +72,19 @@ def panel_solid(panel, thickness: float):
         return panel.normals(u)
 
     def offset_curve(v_of_u):
-        return fit_curve(lambda u: folded(u, v_of_u(u)) + thickness * normal(u), patch.p, tol)
+        return fit_curve(lambda u: folded(u, v_of_u(u)) + thickness * normal(u), panel.basis, tol)
 
     lower = lambda u: panel.v(u, np.zeros_like(u))      # noqa: E731
     upper = lambda u: panel.v(u, np.ones_like(u))       # noqa: E731
     # the offset surface: p + tN and q + tN of the whole patch, ruled (same rulings)
-    off_p = fit_curve(lambda u: folded(u, np.zeros_like(u)) + thickness * normal(u), patch.p, tol)
-    off_q = fit_curve(lambda u: folded(u, np.ones_like(u)) + thickness * normal(u), patch.p, tol)
+    off_p = fit_curve(lambda u: folded(u, np.zeros_like(u)) + thickness * normal(u), panel.basis, tol)
+    off_q = fit_curve(lambda u: folded(u, np.ones_like(u)) + thickness * normal(u), panel.basis, tol)
     off_p, off_q = common_basis([off_p, off_q])
     surface = _occ.surface_to_occ(np.stack([off_p.poles, off_q.poles], axis=1), None, off_p.knots,
                                   np.array([0.0, 0.0, 1.0, 1.0]), off_p.degree, 1)
     # side faces run from the panel's edges (fitted like their offsets, so both rows of the ruled
     # side surface share one polynomial basis; sewing closes the 1e-9 gap to the exact edge)
-    lo_mid, hi_mid = (fit_curve(lambda u, f=f: folded(u, f(u)), patch.p, tol) for f in (lower, upper))
+    lo_mid, hi_mid = (fit_curve(lambda u, f=f: folded(u, f(u)), panel.basis, tol) for f in (lower, upper))
     lo_off, hi_off = offset_curve(lower), offset_curve(upper)
     u0, u1 = panel.domain
     faces = [panel.face(), _ruled_face(lo_mid, lo_off), _ruled_face(hi_mid, hi_off)]
