@@ -14,31 +14,22 @@
 from __future__ import annotations
 
 import argparse
-import statistics
 import tempfile
 import time
 from dataclasses import replace
 
 import numpy as np
 
+from bench_speed import cpu_median as _median_time
 from nurbsfold.designs import tripod as T
 from nurbsfold.export.bundle import write_outputs
 from nurbsfold.advice.compare import convergence as study
 
 
-def _median_time(fn, repeat: int) -> float:
-    times = []
-    for i in range(repeat):
-        t0 = time.perf_counter()
-        fn(i)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def rebuild(repeat: int) -> dict:
     """Median rebuild time per variant (s), printed against the 20 ms target and a baseline."""
     par = T.TripodParameters()
-    lay = T._layout(par)
+    lay = T.layout(par)
     base = _median_time(lambda i: T._leg_panel(lay, 0, par.radius, par).patch.development.points([0.5], [0.5]),
                         repeat)
     print(f"rebuild after a parameter change (median of {repeat}); baseline = one leg patch "

@@ -4,6 +4,8 @@ A :class:`NurbsCurve` is a (rational) B-spline curve in any dimension: a degree,
 (clamped, length ``n + degree + 1``), ``n`` poles and optional positive weights.  Evaluation runs on
 homogeneous coordinates through :class:`scipy.interpolate.BSpline` (vectorised over parameters)
 and applies the quotient rule for derivatives, so derivatives are *analytic*, never differenced.
+scipy's interpolation package is imported on a curve's first evaluation or fit, not with this
+module: ``import nurbsfold`` and ``nurbsfold --help`` stay light.
 
 The same container serves 3D directrices and creases, 2D curves of the flat pattern and scalar
 functions (dimension 1).  Conversion to and from OCCT lives in :mod:`nurbsfold._occ`.
@@ -25,7 +27,6 @@ from functools import cached_property
 from math import comb
 
 import numpy as np
-from scipy.interpolate import BSpline, make_lsq_spline
 
 from ..errors import InputError
 
@@ -37,6 +38,33 @@ _GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
 _PIECES_PER_SPAN = 8
 _REFINE_TOL = 1e-13          # relative to the integral of |f| over the domain
 _REFINE_LEVELS = 40
+
+
+def _antiderivative_matrix() -> np.ndarray:
+    """(17, 16): values of f at the 16 Gauss–Legendre nodes -> Legendre coefficients of the
+    antiderivative (zero at x = -1) of the degree-15 polynomial through them (discrete
+    orthogonality of the 16-point rule: c_j = (2j + 1)/2 · Σ w_i f_i P_j(x_i))."""
+    leg = np.polynomial.legendre
+    vander = leg.legvander(_GL_X, 15)                                  # (16 nodes, 16 P_j)
+    coeffs = (np.arange(16)[:, None] + 0.5) * vander.T * _GL_W[None, :]
+    return leg.legint(coeffs, lbnd=-1, axis=0)
+
+
+_ANTIDERIVATIVE = _antiderivative_matrix()
+
+
+def make_lsq_spline(u, y, knots, k):
+    """:func:`scipy.interpolate.make_lsq_spline`, imported on first use."""
+    from scipy.interpolate import make_lsq_spline as lsq
+
+    return lsq(u, y, knots, k=k)
+
+
+def _bspline(t, c, k):
+    """:class:`scipy.interpolate.BSpline` (extrapolating), imported on first use."""
+    from scipy.interpolate import BSpline
+
+    return BSpline(t, c, k, extrapolate=True)
 
 
 def _as_float_array(name: str, value, ndim: int) -> np.ndarray:
@@ -206,13 +234,14 @@ class NurbsCurve:
         return np.unique(self.knots)
 
     @cached_property
-    def _homogeneous(self) -> list[BSpline]:
-        """``[numerator, numerator', ...]`` splines of the homogeneous curve (w·P, w)."""
+    def _homogeneous(self) -> list:
+        """``[numerator, numerator', ...]`` splines (scipy ``BSpline``) of the homogeneous curve
+        (w·P, w)."""
         if self.weights is None:
-            h = BSpline(self.knots, self.poles, self.degree, extrapolate=True)
+            h = _bspline(self.knots, self.poles, self.degree)
         else:
             hp = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
-            h = BSpline(self.knots, hp, self.degree, extrapolate=True)
+            h = _bspline(self.knots, hp, self.degree)
         out = [h]
         for _ in range(3):
             out.append(_derivative(out[-1]))
@@ -319,16 +348,16 @@ class NurbsCurve:
         return _refit(self, degree, knots)
 
 
-def _derivative(spl: BSpline) -> BSpline:
+def _derivative(spl):
     """The derivative spline, also across repeated interior knots (where it is one-sided)."""
     t, c, k = spl.t, spl.c, spl.k
     if k == 0:
-        return BSpline(t, np.zeros_like(c), 0, extrapolate=True)
+        return _bspline(t, np.zeros_like(c), 0)
     dt = (t[k + 1 : -1] - t[1:-k - 1])
     dt = dt.reshape((-1,) + (1,) * (c.ndim - 1))
     with np.errstate(divide="ignore", invalid="ignore"):
         dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
-    return BSpline(t[1:-1], dc, k - 1, extrapolate=True)
+    return _bspline(t[1:-1], dc, k - 1)
 
 
 def _refit(curve: NurbsCurve, degree: int, knots: np.ndarray) -> NurbsCurve:
@@ -364,13 +393,22 @@ def common_basis(curves: list[NurbsCurve]) -> list[NurbsCurve]:
     if len(domains) != 1:
         lifted = [c.reparametrized(lifted[0].domain) for c in lifted]
     # union of breakpoints with the max multiplicity of each
-    bps = np.unique(np.concatenate([c.breakpoints for c in lifted]))
-    inner = []
-    for b in bps[1:-1]:
-        m = max(int(np.sum(np.isclose(c.knots, b, rtol=0, atol=1e-14))) for c in lifted)
-        inner += [b] * max(m, 1)
-    knots = np.r_[[bps[0]] * (degree + 1), inner, [bps[-1]] * (degree + 1)]
+    knots = _common_knots(lifted, degree)
     return [c if np.array_equal(c.knots, knots) else _refit(c, degree, knots) for c in lifted]
+
+
+def _common_knots(curves: list[NurbsCurve], degree: int) -> np.ndarray:
+    """The union of the curves' breakpoints, each with its largest multiplicity (knots within
+    1e-14 of a breakpoint counted as it), clamped for ``degree``: sorted searches, linear in the
+    number of knots."""
+    bps = np.unique(np.concatenate([c.breakpoints for c in curves]))
+    inner = bps[1:-1]
+    mult = np.ones(len(inner), dtype=int)
+    for c in curves:
+        near = (np.searchsorted(c.knots, inner + 1e-14, side="right")
+                - np.searchsorted(c.knots, inner - 1e-14, side="left"))
+        np.maximum(mult, near, out=mult)
+    return np.r_[[bps[0]] * (degree + 1), np.repeat(inner, mult), [bps[-1]] * (degree + 1)]
 
 
 class Integral:
@@ -379,7 +417,22 @@ class Integral:
     ``f(u) -> (m,)`` defaults to the curve's speed |C'(u)| (arc length).  The integrals over
     8 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each; a piece
     where the 8-point rule differs by more than 1e-13 of the whole integral is halved, until
-    they agree); a query adds the partial piece up to ``u``.
+    they agree), and with them, per piece, the antiderivative of the degree-15 polynomial
+    through f at the 16 nodes (a Legendre series of degree 16; where the 8- and 16-point rules
+    agree, f is that polynomial to ~1e-13 of the whole integral).  The integral is then a
+    piecewise polynomial built once: a query costs no evaluation of f, and the values at the
+    pieces' ends — the curve's knots among them — are the tabulated sums, exact to rounding.
+    :meth:`quadrature` keeps the per-query 16-point rule on the partial piece (the reference
+    the tests compare with).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 2.0, 0.0, 3.0)
+    >>> s = Integral(arc)                      # arc length: 2 · angle for this circle
+    >>> u = np.array([0.0, 0.7, 1.5, 3.0])
+    >>> bool(np.abs(s(u) - 2 * np.arctan2(*arc(u)[:, 1::-1].T)).max() < 1e-13)
+    True
     """
 
     def __init__(self, curve: NurbsCurve, f=None):
@@ -423,13 +476,36 @@ class Integral:
             done_v.append(value)
         a, value = np.concatenate(done_a), np.concatenate(done_v)
         order = np.argsort(a, kind="stable")
-        self._table = (np.r_[a[order], bp[-1]], np.r_[0.0, np.cumsum(value[order])])
+        fine = np.r_[a[order], bp[-1]]
+        # per piece: the Legendre series (in x in [-1, 1]) of the antiderivative from the piece's
+        # start of the interpolant of f at the 16 nodes, times the half-width
+        half = np.diff(fine) / 2
+        x, _ = self._nodes(fine[:-1], fine[1:])
+        fx = self.f(x.ravel()).reshape(x.shape)
+        series = _ANTIDERIVATIVE @ fx.T * half[None, :]          # (17, pieces)
+        # drop the trailing orders negligible on every piece (below 1e-17 of the whole integral)
+        keep = np.flatnonzero(np.abs(series).max(axis=1) > 1e-17 * max(scale, 1e-300))
+        series = series[: max(int(keep[-1]) + 1 if len(keep) else 1, 2)]
+        self._table = (fine, np.r_[0.0, np.cumsum(value[order])], series)
 
     def __call__(self, u) -> np.ndarray:
+        """∫ f from the start of the domain to each ``u`` (the tabulated piecewise polynomial)."""
         u = np.atleast_1d(np.asarray(u, dtype=float))
         if self._table is None:
             self._tabulate()
-        fine, cumulative = self._table
+        fine, cumulative, series = self._table
+        idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
+        a, b = fine[idx], fine[idx + 1]
+        x = (2 * u - a - b) / (b - a)
+        return cumulative[idx] + np.polynomial.legendre.legval(x, series[:, idx], tensor=False)
+
+    def quadrature(self, u) -> np.ndarray:
+        """The same integral by the 16-point rule on the partial piece up to each ``u``
+        (16 evaluations of f per query)."""
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        if self._table is None:
+            self._tabulate()
+        fine, cumulative, _ = self._table
         idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
         x, w = self._nodes(fine[idx], u)
         return cumulative[idx] + (self.f(x.ravel()).reshape(x.shape) * w).sum(axis=1)
