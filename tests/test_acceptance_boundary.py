@@ -21,7 +21,7 @@ from gmsh_reader import _opened, panel_areas_gmsh, read_step_gmsh
 from nurbsfold.cli import main
 from nurbsfold.sheet.io import read_sheet
 from nurbsfold.methods.mirror import mirror_fold
-from nurbsfold.sheet.panel import Isometry
+from nurbsfold.sheet.panel import RigidMotion
 from test_cli_methods import _outline_area
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
@@ -95,6 +95,6 @@ def test_fold_edges_isometric_and_creases_in_their_planes(run):
     # later plane moved the crease: X made = M_cut · M_now⁻¹ · X now
     for k, crease in enumerate(model.creases):
         cut, now = crease.cut, crease.panels[0].motion
-        back = Isometry(now.matrix.T, -now.matrix.T @ now.offset).then(cut.motion)
+        back = RigidMotion(now.matrix.T, -now.matrix.T @ now.offset).then(cut.motion)
         for points in (fold.vertices3d[fold.creases3d[k]["vertices"]], crease.points3d(np.linspace(*crease.domain, 65))):
             assert np.abs((back(points) - cut.origin) @ cut.normal).max() <= 1e-9 * size, crease.name
