@@ -66,11 +66,11 @@ class GeometryError(NurbsfoldError):
     >>> from nurbsfold import DevelopablePatch, FoldedModel, GeometryError, NurbsCurve, mirror_fold
     >>> arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
     >>> sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
-    >>> try:                                  # this plane leaves the wall through its foot
-    ...     mirror_fold(sheet, [([0, 0, 20.0], [0, 0.5, 1.0])])
+    >>> try:                                  # this plane passes above the wall
+    ...     mirror_fold(sheet, [([0, 0, 100.0], [0, 0.5, 1.0])])
     ... except GeometryError as exc:
     ...     print(exc)
-    plane 1: the crease would leave 'patch 0' through a boundary curve near ruling u=0.920388; it must cross every ruling of the panel it cuts
+    plane 1 (origin [0.0, 0.0, 100.0], normal [0.0, 0.447214, 0.894427]) misses the sheet: it crosses none of its panels, so it makes no crease
     """
 
 

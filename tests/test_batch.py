@@ -38,7 +38,7 @@ VARIANTS = [
 ]
 REFUSED = {"c-plane", "c-straight", "b-steep", "b-wide", "b-cut"}
 COMPARED = ("b-low", "b-skew", "c-reach")   # built again by `nurbsfold tripod` (and the refused)
-FIGURES = ("isometry", "crease_gap", "crease_length", "developability", "g1", "seam_gap")
+FIGURES = ("isometry", "crease_gap", "crease_length_mismatch", "developability", "g1", "seam_gap")
 
 
 def _tripod_args(sets: dict) -> list[str]:
@@ -176,7 +176,7 @@ def test_interrupt_writes_the_finished_rows(client, tmp_path):
         batch.run(table, tmp_path, client=client, outputs="json", progress=stop)
     written = pd.read_csv(tmp_path / "results.csv")
     assert len(written) == 1 and written["name"][0] in ("first", "second")
-    assert written["status"][0].startswith("tripod parameter")
+    assert written["status"][0].startswith("tripod")
 
 
 # ------------------------------------------------------------------- bad input, no cluster

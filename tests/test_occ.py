@@ -264,7 +264,9 @@ def test_mirror_and_transform():
     assert isinstance(m, bd.Face) and _occ.is_valid(m)
     assert _occ.area(m) == pytest.approx(_occ.area(face), rel=1e-12)
     # the surface point (R, 0, 0) at u=0, v=0 maps to (2 - R, 0, 0) in the plane x = 1
-    image = _occ.BRepAdaptor_Surface(m.wrapped).Value(0.0, 0.0)
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+
+    image = BRepAdaptor_Surface(m.wrapped).Value(0.0, 0.0)
     np.testing.assert_allclose(_occ.common._points(image), [2 - R, 0, 0], atol=1e-12)
     solid = _occ.thicken(_creased_shell(), 1.0)
     rot = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])

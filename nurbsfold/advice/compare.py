@@ -194,7 +194,7 @@ def convergence(spans=(2, 4, 8, 16, 32, 64), degrees=(3, 5)) -> dict:
     from ..methods.constructive.construction import Cone, construct
 
     par = T.TripodParameters()
-    lay = T._layout(par)
+    lay = T.layout(par)
     legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
     apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
     (leg, tangent, hint), _ = T._crease_inputs(lay, legs, apices, 0)

@@ -112,7 +112,7 @@ def _triangulate(faces, vertices) -> list:
 
 def _plane_coordinates(points: np.ndarray) -> np.ndarray:
     """The polygon's corners in 2D coordinates of its own plane, counter-clockwise (Newell)."""
-    from ..meshes.fold_mesh import newell_vectors
+    from ..geometry.polygons import newell_vectors
 
     normal = newell_vectors(points, [np.arange(len(points))])[0]
     size = np.linalg.norm(normal)
