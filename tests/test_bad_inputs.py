@@ -386,7 +386,7 @@ GEOMETRY_CASES = [  # (method, variant, --set, API call, what the line must say)
      ["tripod leg 1: an arc of radius 1000 mm", "more than the height 60.0 mm"]),
     ("c", "basic", ["reach=0.9", "tilt=40"],
      lambda: build_mirror_tripod("basic", MirrorTripodParameters(reach=0.9, tilt=40)),
-     ["plane 1: the crease would leave 'leg 1+ upper' through a boundary curve near ruling u="]),
+     ["'tripod-c-basic' folded at its three corners passes through itself", "intersect away from their creases"]),
     ("c", "basic", ["truncation=200", "size=600", "height=30", "radius=10"],
      lambda: build_mirror_tripod("basic", MirrorTripodParameters(truncation=200, size=600, height=30, radius=10)),
      ["tripod leg 1: the leg reaches the ground after", "before the sheet's corner"]),

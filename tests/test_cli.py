@@ -119,8 +119,7 @@ def test_non_developable_face_refused(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, message", [
     (["--plane", "0,0,500,0,0,1"], "misses the sheet"),
-    (["--plane", "100,0,60,1,0,0"], "parallel"),
-    (["--plane", "0,0,60,0,1,0.2"], "leave"),
+    (["--plane", "100,0,60,1,0,0"], "lies in the plane"),
     (["--plane", "1,2,3"], "six numbers"),
     (["--plane", "0,0,60,0,0,0"], "zero"),
 ])

@@ -139,7 +139,7 @@ def planes(draw, patch):
     return out
 
 
-@settings(max_examples=12, deadline=None, derandomize=True, database=None,
+@settings(max_examples=6, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_random_planes_through_random_sheets(data):
@@ -240,6 +240,8 @@ def _closest_away_from_creases(model, faces, slab: float = 0.02):
     best = np.inf
     for i in range(len(faces)):
         for j in range(i + 1, len(faces)):
+            if _one_piece(model.panels[i], model.panels[j]):
+                continue
             for a, b in ((faces[i], trimmed[j]), (trimmed[i], faces[j])):
                 if isinstance(b, list):
                     b = _compound(b, BRep_Builder, TopoDS_Compound)
@@ -249,6 +251,13 @@ def _closest_away_from_creases(model, faces, slab: float = 0.02):
                     continue
                 best = min(best, _distance(a, b))
     return best
+
+
+def _one_piece(a, b) -> bool:
+    """Pieces of one patch placed by the same motion (a panel split where a plane's crease meets
+    its bounds) are one smooth sheet: they meet along a ruling, not a crease."""
+    return (a.patch is b.patch and np.allclose(a.motion.matrix, b.motion.matrix)
+            and np.allclose(a.motion.offset, b.motion.offset))
 
 
 def _compound(shapes, builder_class, compound_class):

@@ -178,7 +178,7 @@ def check_tripod_c(kw, tmp_path):
     check_step(tripod.model.shell(), tmp_path / "c.step", len(tripod.model.panels))
 
 
-@default(40)
+@default(15)          # each draw folds, checks collisions and writes a STEP: the slow run has 400
 @given(kw=_c_parameters())
 def test_tripod_c(tmp_path, kw):
     check_tripod_c(kw, tmp_path)

@@ -98,7 +98,7 @@ def _roots(f, u: np.ndarray, h: np.ndarray) -> list[float]:
     out = [float(t) for t in u[h == 0]]
     change = np.flatnonzero(h[:-1] * h[1:] < 0)
     for i in change:
-        out.append(brentq(f, u[i], u[i + 1], xtol=1e-300, rtol=_RTOL, maxiter=200))
+        out.append(_root(f, u[i], u[i + 1]))
     a = np.abs(h)
     minima = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] > 0)) + 1
     for i in minima:
@@ -109,11 +109,20 @@ def _roots(f, u: np.ndarray, h: np.ndarray) -> list[float]:
                                options={"xatol": 1e-14 * max(1.0, abs(u[i]))})
         t, g = float(best.x), float(best.fun)
         if g < 0:                    # the curve dips across and back: two roots
-            out.append(brentq(f, u[i - 1], t, xtol=1e-300, rtol=_RTOL, maxiter=200))
-            out.append(brentq(f, t, u[i + 1], xtol=1e-300, rtol=_RTOL, maxiter=200))
+            out.append(_root(f, u[i - 1], t))
+            out.append(_root(f, t, u[i + 1]))
         elif g <= 1e-12 * max(float(a.max()), 1e-300):
             out.append(t)            # touches zero
     return out
+
+
+def _root(f, a: float, b: float) -> float:
+    """The root of f in [a, b] by brentq, to rounding; where f evaluated at an end differs in
+    sign from the sampled heights by rounding (no bracket left), the end nearer to zero."""
+    fa, fb = f(a), f(b)
+    if fa == 0 or fb == 0 or np.sign(fa) == np.sign(fb):
+        return float(a if abs(fa) <= abs(fb) else b)
+    return float(brentq(f, a, b, xtol=1e-300, rtol=_RTOL, maxiter=200))
 
 
 def split(panel: Panel, at, suffix: str) -> list[Panel]:
