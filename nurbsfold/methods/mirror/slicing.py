@@ -122,7 +122,10 @@ def _root(f, a: float, b: float) -> float:
     fa, fb = f(a), f(b)
     if fa == 0 or fb == 0 or np.sign(fa) == np.sign(fb):
         return float(a if abs(fa) <= abs(fb) else b)
-    return float(brentq(f, a, b, xtol=1e-300, rtol=_RTOL, maxiter=200))
+    # rtol alone cannot be met by a root at 0 (an end ruling): xtol a few ulps of the interval
+    xtol = 4 * np.finfo(float).eps * max(abs(a), abs(b), b - a, 1e-300)
+    root, _ = brentq(f, a, b, xtol=xtol, rtol=_RTOL, maxiter=400, full_output=True, disp=False)
+    return float(root)
 
 
 def split(panel: Panel, at, suffix: str) -> list[Panel]:
