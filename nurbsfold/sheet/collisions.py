@@ -50,7 +50,7 @@ FLAT_FOLD = 1e-8            # rad: a fold angle this close to 0 or 180 deg has n
 class FoldDefects:
     """What the fold angle of one crease does along it (radians, valley > 0).
 
-    ``largest`` is max |ρ|; ``folds_flat`` says it reaches 180° (to ``1e-8`` rad) somewhere,
+    ``largest`` is max |ρ|, ``span_deg`` (min ρ, max ρ) in degrees; ``folds_flat`` says it reaches 180° (to ``1e-8`` rad) somewhere,
     ``flat_inside`` that it does so inside the crease, not only at one of its two ends (where the
     sheet's edge ruling comes to lie on the sheet: a touch along the boundary, not a crossing);
     ``sign_changes`` counts the changes of sign between neighbouring samples (ignoring samples
@@ -61,6 +61,7 @@ class FoldDefects:
     """
 
     largest: float
+    span_deg: tuple[float, float]
     folds_flat: bool
     flat_inside: bool
     sign_changes: int
@@ -91,7 +92,8 @@ def fold_defects(crease, u=257) -> FoldDefects:
         where = (float(u[i]), float(u[j]))
         through_flat = bool(abs(rho[i]) + abs(rho[j]) >= np.pi)
     flat = np.pi - np.abs(rho) <= FLAT_FOLD
-    return FoldDefects(float(np.abs(rho).max()), bool(flat.any()), bool(flat[1:-1].any()), int(len(flips)),
+    span = (float(np.degrees(rho.min())), float(np.degrees(rho.max())))
+    return FoldDefects(float(np.abs(rho).max()), span, bool(flat.any()), bool(flat[1:-1].any()), int(len(flips)),
                        where, through_flat)
 
 

@@ -141,9 +141,7 @@ def require_sound_fold(crease: Crease) -> None:
     d = fold_defects(crease)
     if d.sound:
         return
-    u = np.linspace(*crease.domain, 257)
-    rho = np.degrees(crease.fold_angle(u))
-    span = f"fold angle from {rho.min():.1f} to {rho.max():.1f} deg"
+    span = f"fold angle from {d.span_deg[0]:.1f} to {d.span_deg[1]:.1f} deg"
     if d.sign_changes:
         a, b = d.where
         how = ("passes through 180 deg (one side folds through the other)" if d.through_flat else
