@@ -76,7 +76,7 @@ class Row:
     def parameters(self) -> dict:
         """Every parameter of the row's method: the defaults with the row's values."""
         cls = parameters_class(self.variant.method)
-        return {**{f.name: f.default for f in fields(cls)}, **self.variant.overrides}
+        return {**cls.defaults(self.variant.variant_name).as_dict(), **self.variant.overrides}
 
     def record(self) -> dict:
         """The row's columns of the results table: what it builds."""

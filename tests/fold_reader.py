@@ -77,3 +77,11 @@ def from_dict(data: dict) -> FoldFile:
         creases3d=folded.get("nurbsfold:creases", []),
         data=data, pattern=pattern, folded=folded,
     )
+
+
+def edge_length_mismatch(fold: FoldFile) -> float:
+    """The largest |edge length in 2D − in 3D| of a FOLD file, relative to its folded size."""
+    v2, v3, edges = fold.vertices2d, fold.vertices3d, fold.edges
+    l2 = np.linalg.norm(v2[edges[:, 0]] - v2[edges[:, 1]], axis=1)
+    l3 = np.linalg.norm(v3[edges[:, 0]] - v3[edges[:, 1]], axis=1)
+    return float(np.abs(l2 - l3).max() / np.linalg.norm(np.ptp(v3, axis=0)))

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from fold_reader import read_fold
+from fold_reader import edge_length_mismatch, read_fold
 from gmsh_reader import panel_areas_gmsh, read_step_gmsh
 from nurbsfold.cli import main
 from nurbsfold.designs.tripod import TripodParameters, build_tripod
@@ -137,12 +137,25 @@ def _outline(model):
     return out, degenerate
 
 
-@pytest.mark.parametrize("variant", ["plane", "straight"])
+@pytest.mark.parametrize("variant", ["plane", "straight", "c-plane"])
 def test_boundary_lies_on_the_ground(tripods, variant):
-    model = tripods[variant][0].model
+    """(b): legs cut at the ground, apices on it; (c) plane: the sheet trimmed by the ground plane,
+    an exact plane section (1e-12 of the size), every outline curve as long in 3D as in 2D."""
+    if variant == "c-plane":
+        from nurbsfold.designs.tripod_mirror import build_mirror_tripod
+
+        model = build_mirror_tripod("plane").model
+    else:
+        model = tripods[variant][0].model
     outline, degenerate = _outline(model)
     height = max(np.abs(edge[:, 2]).max() for _, edge in outline) / model.size
     print(f"{variant}: {len(outline)} outline curves, max |z| {height:.2e}; degenerate: {degenerate}")
+    if variant == "c-plane":
+        assert height <= 1e-12 and not degenerate
+        for pts, edge in outline:           # the boundary is developed isometrically
+            l2, l3 = (np.linalg.norm(np.diff(x, axis=0), axis=1).sum() for x in (pts, edge))
+            assert l2 == pytest.approx(l3, rel=1e-5)
+        return
     assert len(outline) == (9 if variant == "plane" else 6)   # leg ends (plane) + cone end rulings
     assert height <= 1e-9
 
@@ -214,12 +227,9 @@ def test_cli_dxf_and_fold(cli_out):
     folds = [e for e in doc.modelspace() if e.dxf.layer in ("MOUNTAIN", "VALLEY")]
     assert len(folds) == 9 and all(e.dxftype() == "SPLINE" for e in folds)
     fold = read_fold(cli_out / f"{NAME}.fold")
-    v2, v3, edges = fold.vertices2d, fold.vertices3d, fold.edges
-    l2 = np.linalg.norm(v2[edges[:, 0]] - v2[edges[:, 1]], axis=1)
-    l3 = np.linalg.norm(v3[edges[:, 0]] - v3[edges[:, 1]], axis=1)
-    size = np.linalg.norm(np.ptp(v3, axis=0))
-    print(f"FOLD: {len(edges)} edges, |l2 - l3| / size {np.abs(l2 - l3).max() / size:.2e}")
-    assert np.abs(l2 - l3).max() <= 1e-6 * size
+    mismatch = edge_length_mismatch(fold)
+    print(f"FOLD: {len(fold.edges)} edges, |l2 - l3| / size {mismatch:.2e}")
+    assert mismatch <= 1e-6
 
 
 # ------------------------------------------------------------------------------ errors

@@ -1,4 +1,6 @@
-"""The tripod by mirror reflection (method c): exact folding of a preliminary surface."""
+"""The tripod by mirror reflection (method c): exact folding of a preliminary surface, in its
+basic and plane variants (the plane variant trimmed by the ground), the outputs re-read
+independently (gmsh: solids, surface areas; ezdxf: the outline's area; FOLD: 2D/3D edge lengths)."""
 
 from __future__ import annotations
 
@@ -10,15 +12,19 @@ import ezdxf
 import numpy as np
 import pytest
 
-from gmsh_reader import read_step_gmsh
+from fold_reader import edge_length_mismatch, read_fold
+from gmsh_reader import panel_areas_gmsh, read_step_gmsh
 from nurbsfold.cli import main
 from nurbsfold.designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
 from nurbsfold.errors import GeometryError, InputError
+from test_cli_methods import _outline_area
+
+VARIANTS = ("basic", "plane")
 
 
-@pytest.fixture(scope="module")
-def tripod():
-    return build_mirror_tripod("basic")
+@pytest.fixture(scope="module", params=VARIANTS)
+def tripod(request):
+    return build_mirror_tripod(request.param)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +42,9 @@ def test_accuracy(tripod, metrics):
 
 
 def test_nine_planar_creases_mountain(tripod, metrics):
-    assert len(tripod.model.creases) == 9
+    # the plane variant's leg creases run on over the planar feet: one piece per patch they cross
+    assert len(tripod.model.creases) == (9 if tripod.variant == "basic" else 15)
+    assert len({c.name.split(" on ")[0] for c in tripod.model.creases}) == 3
     assert all(c["planarity"] <= 1e-12 for c in metrics.creases)
     # the straight segments on the flat top and the curves on the legs, all mountains seen from above
     assert {c["assignment"] for c in metrics.creases} == {"M"}
@@ -85,8 +93,7 @@ def test_flat_pattern_is_the_sheet_development(tripod):
         assert np.abs(a - b).max() == 0.0
 
 
-@pytest.mark.parametrize("variant, reason", [("straight", "planar preliminary surface"),
-                                             ("plane", "not planar")])
+@pytest.mark.parametrize("variant, reason", [("straight", "planar preliminary surface")])
 def test_impossible_variants_refused(tmp_path, variant, reason):
     with pytest.raises(GeometryError, match=reason):
         build_mirror_tripod(variant)
@@ -107,15 +114,75 @@ def test_bad_parameters(overrides, message):
         build_mirror_tripod("basic", MirrorTripodParameters.with_overrides(overrides))
 
 
-def test_cli_outputs(tmp_path):
-    out = tmp_path / "out"
-    assert main(["tripod", "--method", "c", "-o", str(out), "-q"]) == 0
-    report = json.loads((out / "tripod-c-basic.json").read_text())
+def test_legs_planar_extensions_g1(tripod):
+    """Every leg goes on as a planar extension, G1 with its cylinder along the arc's last ruling,
+    and so do the reflected parts: the normals of the two panels meeting there, each from its own
+    patch and motion, agree to 1e-12 rad."""
+    model = tripod.model
+    feet = [p for p in model.panels if "foot" in p.name]
+    assert feet and all(p.patch.kind == "plane" for p in feet)
+    checked = {1.0: 0, -1.0: 0}
+    for foot in feet:
+        u = foot.patch.domain[0]
+        if foot.domain[0] != u:
+            continue                        # a piece split off below the G1 ruling
+        for arc in model.panels:
+            if arc.patch.kind != "cylinder" or arc.domain[1] != u or arc.motion.orientation != foot.motion.orientation:
+                continue
+            s = np.linspace(0.1, 0.9, 9)
+            a, b = arc.points3d(np.full(9, u), s), foot.points3d(np.full(9, u), s)
+            if np.abs(a - b).max() > 1e-9 * model.size:
+                continue                    # not the panel on the other side of this ruling
+            na, nb = arc.normals(np.full(9, u), s), foot.normals(np.full(9, u), s)
+            angle = np.arctan2(np.linalg.norm(np.cross(na, nb), axis=1), np.einsum("ij,ij->i", na, nb))
+            assert angle.max() <= 1e-12, (arc.name, foot.name)
+            checked[foot.motion.orientation] += 1
+    print(tripod.variant, "G1 joints checked (kept, reflected):", checked)
+    assert checked[1.0] >= 3 and (tripod.variant == "basic" or checked[-1.0] >= 6)
+
+
+def test_plane_variant_refused_above_its_limit():
+    """The refusal names height/size and its limit; the limit is right: a top just below it
+    builds, one just above it is refused."""
+    par = MirrorTripodParameters.defaults("plane")
+    with pytest.raises(GeometryError, match=r"height/size below ([0-9.]+)") as info:
+        build_mirror_tripod("plane", par, height=30.0)
+    message = str(info.value)
+    limit = float(message.split("height/size below ")[1].split(" ")[0])
+    depth = float(message.split("comes up to ")[1].split(" mm")[0])
+    assert len(message.splitlines()) == 1 and "got height/size = 0.1875" in message
+    assert limit == pytest.approx(depth / par.size, rel=1e-3)
+    build_mirror_tripod("plane", par, height=depth - 0.2)
+    with pytest.raises(GeometryError, match="height/size below"):
+        build_mirror_tripod("plane", par, height=depth + 0.2)
+
+
+@pytest.fixture(scope="module", params=VARIANTS)
+def cli_out(request, tmp_path_factory):
+    out = tmp_path_factory.mktemp(f"tripod-c-{request.param}") / "out"
+    assert main(["tripod", "--method", "c", "--variant", request.param, "-o", str(out), "-q"]) == 0
+    return request.param, out
+
+
+def test_cli_outputs(cli_out):
+    variant, out = cli_out
+    name = f"tripod-c-{variant}"
+    model = build_mirror_tripod(variant).model
+    report = json.loads((out / f"{name}.json").read_text())
     assert len(report["files"]) == 7 and all((out / f).exists() for f in report["files"])
-    solid = read_step_gmsh(str(out / "tripod-c-basic.step"))
+    solid = read_step_gmsh(str(out / f"{name}.step"))
     assert solid["n_solids"] >= 1 and min(solid["volumes"]) > 0
-    doc = ezdxf.readfile(out / "tripod-c-basic.dxf")
+    doc = ezdxf.readfile(out / f"{name}.dxf")
     auditor = doc.audit()
     assert not auditor.has_errors and not auditor.has_fixes
     creases = [e for e in doc.modelspace() if e.dxf.layer in ("MOUNTAIN", "VALLEY")]
-    assert len(creases) == 9
+    assert len(creases) == len(model.creases) == len(report["metrics"]["creases"])
+    # the folded shell's area (gmsh, on the STEP's surfaces) is the flat outline's (ezdxf)
+    area = sum(panel_areas_gmsh(out / f"{name}-surface.step", model.panels))
+    flat = _outline_area(doc)
+    print(f"{name}: shell area {area:.9g}, DXF outline area {flat:.9g}, rel {abs(area - flat) / flat:.1e}")
+    assert area == pytest.approx(flat, rel=1e-8)
+    fold = read_fold(out / f"{name}.fold")
+    mismatch = edge_length_mismatch(fold)
+    print(f"FOLD: {len(fold.edges)} edges, |l2 - l3| / size {mismatch:.2e}")
+    assert mismatch <= 1e-6

@@ -17,6 +17,8 @@ class DesignParameters:
     """
 
     METHOD = ""
+    #: Per variant, the defaults that differ from the fields' (e.g. proportions a variant needs).
+    VARIANT_DEFAULTS: dict = {}
 
     def _check_finite(self) -> None:
         for f in fields(self):
@@ -25,14 +27,20 @@ class DesignParameters:
                 raise InputError(f"tripod parameter {f.name}: must be a finite number, got {value!r}")
 
     @classmethod
-    def with_overrides(cls, overrides: dict):
-        """The defaults with ``overrides`` applied; unknown names are refused with the known ones."""
+    def defaults(cls, variant: str | None = None):
+        """The default parameters of ``variant`` (the fields' defaults, with ``VARIANT_DEFAULTS``)."""
+        return cls(**cls.VARIANT_DEFAULTS.get(variant, {}))
+
+    @classmethod
+    def with_overrides(cls, overrides: dict, variant: str | None = None):
+        """The defaults (of ``variant``) with ``overrides`` applied; unknown names are refused with
+        the known ones."""
         names = {f.name for f in fields(cls)}
         for key in overrides:
             if key not in names:
                 where = f" for method {cls.METHOD}" if cls.METHOD else ""
                 raise InputError(f"tripod parameter {key!r}: unknown{where} (known: {', '.join(sorted(names))})")
-        return replace(cls(), **overrides)
+        return replace(cls.defaults(variant), **overrides)
 
     def as_dict(self) -> dict:
         return asdict(self)

@@ -175,8 +175,10 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters) -> NurbsCurve:
-    """Arc of ``radius`` through ``leg_angle`` from the G1 line, then straight to the ground."""
+def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters,
+                  beyond: float = 0.0) -> NurbsCurve:
+    """Arc of ``radius`` through ``leg_angle`` from the G1 line, then straight to the ground (and
+    ``beyond`` mm further, below it)."""
     theta = np.radians(par.leg_angle)
     drop = radius * (1 - np.cos(theta))
     if drop >= par.height:
@@ -188,9 +190,10 @@ def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters) ->
     p0, p1, p2 = arc.poles
     c = arc.weights[1]
     tangent = np.cos(theta) * bis - np.sin(theta) * _Z
-    length = p2[2] / np.sin(theta)
+    length = p2[2] / np.sin(theta) + beyond
     ground = p2 + length * tangent
-    ground[2] = 0.0                              # exactly on the ground
+    if not beyond:
+        ground[2] = 0.0                          # exactly on the ground
     # The line continues the arc as a rational quadratic span whose middle weight and pole make the
     # *homogeneous* curve C1 at the joint: then the joint knot can be single and the leg surface is
     # C1 (OCCT offsets only C1 surfaces into solids).

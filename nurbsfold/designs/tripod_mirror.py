@@ -2,22 +2,35 @@
 
 The **preliminary surface** is the sheet before folding: the top triangle truncated at its corners
 by the legs' G1 lines — a hexagon, flat at ``height`` — and at each corner a generalised cylinder
-(the leg) that bends down from its G1 line (arc of ``radius`` through ``leg_angle``, then
-straight) and whose development fills the triangle's corner out to the sheet's perimeter.  Then
-three planes slice it and reflect the side flaps: plane k contains the axis through the two points
-where crease k meets the perimeter (on the legs of its two corners, at ``reach`` of the way down
-the leg's boundary) and is tilted about that axis by ``tilt`` from the vertical.  Each crease is a
-straight segment across the flat top and two planar curves on the legs; the method is exact (the
-pattern is the development of the preliminary surface, unchanged).
+(the leg) that bends down from its G1 line on an arc of ``radius`` through ``leg_angle`` and goes
+on as a **planar extension**, the plane tangent to the arc's last ruling (G1 with the cylinder;
+``leg_angle`` 90 makes it vertical); the leg's development fills the triangle's corner out to the
+sheet's perimeter.  Then three planes slice it and reflect the side flaps: plane k contains the
+axis through the two points where crease k meets the perimeter (on the legs of its two corners,
+at ``reach`` of the way down the leg's boundary) and is tilted about that axis by ``tilt`` from
+the vertical.  Each crease is a straight segment across the flat top and planar curves on the
+legs (straight on their planar extensions); the method is exact (the pattern is the development
+of the preliminary surface, unchanged).  The reflected parts of a leg cannot end vertically
+aligned with it (the paper, section 2 (c)): a mirror image of the leg's tangent plane is tilted
+by twice the angle between it and the mirror; the planar extensions carry both on, G1, down to
+where the sheet ends.
 
 Patches: the flat top is a central triangle and three trapezoids (one per edge, rulings from the
 inner triangle's edge to the perimeter, so a crease parallel to the edge crosses all of them); each
-leg is two half-cylinders (one per side of the bisector), each split where its crease meets the
-perimeter, so every crease crosses every ruling of the panels it cuts.
+leg is two half-cylinders (one per side of the bisector) and their planar extensions, split where
+the crease meets the perimeter.
 
-Only the ``basic`` variant exists for this method: a straight boundary needs a planar preliminary
-surface, which leaves no curved crease; a boundary in the ground plane would need the legs' boundary
-curves — which lie on the cylinders and are not planar — to be mirrored into one plane.
+Variants:
+
+- ``basic``: the sheet's perimeter is the boundary (legs and flaps end above the ground);
+- ``plane``: the legs run on below the ground and the folded sheet is trimmed by the ground plane
+  (:func:`nurbsfold.methods.mirror.trimming.trim`): its boundary is the exact section by z = 0.
+  This needs the whole perimeter below the ground after folding.  The folded shape hangs from
+  the top whatever its ``height``, so the perimeter's highest point, a depth d below the top, sets
+  the limit height/size < d/size; above it the build is refused naming both.  Its defaults
+  (``VARIANT_DEFAULTS``) are proportions that reach the ground;
+- ``straight`` is refused: a straight boundary needs a planar preliminary surface, which leaves no
+  curved crease.
 """
 
 from __future__ import annotations
@@ -29,6 +42,7 @@ import numpy as np
 
 from ..errors import GeometryError, InputError
 from ..methods.mirror.reflection import mirror_fold, require_no_collisions
+from ..methods.mirror.trimming import trim
 from ..sheet.model import FoldedModel, Seam
 from ..geometry.nurbs import Integral, NurbsCurve, split_curve
 from ..sheet.panel import IDENTITY, Panel, SplineCut, rigid_fit
@@ -36,12 +50,10 @@ from ..geometry.patch import DevelopablePatch
 from .parameters import DesignParameters
 from .tripod import TripodParameters, layout, leg_directrix, place_flat
 
-VARIANTS = ("basic",)
+VARIANTS = ("basic", "plane")
 _REASONS = {
     "straight": "a straight boundary needs a planar preliminary surface, which leaves no curved "
                 "crease: the straight variant is impossible by mirror reflection (use --method b)",
-    "plane": "the legs' boundary curves lie on the cylinders and are not planar, so no mirror plane "
-             "lays the boundary in the ground plane (use --method b)",
 }
 _Z = np.array([0.0, 0.0, 1.0])
 
@@ -57,7 +69,9 @@ class MirrorTripodParameters(DesignParameters):
     >>> par.tilt, par.UNITS["tilt"], par.HELP["tilt"]
     (30.0, 'deg', 'tilt of each mirror plane from the vertical, about its axis')
     >>> build_mirror_tripod(parameters=par).model
-    <FoldedModel 'tripod-c-basic': 25 panels, 9 creases>
+    <FoldedModel 'tripod-c-basic': 31 panels, 9 creases>
+    >>> MirrorTripodParameters.defaults("plane").height       # the plane variant's own proportions
+    17.0
     """
 
     size: float = 160.0          # mm: side length of the sheet's triangle
@@ -78,6 +92,9 @@ class MirrorTripodParameters(DesignParameters):
             "reach": "fraction of a leg's boundary where its crease meets it (0..1)"}
 
     METHOD = "c"
+    #: ``plane``: proportions whose boundary reaches the ground (a low top, wide flaps hanging
+    #: vertically, the creases meeting the perimeter on the legs' planar feet)
+    VARIANT_DEFAULTS = {"plane": {"height": 17.0, "radius": 30.0, "tilt": 45.0, "reach": 0.6}}
 
     def __post_init__(self):
         self._check_finite()
@@ -116,13 +133,16 @@ def _ruled(p: NurbsCurve, q: NurbsCurve, name: str) -> DevelopablePatch:
     return DevelopablePatch(p, q, name=name)
 
 
-def _half_legs(lay, k: int, par: MirrorTripodParameters):
-    """The two half-cylinders of leg k, each split where its crease meets the perimeter:
-    ``{side: ([(upper patch, flipped), (tip patch, flipped)], [their perimeter bounds])}`` for
-    side "+" (towards a_k) and "-"."""
+def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
+    """The two half-cylinders of leg k with their planar feet, split where the crease meets the
+    perimeter: ``{side: [(name, patch, flipped, perimeter bound, upper), ...]}`` for side "+"
+    (towards a_k) and "-", in order down the leg (``upper``: above the crease's end on the
+    perimeter, where the mirror plane acts)."""
     from scipy.optimize import brentq                # on first use: the CLI starts fast
 
-    full = leg_directrix(lay, k, par.radius, par._as_b())
+    # 'plane': the leg runs on below the ground (which trims it) to the sheet's corner
+    beyond = par.truncation if variant == "plane" else 0.0
+    full = leg_directrix(lay, k, par.radius, par._as_b(), beyond=beyond)
     arc = Integral(full)
     total = float(arc(full.domain[1])[0])
     if total <= par.truncation:
@@ -133,21 +153,31 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters):
     # the perimeter crosses the half-leg's rulings where v = 1 - s / truncation (a straight line in
     # the development): the crease meets it at s = reach * truncation
     u_meet = brentq(lambda t: arc(t)[0] - par.reach * par.truncation, *directrix.domain, xtol=1e-14)
-    upper, tip = split_curve(directrix, u_meet)
+    # the arc ends at u = leg_angle (rad): from there the leg is its planar foot, G1 with the arc
+    u_foot = np.radians(par.leg_angle)
+    cuts = sorted(u for u in (u_meet, u_foot) if directrix.domain[0] < u < directrix.domain[1])
+    pieces, rest = [], directrix
+    for u in cuts:
+        piece, rest = split_curve(rest, u)
+        pieces.append(piece)
+    pieces.append(rest)
     out = {}
     for side, target in (("+", lay.a[k]), ("-", lay.b[k - 1])):
         offset = target - lay.g1[k]
         parts = []
-        for piece in (upper, tip):
+        for piece in pieces:
+            upper = piece.domain[1] <= u_meet
+            foot = piece.domain[0] >= u_foot
+            name = f"leg {k + 1}{side} " + {(True, False): "upper", (True, True): "upper foot",
+                                            (False, False): "tip", (False, True): "foot"}[upper, foot]
             moved = piece.with_poles(piece.poles + offset)
-            patch = _ruled(piece, moved, f"leg {k + 1}{side}")
+            patch = _ruled(piece, moved, name)
             flip = np.dot(patch.normals([piece.domain[0]])[0], _Z) < 0
             if flip:                           # orient every patch with its normal up at the top
-                patch = _ruled(moved, piece, f"leg {k + 1}{side}")
-            parts.append((patch, flip))
-        perimeter = [_perimeter_bound(patch, flip, arc, par.truncation) for patch, flip in parts]
-        out[side] = (parts, perimeter)
-    return out, u_meet
+                patch = _ruled(moved, piece, name)
+            parts.append((name, patch, flip, _perimeter_bound(patch, flip, arc, par.truncation), upper))
+        out[side] = parts
+    return out
 
 
 def _perimeter_bound(patch: DevelopablePatch, flipped: bool, arc: Integral, truncation: float):
@@ -165,19 +195,21 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
                         **overrides) -> MirrorTripod:
     """Build the tripod by method (c) (see the module docstring).
 
-    ``**overrides`` replace single fields of ``parameters``.
+    ``parameters`` default to the variant's (:meth:`MirrorTripodParameters.defaults`);
+    ``**overrides`` replace single fields of them.
 
     Raises
     ------
     GeometryError
-        For the ``plane`` and ``straight`` variants, with the geometric reason.
+        For the ``straight`` variant, with the geometric reason; for ``plane`` where the
+        proportions keep part of the boundary above the ground, naming height/size and its limit.
 
     Examples
     --------
     >>> from nurbsfold import GeometryError, build_mirror_tripod
     >>> tri = build_mirror_tripod(radius=35.0)
     >>> tri.model, tri.sheet                               # folded, and its preliminary surface
-    (<FoldedModel 'tripod-c-basic': 25 panels, 9 creases>, <FoldedModel 'tripod-c-sheet': 16 panels, 0 creases>)
+    (<FoldedModel 'tripod-c-basic': 31 panels, 9 creases>, <FoldedModel 'tripod-c-sheet': 22 panels, 0 creases>)
     >>> sorted({p.kind for p in tri.model.patches}), {c.assignment for c in tri.model.creases}
     (['cylinder', 'plane'], {'M'})
     >>> try:
@@ -185,13 +217,23 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     ... except GeometryError as exc:
     ...     print(exc)
     tripod by method c, variant 'straight': a straight boundary needs a planar preliminary surface, which leaves no curved crease: the straight variant is impossible by mirror reflection (use --method b)
+
+    The ``plane`` variant, its boundary trimmed by the ground, and refused for a taller top:
+
+    >>> build_mirror_tripod("plane").model
+    <FoldedModel 'tripod-c-plane': 31 panels, 15 creases>
+    >>> try:
+    ...     build_mirror_tripod("plane", height=30.0)
+    ... except GeometryError as exc:
+    ...     print(exc)
+    tripod by method c, variant 'plane': the boundary reaches the ground only for height/size below 0.1186 (the sheet's edge on 'leg 1- upper foot.1a' comes up to 18.97 mm below the top), got height/size = 0.1875; lower the height, or move the creases inward (a larger reach or tilt)
     """
     t0 = time.perf_counter()
     if variant in _REASONS:
         raise GeometryError(f"tripod by method c, variant {variant!r}: {_REASONS[variant]}")
     if variant not in VARIANTS:
         raise InputError(f"tripod variant {variant!r}: must be one of basic, plane, straight")
-    par = parameters or MirrorTripodParameters()
+    par = parameters or MirrorTripodParameters.defaults(variant)
     if overrides:
         par = replace(par, **overrides)
     lay = layout(par._as_b())
@@ -213,13 +255,11 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
               _seam(centre, "start", trapezoids[2], "upper")]
     legs = {}
     for k in range(3):
-        halves, _ = _half_legs(lay, k, par)
-        for side, (parts, perimeter) in halves.items():
-            for (patch, flip), bound, part in zip(parts, perimeter, ("upper", "tip")):
+        for side, parts in _half_legs(lay, k, par, variant).items():
+            legs[(k, side)] = parts
+            for name, patch, flip, bound, _ in parts:
                 lower, upper = (bound, 1.0) if flip else (0.0, bound)
-                name = f"leg {k + 1}{side} {part}"
                 panels.append(Panel(patch, lower, upper, IDENTITY, None, name))
-                legs[(k, side, part)] = (patch, flip)
     # place the legs in the pattern: each half-leg's first ruling on its trapezoid's end ruling
     placed = []
     for panel in panels:
@@ -230,13 +270,16 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     model = sheet
     for k, plane in enumerate(planes):
         j = (k + 1) % 3
+        acted = [f"top {k + 1}"] + [name for key in ((k, "+"), (j, "-"))
+                                    for name, *_, upper in legs[key] if upper]
         before = len(model.creases)
-        model = mirror_fold(model, [plane], only=[f"top {k + 1}", f"leg {k + 1}+ upper", f"leg {j + 1}- upper"],
-                            name=f"tripod-c-{variant}", check_collisions=False)
+        model = mirror_fold(model, [plane], only=acted, name=f"tripod-c-{variant}", check_collisions=False)
         renamed = tuple(replace(c, name=c.name.replace("crease 1 on", f"crease {k + 1} on"))
                         for c in model.creases[before:])
         model = FoldedModel(model.panels, model.creases[:before] + renamed, model.seams, name=model.name,
                             tolerance=model.tolerance)
+    if variant == "plane":
+        model = _on_the_ground(model, par)
     require_no_collisions(model, "folded at its three corners")
     return MirrorTripod(model, sheet, variant, par, time.perf_counter() - t0)
 
@@ -284,13 +327,12 @@ def _leg_seams(legs, trapezoids):
     seams = []
     for k in range(3):
         for side in ("+", "-"):
-            (upper, _), (tip, _) = legs[(k, side, "upper")], legs[(k, side, "tip")]
-            seams.append(_seam(upper, "end", tip, "start"))
+            parts = legs[(k, side)]
+            seams += [_seam(a[1], "end", b[1], "start") for a, b in zip(parts[:-1], parts[1:])]
         # the two halves of a leg meet along the bisector (the directrix: v = 0 unless flipped)
-        for part in ("upper", "tip"):
-            (a, fa), (b, fb) = legs[(k, "+", part)], legs[(k, "-", part)]
+        for (_, a, fa, *_), (_, b, fb, *_) in zip(legs[(k, "+")], legs[(k, "-")]):
             seams.append(_seam(a, "upper" if fa else "lower", b, "upper" if fb else "lower"))
-        plus, minus = legs[(k, "+", "upper")][0], legs[((k + 1) % 3, "-", "upper")][0]
+        plus, minus = legs[(k, "+")][0][1], legs[((k + 1) % 3, "-")][0][1]
         seams.append(_seam(trapezoids[k], "start", plus, "start"))
         seams.append(_seam(trapezoids[k], "end", minus, "start"))
     return seams
@@ -300,11 +342,11 @@ def _plane(lay, k: int, legs, panels, par: MirrorTripodParameters):
     """Mirror plane k: through the two perimeter points of crease k, tilted about their axis."""
     j = (k + 1) % 3
     points = []
-    for key in ((k, "+", "upper"), (j, "-", "upper")):
-        panel = next(p for p in panels if p.name == f"leg {key[0] + 1}{key[1]} upper")
-        u1 = panel.domain[1]
-        s = 0.0 if legs[key][1] else 1.0       # the perimeter side of the panel
-        points.append(panel.points3d([u1], [s])[0])
+    for key in ((k, "+"), (j, "-")):
+        name, _, flip, _, _ = [part for part in legs[key] if part[4]][-1]    # the last above the crease's end
+        panel = next(p for p in panels if p.name == name)
+        s = 0.0 if flip else 1.0               # the perimeter side of the panel
+        points.append(panel.points3d([panel.domain[1]], [s])[0])
     a, b = points
     axis = _unit(b - a)
     outward = np.cross(axis, _Z)
@@ -318,3 +360,53 @@ def _plane(lay, k: int, legs, panels, par: MirrorTripodParameters):
     tilt = np.radians(par.tilt)
     normal = np.cos(tilt) * outward + np.sin(tilt) * up
     return (a, normal)
+
+
+def _edge_points(panel: Panel, edge: str, u: np.ndarray) -> np.ndarray:
+    """3D points of one outline edge of ``panel`` (``FoldedModel.outline_edges``) at ``u`` in [0, 1]."""
+    u0, u1 = panel.domain
+    if edge in ("start", "end"):
+        return panel.points3d(np.full(len(u), u0 if edge == "start" else u1), u)
+    return panel.points3d(u0 + u * (u1 - u0), np.full(len(u), 0.0 if edge == "lower" else 1.0))
+
+
+def _highest_outline_point(model: FoldedModel) -> tuple[float, str]:
+    """The highest point of the folded sheet's outline: (z, panel name), each edge sampled and
+    its highest sample refined by a bounded search."""
+    from scipy.optimize import minimize_scalar
+
+    best, where = -np.inf, ""
+    t = np.linspace(0.0, 1.0, 257)
+    for panel in model.panels:
+        for edge in model.outline_edges(panel):
+            z = _edge_points(panel, edge, t)[:, 2]
+            i = int(np.argmax(z))
+            lo, hi = t[max(i - 1, 0)], t[min(i + 1, len(t) - 1)]
+            found = minimize_scalar(lambda x: -_edge_points(panel, edge, np.array([x]))[0, 2], bounds=(lo, hi),
+                                    method="bounded", options={"xatol": 1e-12})
+            top = max(float(z[i]), -float(found.fun))
+            if top > best:
+                best, where = top, panel.name
+    return best, where
+
+
+def _on_the_ground(model: FoldedModel, par: MirrorTripodParameters) -> FoldedModel:
+    """The folded sheet trimmed by the ground plane (the boundary laid on the ground, exactly),
+    or GeometryError where its outline does not reach the ground everywhere.  The folded shape
+    hangs from the top independently of ``height`` (the legs run on below the ground), so the
+    outline's highest point, ``depth`` below the top, gives the limit: height < depth."""
+    z, where = _highest_outline_point(model)
+    depth = par.height - z
+    if z >= -1e-9 * model.size:
+        raise GeometryError(
+            f"tripod by method c, variant 'plane': the boundary reaches the ground only for "
+            f"height/size below {depth / par.size:.4g} (the sheet's edge on {where!r} comes up to "
+            f"{depth:.4g} mm below the top), got height/size = {par.height / par.size:.4g}; lower "
+            "the height, or move the creases inward (a larger reach or tilt)")
+    trimmed = trim(model, np.zeros(3), -_Z, what="the ground plane")
+    t = np.linspace(0.0, 1.0, 65)
+    off = max(float(np.abs(_edge_points(p, e, t)[:, 2]).max()) for p in trimmed.panels
+              for e in trimmed.outline_edges(p))
+    if off > 1e-12 * trimmed.size:    # pragma: no cover - the trim is an exact plane section
+        raise GeometryError(f"tripod by method c, variant 'plane': the trimmed boundary is {off:.2g} mm off the ground")
+    return trimmed

@@ -92,8 +92,8 @@ class Variant:
             raise InputError("--resolution, --solver, --max-iter, --tol and --guess apply to --method a only")
 
     def parameters(self):
-        """The method's parameter set with the overrides applied (validated)."""
-        return parameters_class(self.method).with_overrides(self.overrides)
+        """The method's parameter set (the variant's defaults) with the overrides applied (validated)."""
+        return parameters_class(self.method).with_overrides(self.overrides, self.variant_name)
 
 
 @dataclass

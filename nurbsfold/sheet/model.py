@@ -313,35 +313,50 @@ class FoldedModel:
         return m
 
     # ------------------------------------------------------------------------ flat pattern
+    def outline_edges(self, panel: Panel) -> list[str]:
+        """The edges of ``panel`` on the sheet's boundary: ``"lower"`` / ``"upper"`` (its v-bounds)
+        and ``"start"`` / ``"end"`` (its end rulings), leaving out creases, smooth seams, rulings
+        where a split panel goes on, and edges shrunk to a point (a cone's apex, a fan's centre)."""
+        edges = []
+        for side in ("lower", "upper"):
+            bound = getattr(panel, side)
+            if self.is_crease_edge(panel, side) or side in panel.creased:
+                continue
+            if isinstance(bound, float) and self.is_seam_end(panel.patch, side):
+                continue
+            ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
+            middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
+            if max(np.linalg.norm(ends - middle, axis=1)) > self.tolerance.geometric * panel.patch.size:
+                edges.append(side)
+        for end, u in zip(("start", "end"), panel.domain):
+            seam = self.is_seam_end(panel.patch, end) and _reaches(panel, end)
+            if not seam and not self.is_split_end(panel, end):
+                a, b = panel.points2d([u, u], [0.0, 1.0])
+                if np.linalg.norm(b - a) > self.tolerance.geometric * max(panel.patch.size, 1e-300):
+                    edges.append(end)
+        return edges
+
     def flat_pattern(self, rulings: int = 8) -> FlatPattern:
         """The flat pattern: outline, mountain and valley creases, and ``rulings`` rulings per
         panel (0 for none), as exact or fitted 2D B-splines."""
         curves: list[PatternCurve] = []
         for panel in self.panels:
             dev, place = panel.patch.development, panel.placement
-            for side in ("lower", "upper"):
-                bound = getattr(panel, side)
-                if self.is_crease_edge(panel, side) or side in panel.creased:
+            for edge in self.outline_edges(panel):
+                if edge in ("start", "end"):
+                    u = panel.domain[0 if edge == "start" else 1]
+                    a, b = panel.points2d([u, u], [0.0, 1.0])
+                    curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {edge} ruling"))
                     continue
-                if isinstance(bound, float) and self.is_seam_end(panel.patch, side):
-                    continue
-                ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
-                middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
-                if max(np.linalg.norm(ends - middle, axis=1)) <= self.tolerance.geometric * panel.patch.size:
-                    continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
+                bound = getattr(panel, edge)
                 if isinstance(bound, float):
                     c = dev.curve(bound)
                     c = (c if panel.span is None else restricted(c, panel.domain)).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
-                    s_side = 0.0 if side == "lower" else 1.0
+                    s_side = 0.0 if edge == "lower" else 1.0
                     c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
                                   panel.basis, self.tolerance.fit * panel.patch.size)
-                curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
-            for end, u in zip(("start", "end"), panel.domain):
-                if not self.is_seam_end(panel.patch, end) and not self.is_split_end(panel, end):
-                    a, b = panel.points2d([u, u], [0.0, 1.0])
-                    if np.linalg.norm(b - a) > self.tolerance.geometric * max(panel.patch.size, 1e-300):
-                        curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
+                curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {edge} edge"))
             if rulings:
                 us = np.linspace(*panel.domain, rulings + 2)[1:-1]
                 a, b = panel.points2d(us, np.zeros_like(us)), panel.points2d(us, np.ones_like(us))

@@ -57,12 +57,13 @@ def heights(panel: Panel, cut: PlaneCut, u) -> np.ndarray:
     return np.stack([bound_values(panel.lower, u) * beta - alpha, bound_values(panel.upper, u) * beta - alpha])
 
 
-def crossings(panel: Panel, cut: PlaneCut, size: float, plane: str) -> np.ndarray:
+def crossings(panel: Panel, cut: PlaneCut, size: float, plane: str, rulings_in_plane: str = "refuse") -> np.ndarray:
     """The u strictly inside the panel where the crease meets its lower or upper bound (roots and
     touching points of the bounds' heights), sorted.
 
     Raises GeometryError, naming ``plane``, the panel and the ruling, where a ruling lies in the
-    plane (the plane contains it, or is tangent to the sheet along it)."""
+    plane (the plane contains it, or is tangent to the sheet along it) — unless
+    ``rulings_in_plane="split"`` (a trim, :mod:`.trimming`: the sheet may end on a ruling)."""
     u0, u1 = panel.domain
     inside = panel.basis.breakpoints
     u = np.unique(np.r_[np.linspace(u0, u1, _SAMPLES), inside])
@@ -79,7 +80,7 @@ def crossings(panel: Panel, cut: PlaneCut, size: float, plane: str) -> np.ndarra
         if u0 + merge < r < u1 - merge and (not roots or r - roots[-1] > merge):
             roots.append(r)
     eps = 1e-9 * size
-    for r in [u0, *roots, u1]:
+    for r in [u0, *roots, u1] if rulings_in_plane == "refuse" else ():
         lo, hi = heights(panel, cut, [r])[:, 0]
         width = np.abs(bound_values(panel.upper, np.array([r])) - bound_values(panel.lower, np.array([r])))[0]
         length = width * np.linalg.norm(panel.patch.rulings([r])[1][0][0])
@@ -100,7 +101,12 @@ def _roots(f, u: np.ndarray, h: np.ndarray) -> list[float]:
     for i in change:
         out.append(_root(f, u[i], u[i + 1]))
     a = np.abs(h)
-    minima = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] > 0)) + 1
+    # A zero hidden between samples makes a dip whose second difference is at least 8 times its
+    # lowest sample (|h| ~ c (u - u0)^2); a plateau (a plane parallel to an edge) or rounding noise
+    # on one makes none: such minima are left out.
+    curv = a[:-2] + a[2:] - 2 * a[1:-1]
+    minima = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] > 0)
+                            & (curv > 1e-6 * a[1:-1])) + 1
     for i in minima:
         if h[i - 1] * h[i] <= 0 or h[i] * h[i + 1] <= 0:
             continue                 # a sign change next to it: found above
