@@ -18,7 +18,7 @@ def tripods():
     """Every tripod the three methods allow ((a) at a low resolution: its verdicts do not depend
     on it)."""
     out = {f"b-{v}": tripod_model(f"b-{v}") for v in ("basic", "plane", "straight")}
-    out["c-basic"] = tripod_model("c-basic")
+    out.update({f"c-{v}": tripod_model(f"c-{v}") for v in ("basic", "plane")})
     out.update({f"a-{v}": tripod_model(f"a-{v}", resolution=4) for v in ("basic", "plane", "straight")})
     return out
 
@@ -45,16 +45,18 @@ def test_tripod_of_a_and_b_is_made_by_a_and_b(advice, method, variant):
     assert "hexagonal top" in " ".join(c.changes) and "--method c" in " ".join(c.changes)
 
 
-def test_only_the_basic_variant_can_be_made_by_c(advice):
+def test_the_basic_and_plane_variants_can_be_made_by_c(advice):
     for method in ("a", "b"):
         basic, plane, straight = (advice[f"{method}-{v}"].model["c"] for v in ("basic", "plane", "straight"))
-        assert basic.possible and not basic.blocked            # with planar creases: a hexagonal top
-        assert not plane.possible and not straight.possible   # a requirement of the design stops it
-        assert any("one plane" in r for r in plane.reasons)
-        assert not any("straight lines" in r for r in plane.reasons)
+        # with planar creases: a hexagonal top; the plane variant's boundary trimmed by the ground
+        assert basic.possible and not basic.blocked and plane.possible and not plane.blocked
+        assert not straight.possible                          # a requirement of the design stops it
+        assert not any("one plane" in r or "straight lines" in r for r in plane.reasons)
+        assert "--variant plane" in plane.changes[0]
         assert any("straight lines between the ends of a curved crease" in r and "no curved crease" in r
                    for r in straight.reasons)
         assert "drop the straight boundary" in straight.changes[0]
+        assert "basic and plane variants" in straight.changes[0]
         assert not any("one plane" in r or "straight" in r for r in basic.reasons)
 
 
@@ -71,6 +73,10 @@ def test_boundary_flags_are_measured(advice):
 
 
 def test_tripod_of_c_is_made_by_all_three(advice, tripods):
+    plane = advice["c-plane"]           # its boundary in the ground plane, measured, and still (c)
+    assert plane.applicable == ("a", "b", "c")
+    assert plane.description.planar_boundary and not plane.description.straight_boundary
+    assert all(c.planar and c.planarity < 1e-12 for c in plane.description.creases)
     adv = advice["c-basic"]
     assert adv.applicable == ("a", "b", "c")
     d = adv.description
@@ -84,9 +90,8 @@ def test_tripod_of_c_is_made_by_all_three(advice, tripods):
 
 
 def test_refused_tripod_of_c_names_the_reason():
-    for variant, words in (("plane", "ground plane"), ("straight", "planar preliminary surface")):
-        with pytest.raises(GeometryError, match=words):
-            tripod_model(f"c-{variant}")
+    with pytest.raises(GeometryError, match="planar preliminary surface"):
+        tripod_model("c-straight")
     with pytest.raises(InputError, match="METHOD-VARIANT"):
         tripod_model("d-basic")
 

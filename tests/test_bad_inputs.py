@@ -387,6 +387,10 @@ GEOMETRY_CASES = [  # (method, variant, --set, API call, what the line must say)
     ("c", "basic", ["reach=0.9", "tilt=40"],
      lambda: build_mirror_tripod("basic", MirrorTripodParameters(reach=0.9, tilt=40)),
      ["'tripod-c-basic' folded at its three corners passes through itself", "intersect away from their creases"]),
+    ("c", "plane", ["height=30"],                       # the boundary cannot reach the ground
+     lambda: build_mirror_tripod("plane", height=30.0),
+     ["variant 'plane': the boundary reaches the ground only for height/size below 0.1186",
+      "got height/size = 0.1875"]),
     ("c", "basic", ["truncation=200", "size=600", "height=30", "radius=10"],
      lambda: build_mirror_tripod("basic", MirrorTripodParameters(truncation=200, size=600, height=30, radius=10)),
      ["tripod leg 1: the leg reaches the ground after", "before the sheet's corner"]),

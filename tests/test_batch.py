@@ -30,7 +30,7 @@ VARIANTS = [
     ("b-skew", "b", "plane", {"angle_1": 55, "angle_2": 65, "apex_shift": 5}),
     ("b-apex", "b", "basic", {"apex_height": 10, "tilt": 12}),
     ("c-reach", "c", "basic", {"reach": 0.5}),
-    ("c-plane", "c", "plane", {}),                              # refused: method c builds basic only
+    ("c-plane", "c", "plane", {"height": 30}),                  # refused: too tall to reach the ground
     ("c-straight", "c", "straight", {}),                        # refused: ... and not straight
     ("b-steep", "b", "basic", {"leg_angle": 95}),               # refused: leg_angle > 90
     ("b-wide", "b", "basic", {"angle_1": 100, "angle_2": 90}),  # refused: no top triangle

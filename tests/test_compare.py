@@ -12,7 +12,7 @@ from nurbsfold.advice import compare as C
 from nurbsfold.cli import main
 
 MODELS = ["tripod-a-basic", "tripod-a-plane", "tripod-a-straight", "tripod-b-basic", "tripod-b-plane",
-          "tripod-b-straight", "tripod-c-basic"]
+          "tripod-b-straight", "tripod-c-basic", "tripod-c-plane"]
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,8 @@ def test_table_has_a_row_per_model(run):
     assert all(len(r) == 11 for r in rows)
     by = {r[0]: r for r in rows}
     assert by["tripod-a-basic"][1].startswith("mesh") and by["tripod-b-basic"][1].startswith("smooth NURBS")
-    assert by["tripod-c-basic"][9] == "basic" and by["tripod-b-plane"][9] == "basic, plane, straight"
+    assert by["tripod-c-basic"][9] == "basic, plane" and by["tripod-b-plane"][9] == "basic, plane, straight"
+    assert by["tripod-c-plane"][10] == "a, b, c"            # its boundary on the ground, still (c)
     assert by["tripod-c-basic"][10] == "a, b, c" and by["tripod-b-straight"][10] == "a, b"
     assert "(+6 solved)" in by["tripod-b-straight"][8] and "coordinates solved" in by["tripod-a-basic"][8]
     for r in rows:                                        # the printed numbers are the measured ones
@@ -69,7 +70,8 @@ def test_two_kinds_of_accuracy_and_their_order(run):
         a = rows[f"tripod-a-{v}"]
         assert a["constraint"] < 1e-12                     # ... although its own residual is tiny
         assert a["g1"] > 0.01                              # a mesh is not G1: its facets fold
-    assert rows["tripod-c-basic"]["gaussian"] < 1e-20 and rows["tripod-c-basic"]["g1"] < 1e-12
+    for v in ("basic", "plane"):
+        assert rows[f"tripod-c-{v}"]["gaussian"] < 1e-20 and rows[f"tripod-c-{v}"]["g1"] < 1e-12
     assert data["ordering"]["holds"] is True
     md = (out / "comparison.md").read_text()
     assert "the seed's ordering holds" in md and "Two kinds of accuracy" in md
@@ -92,10 +94,10 @@ def test_convergence_and_resolution_studies(run):
 
 def test_refused_variants_listed(run):
     out, result, _ = run
-    assert set(result.refused) == {"c-plane", "c-straight"}
+    assert set(result.refused) == {"c-straight"}
     md = (out / "comparison.md").read_text()
     section = md.split("## Refused variants")[1].split("##")[0]
-    assert "tripod-c-plane: " in section and "ground plane" in section
+    assert "tripod-c-plane" not in section
     assert "tripod-c-straight: " in section and "no curved crease" in section
 
 
@@ -119,6 +121,8 @@ def test_verdicts_in_report(run):
     assert "| tripod-b-basic | yes | yes | change |" in section
     assert "| tripod-b-straight | yes | yes | no |" in section
     assert "| tripod-c-basic | yes | yes | yes | - |" in section
+    assert "| tripod-c-plane | yes | yes | yes | - |" in section
+    assert "| tripod-b-plane | yes | yes | change |" in section    # planar creases: (c)'s plane variant
     assert set(result.advice) == set(MODELS)              # quick: no gallery
 
 

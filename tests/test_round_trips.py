@@ -622,7 +622,7 @@ def test_comparison_md(comparison):
         assert cells[10] == ", ".join(row.applicable)
     refused = md.split("## Refused variants")[1].split("##")[0]
     assert refused.strip().splitlines() == [f"- tripod-{k}: {v}" for k, v in result.refused.items()]
-    assert result.refused                                                    # c-plane
+    assert result.refused                                                    # c-straight
     for name in C.FIGURES:
         assert f"({name})" in md and (folder / name).is_file()
 

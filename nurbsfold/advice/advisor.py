@@ -17,8 +17,9 @@ The rules, per crease and for the whole model:
   cycle of patches cannot be built one construction after another;
 - (c) mirror reflection makes planar creases only: a non-planar crease is not (c); nor is a
   boundary of straight lines running between the ends of a curved crease (it needs a planar
-  preliminary surface, which leaves no curved crease), nor — as for the tripod — a boundary in
-  one plane across curved creases.
+  preliminary surface, which leaves no curved crease).  A boundary in one plane it makes by
+  trimming the folded sheet with that plane (:func:`nurbsfold.methods.mirror.trimming.trim`: the
+  tripod's ``plane`` variant, where its proportions let the boundary reach the ground).
 
 Examples
 --------
@@ -52,8 +53,10 @@ COSTS = {
          "pattern is the unchanged development",
 }
 _TRIPOD_C = ("make the creases planar: a flat hexagonal top (the triangle truncated at its corners) "
-             "with a cylinder bending down at each corner, the flaps reflected in three tilted planes "
-             "- the tripod by (c), variant basic (nurbsfold tripod --method c)")
+             "with a cylinder bending down at each corner and going on as a planar extension, the flaps "
+             "reflected in three tilted planes - the tripod by (c), variant basic (nurbsfold tripod "
+             "--method c), or with the boundary trimmed by the ground, where a low top lets it reach "
+             "the ground, variant plane (--method c --variant plane)")
 
 
 @dataclass(frozen=True)
@@ -232,17 +235,12 @@ def advise(model) -> Advice:
     if d.straight_boundary and curved:
         c_extra.append(("the boundary is straight lines between the ends of a curved crease: it needs a "
                         "planar preliminary surface, which leaves no curved crease", "the straight boundary"))
-    if d.planar_boundary and curved:
-        c_extra.append(("the boundary lies in one plane across curved creases: each flap's boundary is a "
-                        "mirror image of a boundary curve of the preliminary surface (the tripod's legs' "
-                        "boundary curves lie on the cylinders), which no mirror plane lays into one plane",
-                        "the boundary in one plane"))
     blocked = bool(c_extra)
     drop = "drop " + " and ".join(x for _, x in c_extra) if c_extra else ""
     c_verdicts = [v["c"] for _, v in per]
     if tripod and (blocked or not all(v.applies for v in c_verdicts)):
-        # one change says it all for the tripod: the basic variant with a hexagonal top
-        change = (drop + ": only the basic variant can be made by (c); " if drop else "") + _TRIPOD_C
+        # one change says it all for the tripod: the basic or plane variant with a hexagonal top
+        change = (drop + ": only the basic and plane variants can be made by (c); " if drop else "") + _TRIPOD_C
         c_verdicts = [Verdict("c", v.applies, v.reasons) for v in c_verdicts]
         c_extra = [(r, change) for r, _ in c_extra] or [(None, change)]
     else:

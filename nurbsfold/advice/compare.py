@@ -76,7 +76,7 @@ class Comparison:
     """What :func:`compare` measured and wrote."""
 
     rows: list
-    refused: dict                                    # "c-plane" -> reason
+    refused: dict                                    # "c-straight" -> reason
     convergence: dict                                # degree -> (spans, errors)
     resolution: dict                                 # variant -> {"resolution": [...], ...}
     advice: dict = field(default_factory=dict)       # model name -> Advice
@@ -172,7 +172,7 @@ def _row_smooth(method: str, variant: str):
     else:
         from ..designs.tripod_mirror import MirrorTripodParameters, build_mirror_tripod
         built, count, solved = build_mirror_tripod(variant), _count(MirrorTripodParameters), ""
-        variants = "basic"
+        variants = "basic, plane"
     model = built.model
     m = model.metrics()
     defect = max(float(p.defect) for p in model.patches)
@@ -240,9 +240,9 @@ def compare(out_dir, quick: bool = False, progress=None) -> Comparison:
     >>> with tempfile.TemporaryDirectory() as out:              # doctest: +SKIP
     ...     result = compare_methods(out, quick=True)
     >>> result.ordering["holds"], sorted(result.refused), result.files[:2]  # doctest: +SKIP
-    (True, ['c-plane', 'c-straight'], ['comparison.md', 'comparison.json'])
+    (True, ['c-straight'], ['comparison.md', 'comparison.json'])
     >>> [(r.method, r.variant) for r in result.rows if r.method != "a"]  # doctest: +SKIP
-    [('b', 'basic'), ('b', 'plane'), ('b', 'straight'), ('c', 'basic')]
+    [('b', 'basic'), ('b', 'plane'), ('b', 'straight'), ('c', 'basic'), ('c', 'plane')]
     """
     from ..atomic import atomic_bundle
 
