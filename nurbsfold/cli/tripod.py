@@ -23,7 +23,7 @@ def register(subparsers) -> None:
                              "b = constructive crease per ruling (default), c = mirror reflection")
     tripod.add_argument("--variant", choices=["basic", "plane", "straight"], default=None,
                         help="basic; plane: boundary on the ground; straight: the sheet is a "
-                             "triangle (default for b; c allows basic only, its default)")
+                             "triangle (default for b; c allows basic, its default, and plane)")
     tripod.add_argument("--set", action="append", metavar="NAME=VALUE",
                         help="change a parameter (repeatable); see the list below")
     tripod.add_argument("--thickness", type=thickness, default=1.0, metavar="T",
@@ -88,4 +88,7 @@ def _tripod_epilog() -> str:
         lines.append(f"parameters of {title} (--set NAME=VALUE):")
         for name, unit in cls.UNITS.items():
             lines.append(f"  {name:12s} {getattr(defaults, name):>8g} {unit:4s} {cls.HELP[name]}")
+        for variant, changed in cls.VARIANT_DEFAULTS.items():
+            given = ", ".join(f"{k}={v:g}" for k, v in changed.items())
+            lines.append(f"  (--variant {variant}: its own defaults {given})")
     return "\n".join(lines)
