@@ -160,3 +160,41 @@ def test_touching_and_plain_cuts(plane, match):
         model = mirror_fold(_wall(), [plane])
         assert [c.name for c in model.creases] == ["crease 1 on patch 0"]
         assert sorted(p.name for p in model.panels) == ["patch 0.1a", "patch 0.1b"]
+
+
+# ------------------------------------------------------------------ trimming by a plane
+def test_trim_keeps_the_near_side_exactly():
+    """An oblique plane trims the wall: the new edge lies in the plane, the kept area is the
+    closed form ∫ z(θ) R dθ with z = z0 − s·R cos θ, and a second trim by a vertical plane
+    through a ruling ends the wall on that ruling (cos θ = 1/2), exactly."""
+    from nurbsfold.methods.mirror.trimming import trim
+
+    wall = _wall()
+    z0, slope = 40.0, 0.3
+    n = np.array([slope, 0.0, 1.0])
+    cut = trim(wall, [0, 0, z0], n)
+    (panel,) = cut.panels
+    u = np.linspace(*panel.domain, 201)
+    edge = panel.points3d(u, np.ones_like(u))
+    assert np.abs(_heights(edge, ([0, 0, z0], n))).max() <= 1e-12 * cut.size
+    assert np.all(_heights(panel.points3d(u, np.full_like(u, 0.5)), ([0, 0, z0], n)) < 0)
+    # the flat panel's area (shoelace of its outline, dense) against the closed form
+    lower, upper = panel.points2d(u, np.zeros_like(u)), panel.points2d(u[::-1], np.ones_like(u))
+    loop = np.vstack([lower, upper])
+    area = 0.5 * abs(np.dot(loop[:, 0], np.roll(loop[:, 1], -1)) - np.dot(loop[:, 1], np.roll(loop[:, 0], -1)))
+    exact = R * (z0 * np.pi / 2 - slope * R)
+    assert area == pytest.approx(exact, rel=1e-6)
+    ended = trim(cut, [R / 2, 0, 0], [1.0, 0, 0])          # x > R/2 cut away: θ > 60 deg kept
+    (piece,) = ended.panels
+    start = piece.points3d([piece.domain[0]] * 2, [0.0, 0.5])
+    assert np.abs(start[:, 0] - R / 2).max() <= 1e-12 * R
+    assert "start" in ended.outline_edges(piece)           # the ruling it ends on is outline
+
+
+def test_trim_refusals():
+    from nurbsfold.methods.mirror.trimming import trim
+
+    with pytest.raises(GeometryError, match="misses the sheet"):
+        trim(_wall(), [0, 0, 100.0], [0, 0, 1.0])
+    with pytest.raises(GeometryError, match="takes the whole sheet"):
+        trim(_wall(), [0, 0, -1.0], [0, 0, 1.0])
