@@ -44,13 +44,14 @@ def test_closed_forms_are_isometric(name):
     assert dev.isometry_error() <= 1e-12
 
 
-@pytest.mark.parametrize("name", ["plane", "circular_cylinder", "cubic_cylinder", "circular_cone", "skew_cone"])
+@pytest.mark.parametrize("name", ["plane", "circular_cylinder", "cubic_cylinder", "circular_cone", "skew_cone",
+                                  "tangent", "tangent_other_side", "tangent_many_spans"])
 def test_closed_form_derivatives_are_the_developments_own(name):
     """p̃′ and ẽ′ in closed form agree with Richardson differences of p̃ and ẽ (the gauge that
     ruled_strain uses for developments without them), and with them the closed forms measure
     isometric to rounding (they measured 1e-12 to 6e-11 with differences, the quadrature's
     rounding divided by the step)."""
-    patch = skew_cone() if name == "skew_cone" else ALL[name]()
+    patch = tangent_patch(samples=161) if name == "tangent_many_spans" else ALL[name]()
     dev = patch.development
     u, du = interior_samples(patch.p.breakpoints, 32)
     exact = dev.ruling_derivatives(u)
@@ -59,15 +60,19 @@ def test_closed_form_derivatives_are_the_developments_own(name):
         diff = np.stack([_richardson(lambda x: dev.rulings(np.atleast_1d(x))[k][0], ui, hi)
                          for ui, hi in zip(u, du)])
         assert np.abs(diff - exact[k]).max() <= 1e-8 * scale
-    assert dev.isometry_error() <= 1e-14
+    # tangent developables: the quadratures of the developed edge of regression leave ~4e-14
+    assert dev.isometry_error() <= (1e-13 if "tangent" in name else 1e-14)
 
 
 def test_tangent_closed_form_is_isometric():
-    # 6.5e-13 measured (with the long step along the rulings; 1.4e-12 with a 5e-3 step, which is
-    # rounding of the gauge, not of the development)
-    dev = tangent_patch().development
-    assert dev.method == "tangent"
-    assert dev.isometry_error() <= 1e-12
+    """A tangent developable measured with its closed-form p̃′, ẽ′: at rounding even with many
+    knot spans, where differences of the development (step 0.8 % of a span) measured 4e-12 at 39
+    spans: the gauge's rounding divided by the step, not the development (the slow property run's
+    8.2e-12 draw)."""
+    for samples in (41, 161):
+        dev = tangent_patch(samples=samples).development
+        assert dev.method == "tangent"
+        assert dev.isometry_error() <= 1e-13
 
 
 def test_skew_cone_isometric_with_a_finer_gauge():

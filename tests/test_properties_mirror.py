@@ -73,9 +73,6 @@ def check_mirror(sheet, chosen, tmp_path) -> None:
     except NurbsfoldError as exc:
         clear_error(exc)
         return
-    # folding adds no strain: the pieces are the sheet's own patches and development (the gauge
-    # measures tangent developables by differences, ~1e-11 on some unfolded draws)
-    own = model_accuracy(model)[0]
     try:
         for panel_index, u, s, normal in chosen:
             if np.linalg.norm(normal) < 1e-3:
@@ -91,9 +88,9 @@ def check_mirror(sheet, chosen, tmp_path) -> None:
     event(f"built: {kind}, {len(chosen)} planes, {len(model.panels)} panels")
     strain, gap = model_accuracy(model)
     planarity = check_crease_planes(model)
-    if own > BOUND:
-        event("the unfolded sheet measures above the bound")
-    assert strain <= max(BOUND, own) and gap <= BOUND and planarity <= BOUND, (kind, strain, own, gap, planarity)
+    # tangent developables are measured with their closed-form derivatives too (differences of the
+    # development measured up to 8.2e-12 on a slow-run draw: the gauge's rounding)
+    assert strain <= BOUND and gap <= BOUND and planarity <= BOUND, (kind, strain, gap, planarity)
     for panel in model.panels:
         uu = np.linspace(*panel.domain, 33)
         width = panel.v(uu, np.ones_like(uu)) - panel.v(uu, np.zeros_like(uu))

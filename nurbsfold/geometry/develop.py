@@ -80,7 +80,8 @@ class Development:
 
     def ruling_derivatives(self, u) -> tuple[np.ndarray, np.ndarray] | None:
         """p̃′(u) and ẽ′(u), each shape (m, 2), in closed form where the development has one
-        (planes, cylinders, cones), else ``None`` (then :func:`ruled_strain` differentiates)."""
+        (planes, cylinders, cones, tangent developables), else ``None`` (then
+        :func:`ruled_strain` differentiates)."""
         if self._derivatives is None:
             return None
         return self._derivatives(np.atleast_1d(np.asarray(u, dtype=float)))
@@ -232,7 +233,17 @@ def _develop_tangent(patch) -> Development:
         c2 = np.stack([x, y], axis=1)
         return c2 + start * speed * tangent, delta * speed * tangent
 
-    return Development(patch, "tangent", rulings)
+    def derivatives(u):        # c̃′ = |c′| T(θ), θ′ = the turning, (|c′| T)′ = |c′|′ T + |c′| θ′ N
+        _, d1, d2 = base.derivatives(u, 2)
+        speed = np.linalg.norm(d1, axis=1)
+        th = theta(u)
+        tangent = np.stack([np.cos(th), np.sin(th)], axis=1)
+        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+        moving = ((_dot(d1, d2) / speed)[:, None] * tangent
+                  + (speed * turning(u))[:, None] * normal)
+        return speed[:, None] * tangent + start * moving, delta * moving
+
+    return Development(patch, "tangent", rulings, derivatives)
 
 
 # ------------------------------------------------------------------------------- ODE path
