@@ -179,7 +179,7 @@ def test_ruling_angles_in_3d_match_the_development(tripod_b):
 
 # ------------------------------------------------------------------------ (c) mirror
 def test_c_cylinders_planes_and_planar_creases(c_step):
-    assert c_step.kinds() == {"plane": 7, "cylinder": 18}
+    assert c_step.kinds() == {"plane": 13, "cylinder": 18}   # the top's 7, the legs' 6 planar feet
     assert len(c_step.creases) == 3
     for c in c_step.creases:
         assert c.planar and c.planarity < 1e-12
@@ -374,7 +374,7 @@ def test_cli_writes_report_json_and_png(folder, c_step, capsys):
     stem = Path(c_step.path).stem
     data = json.loads((out / f"{stem}-analysis.json").read_text())
     assert data["kinds"] == json.loads((folder / "c.json").read_text())["kinds"]
-    assert data["kinds"] == {"plane": 7, "cylinder": 18}
+    assert data["kinds"] == {"plane": 13, "cylinder": 18}
     assert all(c["planar"] for c in data["creases"]) and "polyline" not in data["creases"][0]
     assert (out / f"{stem}-analysis.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(p.name for p in out.iterdir()) == [f"{stem}-analysis.json", f"{stem}-analysis.png"]
