@@ -621,8 +621,8 @@ def test_comparison_md(comparison):
         assert float(cells[7]) == pytest.approx(row.build_time, abs=0.006)
         assert cells[10] == ", ".join(row.applicable)
     refused = md.split("## Refused variants")[1].split("##")[0]
-    assert refused.strip().splitlines() == [f"- tripod-{k}: {v}" for k, v in result.refused.items()]
-    assert result.refused                                                    # c-straight
+    assert refused.strip().splitlines() == ([f"- tripod-{k}: {v}" for k, v in result.refused.items()] or ["- none"])
+    assert not result.refused                    # basic and plane: every method makes both
     for name in C.FIGURES:
         assert f"({name})" in md and (folder / name).is_file()
 
