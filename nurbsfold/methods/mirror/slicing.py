@@ -100,10 +100,7 @@ def _roots(f, u: np.ndarray, h: np.ndarray) -> list[float]:
     for i in change:
         out.append(_root(f, u[i], u[i + 1]))
     a = np.abs(h)
-    minima = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] > 0)) + 1
-    for i in minima:
-        if h[i - 1] * h[i] <= 0 or h[i] * h[i + 1] <= 0:
-            continue                 # a sign change next to it: found above
+    for i in _dips(u, h):
         s = np.sign(h[i])
         best = minimize_scalar(lambda t: s * f(t), bounds=(u[i - 1], u[i + 1]), method="bounded",
                                options={"xatol": 1e-14 * max(1.0, abs(u[i]))})
@@ -114,6 +111,32 @@ def _roots(f, u: np.ndarray, h: np.ndarray) -> list[float]:
         elif g <= 1e-12 * max(float(a.max()), 1e-300):
             out.append(t)            # touches zero
     return out
+
+
+def _dips(u: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The samples where |h| has a local minimum, without a sign change next to it, that could
+    hide roots between the samples: where the parabola through the sample and its two neighbours
+    dips below :data:`_DIP` of the sample's |h|.  A smooth minimum well away from zero, a constant
+    stretch (a plane parallel to a straight boundary) and rounding noise on it are no dips, so they
+    are not refined one by one."""
+    a = np.abs(h)
+    i = np.flatnonzero((a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] > 0)
+                       & (h[:-2] * h[1:-1] > 0) & (h[1:-1] * h[2:] > 0)) + 1
+    if not len(i):
+        return i
+    s = np.sign(h[i])
+    y0, y1, y2 = s * h[i - 1], s * h[i], s * h[i + 1]           # > 0: |h| on the three samples
+    x0, x2 = u[i - 1] - u[i], u[i + 1] - u[i]
+    # the parabola y1 + b x + c x² through the three samples, and its least value
+    c = ((y2 - y1) / x2 - (y0 - y1) / x0) / (x2 - x0)
+    b = (y2 - y1) / x2 - c * x2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        low = np.where(c > 0, y1 - b * b / (4 * c), y1)
+    return i[low < _DIP * y1]
+
+
+#: A local minimum of |h| is refined when the parabola through it dips below this fraction of it.
+_DIP = 0.9
 
 
 def _root(f, a: float, b: float) -> float:
