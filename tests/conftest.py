@@ -84,3 +84,80 @@ def cone():
 @pytest.fixture
 def tangent():
     return tangent_patch()
+
+
+# ------------------------------------------------------------------ built once per test session
+class Built:
+    """The tripods and CLI runs many test modules read, built once per test session (per worker
+    under pytest-xdist) instead of once per module.  Models are immutable values
+    (:class:`~nurbsfold.sheet.model.FoldedModel` refuses changes and hands out copies of what it
+    caches), so sharing them cannot leak one test's changes into another."""
+
+    def __init__(self, tmp_path_factory):
+        self._tmp = tmp_path_factory
+        self._cache: dict = {}
+
+    def _get(self, key, make):
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
+
+    def tripod(self, variant: str = "straight"):
+        """The tripod by method (b) with default parameters (``build_tripod(variant)``)."""
+        from nurbsfold.designs.tripod import build_tripod
+
+        return self._get(("b", variant), lambda: build_tripod(variant))
+
+    def mirror_tripod(self, variant: str = "basic"):
+        """The tripod by method (c) with default parameters."""
+        from nurbsfold.designs.tripod_mirror import build_mirror_tripod
+
+        return self._get(("c", variant), lambda: build_mirror_tripod(variant))
+
+    def isometry_tripod(self, variant: str = "straight", resolution: int | None = None):
+        """The tripod by method (a), at ``resolution`` (None: the default)."""
+        from nurbsfold.designs.tripod_isometry import build_isometry_tripod
+
+        kw = {} if resolution is None else {"resolution": resolution}
+        return self._get(("a", variant, resolution), lambda: build_isometry_tripod(variant, **kw))
+
+    def tripod_run(self, method: str, variant: str | None = None, *extra: str):
+        """The folder of ``nurbsfold tripod --method METHOD [--variant VARIANT] EXTRA... -q``, run
+        once in-process (every output file)."""
+        def run():
+            from nurbsfold.cli import main
+
+            out = self._tmp.mktemp(f"tripod-{method}-{variant or 'default'}")
+            args = ["tripod", "--method", method, *(["--variant", variant] if variant else []), *extra,
+                    "-q", "-o", str(out)]
+            assert main(args) == 0, args
+            return out
+
+        return self._get(("run", method, variant, extra), run)
+
+
+    def comparison(self):
+        """``compare(folder, quick=True)`` into a folder that holds a file of the user's
+        (``keep.txt``): (folder, the Comparison, the progress labels)."""
+        def run():
+            from nurbsfold.advice import compare
+
+            out = self._tmp.mktemp("compare")
+            (out / "keep.txt").write_text("mine")
+            labels: list = []
+            return out, compare.compare(out, quick=True, progress=labels.append), labels
+
+        return self._get(("compare",), run)
+
+
+@pytest.fixture(scope="session")
+def built(tmp_path_factory) -> Built:
+    return Built(tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def tripod_models(built) -> dict:
+    """Every smooth tripod the library builds, by label (``b-basic`` ... ``c-basic``)."""
+    out = {f"b-{v}": built.tripod(v).model for v in ("basic", "plane", "straight")}
+    out["c-basic"] = built.mirror_tripod("basic").model
+    return out

@@ -486,8 +486,8 @@ def arc_model():
 
 
 @pytest.fixture(scope="module")
-def mesh_model():
-    return ruling_mesh(build_tripod("plane").model, rulings=3)
+def mesh_model(built):
+    return ruling_mesh(built.tripod("plane").model, rulings=3)
 
 
 def test_output_under_a_regular_file(steps, tmp_path, capsys, arc_model, mesh_model):

@@ -16,12 +16,8 @@ MODELS = ["tripod-a-basic", "tripod-a-plane", "tripod-a-straight", "tripod-b-bas
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("compare")
-    (out / "keep.txt").write_text("mine")
-    labels = []
-    result = C.compare(out, quick=True, progress=labels.append)
-    return out, result, labels
+def run(built):
+    return built.comparison()
 
 
 def _table(md: str) -> list[list[str]]:

@@ -56,8 +56,8 @@ def _strip(bump: float = 0.0) -> MeshModel:
 
 
 @pytest.fixture(scope="module")
-def tripod():
-    return ruling_mesh(build_tripod("plane").model, rulings=6)
+def tripod(built):
+    return ruling_mesh(built.tripod("plane").model, rulings=6)
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ WRITERS = ("write_step_solid", "write_step_surface", "write_dxf", "write_svg", "
 
 
 @pytest.fixture(scope="module")
-def models():
-    return {"smooth": build_tripod("plane").model,
+def models(built):
+    return {"smooth": built.tripod("plane").model,
             "mesh": build_isometry_tripod("plane", resolution=4).mesh_model}
 
 

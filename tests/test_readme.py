@@ -11,40 +11,52 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-
-
-def test_readme_python_blocks_run(tmp_path, monkeypatch, capsys):
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-    assert len(blocks) >= 3
-    monkeypatch.chdir(tmp_path)
-    namespace: dict = {}
-    for block in blocks:
-        exec(compile(block, str(README), "exec"), namespace)
-    assert (tmp_path / "out" / "arc.dxf").exists() and (tmp_path / "out" / "arc.json").exists()
-    assert namespace["step"].isometry_error() < 1e-9
-    assert namespace["tripod"].closure < 1e-10
-    assert "cone" in capsys.readouterr().out
-    assert namespace["m"].isometry < 1e-10 and namespace["res"].converged
-    assert namespace["fit"].defect < 1e-2
 
 
 def _blocks(kind: str) -> list[str]:
     return re.findall(rf"```{kind}\n(.*?)```", README.read_text(), flags=re.S)
 
 
-@pytest.mark.parametrize("index", range(len(_blocks("python"))))
-def test_readme_python_block_runs_alone(index, tmp_path):
-    """Each ```python block, verbatim, in a fresh interpreter: nothing it needs comes from an
-    earlier block."""
+#: Run after a README block in its interpreter: what it made, as one JSON line.
+_FACTS = """
+import json as _json
+_g, _facts = globals(), {}
+if "step" in _g: _facts["step_isometry"] = float(step.isometry_error())
+if "tripod" in _g and hasattr(tripod, "closure"): _facts["tripod_closure"] = float(tripod.closure)
+if "m" in _g and hasattr(m, "isometry"): _facts["m_isometry"] = float(m.isometry)
+if "res" in _g and hasattr(res, "converged"): _facts["res_converged"] = bool(res.converged)
+if "fit" in _g and hasattr(fit, "defect"): _facts["fit_defect"] = float(fit.defect)
+print("README-FACTS " + _json.dumps(_facts))
+"""
+
+
+def test_readme_python_blocks_run_alone(tmp_path):
+    """Each ```python block, verbatim, in a fresh interpreter of its own (nothing it needs comes
+    from an earlier block): every block prints what it made, and together they make what the
+    README says (the mirror fold's files, a constructed cone, a closed tripod, a solved mesh, a
+    fitted strip)."""
+    blocks = _blocks("python")
+    assert len(blocks) >= 3
     root = README.parent
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])}
-    done = subprocess.run([sys.executable, "-c", _blocks("python")[index]], cwd=tmp_path, env=env,
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.strip()                      # every block prints what it made
+    facts, printed = {}, ""
+    for index, block in enumerate(blocks):
+        cwd = tmp_path / f"block{index}"
+        cwd.mkdir()
+        done = subprocess.run([sys.executable, "-c", block + _FACTS], cwd=cwd, env=env,
+                              capture_output=True, text=True)
+        assert done.returncode == 0, (index, done.stderr[-2000:])
+        lines = done.stdout.strip().splitlines()
+        assert lines[-1].startswith("README-FACTS ") and len(lines) > 1, (index, "prints nothing")
+        facts.update(json.loads(lines[-1].split(" ", 1)[1]))
+        printed += done.stdout
+    assert any((tmp_path / f"block{i}" / "out" / "arc.dxf").exists() and
+               (tmp_path / f"block{i}" / "out" / "arc.json").exists() for i in range(len(blocks)))
+    assert facts["step_isometry"] < 1e-9 and facts["tripod_closure"] < 1e-10
+    assert "cone" in printed
+    assert facts["m_isometry"] < 1e-10 and facts["res_converged"] and facts["fit_defect"] < 1e-2
 
 
 def test_readme_construct_example_works_as_written(tmp_path):

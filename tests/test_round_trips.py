@@ -328,12 +328,9 @@ def cli_analysis(smooth, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def comparison(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("compare")
-    with pytest.MonkeyPatch.context() as mp:      # the same writer, two variants, smallest studies
-        mp.setattr(C, "VARIANTS", ("basic", "plane"))
-        mp.setattr(C, "_SETTINGS", {True: {"resolution": 4, "study": (4,), "spans": (2, 4)}})
-        result = C.compare(folder, quick=True)
+def comparison(built):
+    """The session's quick comparison (its folder also holds the user's ``keep.txt``)."""
+    folder, result, _ = built.comparison()
     return folder, result
 
 
@@ -600,7 +597,7 @@ def test_cli_analyze(cli_analysis):
 # ---------------------------------------------------------------------------------- compare
 def test_comparison_json(comparison):
     folder, result = comparison
-    assert sorted(p.name for p in folder.iterdir()) == sorted(result.files)
+    assert sorted(p.name for p in folder.iterdir() if p.name != "keep.txt") == sorted(result.files)
     data = _read(folder / "comparison.json")
     assert data["quick"] is True and data["seconds"] == result.seconds
     assert data["rows"] == _plain([{**asdict(r), "name": r.name, "smooth_error": r.smooth_error} for r in result.rows])

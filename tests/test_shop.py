@@ -48,8 +48,8 @@ def arc_model():
 
 
 @pytest.fixture(scope="module")
-def tripod():
-    return build_tripod("straight", TripodParameters()).model
+def tripod(built):
+    return built.tripod("straight").model
 
 
 def _dense(curve: NurbsCurve, n: int = 20001) -> np.ndarray:

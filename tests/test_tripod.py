@@ -35,8 +35,8 @@ def _build(variant, **kw):
 
 
 @pytest.fixture(scope="module")
-def tripods():
-    return {v: _build(v) for v in VARIANTS}
+def tripods(built):
+    return {v: (built.tripod(v), built.tripod(v).model.metrics()) for v in VARIANTS}
 
 
 @pytest.fixture(scope="module")
@@ -182,10 +182,8 @@ def test_no_zero_length_outline_curves(tripods):
 
 # ---------------------------------------------------------------------------- the CLI
 @pytest.fixture(scope="module")
-def cli_out(tmp_path_factory):
-    out = tmp_path_factory.mktemp("tripod") / "out"
-    assert main(["tripod", "--variant", "straight", "-o", str(out), "-q"]) == 0
-    return out
+def cli_out(built):
+    return built.tripod_run("b", "straight")
 
 
 NAME = "tripod-b-straight"

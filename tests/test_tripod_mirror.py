@@ -17,8 +17,8 @@ from nurbsfold.errors import GeometryError, InputError
 
 
 @pytest.fixture(scope="module")
-def tripod():
-    return build_mirror_tripod("basic")
+def tripod(built):
+    return built.mirror_tripod("basic")
 
 
 @pytest.fixture(scope="module")
@@ -107,9 +107,8 @@ def test_bad_parameters(overrides, message):
         build_mirror_tripod("basic", MirrorTripodParameters.with_overrides(overrides))
 
 
-def test_cli_outputs(tmp_path):
-    out = tmp_path / "out"
-    assert main(["tripod", "--method", "c", "-o", str(out), "-q"]) == 0
+def test_cli_outputs(built):
+    out = built.tripod_run("c")
     report = json.loads((out / "tripod-c-basic.json").read_text())
     assert len(report["files"]) == 7 and all((out / f).exists() for f in report["files"])
     solid = read_step_gmsh(str(out / "tripod-c-basic.step"))

@@ -53,6 +53,13 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
     raise GeometryError(f"sew: the faces form {len(shells)} separate pieces, not one connected sheet")
 
 
+def instance(shape):
+    """Another handle on ``shape``: the same geometry and topology (nothing is copied), its own
+    location, so that moving the instance (build123d's ``move``, ``locate``) leaves ``shape`` where
+    it is.  The library hands out instances of the shapes it caches."""
+    return Shape.cast(_ts(shape).Located(_ts(shape).Location()))
+
+
 def _apply_trsf(shape, trsf: gp_Trsf):
     """``shape`` transformed by ``trsf`` (a copy, geometry rewritten), same build123d type."""
     bt = BRepBuilderAPI_Transform(_ts(shape), trsf, True)

@@ -13,6 +13,8 @@ Examples
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -101,6 +103,7 @@ class FoldedModel:
         self.seams = tuple(seams)
         self.name = name
         self.tolerance = tolerance
+        self._derived = {}       # what is computed from the model on first use (see _derive)
         self._frozen = True
 
     def __setattr__(self, name, value):
@@ -108,6 +111,14 @@ class FoldedModel:
             raise AttributeError(f"model {self.name!r}: a FoldedModel is immutable ({name!r} cannot be set); "
                                  "make a new one (replace_panel, or FoldedModel(panels, creases, seams))")
         object.__setattr__(self, name, value)
+
+    def _derive(self, key, compute):
+        """``compute()``, computed on the first call with ``key`` and kept: a model is immutable,
+        so its measurements, pattern, faces and solids are computed once (lazily: a rebuild that
+        nobody measures or exports costs only its construction)."""
+        if key not in self._derived:
+            self._derived[key] = compute()
+        return self._derived[key]
 
     # ------------------------------------------------------------------------ lookups
     def panel_index(self, key) -> int:
@@ -263,7 +274,11 @@ class FoldedModel:
 
     # ---------------------------------------------------------------------------- metrics
     def metrics(self, samples: int = 48) -> Metrics:
-        """Measure the model (see :class:`Metrics`)."""
+        """Measure the model (see :class:`Metrics`), once per ``samples``: the caller gets its own
+        copy of the measurement."""
+        return copy.deepcopy(self._derive(("metrics", samples), lambda: self._measure(samples)))
+
+    def _measure(self, samples: int) -> Metrics:
         from .. import _occ
 
         size = self.size
@@ -315,7 +330,10 @@ class FoldedModel:
     # ------------------------------------------------------------------------ flat pattern
     def flat_pattern(self, rulings: int = 8) -> FlatPattern:
         """The flat pattern: outline, mountain and valley creases, and ``rulings`` rulings per
-        panel (0 for none), as exact or fitted 2D B-splines."""
+        panel (0 for none), as exact or fitted 2D B-splines (computed once per ``rulings``)."""
+        return self._derive(("flat_pattern", rulings), lambda: self._develop(rulings))
+
+    def _develop(self, rulings: int) -> FlatPattern:
         curves: list[PatternCurve] = []
         for panel in self.panels:
             dev, place = panel.patch.development, panel.placement
@@ -363,7 +381,7 @@ class FoldedModel:
         separate components)."""
         from .. import _occ
 
-        return _occ.sew(self.faces(), allow_many=True)
+        return _occ.instance(self._derive("shell", lambda: _occ.sew(self.faces(), allow_many=True)))
 
     def collisions(self) -> list:
         """Where panels pass through each other, away from the creases, seams and corners they
@@ -372,7 +390,7 @@ class FoldedModel:
         triangle meshes sampled from the exact panels (see :mod:`nurbsfold.sheet.collisions`)."""
         from .collisions import collisions
 
-        return collisions(self)
+        return list(self._derive("collisions", lambda: collisions(self)))
 
     def self_intersections(self) -> list[tuple[str, str]]:
         """Pairs of panels, by name, that pass through each other (see :meth:`collisions`).
@@ -383,10 +401,14 @@ class FoldedModel:
     # ------------------------------------------------------------- the rest of the protocol
     def solid(self, thickness: float, *, fuse: bool = False):
         """Every panel thickened by ``thickness`` mm into a valid solid, as one compound, or fused
-        into one solid with ``fuse=True`` (:func:`nurbsfold.sheet.solid.sheet_solid`)."""
+        into one solid with ``fuse=True`` (:func:`nurbsfold.sheet.solid.sheet_solid`), built once
+        per thickness (a :class:`~nurbsfold.sheet.solid.SheetSolid` of its own for each caller)."""
+        from .. import _occ
         from .solid import sheet_solid
 
-        return sheet_solid(self, thickness, fuse=fuse)
+        made = self._derive(("solid", float(thickness), bool(fuse)), lambda: sheet_solid(self, thickness, fuse=fuse))
+        parts = None if made.parts is None else tuple(_occ.instance(p) for p in made.parts)
+        return dataclasses.replace(made, shape=_occ.instance(made.shape), parts=parts)
 
     def fold_data(self, *, rulings_per_panel: int | None = None):
         """The panels cut along their rulings into planar faces, the creases' edges with their

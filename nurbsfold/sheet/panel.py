@@ -267,7 +267,16 @@ class Panel:
         return curve if self.span is None else restricted(curve, self.domain)
 
     def face(self):
-        """The panel as a build123d Face on the exact patch surface, moved by ``motion``."""
+        """The panel as a build123d Face on the exact patch surface, moved by ``motion``.
+
+        Built once per panel (a panel is immutable) and handed out as an instance of that face
+        (:func:`nurbsfold._occ.instance`): moving what this returns leaves the panel's face alone."""
+        from .. import _occ
+
+        return _occ.instance(self._face)
+
+    @cached_property
+    def _face(self):
         from .. import _occ
 
         lo, hi = self.edge_curve3d("lower"), self.edge_curve3d("upper")
