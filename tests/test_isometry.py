@@ -15,7 +15,8 @@ from nurbsfold.errors import FileFormatError, GeometryError, InputError
 from nurbsfold.meshes.fold_mesh import FoldMesh, read_obj, write_obj
 from nurbsfold.methods.isometry.goals import (Anchor, EqualLength, Goal, Hinge, Length, OnPlane, Planarize,
                                               Rod, coo)
-from nurbsfold.methods.isometry.enforcement import _layout, equalize, flatten, solve
+from nurbsfold.methods.isometry.enforcement import equalize, flatten, solve
+from nurbsfold.methods.isometry.problem import layout_of as _layout
 
 
 def grid_quads(nu, nv):

@@ -2,6 +2,8 @@
 
 - :mod:`.enforcement`: the solver (Newton / dynamic relaxation), :func:`~.enforcement.flatten`,
   :func:`~.enforcement.equalize`;
+- :mod:`.problem`: the goals bound to the coordinate vector (its :mod:`.frames`), what both backends
+  work on; :mod:`.newton` and :mod:`.relax`: the two backends;
 - :mod:`.goals`: the goals it satisfies, in the manner of Kangaroo (lengths, anchors, planarity...);
 - :mod:`.sparse_solve`: the sparse normal-equation solvers behind Newton's steps;
 - :mod:`.on_mesh`: method (a) on a user's own mesh (creases found by fold angle);

@@ -44,7 +44,10 @@ from scipy.sparse.csgraph import connected_components
 
 from ...errors import GeometryError, InputError, SolveWarning
 from ...meshes.fold_mesh import FoldMesh, conformal_map
-from .goals import Anchor, EqualLength, Frame, Goal, Layout, Length, Planarize, Rod
+from .goals import Anchor, EqualLength, Goal, Layout, Length, Planarize, Rod
+from .newton import newton
+from .problem import Problem, layout_of
+from .relax import relax
 from .sparse_solve import NormalSolver
 
 __all__ = ["solve", "SolveResult", "flatten", "equalize"]
@@ -118,283 +121,6 @@ class SolveResult:
                 "message": self.message, "residuals": self.residuals, "history": self.history.tolist()}
 
 
-def _layout(data) -> tuple[np.ndarray, Layout, float, FoldMesh | None]:
-    if isinstance(data, FoldMesh):
-        n = data.n_vertices
-        frames = {"3d": Frame(0, 3, n)}
-        parts = [data.vertices3d.ravel()]
-        if data.vertices2d is not None:
-            frames["2d"] = Frame(3 * n, 2, n)
-            parts.append(data.vertices2d.ravel())
-        return np.concatenate(parts), Layout(frames), data.size, data
-    arr = np.array(data, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] not in (2, 3) or not np.all(np.isfinite(arr)):
-        raise InputError(f"coordinates: expected a FoldMesh or a finite (n, 2) or (n, 3) array, got shape {arr.shape}")
-    size = float(np.linalg.norm(arr.max(0) - arr.min(0))) if len(arr) else 0.0
-    frame = Frame(0, arr.shape[1], len(arr))
-    return arr.ravel(), Layout({f"{arr.shape[1]}d": frame}), size or 1.0, None
-
-
-class _Problem:
-    """Goals bound to a layout, hard locks applied, the free coordinates and the scaling."""
-
-    def __init__(self, x0, layout, goals, fix, size):
-        self.layout, self.size, self.goals = layout, size, list(goals)
-        if not self.goals or not all(isinstance(g, Goal) for g in self.goals):
-            raise InputError("goals: expected a non-empty list of Goal instances")
-        seen: dict[str, int] = {}
-        for g in self.goals:
-            seen[g.name] = seen.get(g.name, 0) + 1
-            if seen[g.name] > 1:
-                g.name = f"{g.name}#{seen[g.name]}"
-        self.x = x0.copy()
-        fixed = np.zeros(len(x0), bool)
-        for name in [fix] if isinstance(fix, str) else (fix or []):
-            f = layout.frame(name)
-            fixed[f.offset:f.offset + f.dim * f.count] = True
-        for g in self.goals:
-            g.bind(layout, x0)
-            lock = g.fixed()
-            if lock is not None:
-                self.x[lock[0]] = lock[1]
-                fixed[lock[0]] = True
-        self.fixed = fixed
-        self.locked = np.zeros(len(x0), bool)
-        for g in self.goals:
-            if g.fixed() is not None:
-                self.locked[g.fixed()[0]] = True
-        self.free = np.flatnonzero(~fixed)
-        self.colmap = np.full(len(x0), -1, np.int64)
-        self.colmap[self.free] = np.arange(len(self.free))
-        # a point per coordinate (for the fill-reducing order): its vertex in the first frame
-        first = next(iter(layout.frames.values()))
-        self.position = np.zeros((len(x0), 3))
-        for f in layout.frames.values():
-            pts = (first if f.count == first.count else f).points(x0)
-            pts = np.pad(pts, ((0, 0), (0, 3 - pts.shape[1])))
-            self.position[f.offset:f.offset + f.dim * f.count] = np.repeat(pts, f.dim, axis=0)
-        self.soft = [g for g in self.goals if g.fixed() is None]
-        self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
-        self._jac = None
-
-    def weights(self, it, horizon):
-        return [g.weight_at(it, horizon) for g in self.soft]
-
-    def decaying(self, weights) -> bool:
-        return any(g.decay and w > 0 for g, w in zip(self.soft, weights))
-
-    def residuals(self, x, weights):
-        """Stacked weighted normalised residuals and the largest relative residual."""
-        parts, worst = [], 0.0
-        for g, w, s in zip(self.soft, weights, self.scale):       # a faded goal keeps its rows (zero):
-            r = np.asarray(g.residuals(x), float) / s              # one pattern, one analysis per solve
-            parts.append(np.sqrt(w) * r)
-            if w > 0:
-                worst = max(worst, float(np.max(np.abs(r), initial=0.0)))
-        return (np.concatenate(parts) if parts else np.zeros(0)), worst
-
-    def jacobian(self, x, weights):
-        """The stacked weighted Jacobian over the free coordinates, CSR; the conversion is
-        cached while the goals' patterns repeat."""
-        rows, cols, vals, m = [], [], [], 0
-        for g, w, s in zip(self.soft, weights, self.scale):
-            J = g.jacobian(x).tocoo()
-            if J.shape[1] != len(x):
-                raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
-            rows.append(J.row + m)
-            cols.append(J.col)
-            vals.append(J.data * (np.sqrt(w) * self.size / s))
-            m += J.shape[0]
-        rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
-        nf, c = len(self.free), self._jac
-        if c is None or c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)):
-            keep = self.colmap[cols] >= 0
-            key, where = np.unique(rows[keep].astype(np.int64) * nf + self.colmap[cols[keep]], return_inverse=True)
-            indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
-            c = self._jac = (m, rows, cols, keep, where, key % max(nf, 1), indptr)
-        data = np.bincount(c[4], vals[c[3]], minlength=len(c[5]))
-        return sp.csr_matrix((data, c[5].copy(), c[6].copy()), shape=(m, nf))
-
-    def report(self, x, weights):
-        res, meas = {}, {}
-        for g, w, s in zip(self.soft, weights, self.scale):
-            m = float(np.max(np.abs(g.residuals(x)), initial=0.0)) / s
-            meas[g.name], res[g.name] = m, (m if w > 0 else 0.0)
-        for g in self.goals:
-            if g.fixed() is not None:
-                m = float(np.max(np.abs(g.residuals(x)), initial=0.0)) / self.size
-                meas[g.name] = res[g.name] = m
-        return res, meas
-
-    def stall_message(self, x, weights, tol, method, it, budget) -> str:
-        res, _ = self.report(x, weights)
-        worst = max(res.values())
-        stop = ("stopped at its budget" if method == "relax" and it >= budget else "stalled")
-        lines = [f"{method} solve {stop} at max relative residual {worst:.3g} (tol {tol:g}) after {it} iterations;"
-                 " largest residuals:"]
-        for g, s in sorted(zip(self.soft, self.scale), key=lambda gs: -res[gs[0].name])[:3]:
-            if res[g.name] <= tol:
-                continue
-            r = np.abs(g.residuals(x)) / s
-            rows = np.argsort(-r)[:3]
-            where = []
-            J = g.jacobian(x).tocsr()
-            for row, loc in zip(rows, g.locate(rows)):
-                locked = [self._vertex(c) for c in J.indices[J.indptr[row]:J.indptr[row + 1]] if self.locked[c]]
-                tag = f" [locked: {', '.join(sorted(set(locked)))}]" if locked else ""
-                where.append(f"{loc} {r[row]:.3g}{tag}")
-            lines.append(f"{g.name}: " + "; ".join(where))
-        return " ".join(lines)
-
-    def _vertex(self, col) -> str:
-        for name, f in self.layout.frames.items():
-            if f.offset <= col < f.offset + f.dim * f.count:
-                return f"{name} vertex {(col - f.offset) // f.dim}"
-        return f"coordinate {col}"
-
-
-def _newton(p: _Problem, tol, max_iter, horizon, progress, t0, state):
-    x, history, mu, slow = p.x.copy(), [], 1e-3, 0
-    it, converged, stalled, solver, used, known = 0, False, False, None, [], None
-    state["history"] = history
-    for it in range(max_iter + 1):
-        state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
-        w = p.weights(it, horizon)
-        r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
-        history.append((worst, time.perf_counter() - t0))
-        if progress is not None:
-            progress(it, worst)
-        if worst <= tol and not p.decaying(w):
-            converged = True
-            break
-        if it == max_iter or stalled or not len(p.free):       # every coordinate locked: nothing to move
-            break
-        J = p.jacobian(x, w)
-        if solver is None:                          # the pattern is fixed: faded goals keep zero rows
-            solver = NormalSolver(J, p.position[p.free])
-        solver.assemble(J)
-        g, cost = J.T @ r, float(r @ r)
-        floor = 1e-12 * max(solver.diagonal_mean(), 1e-300)
-        for _ in range(40):
-            lam = mu * np.sqrt(cost) + floor
-            solver.factor(lam)
-            if solver.backend not in used:
-                used.append(solver.backend)
-            dy = solver.solve(-g)
-            step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
-            if step is not None:
-                alpha, actual, pred, x, known = step
-                known = (w, known)                          # the next iteration's residuals, if w stays
-                if alpha < 1:                               # the model overshot: trust it less
-                    mu *= 2
-                else:
-                    mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
-                dy = alpha * dy
-                break
-            mu *= 4
-        else:
-            stalled = True
-            continue
-        slow = slow + 1 if actual <= 1e-10 * cost or np.max(np.abs(dy), initial=0) <= 1e-14 else 0
-        stalled = slow >= 3 and not p.decaying(w)
-    return x, it, np.array(history), converged, "+".join(used)
-
-
-def _line_search(p: _Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
-    """The Levenberg–Marquardt step ``dy``, or a fraction ``α = 1, 1/2, 1/4`` of it, accepted when
-    the cost falls by a fair part of what the linear model predicts for it (no refactorisation
-    for the shorter steps).  Returns ``(α, actual, predicted, x, (r, worst))`` or ``None``.
-    The solver uses one try while decaying goals act: there a larger damping, not a shorter
-    step, spreads the correction (shorter Gauss–Newton steps kink a mesh's outline)."""
-    alpha = 1.0
-    for _ in range(tries):
-        x_try = x.copy()
-        x_try[p.free] += alpha * dy * p.size
-        r_try, worst_try = p.residuals(x_try, w)
-        actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
-        if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
-            return alpha, actual, pred, x_try, (r_try, worst_try)
-        alpha /= 2
-    return None
-
-
-class _Projections:
-    """Kangaroo's moves of one goal: every residual row's projection ``-r g / |g|²`` onto its
-    linearised constraint, summed per free coordinate.  The Jacobian's pattern is read once; per
-    sweep only its values (:meth:`~nurbsfold.methods.goals.Goal.jacobian_values`) are computed."""
-
-    def __init__(self, goal, p: _Problem, x):
-        self.goal, self.nf, self.colmap = goal, len(p.free), p.colmap
-        self.fast = goal.jacobian_values(x) is not None
-        if self.fast:
-            rows, cols, _ = goal.pattern(x)
-            self._bind(rows, cols)
-
-    def _bind(self, rows, cols):
-        self.rows, c = rows, self.colmap[cols]
-        self.keep = np.flatnonzero(c >= 0)
-        self.c = c[self.keep]
-        self.count = np.bincount(self.c, minlength=self.nf).astype(float)
-
-    def moves(self, x, r):
-        """``(Σ moves, Σ counts)`` per free coordinate."""
-        if self.fast:
-            vals = self.goal.jacobian_values(x)
-        else:                                               # a goal of one's own: its sparse Jacobian
-            J = self.goal.jacobian(x).tocoo()
-            self._bind(J.row, J.col)
-            vals = J.data
-        g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
-        move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
-        return np.bincount(self.c, move[self.keep], minlength=self.nf), self.count
-
-
-def _relax(p: _Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, state):
-    """Kangaroo's update: the momentum step, the mean of the goals' projections on top, and the
-    velocity damped only in the coordinates where the new move reverses it.  Returns the best
-    state met once the decaying goals have faded."""
-    x, nf, history = p.x.copy(), len(p.free), []
-    v = np.zeros(nf)
-    goals = [_Projections(g, p, x) for g in p.soft]
-    best, it, converged, gained = (np.inf, x.copy()), 0, False, 0
-    state["history"] = history
-    for it in range(max_iter + 1):
-        state.update(x=best[1] if np.isfinite(best[0]) else x, it=it)     # x is a fresh copy each sweep
-        w = p.weights(it, horizon)
-        xp = x.copy()
-        xp[p.free] += v                                    # the momentum step
-        sum_wm, sum_w, worst = np.zeros(nf), np.zeros(nf), 0.0
-        for proj, wg, s in zip(goals, w, p.scale):
-            if wg <= 0:
-                continue
-            r = np.asarray(proj.goal.residuals(xp), float)
-            worst = max(worst, float(np.max(np.abs(r), initial=0.0)) / s)
-            m, count = proj.moves(xp, r)
-            sum_wm += wg * m
-            sum_w += wg * count
-        history.append((worst, time.perf_counter() - t0))
-        if progress is not None:
-            progress(it, worst)
-        settled = not p.decaying(w)
-        if settled and worst < best[0]:
-            gained = it if worst < (1 - 1e-6) * best[0] else gained
-            best = (worst, xp.copy())
-        if (worst <= tol and settled) or it == max_iter or not nf or not np.isfinite(worst):
-            converged = worst <= tol and settled
-            break
-        delta = np.divide(sum_wm, sum_w, out=np.zeros(nf), where=sum_w > 0)
-        v = np.where(v * delta < 0, damping * v, v) + delta
-        x = xp
-        x[p.free] += delta
-        if settled and it - gained > 100 and np.mean(v ** 2) / p.size ** 2 < speed_tol:   # at rest, no gain
-            break
-    if not converged and np.isfinite(best[0]):
-        x = best[1]
-    elif converged:
-        x = xp
-    return x, it, np.array(history), converged
-
-
 def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e-10, max_iter: int | None = None,
           progress=None, fix=None, check: bool = True, decay_iterations: int | None = None,
           damping: float = 0.9, speed_tol: float = 1e-24) -> SolveResult:
@@ -462,14 +188,14 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
         decay_iterations = 8 if method == "newton" else max(min(400, max_iter // 4), 1)
     if not 0 <= damping < 1:
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
-    x0, layout, size, mesh = _layout(mesh_or_coordinates)
-    p = _Problem(x0, layout, goals, fix, size)
+    x0, layout, size, mesh = layout_of(mesh_or_coordinates)
+    p = Problem(x0, layout, goals, fix, size)
     t0, state, interrupted = time.perf_counter(), {}, False
     try:
         if method == "newton":
-            x, it, hist, ok, linear = _newton(p, tol, int(max_iter), decay_iterations, progress, t0, state)
+            x, it, hist, ok, linear = newton(p, tol, int(max_iter), decay_iterations, progress, t0, state)
         else:
-            x, it, hist, ok = _relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol,
+            x, it, hist, ok = relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol,
                                      state)
             linear = ""
     except KeyboardInterrupt:                  # Ctrl-C: the last accepted (relax: best) state is kept

@@ -44,54 +44,16 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import scipy.sparse as sp
 
 from ...errors import InputError
+from .frames import Frame, Layout
 
 
 def coo(rows, cols, vals, shape) -> sp.coo_matrix:
     """A COO matrix that keeps explicit zeros (their positions tell ``relax`` what a row touches)."""
     return sp.coo_matrix((np.ravel(vals), (np.ravel(rows), np.ravel(cols))), shape=shape)
-
-
-@dataclass(frozen=True)
-class Frame:
-    """``count`` points of dimension ``dim`` stored from ``offset`` of the flat vector."""
-
-    offset: int
-    dim: int
-    count: int
-
-    def points(self, x: np.ndarray) -> np.ndarray:
-        return x[self.offset:self.offset + self.dim * self.count].reshape(self.count, self.dim)
-
-    def cols(self, vertices) -> np.ndarray:
-        """Coordinate indices ``(..., dim)`` of the given vertex indices."""
-        v = np.asarray(vertices, dtype=np.int64)
-        return self.offset + self.dim * v[..., None] + np.arange(self.dim)
-
-
-@dataclass(frozen=True)
-class Layout:
-    """The frames stacked in a flat coordinate vector (the first is the default)."""
-
-    frames: dict
-
-    @property
-    def size(self) -> int:
-        return sum(f.dim * f.count for f in self.frames.values())
-
-    def frame(self, name) -> Frame:
-        if name is None:
-            return next(iter(self.frames.values()))
-        if isinstance(name, Frame):
-            return name
-        if name not in self.frames:
-            raise InputError(f"frame {name!r}: not in this problem (frames: {', '.join(self.frames)})")
-        return self.frames[name]
 
 
 class Goal:

@@ -1,0 +1,161 @@
+"""The problem both backends of :func:`~nurbsfold.methods.isometry.enforcement.solve` work on
+(method (a), the paper's section 2(a)): the goals bound to a layout of frames, the hard locks
+applied, the free coordinates, the scaling of each goal's residuals, and the stacked weighted
+residuals and Jacobian.
+
+Examples
+--------
+>>> import numpy as np
+>>> from nurbsfold.methods.isometry.goals import Anchor, Length
+>>> x0, layout, size, _ = layout_of(np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0]]))
+>>> p = Problem(x0, layout, [Length([[0, 1], [1, 2], [0, 2]], target=1.0), Anchor([0])], None, size)
+>>> len(p.free), p.jacobian(p.x, p.weights(0, 1)).shape     # vertex 0 locked: 6 free coordinates
+(6, (3, 6))
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ...errors import InputError
+from ...meshes.fold_mesh import FoldMesh
+from .frames import Frame, Layout
+from .goals import Goal
+
+__all__ = ["Problem", "layout_of"]
+
+
+def layout_of(data) -> tuple[np.ndarray, Layout, float, FoldMesh | None]:
+    if isinstance(data, FoldMesh):
+        n = data.n_vertices
+        frames = {"3d": Frame(0, 3, n)}
+        parts = [data.vertices3d.ravel()]
+        if data.vertices2d is not None:
+            frames["2d"] = Frame(3 * n, 2, n)
+            parts.append(data.vertices2d.ravel())
+        return np.concatenate(parts), Layout(frames), data.size, data
+    arr = np.array(data, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] not in (2, 3) or not np.all(np.isfinite(arr)):
+        raise InputError(f"coordinates: expected a FoldMesh or a finite (n, 2) or (n, 3) array, got shape {arr.shape}")
+    size = float(np.linalg.norm(arr.max(0) - arr.min(0))) if len(arr) else 0.0
+    frame = Frame(0, arr.shape[1], len(arr))
+    return arr.ravel(), Layout({f"{arr.shape[1]}d": frame}), size or 1.0, None
+
+
+class Problem:
+    """Goals bound to a layout, hard locks applied, the free coordinates and the scaling."""
+
+    def __init__(self, x0, layout, goals, fix, size):
+        self.layout, self.size, self.goals = layout, size, list(goals)
+        if not self.goals or not all(isinstance(g, Goal) for g in self.goals):
+            raise InputError("goals: expected a non-empty list of Goal instances")
+        seen: dict[str, int] = {}
+        for g in self.goals:
+            seen[g.name] = seen.get(g.name, 0) + 1
+            if seen[g.name] > 1:
+                g.name = f"{g.name}#{seen[g.name]}"
+        self.x = x0.copy()
+        fixed = np.zeros(len(x0), bool)
+        for name in [fix] if isinstance(fix, str) else (fix or []):
+            f = layout.frame(name)
+            fixed[f.offset:f.offset + f.dim * f.count] = True
+        for g in self.goals:
+            g.bind(layout, x0)
+            lock = g.fixed()
+            if lock is not None:
+                self.x[lock[0]] = lock[1]
+                fixed[lock[0]] = True
+        self.fixed = fixed
+        self.locked = np.zeros(len(x0), bool)
+        for g in self.goals:
+            if g.fixed() is not None:
+                self.locked[g.fixed()[0]] = True
+        self.free = np.flatnonzero(~fixed)
+        self.colmap = np.full(len(x0), -1, np.int64)
+        self.colmap[self.free] = np.arange(len(self.free))
+        # a point per coordinate (for the fill-reducing order): its vertex in the first frame
+        first = next(iter(layout.frames.values()))
+        self.position = np.zeros((len(x0), 3))
+        for f in layout.frames.values():
+            pts = (first if f.count == first.count else f).points(x0)
+            pts = np.pad(pts, ((0, 0), (0, 3 - pts.shape[1])))
+            self.position[f.offset:f.offset + f.dim * f.count] = np.repeat(pts, f.dim, axis=0)
+        self.soft = [g for g in self.goals if g.fixed() is None]
+        self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
+        self._jac = None
+
+    def weights(self, it, horizon):
+        return [g.weight_at(it, horizon) for g in self.soft]
+
+    def decaying(self, weights) -> bool:
+        return any(g.decay and w > 0 for g, w in zip(self.soft, weights))
+
+    def residuals(self, x, weights):
+        """Stacked weighted normalised residuals and the largest relative residual."""
+        parts, worst = [], 0.0
+        for g, w, s in zip(self.soft, weights, self.scale):       # a faded goal keeps its rows (zero):
+            r = np.asarray(g.residuals(x), float) / s              # one pattern, one analysis per solve
+            parts.append(np.sqrt(w) * r)
+            if w > 0:
+                worst = max(worst, float(np.max(np.abs(r), initial=0.0)))
+        return (np.concatenate(parts) if parts else np.zeros(0)), worst
+
+    def jacobian(self, x, weights):
+        """The stacked weighted Jacobian over the free coordinates, CSR; the conversion is
+        cached while the goals' patterns repeat."""
+        rows, cols, vals, m = [], [], [], 0
+        for g, w, s in zip(self.soft, weights, self.scale):
+            J = g.jacobian(x).tocoo()
+            if J.shape[1] != len(x):
+                raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
+            rows.append(J.row + m)
+            cols.append(J.col)
+            vals.append(J.data * (np.sqrt(w) * self.size / s))
+            m += J.shape[0]
+        rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
+        nf, c = len(self.free), self._jac
+        if c is None or c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)):
+            keep = self.colmap[cols] >= 0
+            key, where = np.unique(rows[keep].astype(np.int64) * nf + self.colmap[cols[keep]], return_inverse=True)
+            indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
+            c = self._jac = (m, rows, cols, keep, where, key % max(nf, 1), indptr)
+        data = np.bincount(c[4], vals[c[3]], minlength=len(c[5]))
+        return sp.csr_matrix((data, c[5].copy(), c[6].copy()), shape=(m, nf))
+
+    def report(self, x, weights):
+        res, meas = {}, {}
+        for g, w, s in zip(self.soft, weights, self.scale):
+            m = float(np.max(np.abs(g.residuals(x)), initial=0.0)) / s
+            meas[g.name], res[g.name] = m, (m if w > 0 else 0.0)
+        for g in self.goals:
+            if g.fixed() is not None:
+                m = float(np.max(np.abs(g.residuals(x)), initial=0.0)) / self.size
+                meas[g.name] = res[g.name] = m
+        return res, meas
+
+    def stall_message(self, x, weights, tol, method, it, budget) -> str:
+        res, _ = self.report(x, weights)
+        worst = max(res.values())
+        stop = ("stopped at its budget" if method == "relax" and it >= budget else "stalled")
+        lines = [f"{method} solve {stop} at max relative residual {worst:.3g} (tol {tol:g}) after {it} iterations;"
+                 " largest residuals:"]
+        for g, s in sorted(zip(self.soft, self.scale), key=lambda gs: -res[gs[0].name])[:3]:
+            if res[g.name] <= tol:
+                continue
+            r = np.abs(g.residuals(x)) / s
+            rows = np.argsort(-r)[:3]
+            where = []
+            J = g.jacobian(x).tocsr()
+            for row, loc in zip(rows, g.locate(rows)):
+                locked = [self._vertex(c) for c in J.indices[J.indptr[row]:J.indptr[row + 1]] if self.locked[c]]
+                tag = f" [locked: {', '.join(sorted(set(locked)))}]" if locked else ""
+                where.append(f"{loc} {r[row]:.3g}{tag}")
+            lines.append(f"{g.name}: " + "; ".join(where))
+        return " ".join(lines)
+
+    def _vertex(self, col) -> str:
+        for name, f in self.layout.frames.items():
+            if f.offset <= col < f.offset + f.dim * f.count:
+                return f"{name} vertex {(col - f.offset) // f.dim}"
+        return f"coordinate {col}"

@@ -1,0 +1,90 @@
+"""The ``relax`` backend of :func:`~nurbsfold.methods.isometry.enforcement.solve` (method (a)):
+Kangaroo's projective dynamic relaxation over the goals of a :class:`~.problem.Problem`.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .problem import Problem
+
+__all__ = ["relax"]
+
+
+class _Projections:
+    """Kangaroo's moves of one goal: every residual row's projection ``-r g / |g|²`` onto its
+    linearised constraint, summed per free coordinate.  The Jacobian's pattern is read once; per
+    sweep only its values (:meth:`~nurbsfold.methods.goals.Goal.jacobian_values`) are computed."""
+
+    def __init__(self, goal, p: Problem, x):
+        self.goal, self.nf, self.colmap = goal, len(p.free), p.colmap
+        self.fast = goal.jacobian_values(x) is not None
+        if self.fast:
+            rows, cols, _ = goal.pattern(x)
+            self._bind(rows, cols)
+
+    def _bind(self, rows, cols):
+        self.rows, c = rows, self.colmap[cols]
+        self.keep = np.flatnonzero(c >= 0)
+        self.c = c[self.keep]
+        self.count = np.bincount(self.c, minlength=self.nf).astype(float)
+
+    def moves(self, x, r):
+        """``(Σ moves, Σ counts)`` per free coordinate."""
+        if self.fast:
+            vals = self.goal.jacobian_values(x)
+        else:                                               # a goal of one's own: its sparse Jacobian
+            J = self.goal.jacobian(x).tocoo()
+            self._bind(J.row, J.col)
+            vals = J.data
+        g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
+        move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
+        return np.bincount(self.c, move[self.keep], minlength=self.nf), self.count
+
+
+def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, state):
+    """Kangaroo's update: the momentum step, the mean of the goals' projections on top, and the
+    velocity damped only in the coordinates where the new move reverses it.  Returns the best
+    state met once the decaying goals have faded."""
+    x, nf, history = p.x.copy(), len(p.free), []
+    v = np.zeros(nf)
+    goals = [_Projections(g, p, x) for g in p.soft]
+    best, it, converged, gained = (np.inf, x.copy()), 0, False, 0
+    state["history"] = history
+    for it in range(max_iter + 1):
+        state.update(x=best[1] if np.isfinite(best[0]) else x, it=it)     # x is a fresh copy each sweep
+        w = p.weights(it, horizon)
+        xp = x.copy()
+        xp[p.free] += v                                    # the momentum step
+        sum_wm, sum_w, worst = np.zeros(nf), np.zeros(nf), 0.0
+        for proj, wg, s in zip(goals, w, p.scale):
+            if wg <= 0:
+                continue
+            r = np.asarray(proj.goal.residuals(xp), float)
+            worst = max(worst, float(np.max(np.abs(r), initial=0.0)) / s)
+            m, count = proj.moves(xp, r)
+            sum_wm += wg * m
+            sum_w += wg * count
+        history.append((worst, time.perf_counter() - t0))
+        if progress is not None:
+            progress(it, worst)
+        settled = not p.decaying(w)
+        if settled and worst < best[0]:
+            gained = it if worst < (1 - 1e-6) * best[0] else gained
+            best = (worst, xp.copy())
+        if (worst <= tol and settled) or it == max_iter or not nf or not np.isfinite(worst):
+            converged = worst <= tol and settled
+            break
+        delta = np.divide(sum_wm, sum_w, out=np.zeros(nf), where=sum_w > 0)
+        v = np.where(v * delta < 0, damping * v, v) + delta
+        x = xp
+        x[p.free] += delta
+        if settled and it - gained > 100 and np.mean(v ** 2) / p.size ** 2 < speed_tol:   # at rest, no gain
+            break
+    if not converged and np.isfinite(best[0]):
+        x = best[1]
+    elif converged:
+        x = xp
+    return x, it, np.array(history), converged
