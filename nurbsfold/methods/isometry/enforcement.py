@@ -81,6 +81,10 @@ class SolveResult:
         ``newton``: the backend(s) of :class:`~nurbsfold.methods.isometry.sparse_solve.NormalSolver`
         that factorised the normal equations (``"cholmod"``, ``"superlu"``;
         joined by ``+`` after a fallback).
+    factorisations, cg_steps : int
+        ``newton``: the sparse Cholesky factorisations made, and the conjugate-gradient steps
+        taken with a factor as preconditioner (the cost of the solve is about
+        ``factorisations`` times a factorisation plus ``cg_steps`` times two triangular solves).
 
     Examples
     --------
@@ -109,6 +113,8 @@ class SolveResult:
     mesh: FoldMesh | None = None
     goals: list = field(default_factory=list, repr=False)
     linear_solver: str = ""
+    factorisations: int = 0
+    cg_steps: int = 0
 
     def points(self, frame=None) -> np.ndarray:
         """The solved points of one frame (``"3d"``, ``"2d"``; default the first)."""
@@ -189,7 +195,7 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if not 0 <= damping < 1:
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
     x0, layout, size, mesh = layout_of(mesh_or_coordinates)
-    p = Problem(x0, layout, goals, fix, size)
+    p = Problem(x0, layout, goals, fix, size, None if mesh is None else mesh.edges)
     t0, state, interrupted = time.perf_counter(), {}, False
     try:
         if method == "newton":
@@ -201,7 +207,8 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     except KeyboardInterrupt:                  # Ctrl-C: the last accepted (relax: best) state is kept
         if "x" not in state:
             raise
-        x, it, hist, ok, linear, interrupted = state["x"], state["it"], np.array(state["history"]), False, "", True
+        x, it, hist, ok, interrupted = state["x"], state["it"], np.array(state["history"]), False, True
+        linear = "+".join(state["steps"].used) if "steps" in state else ""
         hist = hist[:it + 1] if len(hist) else np.zeros((0, 2))
     w = p.weights(it, decay_iterations)
     final = p.residuals(x, w)[1]
@@ -221,7 +228,9 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if mesh is not None:
         f2 = layout.frames.get("2d")
         out_mesh = mesh.with_vertices(layout.frames["3d"].points(x), None if f2 is None else f2.points(x))
-    return SolveResult(x, layout, method, it, hist, res, meas, ok, message, out_mesh, p.goals, linear)
+    steps = state.get("steps")
+    return SolveResult(x, layout, method, it, hist, res, meas, ok, message, out_mesh, p.goals, linear,
+                       steps.factorisations if steps else 0, steps.cg if steps else 0)
 
 
 def flatten(mesh: FoldMesh, *, method: str = "newton", unfold: bool = False, tol: float = 1e-10,

@@ -1,5 +1,21 @@
 """The ``newton`` backend of :func:`~nurbsfold.methods.isometry.enforcement.solve` (method (a)):
-Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.Problem`.
+Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.Problem`, solved as an
+inexact Newton method whose cost grows about linearly with the mesh.
+
+- **Steps.**  ``(JᵀJ + λI) dy = -Jᵀr`` with the damping ``λ = μ|r|`` (Fan–Yuan: it vanishes with
+  the residual, so the convergence stays quadratic where the solution is not isolated — rigid
+  motions, the planar twin's free placement — and the soft bending modes are not held back by a
+  damping that stays).  The system is solved by conjugate gradients preconditioned by a sparse
+  Cholesky factor of an earlier iteration's matrix (:mod:`~.sparse_solve`: one symbolic analysis
+  per goal set, the pattern being fixed), to a relative accuracy ``η = min(0.1, √r_max)`` (loose
+  far away, tight near the solution); the factor is renewed only when the conjugate gradients
+  would cost more than a factorisation.
+- **Line search.**  A step is accepted when the cost falls by a fair part of what the linear model
+  predicts; a rejected step raises ``μ`` and is re-solved with the same factor (no
+  refactorisation).
+- **Globalisation.**  A step is shortened so that no edge of the mesh changes by more than
+  :data:`STRAIN_LIMIT` of its length (a trust region on the deformation: from a far start the
+  full Gauss–Newton step would fold vertex stars through themselves).
 """
 
 from __future__ import annotations
@@ -9,14 +25,54 @@ import time
 import numpy as np
 
 from .problem import Problem
-from .sparse_solve import NormalSolver
+from .sparse_solve import NormalSolver, pcg
 
-__all__ = ["newton"]
+__all__ = ["newton", "STRAIN_LIMIT"]
+
+#: the largest relative change of a mesh edge's length vector in one step
+STRAIN_LIMIT = 0.25
+#: conjugate-gradient steps tried on a re-solve before a new factorisation is made instead
+CG_STEPS = 12
+
+
+class _Steps:
+    """The Levenberg–Marquardt steps of one solve: one factorisation per Jacobian, its re-solves
+    at a larger damping (after a rejected step) by conjugate gradients preconditioned with it,
+    and the counts."""
+
+    def __init__(self, p: Problem):
+        self.p, self.solver, self.used = p, None, []
+        self.J = self.lam = None           # the Jacobian and damping the factor was made for
+        self.cg = 0
+
+    def solve(self, J, g, lam, eta):
+        """``dy`` with ``|(JᵀJ + λI) dy + g| <= η |g|`` (exact when the factor is of this λ)."""
+        if self.solver is None:            # the pattern is fixed: faded goals keep zero rows
+            self.solver = NormalSolver(J, self.p.position[self.p.free])
+        if self.J is J:
+            if self.lam == lam:
+                return self.solver.solve(-g)
+            dy, steps, ok = pcg(lambda v: J.T @ (J @ v) + lam * v, -g, self.solver.solve, eta, CG_STEPS)
+            self.cg += steps
+            if ok:
+                return dy
+        else:
+            self.solver.assemble(J)
+        self.solver.factor(lam)
+        self.J, self.lam = J, lam
+        if self.solver.backend not in self.used:
+            self.used.append(self.solver.backend)
+        return self.solver.solve(-g)
+
+    @property
+    def factorisations(self) -> int:
+        return 0 if self.solver is None else self.solver.factorisations
 
 
 def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
     x, history, mu, slow = p.x.copy(), [], 1e-3, 0
-    it, converged, stalled, solver, used, known = 0, False, False, None, [], None
+    it, converged, stalled, known, was_decaying = 0, False, False, None, False
+    steps = state["steps"] = _Steps(p)
     state["history"] = history
     for it in range(max_iter + 1):
         state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
@@ -30,26 +86,26 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
             break
         if it == max_iter or stalled or not len(p.free):       # every coordinate locked: nothing to move
             break
+        if was_decaying and not p.decaying(w):
+            mu = 1e-3               # the goals just settled: the damping raised on the way is not theirs
+        was_decaying = p.decaying(w)
         J = p.jacobian(x, w)
-        if solver is None:                          # the pattern is fixed: faded goals keep zero rows
-            solver = NormalSolver(J, p.position[p.free])
-        solver.assemble(J)
         g, cost = J.T @ r, float(r @ r)
-        floor = 1e-12 * max(solver.diagonal_mean(), 1e-300)
+        floor = 1e-12 * max(float(J.data @ J.data) / max(J.shape[1], 1), 1e-300)   # of the diagonal's mean
+        eta = min(0.1, np.sqrt(worst))
         for _ in range(40):
             lam = mu * np.sqrt(cost) + floor
-            solver.factor(lam)
-            if solver.backend not in used:
-                used.append(solver.backend)
-            dy = solver.solve(-g)
+            dy = steps.solve(J, g, lam, eta)
             step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
             if step is not None:
-                alpha, actual, pred, x, known = step
+                alpha, actual, pred, x, known, capped = step
                 known = (w, known)                          # the next iteration's residuals, if w stays
-                if alpha < 1:                               # the model overshot: trust it less
+                if alpha < capped:                          # the model overshot: trust it less
                     mu *= 2
-                else:
-                    mu = max(mu / 4, 1e-9) if actual > 0.75 * pred else (mu if actual > 0.25 * pred else 2 * mu)
+                elif actual > 0.75 * pred:
+                    mu = max(mu / 4, 1e-9)
+                elif actual <= 0.25 * pred:
+                    mu *= 2
                 dy = alpha * dy
                 break
             mu *= 4
@@ -58,22 +114,35 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
             continue
         slow = slow + 1 if actual <= 1e-10 * cost or np.max(np.abs(dy), initial=0) <= 1e-14 else 0
         stalled = slow >= 3 and not p.decaying(w)
-    return x, it, np.array(history), converged, "+".join(used)
+    return x, it, np.array(history), converged, "+".join(steps.used)
+
+
+def _strain_cap(p: Problem, x, dx) -> float:
+    """The largest ``α <= 1`` with which no mesh edge's vector changes by more than
+    :data:`STRAIN_LIMIT` of its length."""
+    worst = 0.0
+    for a, b in p.edge_cols:
+        e, de = x[a] - x[b], dx[a] - dx[b]
+        worst = max(worst, float(np.max(np.sqrt(np.sum(de * de, 1) / np.maximum(np.sum(e * e, 1), 1e-300)),
+                                        initial=0.0)))
+    return min(1.0, STRAIN_LIMIT / worst) if worst > 0 else 1.0
 
 
 def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
-    """The Levenberg–Marquardt step ``dy``, or a fraction ``α = 1, 1/2, 1/4`` of it, accepted when
-    the cost falls by a fair part of what the linear model predicts for it (no refactorisation
-    for the shorter steps).  Returns ``(α, actual, predicted, x, (r, worst))`` or ``None``.
-    The solver uses one try while decaying goals act: there a larger damping, not a shorter
-    step, spreads the correction (shorter Gauss–Newton steps kink a mesh's outline)."""
-    alpha = 1.0
+    """The Levenberg–Marquardt step ``dy``, shortened to the strain limit, or a fraction
+    ``α = 1, 1/2, 1/4`` of that, accepted when the cost falls by a fair part of what the linear
+    model predicts for it (no refactorisation for the shorter steps).  Returns
+    ``(α, actual, predicted, x, (r, worst), α_cap)`` or ``None``.  The solver uses one try while
+    decaying goals act: there a larger damping, not a shorter step, spreads the correction
+    (shorter Gauss–Newton steps kink a mesh's outline)."""
+    dx = np.zeros_like(x)
+    dx[p.free] = dy * p.size
+    alpha = cap = _strain_cap(p, x, dx)
     for _ in range(tries):
-        x_try = x.copy()
-        x_try[p.free] += alpha * dy * p.size
+        x_try = x + alpha * dx
         r_try, worst_try = p.residuals(x_try, w)
         actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
         if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
-            return alpha, actual, pred, x_try, (r_try, worst_try)
+            return alpha, actual, pred, x_try, (r_try, worst_try), cap
         alpha /= 2
     return None

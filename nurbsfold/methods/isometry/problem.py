@@ -46,7 +46,7 @@ def layout_of(data) -> tuple[np.ndarray, Layout, float, FoldMesh | None]:
 class Problem:
     """Goals bound to a layout, hard locks applied, the free coordinates and the scaling."""
 
-    def __init__(self, x0, layout, goals, fix, size):
+    def __init__(self, x0, layout, goals, fix, size, edges=None):
         self.layout, self.size, self.goals = layout, size, list(goals)
         if not self.goals or not all(isinstance(g, Goal) for g in self.goals):
             raise InputError("goals: expected a non-empty list of Goal instances")
@@ -83,7 +83,11 @@ class Problem:
             self.position[f.offset:f.offset + f.dim * f.count] = np.repeat(pts, f.dim, axis=0)
         self.soft = [g for g in self.goals if g.fixed() is None]
         self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
-        self._jac = None
+        self._jac = self._fast = None
+        # the mesh's edges in every frame (coordinate indices of their ends): the newton step's
+        # strain limit
+        e = np.zeros((0, 2), np.int64) if edges is None else np.asarray(edges, np.int64).reshape(-1, 2)
+        self.edge_cols = [(f.cols(e[:, 0]), f.cols(e[:, 1])) for f in layout.frames.values()] if len(e) else []
 
     def weights(self, it, horizon):
         return [g.weight_at(it, horizon) for g in self.soft]
@@ -102,20 +106,34 @@ class Problem:
         return (np.concatenate(parts) if parts else np.zeros(0)), worst
 
     def jacobian(self, x, weights):
-        """The stacked weighted Jacobian over the free coordinates, CSR; the conversion is
-        cached while the goals' patterns repeat."""
+        """The stacked weighted Jacobian over the free coordinates, CSR.  Goals with a fixed
+        pattern (:meth:`~.goals.Goal.jacobian_values`) give only their values: the map of the
+        entries into the CSR arrays is made once; others give a sparse matrix, and the map is
+        cached while their patterns repeat."""
+        if self._fast is None:
+            self._fast = all(type(g).jacobian is Goal.jacobian and type(g).jacobian_values is not Goal.jacobian_values
+                             for g in self.soft)
         rows, cols, vals, m = [], [], [], 0
         for g, w, s in zip(self.soft, weights, self.scale):
-            J = g.jacobian(x).tocoo()
-            if J.shape[1] != len(x):
-                raise InputError(f"{g.name}: jacobian has {J.shape[1]} columns, expected {len(x)}")
-            rows.append(J.row + m)
-            cols.append(J.col)
-            vals.append(J.data * (np.sqrt(w) * self.size / s))
-            m += J.shape[0]
-        rows, cols, vals = (np.concatenate(a) for a in (rows, cols, vals))
+            if self._fast:
+                r, c, shape = g.pattern(x)
+                v = np.asarray(g.jacobian_values(x), float).ravel()
+                r, c = (None, None) if self._jac is not None else (np.ravel(r), np.ravel(c))
+            else:
+                J = g.jacobian(x).tocoo()
+                r, c, v, shape = J.row, J.col, J.data, J.shape
+            if shape[1] != len(x):
+                raise InputError(f"{g.name}: jacobian has {shape[1]} columns, expected {len(x)}")
+            if r is not None:
+                rows.append(r + m)
+                cols.append(c)
+            vals.append(v * (np.sqrt(w) * self.size / s))
+            m += shape[0]
+        vals = np.concatenate(vals)
         nf, c = len(self.free), self._jac
-        if c is None or c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)):
+        if rows:
+            rows, cols = np.concatenate(rows), np.concatenate(cols)
+        if c is None or (not self._fast and (c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)))):
             keep = self.colmap[cols] >= 0
             key, where = np.unique(rows[keep].astype(np.int64) * nf + self.colmap[cols[keep]], return_inverse=True)
             indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))

@@ -37,7 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite"]
+__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite", "pcg"]
 
 #: the backends tried, in order (a module-level switch: tests force a fallback by editing it)
 BACKENDS = ("cholmod", "cholespy", "superlu")
@@ -113,17 +113,24 @@ class NormalSolver:
         # products J[r, a] J[r, b] per row (a ≤ b, grouped by the row length) go to the lower
         # triangle, CSC: column-sorted, then row-sorted
         count = np.diff(J.indptr)
-        self.groups, keys = [], []
+        first, second, keys = [], [], []
         for k in np.unique(count[count > 0]):
             rows = np.flatnonzero(count == k)
             ia, ib = np.triu_indices(k)
             src = J.indptr[rows][:, None] + np.arange(k)
             c = J.indices[src].astype(np.int64)
-            self.groups.append((src, ia, ib))
+            first.append(src[:, ia].ravel())
+            second.append(src[:, ib].ravel())
             keys.append((np.minimum(c[:, ia], c[:, ib]) * n + np.maximum(c[:, ia], c[:, ib])).ravel())
         keys.append(np.arange(n, dtype=np.int64) * (n + 1))        # the diagonal always (λ goes there)
         key, target = np.unique(np.concatenate(keys), return_inverse=True)
-        self.target = target[:len(target) - n]           # the products (not the added diagonal)
+        target = target[:len(target) - n]                 # the products (not the added diagonal)
+        # the products in the order of their entries of JᵀJ: the sum of each run is one entry
+        order = np.argsort(target, kind="stable")
+        empty = np.zeros(0, np.int64)
+        self.first = np.concatenate(first)[order] if first else empty
+        self.second = np.concatenate(second)[order] if second else empty
+        self.target = target[order]
         self.cols, self.rows = key // n, key % n
         self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.cols, minlength=n))])
         self.diag = self.indptr[:-1]                      # the diagonal leads every column
@@ -137,9 +144,7 @@ class NormalSolver:
         J.sum_duplicates()
         if not (np.array_equal(J.indptr, self.indptr_J) and np.array_equal(J.indices, self.indices_J)):
             raise ValueError("the Jacobian's sparsity pattern changed")
-        prods = [(J.data[src][:, ia] * J.data[src][:, ib]).ravel() for src, ia, ib in self.groups]
-        self.data = np.bincount(self.target, np.concatenate(prods) if prods else np.zeros(0),
-                                minlength=len(self.rows))
+        self.data = np.bincount(self.target, J.data[self.first] * J.data[self.second], minlength=len(self.rows))
 
     def diagonal_mean(self) -> float:
         return float(self.data[self.diag].mean()) if self.n else 0.0
@@ -203,6 +208,40 @@ class NormalSolver:
         low = sp.csc_matrix((self._shifted(lam), self.rows, self.indptr), shape=(self.n, self.n))
         full = (low + sp.tril(low, -1, format="csc").T).tocsc()[self._perm][:, self._perm].tocsc()
         self._lu = spla.splu(full, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+
+
+def pcg(apply, b, precondition, rtol: float, maxiter: int):
+    """Preconditioned conjugate gradients for ``A x = b``, ``A`` symmetric positive definite given
+    by ``apply(v) = A v``, from ``x = 0`` until ``|b - A x| <= rtol |b|``.
+
+    Returns ``(x, steps, converged)``; ``steps`` counts the applications of ``precondition`` (an
+    exact preconditioner converges in one).
+
+    Examples
+    --------
+    >>> A = np.array([[4.0, 1.0], [1.0, 3.0]])
+    >>> x, steps, ok = pcg(lambda v: A @ v, np.array([1.0, 2.0]), lambda r: r / np.diag(A), 1e-12, 10)
+    >>> bool(np.allclose(A @ x, [1.0, 2.0])), steps <= 2, ok
+    (True, True, True)
+    """
+    x, r = np.zeros_like(b), np.array(b, float)
+    goal = rtol * float(np.linalg.norm(r))
+    z = precondition(r)
+    d, rz = z.copy(), float(r @ z)
+    for steps in range(1, maxiter + 1):
+        Ad = apply(d)
+        dAd = float(d @ Ad)
+        if not dAd > 0:
+            return x, steps, False
+        a = rz / dAd
+        x += a * d
+        r -= a * Ad
+        if np.linalg.norm(r) <= goal:
+            return x, steps, True
+        z = precondition(r)
+        rz, rz_old = float(r @ z), rz
+        d = z + (rz / rz_old) * d
+    return x, maxiter, False
 
 
 def _nested_dissection(J: sp.csr_matrix, pos: np.ndarray, leaf: float) -> np.ndarray:
