@@ -195,7 +195,7 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if not 0 <= damping < 1:
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
     x0, layout, size, mesh = layout_of(mesh_or_coordinates)
-    p = Problem(x0, layout, goals, fix, size, None if mesh is None else mesh.edges)
+    p = Problem(x0, layout, goals, fix, size, None if mesh is None else mesh.hinges)
     t0, state, interrupted = time.perf_counter(), {}, False
     try:
         if method == "newton":

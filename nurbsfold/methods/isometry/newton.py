@@ -1,21 +1,24 @@
 """The ``newton`` backend of :func:`~nurbsfold.methods.isometry.enforcement.solve` (method (a)):
-Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.Problem`, solved as an
-inexact Newton method whose cost grows about linearly with the mesh.
+Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.Problem`.
 
 - **Steps.**  ``(JᵀJ + λI) dy = -Jᵀr`` with the damping ``λ = μ|r|`` (Fan–Yuan: it vanishes with
   the residual, so the convergence stays quadratic where the solution is not isolated — rigid
   motions, the planar twin's free placement — and the soft bending modes are not held back by a
-  damping that stays).  The system is solved by conjugate gradients preconditioned by a sparse
-  Cholesky factor of an earlier iteration's matrix (:mod:`~.sparse_solve`: one symbolic analysis
-  per goal set, the pattern being fixed), to a relative accuracy ``η = min(0.1, √r_max)`` (loose
-  far away, tight near the solution); the factor is renewed only when the conjugate gradients
-  would cost more than a factorisation.
+  damping that stays).  One sparse Cholesky factorisation per Jacobian (:mod:`~.sparse_solve`:
+  one symbolic analysis per goal set, the pattern being fixed), its solve refined by conjugate
+  gradients to ``η = min(0.1, √r_max)`` relative (a tiny damping leaves the factor of a nearly
+  singular matrix a few digits short).  A factor of an *earlier* Jacobian is not reused as a
+  preconditioner: measured on the tripod at 10k vertices, conjugate gradients need 60 to over 200
+  steps with it (the soft modes move between iterations), dearer than a new factorisation.
 - **Line search.**  A step is accepted when the cost falls by a fair part of what the linear model
-  predicts; a rejected step raises ``μ`` and is re-solved with the same factor (no
-  refactorisation).
-- **Globalisation.**  A step is shortened so that no edge of the mesh changes by more than
-  :data:`STRAIN_LIMIT` of its length (a trust region on the deformation: from a far start the
-  full Gauss–Newton step would fold vertex stars through themselves).
+  predicts; a rejected step raises ``μ`` and is re-solved by conjugate gradients on the factor
+  of the same Jacobian (one to four steps, no refactorisation).  When the decaying goals have
+  faded, ``μ`` starts afresh: the damping they needed is not the settled goals'.
+- **Globalisation.**  A step is shortened so that no fold angle of the mesh (the angle between the
+  faces at an edge) turns by more than :data:`FOLD_LIMIT` in it: a trust region on the shape that
+  lets panels move and turn as a whole, but not the full Gauss–Newton step of a far start, which
+  lengthens edges by folding vertex stars nearly flat and through themselves (a crumpled local
+  minimum the solve does not leave).  Near the solution the limit never binds.
 """
 
 from __future__ import annotations
@@ -27,10 +30,10 @@ import numpy as np
 from .problem import Problem
 from .sparse_solve import NormalSolver, pcg
 
-__all__ = ["newton", "STRAIN_LIMIT"]
+__all__ = ["newton", "FOLD_LIMIT"]
 
-#: the largest relative change of a mesh edge's length vector in one step
-STRAIN_LIMIT = 0.25
+#: the largest change of a fold angle (between the two faces at an edge) in one step, radians
+FOLD_LIMIT = 0.2
 #: conjugate-gradient steps tried on a re-solve before a new factorisation is made instead
 CG_STEPS = 12
 
@@ -49,20 +52,22 @@ class _Steps:
         """``dy`` with ``|(JᵀJ + λI) dy + g| <= η |g|`` (exact when the factor is of this λ)."""
         if self.solver is None:            # the pattern is fixed: faded goals keep zero rows
             self.solver = NormalSolver(J, self.p.position[self.p.free])
-        if self.J is J:
-            if self.lam == lam:
-                return self.solver.solve(-g)
-            dy, steps, ok = pcg(lambda v: J.T @ (J @ v) + lam * v, -g, self.solver.solve, eta, CG_STEPS)
-            self.cg += steps
+        if self.J is not J:
+            self.solver.assemble(J)
+        elif self.lam != lam:
+            dy, ok = self._cg(J, g, lam, eta)
             if ok:
                 return dy
-        else:
-            self.solver.assemble(J)
         self.solver.factor(lam)
         self.J, self.lam = J, lam
         if self.solver.backend not in self.used:
             self.used.append(self.solver.backend)
-        return self.solver.solve(-g)
+        return self._cg(J, g, lam, eta)[0]       # on its own factor: one step and refinement
+
+    def _cg(self, J, g, lam, eta):
+        dy, steps, ok = pcg(lambda v: J.T @ (J @ v) + lam * v, -g, self.solver.solve, eta, CG_STEPS)
+        self.cg += steps
+        return dy, ok
 
     @property
     def factorisations(self) -> int:
@@ -117,15 +122,14 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
     return x, it, np.array(history), converged, "+".join(steps.used)
 
 
-def _strain_cap(p: Problem, x, dx) -> float:
-    """The largest ``α <= 1`` with which no mesh edge's vector changes by more than
-    :data:`STRAIN_LIMIT` of its length."""
-    worst = 0.0
-    for a, b in p.edge_cols:
-        e, de = x[a] - x[b], dx[a] - dx[b]
-        worst = max(worst, float(np.max(np.sqrt(np.sum(de * de, 1) / np.maximum(np.sum(e * e, 1), 1e-300)),
-                                        initial=0.0)))
-    return min(1.0, STRAIN_LIMIT / worst) if worst > 0 else 1.0
+def _fold_cap(p: Problem, x, dx) -> float:
+    """The largest ``α <= 1`` with which no hinge of the mesh turns by more than
+    :data:`FOLD_LIMIT` (one evaluation of the fold angles at the full step, scaled down)."""
+    if p.hinge is None:
+        return 1.0
+    turn = np.abs(np.mod(p.hinge.angles(x + dx) - p.hinge.angles(x) + np.pi, 2 * np.pi) - np.pi)
+    most = float(np.max(turn, initial=0.0))
+    return min(1.0, FOLD_LIMIT / most) if most > 0 else 1.0
 
 
 def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
@@ -137,7 +141,7 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     (shorter Gauss–Newton steps kink a mesh's outline)."""
     dx = np.zeros_like(x)
     dx[p.free] = dy * p.size
-    alpha = cap = _strain_cap(p, x, dx)
+    alpha = cap = _fold_cap(p, x, dx)
     for _ in range(tries):
         x_try = x + alpha * dx
         r_try, worst_try = p.residuals(x_try, w)

@@ -21,7 +21,7 @@ import scipy.sparse as sp
 from ...errors import InputError
 from ...meshes.fold_mesh import FoldMesh
 from .frames import Frame, Layout
-from .goals import Goal
+from .goals import Goal, Hinge
 
 __all__ = ["Problem", "layout_of"]
 
@@ -46,7 +46,7 @@ def layout_of(data) -> tuple[np.ndarray, Layout, float, FoldMesh | None]:
 class Problem:
     """Goals bound to a layout, hard locks applied, the free coordinates and the scaling."""
 
-    def __init__(self, x0, layout, goals, fix, size, edges=None):
+    def __init__(self, x0, layout, goals, fix, size, hinges=None):
         self.layout, self.size, self.goals = layout, size, list(goals)
         if not self.goals or not all(isinstance(g, Goal) for g in self.goals):
             raise InputError("goals: expected a non-empty list of Goal instances")
@@ -84,10 +84,11 @@ class Problem:
         self.soft = [g for g in self.goals if g.fixed() is None]
         self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
         self._jac = self._fast = None
-        # the mesh's edges in every frame (coordinate indices of their ends): the newton step's
-        # strain limit
-        e = np.zeros((0, 2), np.int64) if edges is None else np.asarray(edges, np.int64).reshape(-1, 2)
-        self.edge_cols = [(f.cols(e[:, 0]), f.cols(e[:, 1])) for f in layout.frames.values()] if len(e) else []
+        # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit
+        self.hinge = None
+        if hinges is not None and len(hinges) and first.dim == 3:
+            self.hinge = Hinge(hinges)
+            self.hinge.bind(layout, x0)
 
     def weights(self, it, horizon):
         return [g.weight_at(it, horizon) for g in self.soft]
