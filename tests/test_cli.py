@@ -165,3 +165,20 @@ def test_a_minus_word_is_still_an_option(capsys):
     with pytest.raises(SystemExit) as info:
         build_parser().parse_args(["mirror", "s.step", "--plane", "-x"])
     assert info.value.code == 2 and "--plane: expected one argument" in capsys.readouterr().err
+
+
+def test_solve_progress_bar_and_throttle(capsys):
+    """The solver's progress line: a bar filled on a log scale from the first residual to tol,
+    and off a terminal at most one line a second (the first and the converged one always)."""
+    from nurbsfold.cli.common import SolveProgress
+
+    show = SolveProgress(False, tol=1e-10)
+    for k, r in enumerate([1e-2, 1e-4, 1e-6, 1e-8, 1e-11]):
+        show("equalize", k, r)
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 2                                 # iterations 1-3 within the same second
+    assert lines[0].startswith("equalize: [" + "-" * 20 + "] iteration 0, largest residual 1.00e-02")
+    assert lines[1].startswith("equalize: [" + "#" * 20 + "] iteration 4, largest residual 1.00e-11")
+    assert SolveProgress.bar(1e-2, 1e-6, 1e-10) == "[" + "#" * 10 + "-" * 10 + "]"   # half way in log
+    SolveProgress(True)("equalize", 0, 1.0)                # quiet: nothing
+    assert capsys.readouterr().err == ""

@@ -107,11 +107,31 @@ def overrides(pairs, parameters_class) -> dict:
 
 
 class SolveProgress:
-    """Solver iterations on one line of stderr: ``equalize: iteration k, residual r``."""
+    """Solver iterations on one line of stderr, with a bar of the residual's way down to ``tol``
+    (on a log scale, from the step's first residual):
+    ``equalize: [########------------] iteration k, largest residual r (tol t, s s)``.
 
-    def __init__(self, quiet: bool):
-        self.quiet, self.tty, self.shown = quiet, sys.stderr.isatty(), False
+    On a terminal the line is redrawn at most ten times a second; elsewhere (a log) a line is
+    written at most once a second.  Ctrl-C ends the solve with its best state (see
+    :func:`~nurbsfold.methods.isometry.enforcement.solve`).
+
+    Examples
+    --------
+    >>> SolveProgress.bar(1e-3, 1e-3, 1e-10), SolveProgress.bar(1e-3, 1e-6, 1e-10, width=7)
+    ('[--------------------]', '[###----]')
+    """
+
+    def __init__(self, quiet: bool, tol: float = 1e-10):
+        self.quiet, self.tty, self.shown, self.tol = quiet, sys.stderr.isatty(), False, tol
         self.start = time.perf_counter()
+        self.first, self.last, self.step = None, -math.inf, None
+
+    @staticmethod
+    def bar(first: float, residual: float, tol: float, width: int = 20) -> str:
+        span = math.log(first / tol) if first > tol > 0 else 0.0
+        done = math.log(first / residual) / span if span > 0 and residual > 0 else (1.0 if residual <= tol else 0.0)
+        k = int(round(width * min(max(done, 0.0), 1.0)))
+        return "[" + "#" * k + "-" * (width - k) + "]"
 
     def finish(self):
         """End the solver's line on a terminal (once)."""
@@ -122,9 +142,14 @@ class SolveProgress:
     def __call__(self, step: str, iteration: int, residual: float):
         if self.quiet:
             return
-        self.shown = True
-        line = (f"{step}: iteration {iteration}, largest residual {residual:.2e} "
-                f"({time.perf_counter() - self.start:.1f} s)")
+        if step != self.step or iteration == 0 or self.first is None:
+            self.step, self.first = step, residual
+        now = time.perf_counter()
+        if now - self.last < (0.1 if self.tty else 1.0) and residual > self.tol and iteration > 0:
+            return
+        self.last, self.shown = now, True
+        line = (f"{step}: {self.bar(self.first, residual, self.tol)} iteration {iteration}, largest residual "
+                f"{residual:.2e} (tol {self.tol:.0e}, {now - self.start:.1f} s)")
         sys.stderr.write(("\r\033[K" + line) if self.tty else line + "\n")
         sys.stderr.flush()
 

@@ -52,7 +52,7 @@ def run(args) -> int:
     mesh = read_meshes(args.input, args.flat)
     t_read = time.perf_counter() - t0
     result = isometry_on_mesh(mesh, anchors=anchors, method=args.solver, tol=args.tol, max_iter=args.max_iter,
-                              crease_angle=crease_angle, name=name, progress=SolveProgress(args.quiet))
+                              crease_angle=crease_angle, name=name, progress=SolveProgress(args.quiet, args.tol or (1e-10 if args.solver == "relax" else 1e-12)))
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
     progress = Progress(STEPS, args.quiet)

@@ -60,7 +60,7 @@ def run(args) -> int:
 
     variant = _variant(args)
     progress = Progress(output_steps(args.outputs), args.quiet)
-    solve_progress = SolveProgress(args.quiet) if variant.method == "a" else None
+    solve_progress = SolveProgress(args.quiet, args.tol or (1e-10 if args.solver == "relax" else 1e-12)) if variant.method == "a" else None
     if solve_progress:
         progress.before = solve_progress.finish    # keep the solver's last line on a terminal
     built = build_variant(variant, args.output, outputs=args.outputs, progress=progress,
