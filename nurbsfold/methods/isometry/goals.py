@@ -130,6 +130,11 @@ class Goal:
         rebuilds the sparse Jacobian instead."""
         return None
 
+    def linearised(self, x):
+        """``(residuals(x), jacobian_values(x))`` — in one pass where a goal shares the work
+        (``relax`` calls it every sweep)."""
+        return np.asarray(self.residuals(x), float), self.jacobian_values(x)
+
     def pattern(self, x):
         """``(rows, cols, shape)`` of the Jacobian's entries, cached (for :meth:`jacobian_values`)."""
         if self._pattern is None or self._pattern[2][1] != len(x):
@@ -172,7 +177,7 @@ def _check_range(goal: Goal, idx: np.ndarray) -> None:
 
 
 def _unit(v):
-    n = np.linalg.norm(v, axis=-1)
+    n = np.sqrt(np.einsum("...i,...i->...", v, v))
     return v / np.where(n > 0, n, 1.0)[..., None], n
 
 
@@ -209,9 +214,12 @@ class Length(Goal):
         return np.linalg.norm(p[self.edges[:, 0]] - p[self.edges[:, 1]], axis=1) - self.target
 
     def jacobian_values(self, x):
+        return self.linearised(x)[1]
+
+    def linearised(self, x):
         p = self.points(x)
-        u, _ = _unit(p[self.edges[:, 0]] - p[self.edges[:, 1]])
-        return np.concatenate([u, -u], 1).ravel()
+        u, n = _unit(p[self.edges[:, 0]] - p[self.edges[:, 1]])
+        return n - self.target, np.concatenate([u, -u], 1).ravel()
 
 
     def _entries(self):
@@ -264,11 +272,14 @@ class EqualLength(Goal):
         return np.linalg.norm(a[e[:, 0]] - a[e[:, 1]], axis=1) - np.linalg.norm(b[e[:, 0]] - b[e[:, 1]], axis=1)
 
     def jacobian_values(self, x):
+        return self.linearised(x)[1]
+
+    def linearised(self, x):
         a, b = self.points(x), self.points(x, self._twin)
         e = self.edges
-        ua, _ = _unit(a[e[:, 0]] - a[e[:, 1]])
-        ub, _ = _unit(b[e[:, 0]] - b[e[:, 1]])
-        return np.concatenate([ua, -ua, -ub, ub], 1).ravel()
+        ua, na = _unit(a[e[:, 0]] - a[e[:, 1]])
+        ub, nb = _unit(b[e[:, 0]] - b[e[:, 1]])
+        return na - nb, np.concatenate([ua, -ua, -ub, ub], 1).ravel()
 
 
     def _entries(self):

@@ -26,22 +26,34 @@ class _Projections:
             self._bind(rows, cols)
 
     def _bind(self, rows, cols):
-        self.rows, c = rows, self.colmap[cols]
-        self.keep = np.flatnonzero(c >= 0)
-        self.c = c[self.keep]
+        self.rows, c = np.ravel(rows), self.colmap[np.ravel(cols)]
+        keep = c >= 0
+        self.keep = None if keep.all() else np.flatnonzero(keep)       # None: every entry is free
+        self.c = c if self.keep is None else c[self.keep]
         self.count = np.bincount(self.c, minlength=self.nf).astype(float)
+        # rows of one length k, in order (every built-in goal): sums over rows by a reshape
+        n_rows = int(self.rows[-1]) + 1 if len(self.rows) else 0
+        k = len(self.rows) // max(n_rows, 1)
+        self.width = k if n_rows and k * n_rows == len(self.rows) and np.array_equal(
+            self.rows, np.repeat(np.arange(n_rows), k)) else None
 
-    def moves(self, x, r):
-        """``(Σ moves, Σ counts)`` per free coordinate."""
+    def moves(self, x):
+        """``(residuals, Σ moves, Σ counts)``, the sums per free coordinate."""
         if self.fast:
-            vals = self.goal.jacobian_values(x)
+            r, vals = self.goal.linearised(x)
         else:                                               # a goal of one's own: its sparse Jacobian
+            r = np.asarray(self.goal.residuals(x), float)
             J = self.goal.jacobian(x).tocoo()
             self._bind(J.row, J.col)
             vals = J.data
-        g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
-        move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
-        return np.bincount(self.c, move[self.keep], minlength=self.nf), self.count
+        if self.width is not None and len(r) * self.width == len(vals):
+            v = vals.reshape(len(r), self.width)
+            g2 = np.einsum("ij,ij->i", v, v)
+            move = (v * (-r / np.where(g2 > 0, g2, 1.0))[:, None]).ravel()
+        else:
+            g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
+            move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
+        return r, np.bincount(self.c, move if self.keep is None else move[self.keep], minlength=self.nf), self.count
 
 
 def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, state):
@@ -49,6 +61,7 @@ def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, 
     velocity damped only in the coordinates where the new move reverses it.  Returns the best
     state met once the decaying goals have faded."""
     x, nf, history = p.x.copy(), len(p.free), []
+    free = slice(None) if nf == len(x) else p.free      # a view where nothing is locked
     v = np.zeros(nf)
     goals = [_Projections(g, p, x) for g in p.soft]
     best, it, converged, gained = (np.inf, x.copy()), 0, False, 0
@@ -57,14 +70,13 @@ def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, 
         state.update(x=best[1] if np.isfinite(best[0]) else x, it=it)     # x is a fresh copy each sweep
         w = p.weights(it, horizon)
         xp = x.copy()
-        xp[p.free] += v                                    # the momentum step
+        xp[free] += v                                    # the momentum step
         sum_wm, sum_w, worst = np.zeros(nf), np.zeros(nf), 0.0
         for proj, wg, s in zip(goals, w, p.scale):
             if wg <= 0:
                 continue
-            r = np.asarray(proj.goal.residuals(xp), float)
+            r, m, count = proj.moves(xp)
             worst = max(worst, float(np.max(np.abs(r), initial=0.0)) / s)
-            m, count = proj.moves(xp, r)
             sum_wm += wg * m
             sum_w += wg * count
         history.append((worst, time.perf_counter() - t0))
@@ -80,7 +92,7 @@ def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, 
         delta = np.divide(sum_wm, sum_w, out=np.zeros(nf), where=sum_w > 0)
         v = np.where(v * delta < 0, damping * v, v) + delta
         x = xp
-        x[p.free] += delta
+        x[free] += delta
         if settled and it - gained > 100 and np.mean(v ** 2) / p.size ** 2 < speed_tol:   # at rest, no gain
             break
     if not converged and np.isfinite(best[0]):
