@@ -158,6 +158,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--budget", type=float, default=None, help="CPU time budget per relax run, seconds")
     parser.add_argument("--variant", default="plane", choices=["basic", "plane", "straight"])
     parser.add_argument("--kangaroo", type=float, default=5.0, help="CPU seconds of each solver in the Kangaroo row")
+    parser.add_argument("--far-sizes", type=int, nargs="*", default=[1000, 10000],
+                        help="sizes with the far-start row (up to 100 newton steps: minutes at 100k)")
     args = parser.parse_args(argv)
     print(f"{'vertices':>9s} {'backend':>7s} {'wall s':>8s} {'cpu s':>8s} {'target':>7s} {'iters':>7s} "
           f"{'residual':>9s} {'conv':>5s} {'peak MB':>8s} {'rss MB':>7s}  linear solver")
@@ -183,10 +185,17 @@ def main(argv=None) -> dict:
               f" at {relax['cpu'] / newton['cpu']:.1f}x the CPU time; newton iterations / at 1k "
               f"{newton['iterations'] / first:.2f} (target <= 2); mesh built in {prep:.1f} s")
         solved = newton.pop("mesh")
+        if solved is None:                  # newton stopped by its budget: no solved mesh to compare on
+            print(f"{'':9s} {'':7s} (no Kangaroo or far-start rows: newton did not reach the isometry)")
+            out[mesh.n_vertices] = {"newton": newton, "relax": relax, "prep": prep}
+            continue
         kang = compare_kangaroo(guessed, solved, args.kangaroo)
         print(f"{'':9s} {'':7s} same edge-length goals, {args.kangaroo:.0f} s CPU each: Kangaroo's solver (numpy) "
               f"{kang['kangaroo']['residual']:.1e} in {kang['kangaroo']['iterations']} sweeps, relax "
               f"{kang['relax']['residual']:.1e} in {kang['relax']['iterations']} sweeps (target: relax <= Kangaroo)")
+        if n not in args.far_sizes:
+            out[mesh.n_vertices] = {"newton": newton, "relax": relax, "prep": prep, "kangaroo": kang}
+            continue
         far = far_start(solved)
         print(f"{'':9s} {'':7s} far start (every edge 6 % short): newton {far['residual']:.1e} in {far['iterations']} "
               f"iterations, {far['cpu']:.1f} s CPU (target 1e-10)")

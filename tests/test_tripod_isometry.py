@@ -178,3 +178,39 @@ def test_cli_outputs_reread(written):
 def test_cli_refuses_method_a_options_elsewhere(capsys):
     assert main(["tripod", "--method", "b", "--resolution", "8"]) == 2
     assert "method a" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def solved_1k():
+    """The plane tripod at about 1k vertices (the benchmark's smallest mesh), solved by newton."""
+    from nurbsfold.designs.tripod_isometry import equalize_goals, straighten_twin
+    from nurbsfold.methods.isometry.enforcement import flatten, solve
+
+    guessed = guess_mesh("plane", resolution=164)
+    mesh = straighten_twin(guessed, flatten(guessed.mesh, max_iter=0).mesh)
+    return solve(mesh, equalize_goals(guessed, mesh, "plane"), tol=1e-10).mesh
+
+
+@pytest.mark.parametrize("limit", ["on", "off"])
+def test_far_start_reaches_the_isometry_by_the_fold_limit(solved_1k, limit, monkeypatch):
+    """From the solved tripod with its planar twin grown by 6 % (every 3D edge 6 % short), the
+    top vertex anchored, newton reaches an isometry of the grown twin: every distance within each face
+    equal in 3D and 2D, measured outside the solver (also the quad diagonal no goal uses).  Without the step's fold-angle
+    limit the first steps lengthen the edges by folding vertex stars through themselves and the
+    solve stalls in that crumpled state far above tol."""
+    from nurbsfold.methods.isometry import newton
+    from nurbsfold.methods.isometry.enforcement import equalize
+
+    if limit == "off":
+        monkeypatch.setattr(newton, "FOLD_LIMIT", np.inf)
+    top = int(np.argmax(solved_1k.vertices3d[:, 2]))
+    start = solved_1k.with_vertices(solved_1k.vertices3d, solved_1k.vertices2d * 1.06)
+    res = equalize(start, anchors=[top], tol=1e-10, max_iter=40, check=False)
+    if limit == "off":
+        assert not res.converged and res.history[-1, 0] > 1e-7
+        return
+    assert res.converged and res.factorisations == res.iterations        # one factorisation a step
+    m = res.mesh                       # every pairwise distance in each face, the unused diagonal too
+    flat = np.pad(m.vertices2d, ((0, 0), (0, 1)))
+    assert np.abs(_face_sides(m.vertices3d, m.faces) - _face_sides(flat, m.faces)).max() < 1e-8 * m.size
+    assert np.allclose(m.vertices3d[top], solved_1k.vertices3d[top])

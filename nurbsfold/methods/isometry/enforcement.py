@@ -3,17 +3,19 @@
 :func:`solve` drives a set of :mod:`~nurbsfold.methods.isometry.goals` to zero residual with one of two
 backends over the same goals:
 
-- ``"newton"`` (default): Levenberg–Marquardt on the stacked weighted residuals, each goal's
-  residuals normalised (lengths by the mesh size), normal equations factorised by a sparse
-  Cholesky (:mod:`~nurbsfold.methods.isometry.sparse_solve`; symbolic analysis once per pattern), damping
-  ``λ = μ|r|`` (Fan–Yuan) adapted by the gain ratio.  The damping vanishes with the residual, so the
-  convergence is quadratic, also where the solution is not isolated (rigid motions, the planar
-  twin's free placement).
-- ``"relax"``: Kangaroo's projective dynamic relaxation.  Every residual row proposes the move
-  onto its linearised constraint; a coordinate moves by its velocity and ``Σ w·m / Σ w`` on top,
-  and its velocity is damped only where the move reverses it; it stops at ``tol``, at its
-  budget (then with its best state and a warning) or when the mean squared speed falls below a
-  threshold.  Linear convergence.
+- ``"newton"`` (default, :mod:`~nurbsfold.methods.isometry.newton`): Levenberg–Marquardt on the
+  stacked weighted residuals, each goal's residuals normalised (lengths by the mesh size), one
+  sparse Cholesky factorisation of the normal equations per step
+  (:mod:`~nurbsfold.methods.isometry.sparse_solve`; symbolic analysis once per pattern), damping
+  ``λ = μ|r|`` (Fan–Yuan) adapted by the gain ratio, a rejected step re-solved on the same factor,
+  and on a mesh every step limited to a small turn of each fold angle (far starts).  The damping
+  vanishes with the residual, so the convergence is quadratic, also where the solution is not
+  isolated (rigid motions, the planar twin's free placement).
+- ``"relax"`` (:mod:`~nurbsfold.methods.isometry.relax`): Kangaroo's projective dynamic
+  relaxation.  Every residual row proposes the move onto its linearised constraint; a
+  coordinate moves by its velocity and ``Σ w·m / Σ w`` on top, and its velocity is damped only
+  where the move reverses it; it stops at ``tol``, at its budget (then with its best state and a
+  warning) or when the mean squared speed falls below a threshold.  Linear convergence.
 
 The steps of method (a): :func:`flatten` makes the planar twin of a folded mesh, :func:`equalize` moves
 the folded mesh (or both) until every edge equals its twin.
