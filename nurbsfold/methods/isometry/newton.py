@@ -1,0 +1,152 @@
+"""The ``newton`` backend of :func:`~nurbsfold.methods.isometry.enforcement.solve` (method (a)):
+Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.Problem`.
+
+- **Steps.**  ``(JᵀJ + λI) dy = -Jᵀr`` with the damping ``λ = μ|r|`` (Fan–Yuan: it vanishes with
+  the residual, so the convergence stays quadratic where the solution is not isolated — rigid
+  motions, the planar twin's free placement — and the soft bending modes are not held back by a
+  damping that stays).  One sparse Cholesky factorisation per Jacobian (:mod:`~.sparse_solve`:
+  one symbolic analysis per goal set, the pattern being fixed), its solve refined by conjugate
+  gradients to ``η = min(0.1, √r_max)`` relative (a tiny damping leaves the factor of a nearly
+  singular matrix a few digits short).  A factor of an *earlier* Jacobian is not reused as a
+  preconditioner: measured on the tripod at 10k vertices, conjugate gradients need 60 to over 200
+  steps with it (the soft modes move between iterations), dearer than a new factorisation.
+- **Line search.**  A step is accepted when the cost falls by a fair part of what the linear model
+  predicts; a rejected step raises ``μ`` and is re-solved by conjugate gradients on the factor
+  of the same Jacobian (one to four steps, no refactorisation).  When the decaying goals have
+  faded, ``μ`` starts afresh: the damping they needed is not the settled goals'.
+- **Globalisation.**  A step is shortened so that no fold angle of the mesh (the angle between the
+  faces at an edge) turns by more than :data:`FOLD_LIMIT` in it: a trust region on the shape that
+  lets panels move and turn as a whole, but not the full Gauss–Newton step of a far start, which
+  lengthens edges by folding vertex stars nearly flat and through themselves (a crumpled local
+  minimum the solve does not leave).  Near the solution the limit never binds.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .problem import Problem
+from .sparse_solve import NormalSolver, pcg
+
+__all__ = ["newton", "FOLD_LIMIT"]
+
+#: the largest change of a fold angle (between the two faces at an edge) in one step, radians
+FOLD_LIMIT = 0.2
+#: conjugate-gradient steps tried on a re-solve before a new factorisation is made instead
+CG_STEPS = 12
+
+
+class _Steps:
+    """The Levenberg–Marquardt steps of one solve: one factorisation per Jacobian, its re-solves
+    at a larger damping (after a rejected step) by conjugate gradients preconditioned with it,
+    and the counts."""
+
+    def __init__(self, p: Problem):
+        self.p, self.solver, self.used = p, None, []
+        self.J = self.lam = None           # the Jacobian and damping the factor was made for
+        self.cg = 0
+
+    def solve(self, J, g, lam, eta):
+        """``dy`` with ``|(JᵀJ + λI) dy + g| <= η |g|`` (exact when the factor is of this λ)."""
+        if self.solver is None:            # the pattern is fixed: faded goals keep zero rows
+            self.solver = NormalSolver(J, self.p.position[self.p.free])
+        if self.J is not J:
+            self.solver.assemble(J)
+        elif self.lam != lam:
+            dy, ok = self._cg(J, g, lam, eta)
+            if ok:
+                return dy
+        self.solver.factor(lam)
+        self.J, self.lam = J, lam
+        if self.solver.backend not in self.used:
+            self.used.append(self.solver.backend)
+        return self._cg(J, g, lam, eta)[0]       # on its own factor: one step and refinement
+
+    def _cg(self, J, g, lam, eta):
+        dy, steps, ok = pcg(lambda v: J.T @ (J @ v) + lam * v, -g, self.solver.solve, eta, CG_STEPS)
+        self.cg += steps
+        return dy, ok
+
+    @property
+    def factorisations(self) -> int:
+        return 0 if self.solver is None else self.solver.factorisations
+
+
+def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
+    x, history, mu, slow = p.x.copy(), [], 1e-3, 0
+    it, converged, stalled, known, was_decaying = 0, False, False, None, False
+    steps = state["steps"] = _Steps(p)
+    state["history"] = history
+    for it in range(max_iter + 1):
+        state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
+        w = p.weights(it, horizon)
+        r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
+        history.append((worst, time.perf_counter() - t0))
+        if progress is not None:
+            progress(it, worst)
+        if worst <= tol and not p.decaying(w):
+            converged = True
+            break
+        if it == max_iter or stalled or not len(p.free):       # every coordinate locked: nothing to move
+            break
+        if was_decaying and not p.decaying(w):
+            mu = 1e-3               # the goals just settled: the damping raised on the way is not theirs
+        was_decaying = p.decaying(w)
+        J = p.jacobian(x, w)
+        g, cost = J.T @ r, float(r @ r)
+        floor = 1e-12 * max(float(J.data @ J.data) / max(J.shape[1], 1), 1e-300)   # of the diagonal's mean
+        eta = min(0.1, np.sqrt(worst))
+        for _ in range(40):
+            lam = mu * np.sqrt(cost) + floor
+            dy = steps.solve(J, g, lam, eta)
+            step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
+            if step is not None:
+                alpha, actual, pred, x, known, capped = step
+                known = (w, known)                          # the next iteration's residuals, if w stays
+                if alpha < capped:                          # the model overshot: trust it less
+                    mu *= 2
+                elif actual > 0.75 * pred:
+                    mu = max(mu / 4, 1e-9)
+                elif actual <= 0.25 * pred:
+                    mu *= 2
+                dy = alpha * dy
+                break
+            mu *= 4
+        else:
+            stalled = True
+            continue
+        slow = slow + 1 if actual <= 1e-10 * cost or np.max(np.abs(dy), initial=0) <= 1e-14 else 0
+        stalled = slow >= 3 and not p.decaying(w)
+    return x, it, np.array(history), converged, "+".join(steps.used)
+
+
+def _fold_cap(p: Problem, x, dx) -> float:
+    """The largest ``α <= 1`` with which no hinge of the mesh turns by more than
+    :data:`FOLD_LIMIT` (one evaluation of the fold angles at the full step, scaled down)."""
+    if p.hinge is None:
+        return 1.0
+    turn = np.abs(np.mod(p.hinge.angles(x + dx) - p.hinge.angles(x) + np.pi, 2 * np.pi) - np.pi)
+    most = float(np.max(turn, initial=0.0))
+    return min(1.0, FOLD_LIMIT / most) if most > 0 else 1.0
+
+
+def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
+    """The Levenberg–Marquardt step ``dy``, shortened to the strain limit, or a fraction
+    ``α = 1, 1/2, 1/4`` of that, accepted when the cost falls by a fair part of what the linear
+    model predicts for it (no refactorisation for the shorter steps).  Returns
+    ``(α, actual, predicted, x, (r, worst), α_cap)`` or ``None``.  The solver uses one try while
+    decaying goals act: there a larger damping, not a shorter step, spreads the correction
+    (shorter Gauss–Newton steps kink a mesh's outline)."""
+    dx = np.zeros_like(x)
+    dx[p.free] = dy * p.size
+    alpha = cap = _fold_cap(p, x, dx)
+    for _ in range(tries):
+        x_try = x + alpha * dx
+        r_try, worst_try = p.residuals(x_try, w)
+        actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
+        if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
+            return alpha, actual, pred, x_try, (r_try, worst_try), cap
+        alpha /= 2
+    return None
