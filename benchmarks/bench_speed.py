@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from nurbsfold.designs import tripod as T
-from nurbsfold.geometry.nurbs import Integral
+from nurbsfold.geometry.integral import Integral
 from nurbsfold.methods.constructive.construction import Cone, crease_terms, solutions_2d
 
 ROOT = Path(__file__).resolve().parents[1]

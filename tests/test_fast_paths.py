@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from nurbsfold.designs import tripod as T
-from nurbsfold.geometry.nurbs import Integral, NurbsCurve
+from nurbsfold.geometry.integral import Integral
+from nurbsfold.geometry.nurbs import NurbsCurve
 
 
 def _geometry(tri) -> np.ndarray:

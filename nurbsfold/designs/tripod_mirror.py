@@ -30,7 +30,8 @@ import numpy as np
 from ..errors import GeometryError, InputError
 from ..methods.mirror.reflection import mirror_fold, require_no_collisions
 from ..sheet.model import FoldedModel, Seam
-from ..geometry.nurbs import Integral, NurbsCurve, split_curve
+from ..geometry.integral import Integral
+from ..geometry.nurbs import NurbsCurve, split_curve
 from ..sheet.panel import IDENTITY, Panel, SplineCut, rigid_fit
 from ..geometry.patch import DevelopablePatch
 from .parameters import DesignParameters

@@ -41,7 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..geometry.nurbs import Integral, NurbsCurve
+from ..geometry.integral import Integral
+from ..geometry.nurbs import NurbsCurve
 from ..sheet.pattern import FlatPattern, PatternCurve
 
 #: The tools a crease can be made with.

@@ -5,7 +5,7 @@ A :class:`Development` maps patch parameters (u, v) to the plane: X̃(u, v) = p�
 surface normal X_u × X_v becomes +z.
 
 Closed forms, their integrals (arc lengths, turning angles) tabulated once per patch as piecewise
-polynomials from Gauss–Legendre quadrature of analytic integrands (:class:`~.nurbs.Integral`:
+polynomials from Gauss–Legendre quadrature of analytic integrands (:class:`~.integral.Integral`:
 exact to rounding at the knots, ~1e-13 in between, no quadrature per evaluated ruling):
 
 - plane: orthogonal projection onto the plane (exact: the development is a B-spline again);
@@ -28,7 +28,8 @@ from scipy.integrate import solve_ivp
 from ..errors import GeometryError
 from .fitting import fit_curve
 from .strain import interior_samples, ruled_strain
-from .nurbs import Integral, NurbsCurve
+from .integral import Integral
+from .nurbs import NurbsCurve
 
 RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 

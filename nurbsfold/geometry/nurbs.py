@@ -30,29 +30,6 @@ import numpy as np
 
 from ..errors import InputError
 
-# Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 8 pieces per knot span
-# (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
-# curve that nearly stops).
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
-_GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
-_PIECES_PER_SPAN = 8
-_REFINE_TOL = 1e-13          # relative to the integral of |f| over the domain
-_REFINE_LEVELS = 40
-
-
-def _antiderivative_matrix() -> np.ndarray:
-    """(17, 16): values of f at the 16 Gauss–Legendre nodes -> Legendre coefficients of the
-    antiderivative (zero at x = -1) of the degree-15 polynomial through them (discrete
-    orthogonality of the 16-point rule: c_j = (2j + 1)/2 · Σ w_i f_i P_j(x_i))."""
-    leg = np.polynomial.legendre
-    vander = leg.legvander(_GL_X, 15)                                  # (16 nodes, 16 P_j)
-    coeffs = (np.arange(16)[:, None] + 0.5) * vander.T * _GL_W[None, :]
-    return leg.legint(coeffs, lbnd=-1, axis=0)
-
-
-_ANTIDERIVATIVE = _antiderivative_matrix()
-
-
 def make_lsq_spline(u, y, knots, k):
     """:func:`scipy.interpolate.make_lsq_spline`, imported on first use."""
     from scipy.interpolate import make_lsq_spline as lsq
@@ -294,8 +271,10 @@ class NurbsCurve:
         ``speed(u) -> (m,)`` replaces |C'(u)| when given (used for the arc length of a curve's
         spherical image).  Quadrature: 16-point Gauss–Legendre on 8 pieces per knot span, exact
         to rounding for the smooth integrands met here.  For repeated queries of one integrand
-        keep an :class:`Integral` instead (it tabulates the pieces once).
+        keep an :class:`~nurbsfold.geometry.integral.Integral` instead (it tabulates the pieces once).
         """
+        from .integral import Integral
+
         return Integral(self, speed)(u)
 
     def length(self) -> float:
@@ -409,106 +388,6 @@ def _common_knots(curves: list[NurbsCurve], degree: int) -> np.ndarray:
                 - np.searchsorted(c.knots, inner - 1e-14, side="left"))
         np.maximum(mult, near, out=mult)
     return np.r_[[bps[0]] * (degree + 1), np.repeat(inner, mult), [bps[-1]] * (degree + 1)]
-
-
-class Integral:
-    """∫ f from the start of a curve's domain, for repeated vectorised queries.
-
-    ``f(u) -> (m,)`` defaults to the curve's speed |C'(u)| (arc length).  The integrals over
-    8 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each; a piece
-    where the 8-point rule differs by more than 1e-13 of the whole integral is halved, until
-    they agree), and with them, per piece, the antiderivative of the degree-15 polynomial
-    through f at the 16 nodes (a Legendre series of degree 16; where the 8- and 16-point rules
-    agree, f is that polynomial to ~1e-13 of the whole integral).  The integral is then a
-    piecewise polynomial built once: a query costs no evaluation of f, and the values at the
-    pieces' ends — the curve's knots among them — are the tabulated sums, exact to rounding.
-    :meth:`quadrature` keeps the per-query 16-point rule on the partial piece (the reference
-    the tests compare with).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> arc = NurbsCurve.circular_arc([0, 0, 0], 2.0, 0.0, 3.0)
-    >>> s = Integral(arc)                      # arc length: 2 · angle for this circle
-    >>> u = np.array([0.0, 0.7, 1.5, 3.0])
-    >>> bool(np.abs(s(u) - 2 * np.arctan2(*arc(u)[:, 1::-1].T)).max() < 1e-13)
-    True
-    """
-
-    def __init__(self, curve: NurbsCurve, f=None):
-        self.curve = curve
-        self.f = f if f is not None else (lambda t: np.linalg.norm(curve.derivatives(t, 1)[1], axis=1))
-        self._table = None
-
-    def _nodes(self, a, b):
-        half, mid = (b - a)[:, None] / 2, (a + b)[:, None] / 2
-        return mid + half * _GL_X[None, :], half * _GL_W[None, :]
-
-    def _pieces(self, a, b):
-        """16-point integrals over the pieces [a, b] and their differences to 8-point ones."""
-        half, mid = (b - a)[:, None] / 2, (a + b)[:, None] / 2
-        x = np.hstack([mid + half * _GL_X[None, :], mid + half * _GL8_X[None, :]])
-        fx = self.f(x.ravel()).reshape(x.shape)
-        i16 = (fx[:, :16] * half * _GL_W[None, :]).sum(axis=1)
-        i8 = (fx[:, 16:] * half * _GL8_W[None, :]).sum(axis=1)
-        return i16, np.abs(i16 - i8)
-
-    def _tabulate(self):
-        bp = self.curve.breakpoints
-        fine = np.concatenate([np.linspace(bp[i], bp[i + 1], _PIECES_PER_SPAN + 1)[:-1]
-                               for i in range(len(bp) - 1)] + [bp[-1:]])
-        a, b = fine[:-1], fine[1:]
-        value, error = self._pieces(a, b)
-        scale = float(np.abs(value).sum())
-        done_a, done_v = [], []
-        for _ in range(_REFINE_LEVELS):
-            bad = error > _REFINE_TOL * scale
-            done_a.append(a[~bad])
-            done_v.append(value[~bad])
-            if not bad.any():
-                break
-            a, b = a[bad], b[bad]
-            m = (a + b) / 2
-            a, b = np.r_[a, m], np.r_[m, b]
-            value, error = self._pieces(a, b)
-        else:                             # a singular integrand: keep the finest pieces as they are
-            done_a.append(a)
-            done_v.append(value)
-        a, value = np.concatenate(done_a), np.concatenate(done_v)
-        order = np.argsort(a, kind="stable")
-        fine = np.r_[a[order], bp[-1]]
-        # per piece: the Legendre series (in x in [-1, 1]) of the antiderivative from the piece's
-        # start of the interpolant of f at the 16 nodes, times the half-width
-        half = np.diff(fine) / 2
-        x, _ = self._nodes(fine[:-1], fine[1:])
-        fx = self.f(x.ravel()).reshape(x.shape)
-        series = _ANTIDERIVATIVE @ fx.T * half[None, :]          # (17, pieces)
-        # drop the trailing orders negligible on every piece (below 1e-17 of the whole integral)
-        keep = np.flatnonzero(np.abs(series).max(axis=1) > 1e-17 * max(scale, 1e-300))
-        series = series[: max(int(keep[-1]) + 1 if len(keep) else 1, 2)]
-        self._table = (fine, np.r_[0.0, np.cumsum(value[order])], series)
-
-    def __call__(self, u) -> np.ndarray:
-        """∫ f from the start of the domain to each ``u`` (the tabulated piecewise polynomial)."""
-        u = np.atleast_1d(np.asarray(u, dtype=float))
-        if self._table is None:
-            self._tabulate()
-        fine, cumulative, series = self._table
-        idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
-        a, b = fine[idx], fine[idx + 1]
-        x = (2 * u - a - b) / (b - a)
-        return cumulative[idx] + np.polynomial.legendre.legval(x, series[:, idx], tensor=False)
-
-    def quadrature(self, u) -> np.ndarray:
-        """The same integral by the 16-point rule on the partial piece up to each ``u``
-        (16 evaluations of f per query)."""
-        u = np.atleast_1d(np.asarray(u, dtype=float))
-        if self._table is None:
-            self._tabulate()
-        fine, cumulative, _ = self._table
-        idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
-        x, w = self._nodes(fine[idx], u)
-        return cumulative[idx] + (self.f(x.ravel()).reshape(x.shape) * w).sum(axis=1)
 
 
 def product_knots(knots: np.ndarray, degree: int, factors: int = 2,
