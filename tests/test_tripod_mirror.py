@@ -23,8 +23,8 @@ VARIANTS = ("basic", "plane")
 
 
 @pytest.fixture(scope="module", params=VARIANTS)
-def tripod(request):
-    return build_mirror_tripod(request.param)
+def tripod(request, built):
+    return built.mirror_tripod(request.param)
 
 
 @pytest.fixture(scope="module")
@@ -158,16 +158,14 @@ def test_plane_variant_refused_above_its_limit():
 
 
 @pytest.fixture(scope="module", params=VARIANTS)
-def cli_out(request, tmp_path_factory):
-    out = tmp_path_factory.mktemp(f"tripod-c-{request.param}") / "out"
-    assert main(["tripod", "--method", "c", "--variant", request.param, "-o", str(out), "-q"]) == 0
-    return request.param, out
+def cli_out(request, built):
+    return request.param, built.tripod_run("c", request.param)
 
 
-def test_cli_outputs(cli_out):
+def test_cli_outputs(cli_out, built):
     variant, out = cli_out
     name = f"tripod-c-{variant}"
-    model = build_mirror_tripod(variant).model
+    model = built.mirror_tripod(variant).model
     report = json.loads((out / f"{name}.json").read_text())
     assert len(report["files"]) == 7 and all((out / f).exists() for f in report["files"])
     solid = read_step_gmsh(str(out / f"{name}.step"))

@@ -44,54 +44,16 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import scipy.sparse as sp
 
 from ...errors import InputError
+from .frames import Frame, Layout
 
 
 def coo(rows, cols, vals, shape) -> sp.coo_matrix:
     """A COO matrix that keeps explicit zeros (their positions tell ``relax`` what a row touches)."""
     return sp.coo_matrix((np.ravel(vals), (np.ravel(rows), np.ravel(cols))), shape=shape)
-
-
-@dataclass(frozen=True)
-class Frame:
-    """``count`` points of dimension ``dim`` stored from ``offset`` of the flat vector."""
-
-    offset: int
-    dim: int
-    count: int
-
-    def points(self, x: np.ndarray) -> np.ndarray:
-        return x[self.offset:self.offset + self.dim * self.count].reshape(self.count, self.dim)
-
-    def cols(self, vertices) -> np.ndarray:
-        """Coordinate indices ``(..., dim)`` of the given vertex indices."""
-        v = np.asarray(vertices, dtype=np.int64)
-        return self.offset + self.dim * v[..., None] + np.arange(self.dim)
-
-
-@dataclass(frozen=True)
-class Layout:
-    """The frames stacked in a flat coordinate vector (the first is the default)."""
-
-    frames: dict
-
-    @property
-    def size(self) -> int:
-        return sum(f.dim * f.count for f in self.frames.values())
-
-    def frame(self, name) -> Frame:
-        if name is None:
-            return next(iter(self.frames.values()))
-        if isinstance(name, Frame):
-            return name
-        if name not in self.frames:
-            raise InputError(f"frame {name!r}: not in this problem (frames: {', '.join(self.frames)})")
-        return self.frames[name]
 
 
 class Goal:
@@ -168,6 +130,11 @@ class Goal:
         rebuilds the sparse Jacobian instead."""
         return None
 
+    def linearised(self, x):
+        """``(residuals(x), jacobian_values(x))`` — in one pass where a goal shares the work
+        (``relax`` calls it every sweep)."""
+        return np.asarray(self.residuals(x), float), self.jacobian_values(x)
+
     def pattern(self, x):
         """``(rows, cols, shape)`` of the Jacobian's entries, cached (for :meth:`jacobian_values`)."""
         if self._pattern is None or self._pattern[2][1] != len(x):
@@ -210,7 +177,7 @@ def _check_range(goal: Goal, idx: np.ndarray) -> None:
 
 
 def _unit(v):
-    n = np.linalg.norm(v, axis=-1)
+    n = np.sqrt(np.einsum("...i,...i->...", v, v))
     return v / np.where(n > 0, n, 1.0)[..., None], n
 
 
@@ -247,9 +214,12 @@ class Length(Goal):
         return np.linalg.norm(p[self.edges[:, 0]] - p[self.edges[:, 1]], axis=1) - self.target
 
     def jacobian_values(self, x):
+        return self.linearised(x)[1]
+
+    def linearised(self, x):
         p = self.points(x)
-        u, _ = _unit(p[self.edges[:, 0]] - p[self.edges[:, 1]])
-        return np.concatenate([u, -u], 1).ravel()
+        u, n = _unit(p[self.edges[:, 0]] - p[self.edges[:, 1]])
+        return n - self.target, np.concatenate([u, -u], 1).ravel()
 
 
     def _entries(self):
@@ -302,11 +272,14 @@ class EqualLength(Goal):
         return np.linalg.norm(a[e[:, 0]] - a[e[:, 1]], axis=1) - np.linalg.norm(b[e[:, 0]] - b[e[:, 1]], axis=1)
 
     def jacobian_values(self, x):
+        return self.linearised(x)[1]
+
+    def linearised(self, x):
         a, b = self.points(x), self.points(x, self._twin)
         e = self.edges
-        ua, _ = _unit(a[e[:, 0]] - a[e[:, 1]])
-        ub, _ = _unit(b[e[:, 0]] - b[e[:, 1]])
-        return np.concatenate([ua, -ua, -ub, ub], 1).ravel()
+        ua, na = _unit(a[e[:, 0]] - a[e[:, 1]])
+        ub, nb = _unit(b[e[:, 0]] - b[e[:, 1]])
+        return na - nb, np.concatenate([ua, -ua, -ub, ub], 1).ravel()
 
 
     def _entries(self):
