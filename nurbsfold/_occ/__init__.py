@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from .common import is_valid, area, volume
 from .convert import (curve_from_occ, curve_to_occ, surface_to_occ, surface_from_occ, face_from_surface,
-                      face_from_wire_on_surface)
+                      face_from_wire_on_surface, planar_face)
 from .queries import (uv_bounds, face_surface_data, point_in_face, gaussian_curvature, face_info, face_inside,
                       face_properties, face_adjacency, edge_samples, triangulate)
 from .shapes import (sew, mirror, transform, split_by_plane, thicken, fuse, compound, solid_from_faces,
@@ -34,7 +34,7 @@ from .step_io import read_step_faces, write_step
 from .xcaf import write_step_assembly
 
 __all__ = ['is_valid', 'area', 'volume', 'curve_to_occ', 'curve_from_occ', 'surface_to_occ',
-           'surface_from_occ', 'face_from_surface', 'face_from_wire_on_surface', 'uv_bounds',
+           'surface_from_occ', 'face_from_surface', 'face_from_wire_on_surface', 'planar_face', 'uv_bounds',
            'face_surface_data', 'point_in_face', 'gaussian_curvature', 'face_info', 'face_inside',
            'face_properties', 'face_adjacency', 'edge_samples', 'triangulate', 'sew', 'mirror',
            'transform', 'split_by_plane', 'thicken', 'fuse', 'compound', 'solid_from_faces',

@@ -195,29 +195,55 @@ def face_from_wire_on_surface(geom_surface, edges: list) -> Face:
     ExportError
         If the wire does not close or the face OCCT builds fails BRepCheck.
     """
+    wire = _closed_wire(edges, "face_from_wire_on_surface")
+    mf = BRepBuilderAPI_MakeFace(geom_surface, wire, True)
+    if not mf.IsDone():
+        raise ExportError("face_from_wire_on_surface: OCCT could not build the face on the surface")
+    return _healed(mf.Face(), "face_from_wire_on_surface")
+
+
+def planar_face(edges: list) -> Face:
+    """The planar face bounded by a closed loop of 3D curves (:class:`NurbsCurve`, in order, end
+    to start) lying in one plane (to OCCT's tolerance, 1e-7 mm).
+
+    Raises
+    ------
+    ExportError
+        If the loop does not close, is not planar, or the face fails BRepCheck.
+    """
+    wire = _closed_wire(edges, "planar_face")
+    mf = BRepBuilderAPI_MakeFace(wire, True)
+    if not mf.IsDone():
+        raise ExportError(f"planar_face: the loop of {len(edges)} curves does not bound a planar face "
+                          f"({str(mf.Error()).split('_')[-1]})")
+    return _healed(mf.Face(), "planar_face")
+
+
+def _closed_wire(edges: list, what: str):
     mw = BRepBuilderAPI_MakeWire()
     for i, c in enumerate(edges):
         me = BRepBuilderAPI_MakeEdge(curve_to_occ(c))
         if not me.IsDone():
-            raise ExportError(f"face_from_wire_on_surface: edge {i} could not be built")
+            raise ExportError(f"{what}: edge {i} could not be built")
         mw.Add(me.Edge())
         if not mw.IsDone():
-            raise ExportError(f"face_from_wire_on_surface: edge {i} does not connect to the loop")
+            raise ExportError(f"{what}: edge {i} does not connect to the loop")
     wire = mw.Wire()
     if not BRep_Tool.IsClosed_s(wire):
-        raise ExportError("face_from_wire_on_surface: the boundary curves do not form a closed loop")
-    mf = BRepBuilderAPI_MakeFace(geom_surface, wire, True)
-    if not mf.IsDone():
-        raise ExportError("face_from_wire_on_surface: OCCT could not build the face on the surface")
+        raise ExportError(f"{what}: the boundary curves do not form a closed loop")
+    return wire
+
+
+def _healed(face, what: str) -> Face:
     # MakeFace leaves the edges without pcurves; ShapeFix_Shape (ShapeFix_Face + ShapeFix_Wire)
     # computes them and fixes the wire orientation. ShapeFix_Face alone leaves the wire reversed.
-    fix = ShapeFix_Shape(mf.Face())
+    fix = ShapeFix_Shape(face)
     fix.SetPrecision(_TOL)
     fix.Perform()
     faces = _sub_shapes(fix.Shape(), TopAbs_FACE)
     if len(faces) != 1:
-        raise ExportError(f"face_from_wire_on_surface: shape healing gave {len(faces)} faces")
+        raise ExportError(f"{what}: shape healing gave {len(faces)} faces")
     fixed = faces[0]
     if not is_valid(fixed):
-        raise ExportError(f"face_from_wire_on_surface: the face is invalid ({_check_report(fixed)})")
+        raise ExportError(f"{what}: the face is invalid ({_check_report(fixed)})")
     return Face(fixed)

@@ -68,6 +68,19 @@ def number(kind, accept, rule: str):
 
 
 thickness = number(float, lambda v: v != 0, RULE)              # the rule of sheet.thickness
+
+
+def offset_fraction(text: str) -> float:
+    """An argparse type: ``inner`` / ``mid`` / ``outer`` or a fraction K in [0, 1]
+    (:func:`nurbsfold.sheet.offset.parse_fraction`)."""
+    from ..errors import InputError
+    from ..sheet.offset import parse_fraction
+
+    try:
+        return parse_fraction(text)
+    except InputError:
+        raise argparse.ArgumentTypeError(f"expected inner, mid, outer or a fraction K in [0, 1], got {text!r}") from None
+
 count = number(int, lambda v: v >= 2, "2 or more")
 distance = number(float, lambda v: v >= 0, "a distance >= 0 mm")
 iterations = number(int, lambda v: v >= 1, "1 or more")
@@ -200,9 +213,17 @@ def indices(texts) -> list[int]:
 def add_outputs(p) -> None:
     p.add_argument("--thickness", type=thickness, default=1.0, metavar="T",
                    help="sheet thickness of the STEP solid in mm (default 1.0)")
+    add_offset(p)
     p.add_argument("-o", "--output", default="out", metavar="DIR", help="output folder (default: out)")
     p.add_argument("--name", default=None, help="name of the output files (default: the input's stem)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+
+def add_offset(p) -> None:
+    """``--offset inner|mid|outer|K``: where the STEP solid lies around the designed surface."""
+    p.add_argument("--offset", type=offset_fraction, default=0.5, metavar="inner|mid|outer|K",
+                   help="where the sheet lies around the designed surface: between its offsets -K*T and "
+                        "(1-K)*T (inner: K=0, the designed surface is the solid's inner face; mid: 0.5, "
+                        "the default; outer: 1), mitred at the creases")
 
 
 def output_name(args) -> str:

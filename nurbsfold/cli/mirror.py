@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .common import Progress, plane, summary, thickness
+from .common import Progress, add_offset, plane, summary, thickness
 from .shop import add_shop_options, shop_options
 
 def register(subparsers) -> None:
@@ -22,6 +22,7 @@ def register(subparsers) -> None:
                         help="mirror plane: a point and a normal in mm (repeat for several folds)")
     mirror.add_argument("--thickness", type=thickness, default=1.0, metavar="T",
                         help="sheet thickness of the STEP solid in mm (default 1.0)")
+    add_offset(mirror)
     mirror.add_argument("-o", "--output", default="out", metavar="DIR",
                         help="output folder (default: out)")
     mirror.add_argument("--fuse", action="store_true",
@@ -48,7 +49,7 @@ def run(args) -> int:
     t_fold = time.perf_counter() - t0 - t_read
     progress = Progress(STEPS, args.quiet)
     report = write_outputs(
-        model, args.output, Path(args.input).stem, thickness=args.thickness, fuse=args.fuse,
+        model, args.output, Path(args.input).stem, thickness=args.thickness, offset=args.offset, fuse=args.fuse,
         method="c (mirror)",
         parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
         timings={"read": t_read, "fold": t_fold}, progress=progress, shop=shop)

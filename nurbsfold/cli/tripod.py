@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import (Progress, SolveProgress, add_output_kinds, add_solver_options, count, distance, overrides,
+from .common import (Progress, SolveProgress, add_offset, add_output_kinds, add_solver_options, count, distance, overrides,
                      summary, thickness, unconverged)
 from .shop import add_shop_options, shop_options
 
@@ -28,6 +28,7 @@ def register(subparsers) -> None:
                         help="change a parameter (repeatable); see the list below")
     tripod.add_argument("--thickness", type=thickness, default=1.0, metavar="T",
                         help="sheet thickness of the STEP solid in mm (default 1.0)")
+    add_offset(tripod)
     tripod.add_argument("--fuse", action="store_true",
                         help="fuse the panel solids into one solid (slow: minutes)")
     tripod.add_argument("-o", "--output", default="out", metavar="DIR",
@@ -46,7 +47,8 @@ def register(subparsers) -> None:
 def _variant(args):
     from ..export.variant import Variant, parameters_class
 
-    variant = Variant(method=args.method, variant=args.variant, thickness=args.thickness, fuse=args.fuse,
+    variant = Variant(method=args.method, variant=args.variant, thickness=args.thickness, offset=args.offset,
+                      fuse=args.fuse,
                       resolution=args.resolution, guess=args.guess, solver=args.solver, tol=args.tol,
                       max_iter=args.max_iter)
     variant.check()

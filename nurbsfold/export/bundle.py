@@ -23,6 +23,7 @@ from .fold import write_fold
 from .origami_svg import write_origami_svg
 from .preview import write_preview
 from .shop import ShopOptions, shop_report
+from ..sheet.offset import SheetOffset, crease_shifts
 from ..sheet.thickness import check_thickness
 from .step import write_step_solid, write_step_surface
 from .kinds import OUTPUT_KINDS, OUTPUTS, output_kinds, output_steps  # noqa: F401 (re-exported)
@@ -65,14 +66,16 @@ def timed_steps(timings: dict, progress=None):
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
                   progress=None, extra_report: dict | None = None, outputs=None,
-                  shop: ShopOptions | None = None) -> dict:
+                  shop: ShopOptions | None = None, offset="mid") -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
     ``model`` is any :class:`~nurbsfold.sheet.protocol.SheetModel`: a
     :class:`~nurbsfold.sheet.model.FoldedModel` or a :class:`~nurbsfold.meshes.model.MeshModel`
     (which needs its planar twin, ``mesh.vertices2d``, and takes no ``fuse``).  The files are
     ``name`` + each suffix of :data:`OUTPUTS`; ``thickness`` (mm, non-zero; negative: on the
-    sheet's other side) is the STEP solid's.  ``progress(step_name)`` is called before each of
+    sheet's other side) is the STEP solid's, placed by ``offset`` (``inner`` / ``mid`` / ``outer`` /
+    a fraction K: between the offsets −K·T and (1 − K)·T of the designed surface, mitred at the
+    creases; the report's ``solid`` entry says where, and how far each crease moves on the faces).  ``progress(step_name)`` is called before each of
     the :data:`STEPS` steps (the CLI prints it); ``timings`` (seconds) is extended by them.
     ``extra_report`` is merged into the report's top level (e.g. a construction's figures or
     solver histories); its keys must not be the report's own (:class:`InputError`).  Files appear
@@ -130,8 +133,8 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
             shell = step("shell", model.shell)
         if "step" in kinds:
             solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness,
-                                                                fuse=fuse, name=name))
-            report["solid"] = solid_report(solid, thickness)
+                                                                fuse=fuse, name=name, offset=offset))
+            report["solid"] = solid_report(solid, thickness, offset, model)
         if "surface" in kinds:
             step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
         pattern = step("flat pattern", model.flat_pattern)
@@ -200,10 +203,17 @@ def _write_svg(pattern, tooled, options: ShopOptions, path: Path) -> None:
                   tolerance=options.tolerance)
 
 
-def solid_report(solid, thickness: float) -> dict:
-    """The ``solid`` entry of a report, from a :class:`~nurbsfold.export.step.SheetSolid`."""
-    return {"thickness_mm": thickness, "construction": solid.how,
-            "solids": solid.solids, "volume_mm3": solid.volume}
+def solid_report(solid, thickness: float, offset="mid", model=None) -> dict:
+    """The ``solid`` entry of a report, from a :class:`~nurbsfold.export.step.SheetSolid`: with
+    ``model``, the sheet's offsets and, per crease, how far it moves along the rulings on the
+    sheet's inner and outer faces (:func:`nurbsfold.sheet.offset.crease_shifts`)."""
+    sheet = SheetOffset(thickness, offset)
+    out = {"thickness_mm": thickness, "offset_k": sheet.k, "inner_offset_mm": sheet.inner,
+           "outer_offset_mm": sheet.outer, "construction": solid.how,
+           "solids": solid.solids, "volume_mm3": solid.volume}
+    if model is not None and getattr(model, "exact", False) and model.creases:
+        out["crease_shift"] = crease_shifts(model, sheet)
+    return out
 
 
 def _json_default(value):

@@ -34,12 +34,13 @@ def part_names(model, name: str) -> list[str]:
     return [f"{name}/panel {k + 1} ({kind})" for k, kind in enumerate(model.panel_kinds)]
 
 
-def write_step_solid(model, path, thickness: float, *, fuse: bool = False, name: str | None = None) -> SheetSolid:
+def write_step_solid(model, path, thickness: float, *, fuse: bool = False, name: str | None = None,
+                     offset="mid") -> SheetSolid:
     """Write the thickened sheet of ``model`` to ``path`` (checked, atomic) and describe what was
     written.  A solid whose parts were checked as they were built (``SheetSolid.checked``) is not
     checked again.  With ``name``, a solid of one part per panel is written as an assembly of
     named and coloured panels (see the module text)."""
-    result = model.solid(thickness, fuse=fuse)
+    result = model.solid(thickness, fuse=fuse, offset=offset)
     parts = result.parts
     if name is None or parts is None or len(parts) != len(model.panel_kinds):
         _occ.write_step(result.shape, path, check=not result.checked)

@@ -61,6 +61,7 @@ class Variant:
     variant: str | None = None
     overrides: dict = field(default_factory=dict)
     thickness: float = 1.0
+    offset: float = 0.5        # where the solid lies around the designed surface (sheet.offset.SheetOffset)
     fuse: bool = False
     resolution: int | None = None
     guess: float | None = None
@@ -134,7 +135,8 @@ def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
         design = build_mirror_tripod(variant.variant_name, params)
         solved = {}
     parameters = {"variant": variant.variant_name, **params.as_dict(), **solved}
-    report = write_outputs(design.model, out_dir, name, thickness=variant.thickness, fuse=variant.fuse,
+    report = write_outputs(design.model, out_dir, name, thickness=variant.thickness, offset=variant.offset,
+                           fuse=variant.fuse,
                            method=method, parameters=parameters, timings={"build": design.build_time},
                            progress=progress, outputs=outputs, shop=shop)
     return BuiltVariant(report, design)
@@ -152,7 +154,8 @@ def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress,
     t0 = time.perf_counter()
     fit = fit_strips(tri.mesh_model)
     report = write_outputs(
-        tri.mesh_model, out_dir, variant.name, thickness=variant.thickness, method=METHOD_LABELS["a"],
+        tri.mesh_model, out_dir, variant.name, thickness=variant.thickness, offset=variant.offset,
+        method=METHOD_LABELS["a"],
         parameters={"variant": variant.variant_name, **params.as_dict(), "resolution": resolution,
                     "guess_mm": guess, "solver": variant.solver, "tol": variant.tol or 1e-12,
                     "max_iter": variant.max_iter},

@@ -46,3 +46,19 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
             )
         extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
         knots_inner = np.sort(np.r_[knots_inner, extra])
+
+
+def fit_curves(points: list[Callable[[np.ndarray], np.ndarray]], basis, tolerance: float,
+               degree: int = 3) -> list[NurbsCurve]:
+    """B-splines fitted by :func:`fit_curve` to several curves of one parameter at once, on one
+    knot vector (the rows of a ruled surface, ready to be stacked into its poles)."""
+    dims = []
+
+    def stacked(u):
+        parts = [np.asarray(f(u), float) for f in points]
+        dims[:] = [p.shape[1] for p in parts]
+        return np.concatenate(parts, axis=1)
+
+    joint = fit_curve(stacked, basis, tolerance / np.sqrt(len(points)), degree)
+    cuts = np.cumsum([0] + dims)
+    return [joint.with_poles(joint.poles[:, a:b]) for a, b in zip(cuts[:-1], cuts[1:])]

@@ -19,6 +19,7 @@ from .. import _occ
 from ..errors import GeometryError
 from ..geometry.polygons import newell_vectors
 from ..sheet.solid import SheetSolid
+from ..sheet.offset import SheetOffset
 from ..sheet.thickness import check_thickness
 from .metrics import quad_planarity
 
@@ -79,8 +80,10 @@ def mesh_shell(mm, faces: list | None = None):
 
 
 def mesh_solid(mm, thickness: float, faces: list | None = None,
-               polygons: list[np.ndarray] | None = None) -> SheetSolid:
-    """The sheet as per-face prisms: every polygon extruded by ``thickness`` along its unit normal.
+               polygons: list[np.ndarray] | None = None, *, offset="mid") -> SheetSolid:
+    """The sheet as per-face prisms: every polygon extruded by ``thickness`` along its unit normal,
+    from its offset −K·T to (1 − K)·T (``offset``: ``inner`` K = 0, ``mid`` 0.5, ``outer`` 1, or K;
+    the prisms of a mesh are not mitred).
 
     ``faces`` (from :func:`mesh_faces`) must belong to ``polygons`` when both are given.
 
@@ -96,6 +99,9 @@ def mesh_solid(mm, thickness: float, faces: list | None = None,
     faces = faces if faces is not None else mesh_faces(mm, polygons)
     normals = newell_vectors(mm.mesh.vertices3d, polygons)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    sheet = SheetOffset(thickness, offset)
+    if sheet.inner:
+        faces = [_occ.transform(f, np.eye(3), sheet.inner * n) for f, n in zip(faces, normals)]
     solids = [_occ.prism(f, thickness * n) for f, n in zip(faces, normals)]
     return SheetSolid(_occ.compound(solids), "per-face prisms", float(sum(_occ.volume(s) for s in solids)),
                       len(solids), checked=True)

@@ -158,7 +158,7 @@ class MeshModel:
 
         return mesh_shell(self, self._faces)
 
-    def solid(self, thickness: float, *, fuse: bool = False):
+    def solid(self, thickness: float, *, fuse: bool = False, offset="mid"):
         """Every polygon extruded by ``thickness`` into a prism (:func:`nurbsfold.meshes.brep.mesh_solid`).
 
         Raises
@@ -171,7 +171,7 @@ class MeshModel:
 
         if fuse:
             raise InputError("fuse applies to smooth models (a mesh model's solid is one prism per face)")
-        return mesh_solid(self, thickness, self._faces, self.polygons)
+        return mesh_solid(self, thickness, self._faces, self.polygons, offset=offset)
 
     def flat_pattern(self):
         """The flat pattern from ``vertices2d`` (:func:`nurbsfold.meshes.pattern.mesh_pattern`)."""

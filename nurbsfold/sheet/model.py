@@ -381,12 +381,14 @@ class FoldedModel:
         return [(self.panels[c.a].name, self.panels[c.b].name) for c in self.collisions()]
 
     # ------------------------------------------------------------- the rest of the protocol
-    def solid(self, thickness: float, *, fuse: bool = False):
+    def solid(self, thickness: float, *, fuse: bool = False, offset="mid"):
         """Every panel thickened by ``thickness`` mm into a valid solid, as one compound, or fused
-        into one solid with ``fuse=True`` (:func:`nurbsfold.sheet.solid.sheet_solid`)."""
+        into one solid with ``fuse=True``; ``offset`` (``inner`` / ``mid`` / ``outer`` / a fraction
+        K) puts the sheet between the offsets −K·T and (1 − K)·T of the panels, mitred at the
+        creases (:func:`nurbsfold.sheet.solid.sheet_solid`)."""
         from .solid import sheet_solid
 
-        return sheet_solid(self, thickness, fuse=fuse)
+        return sheet_solid(self, thickness, fuse=fuse, offset=offset)
 
     def fold_data(self, *, rulings_per_panel: int | None = None):
         """The panels cut along their rulings into planar faces, the creases' edges with their

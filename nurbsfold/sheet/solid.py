@@ -1,13 +1,17 @@
 """The sheet thickened into solids: each panel built from its own geometry rather than by OCCT's
-offset (the thickness rule itself is :mod:`nurbsfold.sheet.thickness`).
+offset (the thickness rule itself is :mod:`nurbsfold.sheet.thickness`, where the sheet lies
+around the designed surface :class:`nurbsfold.sheet.offset.SheetOffset`).
 
 OCCT's ``BRepOffset_MakeOffset`` cannot offset a face with a singular edge (a cone reaching its
 apex) and has crashed on whole creased shells.  A developable panel has a simple offset: its normal
-N(u) is constant along each ruling, so X(u, v) + t·N(u) = (p + t·N) + v·e is again a ruled surface
-with the same rulings.  The solid of one panel is bounded by the panel, its offset (p + tN and
-q + tN fitted as B-splines to 1e-9 of the panel size), two ruled side faces along the panel's
-lower and upper edges, and the planar quads at its end rulings (dropped where an edge has shrunk
-to a point: the cone apex, the tip of a leg).
+N(u) is constant along each ruling, so X(u, v) + d·N(u) = (p + d·N) + v·e is again a ruled surface
+with the same rulings (:mod:`nurbsfold.sheet.offset`).  The solid of one panel lies between its
+offsets at the sheet's inner and outer faces (p + dN and q + dN fitted as B-splines to 1e-10 of
+the panel size, extended along the rulings to wherever the panel's offset creases reach).  Its
+sides: at a crease, the crease's mitre (:mod:`nurbsfold.sheet.mitre`), shared with the panel on
+the other side; at a free edge, the ruled surface along the sheet normal between the edge's inner
+and outer offsets; at the end rulings, the planar faces spanned by the ruling and the normal there
+(shared with the next panel across a smooth seam).
 """
 
 from __future__ import annotations
@@ -17,12 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _occ
-from ..geometry.fitting import fit_curve
 from ..errors import ExportError
-from .thickness import check_thickness
+from ..geometry.fitting import fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis
+from .mitre import MitreSide, mitre
+from .offset import SheetOffset, check_creases, offset_points, offset_rulings
 
-_FIT = 1e-9
+_FIT = 1e-10
 
 
 @dataclass
@@ -37,12 +42,23 @@ class SheetSolid:
     parts: tuple | None = None  # the panel solids, one per panel, when they were not fused
 
 
-def sheet_solid(model, thickness: float, *, fuse: bool = False) -> SheetSolid:
+def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") -> SheetSolid:
     """Thicken ``model``'s sheet into valid solids, one per panel (:func:`panel_solid`), written
     as one compound; with ``fuse=True`` they are fused into one solid where OCCT's boolean manages
-    it (which takes minutes on a model like the tripod: 18 panels, 300 s here)."""
-    check_thickness(thickness)
-    parts = [panel_solid(panel, thickness) for panel in model.panels]
+    it (which takes minutes on a model like the tripod: 18 panels, 300 s here).
+
+    ``offset`` (``inner``, ``mid``, ``outer`` or a fraction K of the thickness, or a
+    :class:`SheetOffset`) places the sheet around the designed surface: between its offsets −K·T
+    and (1 − K)·T, mitred at the creases."""
+    sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
+    check_creases(model)
+    mitres: dict[tuple[int, str], MitreSide] = {}
+    for crease in model.creases:
+        sides = mitre(crease, sheet.inner, sheet.outer)
+        for panel, side, m in zip(crease.panels, crease.sides, sides):
+            mitres[(id(panel), str(side))] = m
+    parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")})
+             for panel in model.panels]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
         return SheetSolid(fused, "one solid", _occ.volume(fused), 1)
@@ -59,55 +75,117 @@ def _ruled_face(a: NurbsCurve, b: NurbsCurve):
     return _occ.face_from_surface(surface)
 
 
-def panel_solid(panel, thickness: float):
-    """The solid of ``panel`` thickened by ``thickness`` mm on its sheet-normal side."""
-    patch, motion = panel.patch, panel.motion
-    size = patch.size
+def _offset_surface(panel, d: float, v_range: tuple[float, float], tol: float):
+    """The offset by ``d`` of the patch under ``panel``, its rulings running over ``v_range``."""
+    lo, hi = v_range
+    a, b = fit_curves([lambda u, v=v: offset_points(panel, u, np.full(len(u), v), d) for v in (lo, hi)],
+                      panel.basis, tol)
+    return _occ.surface_to_occ(np.stack([a.poles, b.poles], axis=1), None, a.knots,
+                               np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1)
+
+
+def panel_solid(panel, sheet, mitres: dict | None = None):
+    """The solid of ``panel`` between the offsets ``sheet.inner`` and ``sheet.outer`` (a
+    :class:`SheetOffset`, or a thickness in mm: the sheet on the normal side of the panel), bounded
+    at its creases by their mitres (``mitres``: ``"lower"`` / ``"upper"`` -> :class:`MitreSide`)."""
+    if not isinstance(sheet, SheetOffset):
+        sheet = SheetOffset(sheet, "inner")
+    mitres = mitres or {}
+    size = panel.patch.size
     tol = _FIT * size
-
-    def folded(u, v):
-        return motion(patch.points(u, v))
-
-    def normal(u):
-        return panel.normals(u)
-
-    def offset_curve(v_of_u):
-        return fit_curve(lambda u: folded(u, v_of_u(u)) + thickness * normal(u), panel.basis, tol)
-
-    lower = lambda u: panel.v(u, np.zeros_like(u))      # noqa: E731
-    upper = lambda u: panel.v(u, np.ones_like(u))       # noqa: E731
-    # the offset surface: p + tN and q + tN of the whole patch, ruled (same rulings)
-    off_p = fit_curve(lambda u: folded(u, np.zeros_like(u)) + thickness * normal(u), panel.basis, tol)
-    off_q = fit_curve(lambda u: folded(u, np.ones_like(u)) + thickness * normal(u), panel.basis, tol)
-    off_p, off_q = common_basis([off_p, off_q])
-    surface = _occ.surface_to_occ(np.stack([off_p.poles, off_q.poles], axis=1), None, off_p.knots,
-                                  np.array([0.0, 0.0, 1.0, 1.0]), off_p.degree, 1)
-    # side faces run from the panel's edges (fitted like their offsets, so both rows of the ruled
-    # side surface share one polynomial basis; sewing closes the 1e-9 gap to the exact edge)
-    lo_mid, hi_mid = (fit_curve(lambda u, f=f: folded(u, f(u)), panel.basis, tol) for f in (lower, upper))
-    lo_off, hi_off = offset_curve(lower), offset_curve(upper)
+    levels = (sheet.inner, sheet.outer)
     u0, u1 = panel.domain
-    faces = [panel.face(), _ruled_face(lo_mid, lo_off), _ruled_face(hi_mid, hi_off)]
-    # end faces and the offset face's loop from the fitted curves' own end points, so that every
-    # wire closes exactly (the fits' ends differ from the exact points by up to the fit tolerance)
-    loop = [lo_off]
-    for u_end, forward in ((u1, True), (u0, False)):
-        at = np.array([u_end])
-        a, b, a_off, b_off = (c(at)[0] for c in (lo_mid, hi_mid, lo_off, hi_off))
-        if np.linalg.norm(b - a) > 1e-9 * size:
-            bilinear = _occ.surface_to_occ(np.array([[a, b], [a_off, b_off]]), None, [0, 0, 1, 1],
-                                           [0, 0, 1, 1], 1, 1)
-            faces.append(_occ.face_from_surface(bilinear))
-        if forward:
-            loop += [NurbsCurve.line(a_off, b_off), hi_off.reversed()]
+    # each side's edge at the inner and at the outer offset, as the panel's u grows
+    edges = {}
+    for side, s in (("lower", 0.0), ("upper", 1.0)):
+        m = mitres.get(side)
+        if m is not None:
+            edges[side] = (m.inner, m.outer)
         else:
-            loop.append(NurbsCurve.line(b_off, a_off))
-    loop = [c for c in loop if _length(c) > 1e-9 * size]
-    faces.append(_occ.face_from_wire_on_surface(surface, loop))
+            edges[side] = tuple(fit_curves([lambda u, d=d: offset_points(panel, u, panel.v(u, np.full(len(u), s)), d)
+                                            for d in levels], panel.basis, tol))
+    faces = []
+    for k, d in enumerate(levels):
+        lower, upper = edges["lower"][k], edges["upper"][k]
+        loop = [lower, _join(lower, upper, 1), upper.reversed(), _join(upper, lower, 0)]
+        surface = _offset_surface(panel, d, _v_range(panel, d, loop), tol)
+        faces.append(_face_on(surface, loop, panel, f"its offset at {d:g}"))
+    for side in ("lower", "upper"):
+        m = mitres.get(side)
+        faces.append(m.face if m is not None else _ruled_face(*edges[side]))
+    for k, u in ((0, u0), (1, u1)):
+        face = _end_face(panel, edges, k, mitres)
+        if face is not None:
+            faces.append(face)
     try:
         return _occ.solid_from_faces(faces, tolerance=max(1e-6, 10 * tol))
     except ExportError as exc:
         raise ExportError(f"thicken panel {panel.name!r}: {exc}") from None
+
+
+def _end(curve: NurbsCurve, k: int) -> np.ndarray:
+    return curve(np.array([curve.domain[k]]))[0]
+
+
+def _join(a: NurbsCurve, b: NurbsCurve, k: int) -> NurbsCurve:
+    """The straight edge from the end ``k`` of ``a`` to the same end of ``b`` (an offset ruling)."""
+    return NurbsCurve.line(_end(a, k), _end(b, k))
+
+
+def _v_range(panel, d: float, loop) -> tuple[float, float]:
+    """The v interval (with a margin) of the patch's offset by ``d`` that holds the loop."""
+    vs = [0.0, 1.0]
+    for c in loop:
+        t = np.linspace(*c.domain, 33)
+        pts = c(t)
+        # v of each point on the ruling of the nearest u: project onto the panel's offset rulings
+        u = np.clip(_nearest_u(panel, pts, d), *panel.domain)
+        base, e = offset_rulings(panel, u, d)
+        vs += list(np.einsum("ij,ij->i", pts - base, e) / np.einsum("ij,ij->i", e, e))
+    lo, hi = min(vs), max(vs)
+    margin = 0.05 * (hi - lo)
+    return lo - margin, hi + margin
+
+
+def _nearest_u(panel, pts, d):
+    u = np.linspace(*panel.domain, 257)
+    base, e = offset_rulings(panel, u, d)
+    # distance of each point to each ruling line
+    rel = pts[:, None, :] - base[None]
+    along = np.einsum("pij,ij->pi", rel, e) / np.einsum("ij,ij->i", e, e)
+    dist = np.linalg.norm(rel - along[..., None] * e[None], axis=2)
+    return u[np.argmin(dist, axis=1)]
+
+
+def _face_on(surface, loop, panel, what):
+    loop = [c for c in loop if _length(c) > 1e-9 * panel.patch.size]
+    try:
+        return _occ.face_from_wire_on_surface(surface, loop)
+    except ExportError as exc:
+        raise ExportError(f"thicken panel {panel.name!r}, {what}: {exc}") from None
+
+
+def _end_face(panel, edges, k: int, mitres):
+    """The planar face at the panel's start (k = 0) or end ruling: between the inner and outer
+    offset rulings, closed by each side's edge there (a mitre's, or along the normal)."""
+    (lo_in, lo_out), (hi_in, hi_out) = edges["lower"], edges["upper"]
+    a, b, a_off, b_off = (_end(c, k) for c in (lo_in, hi_in, lo_out, hi_out))
+
+    def side_edge(side, x_in, x_out):
+        m = mitres.get(side)
+        if m is None:
+            return NurbsCurve.line(x_in, x_out)
+        return m.start if k == 0 else m.end
+
+    loop = [NurbsCurve.line(a, b), side_edge("upper", b, b_off), NurbsCurve.line(b_off, a_off),
+            side_edge("lower", a, a_off).reversed()]
+    loop = [c for c in loop if _length(c) > 1e-9 * panel.patch.size]
+    if len(loop) < 3 and all(_length(c) <= 1e-9 * panel.patch.size for c in loop[:1]):
+        return None
+    try:
+        return _occ.planar_face(loop)
+    except ExportError as exc:
+        raise ExportError(f"thicken panel {panel.name!r}, its {'start' if k == 0 else 'end'} ruling: {exc}") from None
 
 
 def _length(curve: NurbsCurve) -> float:

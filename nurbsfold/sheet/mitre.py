@@ -1,0 +1,133 @@
+"""The mitre of a thick sheet at a crease: the ruled surface joining the inner and the outer offset
+creases (:func:`nurbsfold.sheet.offset.meet`), shared by the solids of the crease's two panels.
+
+The mitre M(u, w) = (1 − w)·γ_in(u) + w·γ_out(u) is parametrised by the u of the crease's first
+panel a: its rulings at a's end rulings lie in the planes of a's end faces (each spanned by a's
+ruling and sheet normal there).  Panel b meets the offset creases at other parameters of a
+(its rulings cut them elsewhere), so its part of the mitre is bounded by the curves where the
+planes of b's end faces cut M, found per point of the curve as a root in u.  Both solids bound
+themselves by the one surface M, from either side: they touch along it, with no gap and no
+overlap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _occ
+from ..errors import ExportError
+from ..geometry.fitting import fit_curve, fit_curves
+from ..geometry.nurbs import NurbsCurve, common_basis, restricted
+from .offset import crease_sides, meet, normals, offset_rulings, secant
+
+_FIT = 1e-11
+
+
+@dataclass(frozen=True)
+class MitreSide:
+    """One panel's part of a mitre: its inner and outer crease edges (as u of the panel grows),
+    and the mitre's edges at the panel's start and end rulings (inner to outer)."""
+
+    inner: NurbsCurve
+    outer: NurbsCurve
+    start: NurbsCurve
+    end: NurbsCurve
+    face: object
+
+
+def _snapped(u: np.ndarray, domain) -> np.ndarray:
+    """``u`` with the values within rounding of an end of ``domain`` put on it (a mirror crease's
+    panels meet their offsets on the same rulings)."""
+    near = 1e-12 * (domain[1] - domain[0])
+    for end in domain:
+        u = np.where(np.abs(u - end) <= near, end, u)
+    return u
+
+
+def _breakpoints(panel, lo: float, hi: float) -> np.ndarray:
+    bp = panel.basis.breakpoints
+    return np.unique(np.r_[lo, bp[(bp > lo) & (bp < hi)], hi])
+
+
+def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
+    a, b = common_basis([a, b])
+    weights = None if a.weights is None else np.stack([a.weights] * 2, axis=1)
+    return _occ.surface_to_occ(np.stack([a.poles, b.poles], axis=1), weights, a.knots,
+                               np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1), (a, b)
+
+
+def mitre(crease, inner: float, outer: float) -> tuple[MitreSide, MitreSide]:
+    """The mitre of ``crease`` between the offsets ``inner`` and ``outer``: the part of it that
+    bounds each of the crease's two panels (:class:`MitreSide`, panels in the crease's order)."""
+    (pa, _), (pb, _) = crease_sides(crease)
+    size = max(pa.patch.size, pb.patch.size)
+    tol = _FIT * size
+    what = f"crease {crease.name!r}"
+    ub = np.array(pb.domain)
+    # b's end rulings in a's parameter, on the inner and outer offsets
+    ends = {d: _snapped(meet(pb, pa, d, ub, what=what).u_other, pa.domain) for d in (inner, outer)}
+    lo = min(pa.domain[0], *(e[0] for e in ends.values()))
+    hi = max(pa.domain[1], *(e[1] for e in ends.values()))
+    basis = _breakpoints(pa, lo, hi)
+    curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what).points for d in (inner, outer)], basis, tol)
+    surface, (g_in, g_out) = _ruled_surface(*curves)
+
+    def on_mitre(u, w):
+        return (1 - w)[:, None] * g_in(u) + w[:, None] * g_out(u)
+
+    # panel a: the mitre between a's own end rulings, whose mitre rulings lie in a's end planes
+    ua = pa.domain
+    side_a = _side(surface, [restricted(g, ua) if ua != g.domain else g for g in (g_in, g_out)],
+                   [NurbsCurve.line(g_in(ua[k:k + 1])[0], g_out(ua[k:k + 1])[0]) for k in (0, 1)], what, pa)
+    # panel b: bounded on the mitre by the planes of its end faces
+    edges = []
+    for k in (0, 1):
+        base, ruling = offset_rulings(pb, ub[k:k + 1], inner)
+        n = np.cross(ruling[0], normals(pb, ub[k:k + 1])[0])
+        n /= np.linalg.norm(n)
+        guess = (ends[inner][k], ends[outer][k])
+        edges.append(_plane_cut(on_mitre, base[0], n, guess, tol, what))
+    pieces = []
+    for g, d in ((g_in, inner), (g_out, outer)):
+        span = (float(ends[d][0]), float(ends[d][1]))
+        if not span[0] < span[1]:
+            raise ExportError(f"{what}: its offset at {d:g} runs backwards along panel {pb.name!r}")
+        pieces.append(restricted(g, span) if span != g.domain else g)
+    side_b = _side(surface, pieces, edges, what, pb)
+    return side_a, side_b
+
+
+def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
+    """The curve w -> M(u(w), w), w in [0, 1], where the plane (origin, normal) cuts the mitre."""
+
+    def points(w):
+        u0 = (1 - w) * guess[0] + w * guess[1]
+
+        def g(u):
+            return (on_mitre(u, w) - origin) @ normal
+
+        u1 = secant(g, u0, u0 + 1e-7 * (1 + np.abs(u0)), 1e-15 * (1 + np.abs(u0).max()))
+        g1 = g(u1)
+        if np.abs(g1).max() > 1e-9 * (1 + np.abs(origin).max()):
+            raise ExportError(f"{what}: an end plane of its panel does not cut its mitre")
+        return on_mitre(u1, w)
+
+    return fit_curve(points, np.array([0.0, 1.0]), tol)
+
+
+def _side(surface, crease_edges, end_edges, what, panel) -> MitreSide:
+    inner, outer = crease_edges
+    start, end = end_edges
+    loop = [c for c in (inner, end, outer.reversed(), start.reversed()) if _length(c) > 1e-12]
+    try:
+        face = _occ.face_from_wire_on_surface(surface, loop)
+    except ExportError as exc:
+        raise ExportError(f"{what}: the mitre of panel {panel.name!r}: {exc}") from None
+    return MitreSide(inner, outer, start, end, face)
+
+
+def _length(curve: NurbsCurve) -> float:
+    pts = curve(np.linspace(*curve.domain, 9))
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())

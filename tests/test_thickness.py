@@ -1,0 +1,132 @@
+"""The thick sheet: offsets, offset creases against closed forms, mitred solids against OCCT's own
+Booleans and distances."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+from OCP.BRepGProp import BRepGProp
+from OCP.GProp import GProp_GProps
+
+from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+from nurbsfold.errors import InputError
+from nurbsfold.sheet.offset import SheetOffset, crease_shift, meet, parse_fraction
+from nurbsfold.sheet.solid import sheet_solid
+
+R, SWEEP, HEIGHT, H0, THETA = 50.0, 1.2, 60.0, 20.0, np.radians(30.0)
+
+
+def _volume(shape) -> float:
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
+    return props.Mass()
+
+
+@pytest.fixture(scope="module")
+def folded_cylinder():
+    """A circular cylinder (radius R, axis z) folded by the mirror plane z = H0 + x·tan θ."""
+    cyl = DevelopablePatch.cylinder(NurbsCurve.circular_arc([0, 0, 0], R, 0.0, SWEEP), [0, 0, HEIGHT])
+    return mirror_fold(FoldedModel.from_patches([cyl]), [([0, 0, H0], [-np.sin(THETA), 0, np.cos(THETA)])])
+
+
+@pytest.fixture(scope="module")
+def folded_plane():
+    """A flat sheet folded by a mirror plane oblique to its rulings (by about 90.3°)."""
+    flat = DevelopablePatch.plane_region(NurbsCurve.line([0, 0, 0], [40, 0, 0]), NurbsCurve.line([0, 30, 0], [40, 30, 0]))
+    return mirror_fold(FoldedModel.from_patches([flat]), [([0, 10, 0], [0.1, 1, -1])])
+
+
+def _cylinder_crease_height(t, d):
+    """Closed form: the height on the ruling at angle t of the cylinder's offset by d (radius R + d)
+    where it meets the other panel's offset, the mirror image of the cylinder of radius R − d (the
+    sheet normal flips under the reflection).  With σ the signed distance to the mirror plane,
+    |(X − 2σn)_xy| = R − d gives σ = (√((R−d)² − (R+d)² sin² t) − (R+d) cos t) / (2 sin θ), and
+    z = H0 + (σ + (R+d) cos t · sin θ) / cos θ."""
+    c = (R + d) * np.cos(t)
+    sigma = (np.sqrt((R - d) ** 2 - ((R + d) * np.sin(t)) ** 2) - c) / (2 * np.sin(THETA))
+    return H0 + (sigma + c * np.sin(THETA)) / np.cos(THETA)
+
+
+@pytest.mark.parametrize("d", [-0.5, 0.5, 1.0])
+def test_cylinder_offset_crease_is_its_closed_form(folded_cylinder, d):
+    crease = folded_cylinder.creases[0]
+    a, b = crease.panels
+    u = np.linspace(*a.domain, 41)
+    found = meet(a, b, d, u)
+    t = np.arctan2(found.points[:, 1], found.points[:, 0])
+    assert np.abs(np.hypot(found.points[:, 0], found.points[:, 1]) - (R + d)).max() < 1e-9
+    assert np.abs(found.points[:, 2] - _cylinder_crease_height(t, d)).max() < 1e-9
+    # the shift along the rulings in the pattern: against the designed crease (d = 0) on the same rulings
+    shift = crease_shift(crease, d)
+    uu = np.linspace(*a.domain, 97)
+    x = a.points3d(uu, np.zeros_like(uu))
+    tt = np.arctan2(x[:, 1], x[:, 0])
+    expected = np.abs(_cylinder_crease_height(tt, d) - _cylinder_crease_height(tt, 0.0))
+    assert abs(shift["panel_a"]["max_mm"] - expected.max()) < 1e-9
+    assert abs(shift["panel_a"]["mean_mm"] - expected.mean()) < 1e-9
+    assert shift["panel_a"]["max_mm"] > 0.1 * abs(d)          # it does move
+
+
+@pytest.mark.parametrize("d", [-0.7, 0.3])
+def test_plane_fold_shift_is_d_tan_half_angle(folded_plane, d):
+    crease = folded_plane.creases[0]
+    n = np.array([0.1, 1, -1]) / np.linalg.norm([0.1, 1, -1])
+    z = np.array([0.0, 0.0, 1.0])
+    n_b = -(z - 2 * np.dot(z, n) * n)                   # the reflected panel's sheet normal
+    rho = np.arccos(np.dot(z, n_b))
+    along = np.cross(n, z)
+    sin_psi = np.linalg.norm(np.cross(along / np.linalg.norm(along), [0, 1, 0]))
+    expected = abs(d) * np.tan(rho / 2) / sin_psi
+    shift = crease_shift(crease, d)
+    for side in ("panel_a", "panel_b"):
+        assert abs(shift[side]["max_mm"] - expected) < 1e-9
+        assert abs(shift[side]["mean_mm"] - expected) < 1e-9
+
+
+def test_sheet_offset_places_the_faces():
+    assert (SheetOffset(2.0, "inner").inner, SheetOffset(2.0, "inner").outer) == (0.0, 2.0)
+    assert (SheetOffset(2.0, "outer").inner, SheetOffset(2.0, "outer").outer) == (-2.0, 0.0)
+    assert SheetOffset(1.0, 0.25, neutral="mid").reference == 0.25
+    assert parse_fraction(" Outer ") == 1.0
+    for bad in ("1.5", -0.1, "side", None, True):
+        with pytest.raises(InputError, match="offset"):
+            parse_fraction(bad)
+
+
+@pytest.fixture(scope="module", params=["mid", "inner"])
+def cylinder_solid(request, folded_cylinder):
+    return request.param, sheet_solid(folded_cylinder, 1.0, offset=request.param)
+
+
+def test_mitred_panels_touch_without_overlap(folded_cylinder, cylinder_solid):
+    _, solid = cylinder_solid
+    a, b = (folded_cylinder.panels.index(p) for p in folded_cylinder.creases[0].panels)
+    sa, sb = solid.parts[a].wrapped, solid.parts[b].wrapped
+    common = BRepAlgoAPI_Common(sa, sb)
+    assert common.IsDone()
+    assert abs(_volume(common.Shape())) <= 1e-9 * min(_volume(sa), _volume(sb))
+    dist = BRepExtrema_DistShapeShape(sa, sb)
+    assert dist.IsDone() and dist.Value() < 1e-9
+
+
+def test_solid_lies_between_the_offsets(folded_cylinder, cylinder_solid):
+    """The lower panel's solid: its vertices lie on the cylinders of radius R − K·T and R + (1 − K)·T."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_VERTEX
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    k = parse_fraction(cylinder_solid[0])
+    part = cylinder_solid[1].parts[folded_cylinder.panels.index(folded_cylinder.creases[0].panels[0])]
+    explorer = TopExp_Explorer(part.wrapped, TopAbs_VERTEX)
+    radii = []
+    while explorer.More():
+        p = BRep_Tool.Pnt_s(explorer.Current())
+        radii.append(np.hypot(p.X(), p.Y()))
+        explorer.Next()
+    radii = np.array(radii)
+    inner, outer = R - k * 1.0, R + (1 - k) * 1.0
+    assert np.all(np.minimum(np.abs(radii - inner), np.abs(radii - outer)) < 1e-6)
+    assert np.abs(radii - inner).min() < 1e-6 and np.abs(radii - outer).min() < 1e-6
