@@ -113,19 +113,9 @@ def test_mitred_panels_touch_without_overlap(folded_cylinder, cylinder_solid):
 
 def test_solid_lies_between_the_offsets(folded_cylinder, cylinder_solid):
     """The lower panel's solid: its vertices lie on the cylinders of radius R − K·T and R + (1 − K)·T."""
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_VERTEX
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
-
     k = parse_fraction(cylinder_solid[0])
     part = cylinder_solid[1].parts[folded_cylinder.panels.index(folded_cylinder.creases[0].panels[0])]
-    explorer = TopExp_Explorer(part.wrapped, TopAbs_VERTEX)
-    radii = []
-    while explorer.More():
-        p = BRep_Tool.Pnt_s(explorer.Current())
-        radii.append(np.hypot(p.X(), p.Y()))
-        explorer.Next()
+    radii = [np.hypot(v.X, v.Y) for v in part.vertices()]
     radii = np.array(radii)
     inner, outer = R - k * 1.0, R + (1 - k) * 1.0
     assert np.all(np.minimum(np.abs(radii - inner), np.abs(radii - outer)) < 1e-6)

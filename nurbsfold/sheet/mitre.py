@@ -22,7 +22,7 @@ from ..geometry.fitting import fit_curve, fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
 from .offset import crease_sides, meet, normals, offset_rulings, secant
 
-_FIT = 1e-11
+_FIT = 1e-10
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,8 @@ def mitre(crease, inner: float, outer: float) -> tuple[MitreSide, MitreSide]:
     lo = min(pa.domain[0], *(e[0] for e in ends.values()))
     hi = max(pa.domain[1], *(e[1] for e in ends.values()))
     basis = _breakpoints(pa, lo, hi)
-    curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what).points for d in (inner, outer)], basis, tol)
+    curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what).points for d in (inner, outer)], basis, tol,
+                        degree=5)
     surface, (g_in, g_out) = _ruled_surface(*curves)
 
     def on_mitre(u, w):
@@ -114,7 +115,7 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
             raise ExportError(f"{what}: an end plane of its panel does not cut its mitre")
         return on_mitre(u1, w)
 
-    return fit_curve(points, np.array([0.0, 1.0]), tol)
+    return fit_curve(points, np.array([0.0, 1.0]), tol, degree=5)
 
 
 def _side(surface, crease_edges, end_edges, what, panel) -> MitreSide:

@@ -79,7 +79,7 @@ def _offset_surface(panel, d: float, v_range: tuple[float, float], tol: float):
     """The offset by ``d`` of the patch under ``panel``, its rulings running over ``v_range``."""
     lo, hi = v_range
     a, b = fit_curves([lambda u, v=v: offset_points(panel, u, np.full(len(u), v), d) for v in (lo, hi)],
-                      panel.basis, tol)
+                      panel.basis, tol, degree=5)
     return _occ.surface_to_occ(np.stack([a.poles, b.poles], axis=1), None, a.knots,
                                np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1)
 
@@ -103,7 +103,7 @@ def panel_solid(panel, sheet, mitres: dict | None = None):
             edges[side] = (m.inner, m.outer)
         else:
             edges[side] = tuple(fit_curves([lambda u, d=d: offset_points(panel, u, panel.v(u, np.full(len(u), s)), d)
-                                            for d in levels], panel.basis, tol))
+                                            for d in levels], panel.basis, tol, degree=5))
     faces = []
     for k, d in enumerate(levels):
         lower, upper = edges["lower"][k], edges["upper"][k]
