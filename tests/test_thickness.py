@@ -120,3 +120,62 @@ def test_solid_lies_between_the_offsets(folded_cylinder, cylinder_solid):
     inner, outer = R - k * 1.0, R + (1 - k) * 1.0
     assert np.all(np.minimum(np.abs(radii - inner), np.abs(radii - outer)) < 1e-6)
     assert np.abs(radii - inner).min() < 1e-6 and np.abs(radii - outer).min() < 1e-6
+
+
+# ------------------------------------------------------------------ the pattern of the reference surface
+def _strain_on_reference(model, d):
+    from nurbsfold.sheet.reference import ReferencePattern
+
+    return ReferencePattern(model, d)
+
+
+@pytest.mark.parametrize("d", [0.5, -0.5])
+def test_reference_pattern_is_isometric_and_keeps_crease_lengths(folded_cylinder, d):
+    from nurbsfold.geometry.strain import interior_samples, metric_strain
+    from nurbsfold.sheet.offset import offset_points
+
+    ref = _strain_on_reference(folded_cylinder, d)
+    assert ref.isometry() <= 1e-12
+    # independent of the closed-form derivatives: central differences of the exact offset points
+    for panel in folded_cylinder.panels:
+        u, du = interior_samples(panel.basis.breakpoints, 12)
+        dev = ref.developments[id(panel)]
+        v = np.linspace(0.3, 0.7, 3)
+        strain = metric_strain(lambda uu, vv: offset_points(panel, uu, vv, d), dev.points, u, v, du)
+        assert strain < 1e-9
+    # the crease's length: in 3D on the offset (a fine polyline, Richardson-extrapolated) and in the pattern
+    crease = folded_cylinder.creases[0]
+    a, b = crease.panels
+
+    def polyline(n):
+        pts = meet(a, b, d, np.linspace(*a.domain, n)).points
+        return np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()
+
+    length3d = (4 * polyline(4001) - polyline(2001)) / 3
+    curve = ref.crease_curve(crease)
+    assert abs(curve.length() - length3d) < 1e-8 * length3d
+    # the pattern draws the crease where the offsets meet, not where the designed one is
+    design = crease.curve2d
+    assert abs(curve.length() - design.length()) > 0.1 * abs(d)
+
+
+def test_reference_pattern_of_a_plane_fold_closes_and_moves_by_the_closed_form(folded_plane):
+    d = 0.4
+    ref = _strain_on_reference(folded_plane, d)
+    assert max(ref.crease_gaps.values()) < 1e-12
+    pattern = folded_plane.flat_pattern(reference=ref)
+    creases = [c for c in pattern.curves if c.layer in ("MOUNTAIN", "VALLEY")]
+    outline = [c for c in pattern.curves if c.layer == "OUTLINE"]
+    assert len(creases) == 1 and outline
+    # the crease in the pattern is a straight line parallel to the designed one, moved across it by d·tan(ρ/2)
+    rho = abs(folded_plane.creases[0].fold_angle([0.5])[0])
+    design = folded_plane.flat_pattern().curves
+    old = [c for c in design if c.layer in ("MOUNTAIN", "VALLEY")][0].curve
+    new = creases[0].curve
+    t = np.linspace(*new.domain, 7)
+    p, q = old(np.array(old.domain)), new(t)
+    direction = (p[1] - p[0]) / np.linalg.norm(p[1] - p[0])
+    normal = np.array([-direction[1], direction[0]])
+    across = (q - p[0]) @ normal
+    assert np.abs(across - across[0]).max() < 1e-9
+    assert abs(abs(across[0]) - d * np.tan(rho / 2)) < 1e-9

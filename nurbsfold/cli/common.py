@@ -224,6 +224,9 @@ def add_offset(p) -> None:
                    help="where the sheet lies around the designed surface: between its offsets -K*T and "
                         "(1-K)*T (inner: K=0, the designed surface is the solid's inner face; mid: 0.5, "
                         "the default; outer: 1), mitred at the creases")
+    p.add_argument("--neutral", type=offset_fraction, default=None, metavar="inner|mid|outer|K",
+                   help="the surface of the sheet the flat pattern develops, K*T above its inner face "
+                        "(default: the designed surface); its creases are where the panels' offsets meet")
 
 
 def output_name(args) -> str:

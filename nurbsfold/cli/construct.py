@@ -98,7 +98,8 @@ def run(args) -> int:
     progress = Progress(STEPS, args.quiet)
     info = step.as_dict()
     report = write_outputs(
-        step.model, args.output, name, thickness=args.thickness, offset=args.offset, method="b (constructive)",
+        step.model, args.output, name, thickness=args.thickness, offset=args.offset, neutral=args.neutral,
+        method="b (constructive)",
         parameters={"input": str(args.input), "face": args.face, "choose": args.choose,
                     "apex": args.apex, "direction": args.direction, "length_mm": args.length,
                     "through": args.through, "fractions": args.fractions, "tangent": args.tangent},

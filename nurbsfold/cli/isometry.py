@@ -57,7 +57,8 @@ def run(args) -> int:
         sys.stderr.write("\n")
     progress = Progress(STEPS, args.quiet)
     report = write_outputs(
-        result.mesh_model, args.output, name, thickness=args.thickness, offset=args.offset, method="a (isometry enforcement)",
+        result.mesh_model, args.output, name, thickness=args.thickness, offset=args.offset, neutral=args.neutral,
+        method="a (isometry enforcement)",
         parameters={"input": str(args.input), "flat": args.flat, "anchors": anchors, "solver": args.solver,
                     "tol": args.tol, "max_iter": args.max_iter, "crease_angle_deg": crease_angle},
         timings={"read": t_read, "solve": result.build_time}, progress=progress,

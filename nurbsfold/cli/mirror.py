@@ -49,7 +49,9 @@ def run(args) -> int:
     t_fold = time.perf_counter() - t0 - t_read
     progress = Progress(STEPS, args.quiet)
     report = write_outputs(
-        model, args.output, Path(args.input).stem, thickness=args.thickness, offset=args.offset, fuse=args.fuse,
+        model, args.output, Path(args.input).stem, thickness=args.thickness, offset=args.offset,
+        neutral=args.neutral,
+        fuse=args.fuse,
         method="c (mirror)",
         parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
         timings={"read": t_read, "fold": t_fold}, progress=progress, shop=shop)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .common import (Progress, SolveProgress, add_offset, add_output_kinds, add_solver_options, count, distance, overrides,
-                     summary, thickness, unconverged)
+from .common import (Progress, SolveProgress, add_offset, add_output_kinds, add_solver_options, count, distance,
+                     overrides, summary, thickness, unconverged)
 from .shop import add_shop_options, shop_options
 
 
@@ -48,6 +48,7 @@ def _variant(args):
     from ..export.variant import Variant, parameters_class
 
     variant = Variant(method=args.method, variant=args.variant, thickness=args.thickness, offset=args.offset,
+                      neutral=args.neutral,
                       fuse=args.fuse,
                       resolution=args.resolution, guess=args.guess, solver=args.solver, tol=args.tol,
                       max_iter=args.max_iter)

@@ -32,7 +32,7 @@ from .svg import write_svg
 #: How many steps :func:`write_outputs` reports to its ``progress`` callback (every output).
 STEPS = 9
 _REPORT_KEYS = {"name", "method", "nurbsfold", "python", "parameters", "metrics", "solid", "model", "mesh",
-                "timings_s", "files", "flat_size_mm", "shop"}
+                "timings_s", "files", "flat_size_mm", "shop", "pattern_reference"}
 #: The back-side file written when the tooling asks for one (:mod:`nurbsfold.export.tooling`).
 BACK_SIDE = "-back.dxf"
 
@@ -66,7 +66,7 @@ def timed_steps(timings: dict, progress=None):
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
                   progress=None, extra_report: dict | None = None, outputs=None,
-                  shop: ShopOptions | None = None, offset="mid") -> dict:
+                  shop: ShopOptions | None = None, offset="mid", neutral=None) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
     ``model`` is any :class:`~nurbsfold.sheet.protocol.SheetModel`: a
@@ -75,7 +75,10 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     ``name`` + each suffix of :data:`OUTPUTS`; ``thickness`` (mm, non-zero; negative: on the
     sheet's other side) is the STEP solid's, placed by ``offset`` (``inner`` / ``mid`` / ``outer`` /
     a fraction K: between the offsets −K·T and (1 − K)·T of the designed surface, mitred at the
-    creases; the report's ``solid`` entry says where, and how far each crease moves on the faces).  ``progress(step_name)`` is called before each of
+    creases; the report's ``solid`` entry says where, and how far each crease moves on the faces).
+    ``neutral`` (the same kinds of value; ``None``: the designed surface) is the surface of the
+    sheet the flat pattern develops, its creases where the neighbouring panels' offsets meet
+    (:class:`~nurbsfold.sheet.reference.ReferencePattern`; the report's ``pattern_reference``).  ``progress(step_name)`` is called before each of
     the :data:`STEPS` steps (the CLI prints it); ``timings`` (seconds) is extended by them.
     ``extra_report`` is merged into the report's top level (e.g. a construction's figures or
     solver histories); its keys must not be the report's own (:class:`InputError`).  Files appear
@@ -120,6 +123,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     (9, 'per-face prisms', True)
     """
     check_thickness(thickness)
+    sheet = SheetOffset(thickness, offset, neutral)
     extra = dict(extra_report or {})
     clash = sorted(set(extra) & _REPORT_KEYS)
     if clash:
@@ -134,10 +138,17 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
         if "step" in kinds:
             solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness,
                                                                 fuse=fuse, name=name, offset=offset))
-            report["solid"] = solid_report(solid, thickness, offset, model)
+            report["solid"] = solid_report(solid, thickness, sheet, model)
         if "surface" in kinds:
             step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
-        pattern = step("flat pattern", model.flat_pattern)
+        if sheet.reference and getattr(model, "exact", False):
+            from ..sheet.reference import ReferencePattern
+
+            reference = ReferencePattern(model, sheet.reference)
+            pattern = step("flat pattern", lambda: model.flat_pattern(reference=reference))
+            report["pattern_reference"] = reference.report()
+        else:
+            pattern = step("flat pattern", model.flat_pattern)
         options = shop or ShopOptions()
         tooled = options.tooled(pattern)
         files = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
@@ -207,7 +218,7 @@ def solid_report(solid, thickness: float, offset="mid", model=None) -> dict:
     """The ``solid`` entry of a report, from a :class:`~nurbsfold.export.step.SheetSolid`: with
     ``model``, the sheet's offsets and, per crease, how far it moves along the rulings on the
     sheet's inner and outer faces (:func:`nurbsfold.sheet.offset.crease_shifts`)."""
-    sheet = SheetOffset(thickness, offset)
+    sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
     out = {"thickness_mm": thickness, "offset_k": sheet.k, "inner_offset_mm": sheet.inner,
            "outer_offset_mm": sheet.outer, "construction": solid.how,
            "solids": solid.solids, "volume_mm3": solid.volume}

@@ -62,6 +62,7 @@ class Variant:
     overrides: dict = field(default_factory=dict)
     thickness: float = 1.0
     offset: float = 0.5        # where the solid lies around the designed surface (sheet.offset.SheetOffset)
+    neutral: float | None = None  # the surface the flat pattern develops (None: the designed one)
     fuse: bool = False
     resolution: int | None = None
     guess: float | None = None
@@ -136,7 +137,7 @@ def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
         solved = {}
     parameters = {"variant": variant.variant_name, **params.as_dict(), **solved}
     report = write_outputs(design.model, out_dir, name, thickness=variant.thickness, offset=variant.offset,
-                           fuse=variant.fuse,
+                           neutral=variant.neutral, fuse=variant.fuse,
                            method=method, parameters=parameters, timings={"build": design.build_time},
                            progress=progress, outputs=outputs, shop=shop)
     return BuiltVariant(report, design)
@@ -155,6 +156,7 @@ def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress,
     fit = fit_strips(tri.mesh_model)
     report = write_outputs(
         tri.mesh_model, out_dir, variant.name, thickness=variant.thickness, offset=variant.offset,
+        neutral=variant.neutral,
         method=METHOD_LABELS["a"],
         parameters={"variant": variant.variant_name, **params.as_dict(), "resolution": resolution,
                     "guess_mm": guess, "solver": variant.solver, "tol": variant.tol or 1e-12,

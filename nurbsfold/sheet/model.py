@@ -313,9 +313,21 @@ class FoldedModel:
         return m
 
     # ------------------------------------------------------------------------ flat pattern
-    def flat_pattern(self, rulings: int = 8) -> FlatPattern:
+    def flat_pattern(self, rulings: int = 8, *, reference=0.0) -> FlatPattern:
         """The flat pattern: outline, mountain and valley creases, and ``rulings`` rulings per
-        panel (0 for none), as exact or fitted 2D B-splines."""
+        panel (0 for none), as exact or fitted 2D B-splines.  ``reference`` (mm, or a
+        :class:`nurbsfold.sheet.reference.ReferencePattern` of this model): the pattern of the
+        surface offset by that much along the sheet normal, its creases where the neighbouring
+        offset panels meet."""
+        ref = reference if not isinstance(reference, (int, float)) else None
+        if ref is None and reference:
+            from .reference import ReferencePattern
+
+            ref = ReferencePattern(self, reference)
+
+        def points2d(panel, u, s):
+            return panel.points2d(u, s) if ref is None else ref.points2d(panel, u, s)
+
         curves: list[PatternCurve] = []
         for panel in self.panels:
             dev, place = panel.patch.development, panel.placement
@@ -325,32 +337,32 @@ class FoldedModel:
                     continue
                 if isinstance(bound, float) and self.is_seam_end(panel.patch, side):
                     continue
-                ends = panel.points2d(np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
-                middle = panel.points2d([np.mean(panel.domain)], [0.0 if side == "lower" else 1.0])
+                ends = points2d(panel, np.array(panel.domain), np.full(2, 0.0 if side == "lower" else 1.0))
+                middle = points2d(panel, np.array([np.mean(panel.domain)]), np.array([0.0 if side == "lower" else 1.0]))
                 if max(np.linalg.norm(ends - middle, axis=1)) <= self.tolerance.geometric * panel.patch.size:
                     continue       # an edge shrunk to a point (a cone's apex, a fan's centre)
-                if isinstance(bound, float):
+                if isinstance(bound, float) and ref is None:
                     c = dev.curve(bound)
                     c = (c if panel.span is None else restricted(c, panel.domain)).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
                     s_side = 0.0 if side == "lower" else 1.0
-                    c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
+                    c = fit_curve(lambda u, s=s_side: points2d(panel, u, np.full(len(u), s)),
                                   panel.basis, self.tolerance.fit * panel.patch.size)
                 curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {side} edge"))
             for end, u in zip(("start", "end"), panel.domain):
                 if not self.is_seam_end(panel.patch, end) and not self.is_split_end(panel, end):
-                    a, b = panel.points2d([u, u], [0.0, 1.0])
+                    a, b = points2d(panel, np.array([u, u]), np.array([0.0, 1.0]))
                     if np.linalg.norm(b - a) > self.tolerance.geometric * max(panel.patch.size, 1e-300):
                         curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {end} ruling"))
             if rulings:
                 us = np.linspace(*panel.domain, rulings + 2)[1:-1]
-                a, b = panel.points2d(us, np.zeros_like(us)), panel.points2d(us, np.ones_like(us))
+                a, b = points2d(panel, us, np.zeros_like(us)), points2d(panel, us, np.ones_like(us))
                 curves += [PatternCurve(NurbsCurve.line(x, y), "RULINGS", f"{panel.name} ruling")
                            for x, y in zip(a, b)]
         for crease in self.creases:
             layer = "VALLEY" if crease.assignment == "V" else "MOUNTAIN"
-            curves.append(PatternCurve(crease.curve2d, layer, crease.name, crease.fold_angle,
-                                       crease.assignment))
+            curve = crease.curve2d if ref is None else ref.crease_curve(crease)
+            curves.append(PatternCurve(curve, layer, crease.name, crease.fold_angle, crease.assignment))
         return FlatPattern(tuple(curves))
 
     # ------------------------------------------------------------------------------ B-rep
