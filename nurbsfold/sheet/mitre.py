@@ -22,7 +22,7 @@ from ..geometry.fitting import fit_curve, fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
 from .offset import crease_sides, meet, normals, offset_rulings, secant
 
-_FIT = 1e-10
+_FIT = 1e-9
 
 
 @dataclass(frozen=True)
@@ -46,9 +46,18 @@ def _snapped(u: np.ndarray, domain) -> np.ndarray:
     return u
 
 
-def _breakpoints(panel, lo: float, hi: float) -> np.ndarray:
-    bp = panel.basis.breakpoints
-    return np.unique(np.r_[lo, bp[(bp > lo) & (bp < hi)], hi])
+def _breakpoints(panel, lo: float, hi: float, extra=()) -> np.ndarray:
+    """The panel's breakpoints and ``extra`` inside (lo, hi), with lo and hi, none closer than
+    1e-9 of the interval to another."""
+    bp = np.r_[panel.basis.breakpoints, extra]
+    inside = np.unique(bp[(bp > lo) & (bp < hi)])
+    out = [lo]
+    for b in list(inside) + [hi]:
+        if b - out[-1] > 1e-9 * (hi - lo):
+            out.append(b)
+        elif b == hi:
+            out[-1] = hi
+    return np.array(out)
 
 
 def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
@@ -58,19 +67,24 @@ def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
                                np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1), (a, b)
 
 
-def mitre(crease, inner: float, outer: float) -> tuple[MitreSide, MitreSide]:
+def mitre(crease, inner: float, outer: float, domains: dict | None = None) -> tuple[MitreSide, MitreSide]:
     """The mitre of ``crease`` between the offsets ``inner`` and ``outer``: the part of it that
-    bounds each of the crease's two panels (:class:`MitreSide`, panels in the crease's order)."""
+    bounds each of the crease's two panels (:class:`MitreSide`, panels in the crease's order),
+    between the panels' end rulings, or those of ``domains`` (``id(panel)`` -> (u0, u1): a panel
+    cut short where its two creases' offsets cross, :func:`nurbsfold.sheet.solid.solid_domains`)."""
+    domains = domains or {}
     (pa, _), (pb, _) = crease_sides(crease)
     size = max(pa.patch.size, pb.patch.size)
     tol = _FIT * size
     what = f"crease {crease.name!r}"
-    ub = np.array(pb.domain)
+    ua, ub = domains.get(id(pa), pa.domain), np.array(domains.get(id(pb), pb.domain))
     # b's end rulings in a's parameter, on the inner and outer offsets
-    ends = {d: _snapped(meet(pb, pa, d, ub, what=what).u_other, pa.domain) for d in (inner, outer)}
-    lo = min(pa.domain[0], *(e[0] for e in ends.values()))
-    hi = max(pa.domain[1], *(e[1] for e in ends.values()))
-    basis = _breakpoints(pa, lo, hi)
+    ends = {d: _snapped(meet(pb, pa, d, ub, what=what).u_other, ua) for d in (inner, outer)}
+    lo = min(ua[0], *(e[0] for e in ends.values()))
+    hi = max(ua[1], *(e[1] for e in ends.values()))
+    # the offset creases are as smooth as both panels: a's knots and b's, mapped onto a's rulings
+    mapped = [meet(pb, pa, d, pb.basis.breakpoints, what=what).u_other for d in (inner, outer)]
+    basis = _breakpoints(pa, lo, hi, np.concatenate(mapped + [list(ua)]))
     curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what).points for d in (inner, outer)], basis, tol,
                         degree=5)
     surface, (g_in, g_out) = _ruled_surface(*curves)
@@ -79,7 +93,6 @@ def mitre(crease, inner: float, outer: float) -> tuple[MitreSide, MitreSide]:
         return (1 - w)[:, None] * g_in(u) + w[:, None] * g_out(u)
 
     # panel a: the mitre between a's own end rulings, whose mitre rulings lie in a's end planes
-    ua = pa.domain
     side_a = _side(surface, [restricted(g, ua) if ua != g.domain else g for g in (g_in, g_out)],
                    [NurbsCurve.line(g_in(ua[k:k + 1])[0], g_out(ua[k:k + 1])[0]) for k in (0, 1)], what, pa)
     # panel b: bounded on the mitre by the planes of its end faces
@@ -106,8 +119,8 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
     def points(w):
         u0 = (1 - w) * guess[0] + w * guess[1]
 
-        def g(u):
-            return (on_mitre(u, w) - origin) @ normal
+        def g(u, idx=slice(None)):
+            return (on_mitre(u, w[idx]) - origin) @ normal
 
         u1 = secant(g, u0, u0 + 1e-7 * (1 + np.abs(u0)), 1e-15 * (1 + np.abs(u0).max()))
         g1 = g(u1)

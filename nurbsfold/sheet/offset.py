@@ -120,9 +120,13 @@ def normals(panel, u) -> np.ndarray:
 
 
 def offset_rulings(panel, u, d: float) -> tuple[np.ndarray, np.ndarray]:
-    """Base point M·p(u) + d·N(u) and vector M·e(u) of the offset rulings of ``panel`` at ``u``."""
-    (p,), (e,) = panel.patch.rulings(np.atleast_1d(np.asarray(u, float)))
-    return panel.motion(p) + d * normals(panel, u), e @ panel.motion.matrix.T
+    """Base point M·p(u) + d·N(u) and vector M·e(u) of the offset rulings of ``panel`` at ``u``
+    (N the unit (p′ + e′/2) × e, as :func:`normals`, from one evaluation of the derivatives)."""
+    (p, dp), (e, de) = panel.patch.rulings(np.atleast_1d(np.asarray(u, float)), 1)
+    n = np.cross(dp + 0.5 * de, e)
+    n *= panel.motion.orientation / np.linalg.norm(n, axis=1, keepdims=True)
+    m = panel.motion.matrix
+    return panel.motion(p) + d * (n @ m.T), e @ m.T
 
 
 def offset_points(panel, u, v, d: float) -> np.ndarray:
@@ -163,13 +167,14 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease") -> Offse
     a, r = offset_rulings(panel, u, d)
     size = panel.patch.size
 
-    def residual(w):
+    def residual(w, idx=slice(None)):
         b, f = offset_rulings(other, w, d)
-        return np.einsum("ij,ij->i", np.cross(a - b, r), f) / (np.linalg.norm(r, axis=1) * np.linalg.norm(f, axis=1))
+        ai, ri = a[idx], r[idx]
+        return np.einsum("ij,ij->i", np.cross(ai - b, ri), f) / (np.linalg.norm(ri, axis=1) * np.linalg.norm(f, axis=1))
 
     span = float(np.subtract(*other.patch.domain[::-1]))
     w0 = u.copy() if hint is None else np.asarray(hint, float).copy()
-    w1 = secant(residual, w0, w0 + 1e-7 * span, 1e-15 * span)
+    w1 = secant(residual, w0, w0 + 1e-7 * span, 1e-15 * span, 1e-15 * size)
     b, f = offset_rulings(other, w1, d)
     system = np.stack([r, -f], axis=2)                               # (n, 3, 2)
     rhs = (b - a)[..., None]
@@ -185,23 +190,25 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease") -> Offse
     return OffsetCrease(u, vt[:, 0], w1, vt[:, 1], (pa + pb) / 2)
 
 
-def secant(g, x0: np.ndarray, x1: np.ndarray, step: float) -> np.ndarray:
+def secant(g, x0: np.ndarray, x1: np.ndarray, step: float, small: float = 0.0) -> np.ndarray:
     """Roots of the vectorised scalar function ``g`` by the secant method from ``x0``, ``x1``: each
-    entry iterated until its step falls below ``step`` (then it is left alone: once at rounding
-    the secant's quotient is noise), the iterate with the smallest |g| kept."""
+    entry iterated until its step falls below ``step`` or |g| below ``small`` (then it is left
+    alone: once at rounding the secant's quotient is noise), ``g`` evaluated only where entries
+    still move, the iterate with the smallest |g| kept."""
     x0, x1 = np.array(x0, float), np.array(x1, float)
     g0, g1 = g(x0), g(x1)
     best, g_best = x1.copy(), np.abs(g1)
     live = np.ones(len(x1), bool)
     for _ in range(_ITERATIONS):
         dg = g1 - g0
-        live &= (dg != 0) & (np.abs(x1 - x0) > step)
+        live &= (dg != 0) & (np.abs(x1 - x0) > step) & (np.abs(g1) > small)
         if not live.any():
             break
-        delta = np.where(live, g1 * (x1 - x0) / np.where(live, dg, 1.0), 0.0)
-        x0, g0 = x1, g1
-        x1 = x1 - delta
-        g1 = g(x1)
+        idx = np.flatnonzero(live)
+        delta = g1[idx] * (x1[idx] - x0[idx]) / dg[idx]
+        x0[idx], g0[idx] = x1[idx], g1[idx]
+        x1[idx] = x1[idx] - delta
+        g1[idx] = g(x1[idx], idx)
         better = np.abs(g1) < g_best
         best, g_best = np.where(better, x1, best), np.where(better, np.abs(g1), g_best)
     return best

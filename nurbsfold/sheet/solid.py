@@ -23,11 +23,11 @@ import numpy as np
 from .. import _occ
 from ..errors import ExportError
 from ..geometry.fitting import fit_curves
-from ..geometry.nurbs import NurbsCurve, common_basis
+from ..geometry.nurbs import NurbsCurve, common_basis, restricted
 from .mitre import MitreSide, mitre
 from .offset import SheetOffset, check_creases, offset_points, offset_rulings
 
-_FIT = 1e-10
+_FIT = 1e-9
 
 
 @dataclass
@@ -52,12 +52,14 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     and (1 − K)·T, mitred at the creases."""
     sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
     check_creases(model)
+    domains = solid_domains(model, sheet)
     mitres: dict[tuple[int, str], MitreSide] = {}
     for crease in model.creases:
-        sides = mitre(crease, sheet.inner, sheet.outer)
+        sides = mitre(crease, sheet.inner, sheet.outer, domains)
         for panel, side, m in zip(crease.panels, crease.sides, sides):
             mitres[(id(panel), str(side))] = m
-    parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")})
+    parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
+                         domain=domains.get(id(panel)))
              for panel in model.panels]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
@@ -65,6 +67,48 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     compound = _occ.compound(parts)
     return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts),
                       parts=tuple(parts))
+
+
+def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
+    """The u intervals of the panels whose two creases' offsets cross (``id(panel)`` -> (u0, u1)).
+
+    Where a panel narrows to a point between two creases (the tip of a leg), their offset creases
+    cross on one of the sheet's faces before the tip: the panel's solid ends at the ruling where
+    they meet (a secant root of v_upper − v_lower = 0 on the worse face), the rest of the tip
+    being mitred away by its neighbours' solids."""
+    from .offset import meet, secant
+
+    other = {}
+    for crease in model.creases:
+        a, b = crease.panels
+        other[(id(a), str(crease.sides[0]))] = b
+        other[(id(b), str(crease.sides[1]))] = a
+    out = {}
+    for panel in model.panels:
+        lo, hi = other.get((id(panel), "lower")), other.get((id(panel), "upper"))
+        if lo is None or hi is None:
+            continue
+        u0, u1 = panel.domain
+        for d in (sheet.inner, sheet.outer):
+            def width(u, idx=slice(None), d=d):
+                return meet(panel, hi, d, u).v - meet(panel, lo, d, u).v
+
+            u = np.linspace(u0, u1, samples)
+            w = width(u)
+            if np.all(w > 0):
+                continue
+            keep = np.flatnonzero(w > 0)
+            if not len(keep):
+                raise ExportError(f"thicken panel {panel.name!r}: its creases' offsets at {d:g} cross all along it "
+                                  "(the sheet is thicker than the panel is wide)")
+            i, j = keep[0], keep[-1]
+            if i > 0:
+                u0 = max(u0, float(secant(width, u[i - 1:i], u[i:i + 1], 1e-15 * (u1 - u0))[0]))
+            if j < samples - 1:
+                u1 = min(u1, float(secant(width, u[j:j + 1], u[j + 1:j + 2], 1e-15 * (u1 - u0))[0]))
+        if (u0, u1) != panel.domain:
+            out[id(panel)] = (u0, u1)
+    return out
 
 
 def _ruled_face(a: NurbsCurve, b: NurbsCurve):
@@ -84,10 +128,11 @@ def _offset_surface(panel, d: float, v_range: tuple[float, float], tol: float):
                                np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1)
 
 
-def panel_solid(panel, sheet, mitres: dict | None = None):
+def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None):
     """The solid of ``panel`` between the offsets ``sheet.inner`` and ``sheet.outer`` (a
     :class:`SheetOffset`, or a thickness in mm: the sheet on the normal side of the panel), bounded
-    at its creases by their mitres (``mitres``: ``"lower"`` / ``"upper"`` -> :class:`MitreSide`)."""
+    at its creases by their mitres (``mitres``: ``"lower"`` / ``"upper"`` -> :class:`MitreSide`),
+    between the end rulings of ``domain`` (default: the panel's)."""
     if not isinstance(sheet, SheetOffset):
         sheet = SheetOffset(sheet, "inner")
     mitres = mitres or {}
@@ -102,8 +147,10 @@ def panel_solid(panel, sheet, mitres: dict | None = None):
         if m is not None:
             edges[side] = (m.inner, m.outer)
         else:
-            edges[side] = tuple(fit_curves([lambda u, d=d: offset_points(panel, u, panel.v(u, np.full(len(u), s)), d)
-                                            for d in levels], panel.basis, tol, degree=5))
+            fitted = fit_curves([lambda u, d=d: offset_points(panel, u, panel.v(u, np.full(len(u), s)), d)
+                                 for d in levels], panel.basis, tol, degree=5)
+            cut = domain is not None and tuple(domain) != tuple(panel.domain)
+            edges[side] = tuple(restricted(c, domain) if cut else c for c in fitted)
     faces = []
     for k, d in enumerate(levels):
         lower, upper = edges["lower"][k], edges["upper"][k]
