@@ -179,3 +179,41 @@ def test_reference_pattern_of_a_plane_fold_closes_and_moves_by_the_closed_form(f
     across = (q - p[0]) @ normal
     assert np.abs(across - across[0]).max() < 1e-9
     assert abs(abs(across[0]) - d * np.tan(rho / 2)) < 1e-9
+
+
+# ------------------------------------------------------------------------------- the command line
+def test_cli_offset_and_neutral_reported(tmp_path):
+    import json
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+    import wave_sheet
+
+    from nurbsfold.cli import main
+
+    step = wave_sheet.write_sheet(tmp_path)
+    out = tmp_path / "out"
+    argv = ["mirror", str(step), "-o", str(out), "--thickness", "1.5", "--offset", "inner", "--neutral", "mid",
+            "--plane", "0,0,90,0,0.8,1", "-q"]
+    assert main(argv) == 0
+    report = json.loads((out / "wave.json").read_text())
+    solid = report["solid"]
+    assert (solid["offset_k"], solid["inner_offset_mm"], solid["outer_offset_mm"]) == (0.0, 0.0, 1.5)
+    assert len(solid["crease_shift"]) == len(report["metrics"]["creases"]) >= 1
+    for entry in solid["crease_shift"]:
+        assert entry["inner"]["max_mm"] == 0.0                       # the designed surface is the inner face
+        assert entry["outer"]["max_mm"] > entry["reference"]["max_mm"] > 0
+    assert report["pattern_reference"]["offset_mm"] == 0.75
+    assert report["pattern_reference"]["isometry"] <= 1e-12
+
+
+def test_cli_bad_offset_one_line_exit_2(tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "nurbsfold", "tripod", "--offset", "middle", "-o", str(tmp_path / "o")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "--offset" in proc.stderr and "middle" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "o").exists()
