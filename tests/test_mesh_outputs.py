@@ -159,14 +159,16 @@ def test_solid_step_read_by_gmsh(written, tripod):
 
 
 def test_prisms_on_the_sheet_normal_side(tmp_path):
-    """The strip's first quad lies in z = 0 with its normal +z: the solid spans z in [0, t]."""
-    for t in (2.0, -2.0):
-        write_mesh_outputs(_strip(), tmp_path / str(t), "s", thickness=t)
-        with _opened(tmp_path / str(t) / "s.step", "bbox"):
+    """The strip's first quad lies in z = 0 with its normal +z: with ``offset="inner"`` the solid
+    spans z in [0, t], by default (``mid``) z in [−t/2, t/2]."""
+    for t, offset, low in ((2.0, "inner", 0.0), (-2.0, "inner", -2.0), (2.0, "mid", -1.0), (2.0, 0.25, -0.5)):
+        folder = tmp_path / f"{t}-{offset}"
+        write_mesh_outputs(_strip(), folder, "s", thickness=t, offset=offset)
+        with _opened(folder / "s.step", "bbox"):
             import gmsh
 
             box = gmsh.model.getBoundingBox(-1, -1)
-        assert box[2] == pytest.approx(min(0.0, t), abs=1e-6)
+        assert box[2] == pytest.approx(low, abs=1e-6)
 
 
 def test_dxf_read_by_ezdxf(written, tripod):
