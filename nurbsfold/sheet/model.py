@@ -25,7 +25,7 @@ from ..geometry.fitting import fit_curve
 from ..geometry.strain import interior_samples, ruled_strain
 from ..errors import GeometryError, InputError
 from ..geometry.nurbs import NurbsCurve, restricted
-from .panel import RigidMotion, Panel
+from .panel import RigidMotion, Panel, edge_coordinates, reaches as _reaches
 from .pattern import FlatPattern, PatternCurve
 from ..geometry.patch import DevelopablePatch
 from ..tolerances import DEFAULT, Tolerance
@@ -52,14 +52,6 @@ class Seam:
 
     def involves(self, patch, end: str) -> bool:
         return (self.patch_a is patch and self.end_a == end) or (self.patch_b is patch and self.end_b == end)
-
-
-def edge_coordinates(panel: Panel, end: str, t: np.ndarray):
-    """Panel coordinates (u, s) of the points at t in [0, 1] along one edge of the panel."""
-    u0, u1 = panel.domain
-    if end in ("start", "end"):
-        return np.full(len(t), u0 if end == "start" else u1), t
-    return u0 + t * (u1 - u0), np.full(len(t), 0.0 if end == "lower" else 1.0)
 
 
 class FoldedModel:
@@ -445,15 +437,6 @@ def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) ->
     rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
                 for m in (panel.motion, panel.placement))
     return max(strain, rigid)
-
-
-def _reaches(panel: Panel, end: str) -> bool:
-    """Whether ``panel`` reaches its patch's ``end`` ruling ("start" / "end"; always true for the
-    "lower" / "upper" edges)."""
-    if end not in ("start", "end"):
-        return True
-    k = 0 if end == "start" else 1
-    return panel.domain[k] == panel.patch.domain[k]
 
 
 def _shift(dx: float) -> RigidMotion:

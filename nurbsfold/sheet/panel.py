@@ -300,3 +300,20 @@ def as_side(side, what: str) -> Side:
         return Side(side)
     except ValueError:
         raise InputError(f"{what}: expected 'lower' or 'upper', got {side!r}") from None
+
+
+def edge_coordinates(panel: "Panel", end: str, t: np.ndarray):
+    """Panel coordinates (u, s) of the points at t in [0, 1] along one edge of the panel."""
+    u0, u1 = panel.domain
+    if end in ("start", "end"):
+        return np.full(len(t), u0 if end == "start" else u1), t
+    return u0 + t * (u1 - u0), np.full(len(t), 0.0 if end == "lower" else 1.0)
+
+
+def reaches(panel: "Panel", end: str) -> bool:
+    """Whether ``panel`` reaches its patch's ``end`` ruling ("start" / "end"; always true for the
+    "lower" / "upper" edges)."""
+    if end not in ("start", "end"):
+        return True
+    k = 0 if end == "start" else 1
+    return panel.domain[k] == panel.patch.domain[k]

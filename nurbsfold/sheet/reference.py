@@ -26,7 +26,7 @@ import numpy as np
 from ..geometry.fitting import fit_curve
 from ..geometry.nurbs import Integral, NurbsCurve
 from .offset import crease_sides, meet
-from .panel import rigid_fit
+from .panel import edge_coordinates, reaches, rigid_fit
 
 
 def _unit(x):
@@ -190,13 +190,11 @@ class ReferencePattern:
 
             links.setdefault(id(pa), []).append((pb, crease.name, pairs))
             links.setdefault(id(pb), []).append((pa, crease.name, pairs))
-        from .model import _reaches, edge_coordinates
-
         t = np.linspace(0.0, 1.0, 5)
         for seam in self.model.seams:
             for pa in self.model.panels_of(seam.patch_a):
                 for pb in self.model.panels_of(seam.patch_b):
-                    if not (_reaches(pa, seam.end_a) and _reaches(pb, seam.end_b)):
+                    if not (reaches(pa, seam.end_a) and reaches(pb, seam.end_b)):
                         continue
                     ca = edge_coordinates(pa, seam.end_a, t)
                     cb = edge_coordinates(pb, seam.end_b, t[::-1] if seam.reversed else t)
