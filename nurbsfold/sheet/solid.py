@@ -70,12 +70,12 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
 
 
 def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
-    """The u intervals of the panels whose two creases' offsets cross (``id(panel)`` -> (u0, u1)).
+    """The u intervals of the panels whose edges' offsets cross (``id(panel)`` -> (u0, u1)).
 
-    Where a panel narrows to a point between two creases (the tip of a leg), their offset creases
-    cross on one of the sheet's faces before the tip: the panel's solid ends at the ruling where
-    they meet (a secant root of v_upper − v_lower = 0 on the worse face), the rest of the tip
-    being mitred away by its neighbours' solids."""
+    Where a panel narrows to a point between a crease and another edge (the tip of a leg), the
+    crease's offset crosses the other edge on one of the sheet's faces before the tip: the panel's
+    solid ends at the ruling where they meet (a secant root of v_upper − v_lower = 0 on the worse
+    face), the rest of the tip being mitred away by its neighbours' solids."""
     from .offset import meet, secant
 
     other = {}
@@ -86,12 +86,17 @@ def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
     out = {}
     for panel in model.panels:
         lo, hi = other.get((id(panel), "lower")), other.get((id(panel), "upper"))
-        if lo is None or hi is None:
+        if lo is None and hi is None:
             continue
         u0, u1 = panel.domain
         for d in (sheet.inner, sheet.outer):
-            def width(u, idx=slice(None), d=d):
-                return meet(panel, hi, d, u).v - meet(panel, lo, d, u).v
+            def edge(u, neighbour, s, d=d):
+                if neighbour is None:
+                    return panel.v(u, np.full(len(u), s))
+                return meet(panel, neighbour, d, u).v
+
+            def width(u, idx=None):
+                return edge(u, hi, 1.0) - edge(u, lo, 0.0)
 
             u = np.linspace(u0, u1, samples)
             w = width(u)
@@ -99,7 +104,7 @@ def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
                 continue
             keep = np.flatnonzero(w > 0)
             if not len(keep):
-                raise ExportError(f"thicken panel {panel.name!r}: its creases' offsets at {d:g} cross all along it "
+                raise ExportError(f"thicken panel {panel.name!r}: its edges' offsets at {d:g} cross all along it "
                                   "(the sheet is thicker than the panel is wide)")
             i, j = keep[0], keep[-1]
             if i > 0:
