@@ -27,7 +27,7 @@ from ..geometry.fitting import fit_curve
 from ..geometry.strain import interior_samples, ruled_strain
 from ..errors import GeometryError, InputError
 from ..geometry.nurbs import NurbsCurve, restricted
-from .panel import RigidMotion, Panel
+from .panel import RigidMotion, Panel, edge_coordinates, reaches as _reaches
 from .pattern import FlatPattern, PatternCurve
 from ..geometry.patch import DevelopablePatch
 from ..tolerances import DEFAULT, Tolerance
@@ -54,14 +54,6 @@ class Seam:
 
     def involves(self, patch, end: str) -> bool:
         return (self.patch_a is patch and self.end_a == end) or (self.patch_b is patch and self.end_b == end)
-
-
-def edge_coordinates(panel: Panel, end: str, t: np.ndarray):
-    """Panel coordinates (u, s) of the points at t in [0, 1] along one edge of the panel."""
-    u0, u1 = panel.domain
-    if end in ("start", "end"):
-        return np.full(len(t), u0 if end == "start" else u1), t
-    return u0 + t * (u1 - u0), np.full(len(t), 0.0 if end == "lower" else 1.0)
 
 
 class FoldedModel:
@@ -351,39 +343,53 @@ class FoldedModel:
                     edges.append(end)
         return edges
 
-    def flat_pattern(self, rulings: int = 8) -> FlatPattern:
+    def flat_pattern(self, rulings: int = 8, *, reference=0.0) -> FlatPattern:
         """The flat pattern: outline, mountain and valley creases, and ``rulings`` rulings per
-        panel (0 for none), as exact or fitted 2D B-splines (computed once per ``rulings``)."""
-        return self._derive(("flat_pattern", rulings), lambda: self._develop(rulings))
+        panel (0 for none), as exact or fitted 2D B-splines (computed once per ``rulings`` and
+        offset).  ``reference`` (mm, or a :class:`nurbsfold.sheet.reference.ReferencePattern` of
+        this model): the pattern of the surface offset by that much along the sheet normal, its
+        creases where the neighbouring offset panels meet."""
+        if not isinstance(reference, (int, float)):
+            return self._develop(rulings, reference)
+        return self._derive(("flat_pattern", rulings, float(reference)), lambda: self._develop(rulings, reference))
 
-    def _develop(self, rulings: int) -> FlatPattern:
+    def _develop(self, rulings: int, reference) -> FlatPattern:
+        ref = reference if not isinstance(reference, (int, float)) else None
+        if ref is None and reference:
+            from .reference import ReferencePattern
+
+            ref = ReferencePattern(self, reference)
+
+        def points2d(panel, u, s):
+            return panel.points2d(u, s) if ref is None else ref.points2d(panel, u, s)
+
         curves: list[PatternCurve] = []
         for panel in self.panels:
             dev, place = panel.patch.development, panel.placement
             for edge in self.outline_edges(panel):
                 if edge in ("start", "end"):
                     u = panel.domain[0 if edge == "start" else 1]
-                    a, b = panel.points2d([u, u], [0.0, 1.0])
+                    a, b = points2d(panel, np.array([u, u]), np.array([0.0, 1.0]))
                     curves.append(PatternCurve(NurbsCurve.line(a, b), "OUTLINE", f"{panel.name} {edge} ruling"))
                     continue
                 bound = getattr(panel, edge)
-                if isinstance(bound, float):
+                if isinstance(bound, float) and ref is None:
                     c = dev.curve(bound)
                     c = (c if panel.span is None else restricted(c, panel.domain)).transformed(place.matrix, place.offset)
                 else:       # a boundary given by a curve on the patch (not a crease)
                     s_side = 0.0 if edge == "lower" else 1.0
-                    c = fit_curve(lambda u, s=s_side: panel.points2d(u, np.full(len(u), s)),
+                    c = fit_curve(lambda u, s=s_side: points2d(panel, u, np.full(len(u), s)),
                                   panel.basis, self.tolerance.fit * panel.patch.size)
                 curves.append(PatternCurve(c, "OUTLINE", f"{panel.name} {edge} edge"))
             if rulings:
                 us = np.linspace(*panel.domain, rulings + 2)[1:-1]
-                a, b = panel.points2d(us, np.zeros_like(us)), panel.points2d(us, np.ones_like(us))
+                a, b = points2d(panel, us, np.zeros_like(us)), points2d(panel, us, np.ones_like(us))
                 curves += [PatternCurve(NurbsCurve.line(x, y), "RULINGS", f"{panel.name} ruling")
                            for x, y in zip(a, b)]
         for crease in self.creases:
             layer = "VALLEY" if crease.assignment == "V" else "MOUNTAIN"
-            curves.append(PatternCurve(crease.curve2d, layer, crease.name, crease.fold_angle,
-                                       crease.assignment))
+            curve = crease.curve2d if ref is None else ref.crease_curve(crease)
+            curves.append(PatternCurve(curve, layer, crease.name, crease.fold_angle, crease.assignment))
         return FlatPattern(tuple(curves))
 
     # ------------------------------------------------------------------------------ B-rep
@@ -414,14 +420,17 @@ class FoldedModel:
         return [(self.panels[c.a].name, self.panels[c.b].name) for c in self.collisions()]
 
     # ------------------------------------------------------------- the rest of the protocol
-    def solid(self, thickness: float, *, fuse: bool = False):
+    def solid(self, thickness: float, *, fuse: bool = False, offset="mid"):
         """Every panel thickened by ``thickness`` mm into a valid solid, as one compound, or fused
-        into one solid with ``fuse=True`` (:func:`nurbsfold.sheet.solid.sheet_solid`), built once
-        per thickness (a :class:`~nurbsfold.sheet.solid.SheetSolid` of its own for each caller)."""
+        into one solid with ``fuse=True``; ``offset`` (``inner`` / ``mid`` / ``outer`` / a fraction
+        K) puts the sheet between the offsets −K·T and (1 − K)·T of the panels, mitred at the
+        creases (:func:`nurbsfold.sheet.solid.sheet_solid`).  Built once per thickness, ``fuse``
+        and offset (a :class:`~nurbsfold.sheet.solid.SheetSolid` of its own for each caller)."""
         from .. import _occ
         from .solid import sheet_solid
 
-        made = self._derive(("solid", float(thickness), bool(fuse)), lambda: sheet_solid(self, thickness, fuse=fuse))
+        key = ("solid", float(thickness), bool(fuse), offset if isinstance(offset, str) else float(offset))
+        made = self._derive(key, lambda: sheet_solid(self, thickness, fuse=fuse, offset=offset))
         parts = None if made.parts is None else tuple(_occ.instance(p) for p in made.parts)
         return dataclasses.replace(made, shape=_occ.instance(made.shape), parts=parts)
 
@@ -468,15 +477,6 @@ def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) ->
     rigid = max(float(np.abs(m.matrix.T @ m.matrix - np.eye(len(m.offset))).max())
                 for m in (panel.motion, panel.placement))
     return max(strain, rigid)
-
-
-def _reaches(panel: Panel, end: str) -> bool:
-    """Whether ``panel`` reaches its patch's ``end`` ruling ("start" / "end"; always true for the
-    "lower" / "upper" edges)."""
-    if end not in ("start", "end"):
-        return True
-    k = 0 if end == "start" else 1
-    return panel.domain[k] == panel.patch.domain[k]
 
 
 def _shift(dx: float) -> RigidMotion:
