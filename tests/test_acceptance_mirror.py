@@ -241,3 +241,26 @@ def test_non_developable_face_refused(tmp_path):
     _occ.write_step(_occ.face_from_surface(surface), path)
     with pytest.raises(NotDevelopableError, match="u="):
         read_sheet(path)
+
+
+def test_solids_are_mitred_or_the_report_says_why(folded):
+    """Every crease's panels share a mitre, unless their offsets do not meet on some ruling
+    (tangent or folded flat there): then the panels are thickened each on its own and the report's
+    construction names the crease and the ruling (never a silent change of the solid)."""
+    from nurbsfold.errors import GeometryError
+    from nurbsfold.sheet.mitre import mitre
+    from nurbsfold.sheet.offset import SheetOffset
+    from nurbsfold.sheet.solid import solid_domains
+
+    for case, (model, _, _, report) in folded.items():
+        how = report["solid"]["construction"]
+        sheet = SheetOffset(1.0, "mid")
+        try:
+            domains = solid_domains(model, sheet)
+            for crease in model.creases:
+                mitre(crease, sheet.inner, sheet.outer, domains)
+        except GeometryError as exc:
+            assert how == f"per-panel solids, not mitred ({exc})", case
+            assert "crease '" in how and "ruling u=" in how
+        else:
+            assert how == "per-panel solids", case

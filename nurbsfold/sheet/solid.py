@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _occ
-from ..errors import ExportError
+from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
 from .mitre import MitreSide, mitre
@@ -52,21 +52,27 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     and (1 − K)·T, mitred at the creases."""
     sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
     check_creases(model)
-    domains = solid_domains(model, sheet)
-    mitres: dict[tuple[int, str], MitreSide] = {}
-    for crease in model.creases:
-        sides = mitre(crease, sheet.inner, sheet.outer, domains)
-        for panel, side, m in zip(crease.panels, crease.sides, sides):
-            mitres[(id(panel), str(side))] = m
+    how = "per-panel solids"
+    try:
+        domains = solid_domains(model, sheet)
+        mitres: dict[tuple[int, str], MitreSide] = {}
+        for crease in model.creases:
+            sides = mitre(crease, sheet.inner, sheet.outer, domains)
+            for panel, side, m in zip(crease.panels, crease.sides, sides):
+                mitres[(id(panel), str(side))] = m
+    except GeometryError as exc:
+        # a crease whose panels' offsets do not meet (tangent or folded flat on some ruling): the
+        # panels are thickened each on its own, and the report says so (``how``)
+        domains, mitres = {}, {}
+        how = f"per-panel solids, not mitred ({exc})"
     parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
                          domain=domains.get(id(panel)))
              for panel in model.panels]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
-        return SheetSolid(fused, "one solid", _occ.volume(fused), 1)
+        return SheetSolid(fused, how.replace("per-panel solids", "one solid"), _occ.volume(fused), 1)
     compound = _occ.compound(parts)
-    return SheetSolid(compound, "per-panel solids", sum(_occ.volume(p) for p in parts), len(parts),
-                      parts=tuple(parts))
+    return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), parts=tuple(parts))
 
 
 def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
