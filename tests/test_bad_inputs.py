@@ -416,17 +416,15 @@ def test_creases_cross_or_legs_miss_the_ground(tmp_path, capsys, method, variant
     cli_refuses(capsys, argv, tmp_path / "out", *messages, name=f"tripod-{method}-{variant}")
 
 
-def test_method_a_quads_folded_through(tmp_path, capsys):
-    """A parameter set (found by the property tests) where the solve meets every goal but folds
-    the legs' last quads through themselves along their diagonals (bow-ties, fold angle past 180
-    deg; BRepCheck then rejects the STEP faces): refused after the solve."""
+def test_method_a_quads_no_longer_folded_through():
+    """A parameter set (found by the property tests) where the solve used to meet every goal but
+    fold the legs' last quads through themselves along their diagonals (bow-ties, refused after the
+    solve).  Newton's step is now limited to a turn of every fold angle, so the solve stays on the
+    unfolded side: the tripod builds, isometric, with every quad planar (no bow-tie is planar)."""
     kw = dict(size=140.0, height=55.0, truncation=38.0, radius=111.0, leg_angle=20.0, tilt=9.0, apex_height=8.0)
-    messages = ["tripod (a) 'basic': the solve folded quad [14, 16, 17, 15] of 'leg 1' through itself along its diagonal"]
-    api_refuses(lambda: build_isometry_tripod("basic", TripodParameters(**kw), resolution=4, guess=1.0),
-                GeometryError, *messages)
-    argv = ["tripod", "--method", "a", "--variant", "basic", "--resolution", "4", "--guess", "1"]
-    cli_refuses(capsys, argv + [a for k, v in kw.items() for a in ("--set", f"{k}={v}")], tmp_path / "out",
-                *messages, name="tripod-a-basic")
+    tri = build_isometry_tripod("basic", TripodParameters(**kw), resolution=4, guess=1.0)
+    m = tri.mesh_model.metrics()
+    assert m.isometry <= 1e-10 and m.planarity <= 1e-10
 
 
 def test_method_a_goals_that_cannot_be_met(tmp_path, capsys):

@@ -354,10 +354,15 @@ def test_step_solid(bundle):
     solid = bundle.report["solid"]
     assert solid["solids"] == t.solids and solid["thickness_mm"] == THICKNESS
     assert solid["volume_mm3"] == pytest.approx(volume, rel=1e-9)
-    box = boundary_bounds_gmsh(path)            # holds the mid-surface, and not more than t off it
+    box = boundary_bounds_gmsh(path)            # holds the designed surface, and not more than t off it
     tol = 1e-6 * t.size
     assert np.all(box[0] <= t.bounds[0] + tol) and np.all(box[1] >= t.bounds[1] - tol)
-    assert np.all(box[0] >= t.bounds[0] - THICKNESS - tol) and np.all(box[1] <= t.bounds[1] + THICKNESS + tol)
+    # ... but where two panels meet at a mitre (a fold of angle rho), the corner of the offsets
+    # lies |d| / cos(rho / 2) from the crease
+    folds = [abs(a) for c in bundle.model.creases for a in
+             np.degrees(c.fold_angle(np.linspace(*c.domain, 65)))] if bundle.kind == "smooth" else [0.0]
+    reach = THICKNESS / np.cos(np.radians(max(folds, default=0.0)) / 2)
+    assert np.all(box[0] >= t.bounds[0] - reach - tol) and np.all(box[1] <= t.bounds[1] + reach + tol)
     if bundle.kind == "smooth":                 # an assembly named after the model, panels named and coloured
         labels = step_labels_gmsh(path)
         kinds = [p.patch.kind for p in bundle.model.panels]
@@ -619,7 +624,7 @@ def test_comparison_md(comparison):
         assert cells[10] == ", ".join(row.applicable)
     refused = md.split("## Refused variants")[1].split("##")[0]
     assert refused.strip().splitlines() == ([f"- tripod-{k}: {v}" for k, v in result.refused.items()] or ["- none"])
-    assert not result.refused                    # basic and plane: every method makes both
+    assert set(result.refused) == {"c-straight"}  # every method makes basic and plane
     for name in C.FIGURES:
         assert f"({name})" in md and (folder / name).is_file()
 
@@ -657,7 +662,7 @@ def test_every_written_file_has_a_round_trip(smooth, mesh_a, mesh_ruling, obj_fi
     writers = {"analysis.json": "Analysis.write_json", "analysis.png": "Analysis.write_png"}
     produced |= {(writers[p.name], p.suffix) for p in analysed.folder.iterdir()}
     produced |= {("analyze -o", s) for s in _suffixes(cli_analysis[0], cli_analysis[1])}
-    produced |= {("compare", s) for s in _suffixes(comparison[0], "")}
+    produced |= {("compare", s) for s in _suffixes(comparison[0], "") if s != "keep.txt"}   # the user's file
     assert produced == set(ROUND_TRIPS)
     for writer, suffix in produced:
         assert _extension(suffix) in READERS, (writer, suffix)

@@ -24,7 +24,8 @@ from functools import cached_property
 import numpy as np
 
 from ..geometry.fitting import fit_curve
-from ..geometry.nurbs import Integral, NurbsCurve
+from ..geometry.integral import Integral
+from ..geometry.nurbs import NurbsCurve
 from .offset import crease_sides, meet
 from .panel import edge_coordinates, reaches, rigid_fit
 
