@@ -47,7 +47,8 @@ def test_cached_metrics_equal_a_fresh_measurement_and_cannot_be_changed(wall):
     again, fresh = wall.metrics(), _fresh(wall).metrics()
     assert again.isometry < 1e-12 and len(again.creases) == len(wall.creases)
     assert again == fresh
-    assert wall.metrics(samples=12) != again or wall.metrics(samples=12) is not again
+    coarse = wall.metrics(samples=12)                                 # another sampling: measured apart
+    assert {("metrics", 48), ("metrics", 12)} <= set(wall._derived) and coarse.isometry < 1e-12
 
 
 def test_cached_pattern_and_shell_equal_fresh_ones(wall):
