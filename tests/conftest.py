@@ -151,6 +151,17 @@ class Built:
 
 
 @pytest.fixture(scope="session")
+def wall():
+    """A quarter cylinder wall (radius 50, height 40) mirror-folded by one plane: two panels, one
+    crease (immutable, shared by the session)."""
+    from nurbsfold import FoldedModel, mirror_fold
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
+    sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
+    return mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])
+
+
+@pytest.fixture(scope="session")
 def built(tmp_path_factory) -> Built:
     return Built(tmp_path_factory)
 

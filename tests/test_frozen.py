@@ -8,17 +8,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, ruling_mesh
+from nurbsfold import ruling_mesh
 from nurbsfold.errors import InputError
 from nurbsfold.geometry.patch import PatchKind
 from nurbsfold.sheet.panel import RigidMotion, Side
-
-
-@pytest.fixture(scope="module")
-def wall():
-    arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
-    sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
-    return mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])
 
 
 def _rotation(angle: float) -> RigidMotion:

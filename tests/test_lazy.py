@@ -10,15 +10,8 @@ import numpy as np
 import pytest
 from build123d import Location
 
-from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold
+from nurbsfold import FoldedModel
 from nurbsfold.sheet.panel import Panel
-
-
-@pytest.fixture(scope="module")
-def wall():
-    arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
-    sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
-    return mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])
 
 
 def _fresh(model: FoldedModel) -> FoldedModel:

@@ -40,6 +40,7 @@ class SheetSolid:
     solids: int
     checked: bool = False      # every part passed BRepCheck as it was built (no need to check again)
     parts: tuple | None = None  # the panel solids, one per panel, when they were not fused
+    not_mitred: str = ""       # why the creases are not mitred ("" where they are, or have none)
 
 
 def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") -> SheetSolid:
@@ -52,7 +53,7 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     and (1 − K)·T, mitred at the creases."""
     sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
     check_creases(model)
-    how = "per-panel solids"
+    not_mitred = ""
     try:
         domains = solid_domains(model, sheet)
         mitres: dict[tuple[int, str], MitreSide] = {}
@@ -64,15 +65,18 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
         # a crease whose panels' offsets do not meet (tangent or folded flat on some ruling): the
         # panels are thickened each on its own, and the report says so (``how``)
         domains, mitres = {}, {}
-        how = f"per-panel solids, not mitred ({exc})"
+        not_mitred = str(exc)
+    how = "per-panel solids" + (f", not mitred ({not_mitred})" if not_mitred else "")
     parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
                          domain=domains.get(id(panel)))
              for panel in model.panels]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
-        return SheetSolid(fused, how.replace("per-panel solids", "one solid"), _occ.volume(fused), 1)
+        return SheetSolid(fused, how.replace("per-panel solids", "one solid"), _occ.volume(fused), 1,
+                          not_mitred=not_mitred)
     compound = _occ.compound(parts)
-    return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), parts=tuple(parts))
+    return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), parts=tuple(parts),
+                      not_mitred=not_mitred)
 
 
 def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
