@@ -189,6 +189,15 @@ def test_mesh_validation_names_the_index():
         FoldMesh(tri, [[0, 1, 2], [0, 1, 9]])
     with pytest.raises(InputError, match="inconsistent face orientation"):
         FoldMesh(tri, [[0, 1, 2], [0, 1, 3]])
+    # the faces are read as arrays at once; the first bad one is still the one named
+    for faces, message in (([[0, 1, 2], [1, 3, 3]], r"face 1 is degenerate: repeated vertex in \[1, 3, 3\]"),
+                           ([[0, 1, 2], "ab"], "face 1: expected a sequence of vertex indices, got 'ab'"),
+                           ([[0, 1, 2], [0, 1, 2, 3, 4]], "face 1: 5 vertices; only triangles and quads"),
+                           (np.array([[0, 1, 2], [0, -1, 3]]), r"face 1: vertex index out of range 0..4 in \[0, -1, 3\]")):
+        with pytest.raises(InputError, match=message):
+            FoldMesh(tri, faces)
+    assert FoldMesh(tri, np.array([[0, 1, 2], [1, 0, 3]])).faces == FoldMesh(tri, [(0, 1, 2), [1, 0, 3]]).faces \
+        == ((0, 1, 2), (1, 0, 3))
 
 
 def test_mesh_topology():

@@ -26,6 +26,7 @@ Examples
 
 from __future__ import annotations
 
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -106,7 +107,10 @@ class FoldMesh:
     # --- construction -------------------------------------------------------------------------
     @staticmethod
     def _faces(faces, n: int) -> tuple[tuple[int, ...], ...]:
-        out = []
+        fast = FoldMesh._faces_at_once(faces, n)
+        if fast is not None:
+            return fast
+        out = []                                # one face at a time: the first bad one named
         for f, face in enumerate(faces):
             try:
                 idx = tuple(int(i) for i in face)
@@ -122,6 +126,34 @@ class FoldMesh:
         if not out:
             raise InputError("the mesh has no faces")
         return tuple(out)
+
+    @staticmethod
+    def _faces_at_once(faces, n: int):
+        """The faces as tuples, checked by arrays (ten times faster than face by face), or
+        ``None`` when some face is bad or not a sequence of integers (the loop names it)."""
+        if isinstance(faces, np.ndarray) and faces.ndim == 2:
+            sizes, flat = np.full(len(faces), faces.shape[1]), faces.ravel()
+        else:
+            try:
+                sizes = np.fromiter(map(len, faces), dtype=np.int64)
+                flat = np.array(list(chain.from_iterable(faces)))
+            except (TypeError, ValueError):
+                return None
+        if not len(sizes) or flat.dtype.kind not in "iu" or not np.all((sizes == 3) | (sizes == 4)):
+            return None
+        if flat.min() < 0 or flat.max() >= n:
+            return None
+        start = np.cumsum(sizes) - sizes
+        for k in (3, 4):
+            f = flat[start[sizes == k][:, None] + np.arange(k)]
+            i, j = np.triu_indices(k, 1)
+            if np.any(f[:, i] == f[:, j]):
+                return None
+        flat = flat.tolist()
+        if np.all(sizes == sizes[0]):
+            k = int(sizes[0])
+            return tuple(zip(*(flat[c::k] for c in range(k))))
+        return tuple(tuple(flat[a:a + k]) for a, k in zip(start.tolist(), sizes.tolist()))
 
     def _topology(self) -> None:
         sizes = np.array([len(f) for f in self.faces])

@@ -123,14 +123,19 @@ class NormalSolver:
             second.append(src[:, ib].ravel())
             keys.append((np.minimum(c[:, ia], c[:, ib]) * n + np.maximum(c[:, ia], c[:, ib])).ravel())
         keys.append(np.arange(n, dtype=np.int64) * (n + 1))        # the diagonal always (λ goes there)
-        key, target = np.unique(np.concatenate(keys), return_inverse=True)
-        target = target[:len(target) - n]                 # the products (not the added diagonal)
-        # the products in the order of their entries of JᵀJ: the sum of each run is one entry
-        order = np.argsort(target, kind="stable")
+        keys = np.concatenate(keys)
+        # one sort: the products in the order of their entries of JᵀJ (the sum of each run is
+        # one entry; in order, the bincount of assemble writes in runs, ~6x faster than scattered)
+        order = np.argsort(keys, kind="stable")
+        ordered = keys[order]
+        new = np.r_[True, ordered[1:] != ordered[:-1]]
+        key, target = ordered[new], np.cumsum(new) - 1
+        products = order < len(keys) - n                  # the products (not the added diagonal)
+        order, target = order[products], target[products]
         empty = np.zeros(0, np.int64)
         self.first = np.concatenate(first)[order] if first else empty
         self.second = np.concatenate(second)[order] if second else empty
-        self.target = target[order]
+        self.target = target
         self.cols, self.rows = key // n, key % n
         self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.cols, minlength=n))])
         self.diag = self.indptr[:-1]                      # the diagonal leads every column
