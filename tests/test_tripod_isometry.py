@@ -214,3 +214,32 @@ def test_far_start_reaches_the_isometry_by_the_fold_limit(solved_1k, limit, monk
     flat = np.pad(m.vertices2d, ((0, 0), (0, 1)))
     assert np.abs(_face_sides(m.vertices3d, m.faces) - _face_sides(flat, m.faces)).max() < 1e-8 * m.size
     assert np.allclose(m.vertices3d[top], solved_1k.vertices3d[top])
+
+
+def test_a_solve_that_folds_quads_through_is_refused(monkeypatch):
+    """A guess 40 mm off (the crease bumped by about a strip's width): the equalize step converges,
+    but to a twin in which quads of a leg are bow-ties (the two halves of the quad, split along
+    the diagonal that the goals keep, face opposite ways in the pattern and the same way in 3D).
+    The build refuses it, naming a quad, which is folded in the solved mesh handed to the check,
+    measured here from its own triangles' normals."""
+    import re
+
+    from nurbsfold.designs import tripod_isometry
+    from nurbsfold.errors import GeometryError
+
+    seen = []
+    refuse = tripod_isometry._refuse_folded_quads
+    monkeypatch.setattr(tripod_isometry, "_refuse_folded_quads",
+                        lambda mm, variant: (seen.append(mm), refuse(mm, variant)))
+    with pytest.raises(GeometryError, match=r"the solve folded quad \[\d+, \d+, \d+, \d+\] of 'leg \d' through "
+                                            r"itself along its diagonal \(\d+ such quads\)") as err:
+        build_isometry_tripod("plane", resolution=6, guess=40)
+    (mm,) = seen
+    assert mm.history["equalize"].converged
+    a, b, c, d = (int(v) for v in re.search(r"quad \[([\d, ]+)\]", str(err.value)).group(1).split(", "))
+
+    def turn(v):                                   # the halves (a, b, c) and (a, c, d): same way > 0
+        v = np.pad(v, ((0, 0), (0, 3 - v.shape[1])))
+        return float(np.cross(v[b] - v[a], v[c] - v[a]) @ np.cross(v[c] - v[a], v[d] - v[a]))
+
+    assert turn(mm.mesh.vertices3d) * turn(mm.mesh.vertices2d) < 0
