@@ -11,9 +11,11 @@ Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.P
   preconditioner: measured on the tripod at 10k vertices, conjugate gradients need 60 to over 200
   steps with it (the soft modes move between iterations), dearer than a new factorisation.
 - **Line search.**  A step is accepted when the cost falls by a fair part of what the linear model
-  predicts; a rejected step raises ``μ`` and is re-solved by conjugate gradients on the factor
-  of the same Jacobian (one to four steps, no refactorisation).  When the decaying goals have
-  faded, ``μ`` starts afresh: the damping they needed is not the settled goals'.
+  predicts; a rejected step raises the damping ``λ`` fourfold (not ``μ``: below the floor
+  that leaves ``λ`` where it was for several tries: measured on the tripod at 10k vertices, a
+  run of nine rejections, most of which did not move ``λ``) and is re-solved by conjugate
+  gradients on the factor of the same Jacobian (one to four steps, no refactorisation).  When
+  the decaying goals have faded, ``μ`` starts afresh: the damping they needed is not the settled goals'.
 - **Globalisation.**  A step is shortened so that no fold angle of the mesh (the angle between the
   faces at an edge) turns by more than :data:`FOLD_LIMIT` in it: a trust region on the shape that
   lets panels move and turn as a whole, but not the full Gauss–Newton step of a far start, which
@@ -113,7 +115,7 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
                     mu *= 2
                 dy = alpha * dy
                 break
-            mu *= 4
+            mu = 4 * lam / np.sqrt(max(cost, 1e-300))       # λ itself fourfold (see the module docstring)
         else:
             stalled = True
             continue
