@@ -33,20 +33,7 @@ from ...sheet.crease import Crease
 from ...errors import GeometryError, InputError
 from ...sheet.model import FoldedModel
 from ...sheet.panel import RigidMotion, Panel, PlaneCut
-from .slicing import crossings, heights, side, split
-
-
-def _plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        origin, normal = (np.asarray(x, dtype=float).reshape(3) for x in plane)
-    except (TypeError, ValueError):
-        raise InputError(f"plane {index + 1}: expected (origin, normal), two triples of numbers") from None
-    if not (np.all(np.isfinite(origin)) and np.all(np.isfinite(normal))):
-        raise InputError(f"plane {index + 1}: non-finite origin or normal")
-    length = np.linalg.norm(normal)
-    if length == 0:
-        raise InputError(f"plane {index + 1}: the normal has zero length")
-    return origin, normal / length
+from .slicing import checked_plane, crossings, heights, shared_splits, side, split
 
 
 def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = None,
@@ -113,7 +100,7 @@ def mirror_fold(model: FoldedModel, planes, *, only=None, name: str | None = Non
     """
     if flat_folds not in ("refuse", "keep"):
         raise InputError(f"flat_folds: expected 'refuse' or 'keep', got {flat_folds!r}")
-    planes = [_plane(i, pl) for i, pl in enumerate(planes)]
+    planes = [checked_plane(i, pl) for i, pl in enumerate(planes)]
     if not planes:
         raise InputError("planes: give at least one mirror plane")
     panels, creases = list(model.panels), list(model.creases)
@@ -175,7 +162,7 @@ def _reflect(panels, creases, origin, normal, k: int, size: float, selected=None
 
     at = {id(p): crossings(p, PlaneCut(p.patch, origin, normal, p.motion), size, plane)
           for p in panels if acts(p)}
-    at = _shared_splits(panels, creases, at)
+    at = shared_splits(panels, creases, at)
     out, cut_creases, succ = [], [], {}
     pieces = {id(p): split(p, at.get(id(p), ()), f".{k + 1}") for p in panels}
     for panel in panels:
@@ -215,36 +202,6 @@ def _reflect(panels, creases, origin, normal, k: int, size: float, selected=None
                                        crease.sides, name=crease.name))
     new = _named(cut_creases, k, size)
     return out, kept_creases + new, new
-
-
-def _shared_splits(panels, creases, at: dict) -> dict:
-    """Panels joined by creases are parametrised by one u along them: split them all at every u
-    where any of them is split, so that their pieces meet ruling to ruling."""
-    index = {id(p): i for i, p in enumerate(panels)}
-    parent = list(range(len(panels)))
-
-    def root(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for crease in creases:
-        a, b = (index[id(p)] for p in crease.panels)
-        parent[root(a)] = root(b)
-    pooled: dict[int, list] = {}
-    for p in panels:
-        pooled.setdefault(root(index[id(p)]), []).extend(at.get(id(p), ()))
-    out = {}
-    for p in panels:
-        u0, u1 = p.domain
-        merge = 1e-9 * (u1 - u0)
-        us = []
-        for u in sorted(pooled[root(index[id(p)])]):
-            if u0 + merge < u < u1 - merge and (not us or u - us[-1] > merge):
-                us.append(u)
-        out[id(p)] = np.array(us)
-    return out
 
 
 def _named(cut_creases, k: int, size: float) -> list[Crease]:

@@ -41,7 +41,7 @@ from dataclasses import replace
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ...errors import GeometryError
+from ...errors import GeometryError, InputError
 from ...sheet.panel import Panel, PlaneCut, bound_values
 
 _SAMPLES = 513
@@ -173,3 +173,47 @@ def side(panel: Panel, cut: PlaneCut, size: float) -> str:
     if mid.min() >= -eps:
         return "beyond"
     return "near" if mid.max() <= eps else "cut"
+
+
+def checked_plane(index: int, plane) -> tuple[np.ndarray, np.ndarray]:
+    """The ``index``-th plane given as (origin, normal), checked, with its normal of unit length."""
+    try:
+        origin, normal = (np.asarray(x, dtype=float).reshape(3) for x in plane)
+    except (TypeError, ValueError):
+        raise InputError(f"plane {index + 1}: expected (origin, normal), two triples of numbers") from None
+    if not (np.all(np.isfinite(origin)) and np.all(np.isfinite(normal))):
+        raise InputError(f"plane {index + 1}: non-finite origin or normal")
+    length = np.linalg.norm(normal)
+    if length == 0:
+        raise InputError(f"plane {index + 1}: the normal has zero length")
+    return origin, normal / length
+
+
+def shared_splits(panels, creases, at: dict) -> dict:
+    """Panels joined by creases are parametrised by one u along them: split them all at every u
+    where any of them is split, so that their pieces meet ruling to ruling."""
+    index = {id(p): i for i, p in enumerate(panels)}
+    parent = list(range(len(panels)))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for crease in creases:
+        a, b = (index[id(p)] for p in crease.panels)
+        parent[root(a)] = root(b)
+    pooled: dict[int, list] = {}
+    for p in panels:
+        pooled.setdefault(root(index[id(p)]), []).extend(at.get(id(p), ()))
+    out = {}
+    for p in panels:
+        u0, u1 = p.domain
+        merge = 1e-9 * (u1 - u0)
+        us = []
+        for u in sorted(pooled[root(index[id(p)])]):
+            if u0 + merge < u < u1 - merge and (not us or u - us[-1] > merge):
+                us.append(u)
+        out[id(p)] = np.array(us)
+    return out

@@ -39,8 +39,7 @@ from ...errors import GeometryError
 from ...sheet.crease import Crease
 from ...sheet.model import FoldedModel
 from ...sheet.panel import PlaneCut, bound_values
-from .reflection import _plane, _shared_splits
-from .slicing import crossings, heights, side, split
+from .slicing import checked_plane, crossings, heights, shared_splits, side, split
 
 
 def _may_cross(panel, origin, normal, size: float) -> bool:
@@ -69,12 +68,12 @@ def trim(model: FoldedModel, origin, normal, *, name: str | None = None,
         in the plane, and when a crease would end up with one side only (it lies in the plane).
         ``what`` names the plane in the messages.
     """
-    origin, normal = _plane(0, (origin, normal))
+    origin, normal = checked_plane(0, (origin, normal))
     size = model.size
     panels, creases = list(model.panels), list(model.creases)
     at = {id(p): crossings(p, PlaneCut(p.patch, origin, normal, p.motion), size, what, rulings_in_plane="split")
           for p in panels if _may_cross(p, origin, normal, size)}
-    at = _shared_splits(panels, creases, at)     # panels left out above: no split of their own
+    at = shared_splits(panels, creases, at)     # panels left out above: no split of their own
     out, succ, removed = [], {}, False
     pieces = {}
     for panel in panels:
