@@ -6,6 +6,11 @@ mutates a model (none should) cannot leak into another.
 
 from __future__ import annotations
 
+import fcntl
+import os
+import pickle
+import shutil
+
 import numpy as np
 import pytest
 
@@ -88,8 +93,9 @@ def tangent():
 
 # ------------------------------------------------------------------ built once per test session
 class Built:
-    """The tripods and CLI runs many test modules read, built once per test session (per worker
-    under pytest-xdist) instead of once per module.  Models are immutable values
+    """The tripods and CLI runs many test modules read, built once per test session instead of
+    once per module: the models once per worker under pytest-xdist, the CLI runs and the
+    comparison once for all workers (:meth:`_shared`).  Models are immutable values
     (:class:`~nurbsfold.sheet.model.FoldedModel` refuses changes and hands out copies of what it
     caches), so sharing them cannot leak one test's changes into another."""
 
@@ -121,33 +127,54 @@ class Built:
         kw = {} if resolution is None else {"resolution": resolution}
         return self._get(("a", variant, resolution), lambda: build_isometry_tripod(variant, **kw))
 
+    def _shared(self, name: str, make):
+        """``make(folder)`` run once per test session, even under pytest-xdist: the first worker
+        that asks runs it into a folder all workers see (the session's base temporary directory)
+        while the others wait on a lock, then read its pickled result.  For what a test only
+        reads: files written and plain values (models, which hold OCCT shapes, stay per worker)."""
+        def own():
+            if os.environ.get("PYTEST_XDIST_WORKER") is None:
+                return make(self._tmp.mktemp(name))
+            root = self._tmp.getbasetemp().parent / "shared"
+            root.mkdir(exist_ok=True)
+            folder, done = root / name, root / f"{name}.pickle"
+            with open(root / f"{name}.lock", "w") as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)            # released when the file closes
+                if done.exists():
+                    return pickle.loads(done.read_bytes())
+                shutil.rmtree(folder, ignore_errors=True)   # a run that failed on another worker
+                folder.mkdir()
+                value = make(folder)
+                done.write_bytes(pickle.dumps(value))
+                return value
+
+        return self._get(("shared", name), own)
+
     def tripod_run(self, method: str, variant: str | None = None, *extra: str):
         """The folder of ``nurbsfold tripod --method METHOD [--variant VARIANT] EXTRA... -q``, run
-        once in-process (every output file)."""
-        def run():
+        once per session in-process (every output file)."""
+        args = ["tripod", "--method", method, *(["--variant", variant] if variant else []), *extra, "-q"]
+
+        def run(out):
             from nurbsfold.cli import main
 
-            out = self._tmp.mktemp(f"tripod-{method}-{variant or 'default'}")
-            args = ["tripod", "--method", method, *(["--variant", variant] if variant else []), *extra,
-                    "-q", "-o", str(out)]
-            assert main(args) == 0, args
+            assert main([*args, "-o", str(out)]) == 0, args
             return out
 
-        return self._get(("run", method, variant, extra), run)
-
+        name = "-".join(a.lstrip("-").replace("=", "_") for a in args[1:] if a != "-q")
+        return self._shared(f"tripod-{name}", run)
 
     def comparison(self):
         """``compare(folder, quick=True)`` into a folder that holds a file of the user's
         (``keep.txt``): (folder, the Comparison, the progress labels)."""
-        def run():
+        def run(out):
             from nurbsfold.advice import compare
 
-            out = self._tmp.mktemp("compare")
             (out / "keep.txt").write_text("mine")
             labels: list = []
             return out, compare.compare(out, quick=True, progress=labels.append), labels
 
-        return self._get(("compare",), run)
+        return self._shared("compare", run)
 
 
 @pytest.fixture(scope="session")

@@ -14,9 +14,7 @@ from nurbsfold.analysis import analyze
 from nurbsfold.analysis.curves import split_into_pieces
 from nurbsfold.analysis.fits import circle_fit, common_point
 from nurbsfold.cli import main
-from nurbsfold.designs.tripod import build_tripod
 from nurbsfold.designs.tripod_isometry import build_isometry_tripod
-from nurbsfold.designs.tripod_mirror import build_mirror_tripod
 from nurbsfold.errors import FileFormatError, InputError
 from nurbsfold.export.fold import write_fold_document
 from nurbsfold.export.fold import fold_dict
@@ -136,11 +134,11 @@ def test_symmetric_creases_have_equal_torsion(folder, basic_b):
         assert np.ptp(kappa) <= 1e-6 * kappa.max(), kappa
 
 
-def test_b_straight_thin_faces_and_creases_ending_at_corners(folder):
+def test_b_straight_thin_faces_and_creases_ending_at_corners(folder, built):
     """The straight variant: its cone faces are thin trimmed slivers of their patches (a grid of
     parameters would sample only a flat part of them) and the three creases meet pairwise at the
     sheet's corners, where they are three creases, not one chain."""
-    model = build_tripod("straight").model
+    model = built.tripod("straight").model
     path = folder / "tripod-b-straight-surface.step"
     write_step_surface(model, path, model.shell())
     a = analyze(path)
@@ -417,12 +415,12 @@ def test_ear_clipping_refuses_a_bow_tie():
         ear_clip(np.array([(0, 0), (1, 1), (1, 0), (0, 1)], float), [0, 1, 2, 3])
 
 
-def test_fold_of_the_mirror_tripod_reads_back(folder):
+def test_fold_of_the_mirror_tripod_reads_back(folder, built):
     """Its FOLD export closes T-junctions with polygons whose sides hold their neighbours' seam
     vertices; the reader cuts them into triangles and the analysis sees the whole sheet."""
     from nurbsfold.export.fold import write_fold
 
-    model = build_mirror_tripod("basic").model
+    model = built.mirror_tripod("basic").model
     path = write_fold(model, folder / "tripod-c-basic.fold")
     result = analyze(path)
     kinds = [p.kind for p in result.patches]

@@ -123,16 +123,21 @@ def test_non_developable_face_refused(tmp_path, capsys):
     (["--plane", "1,2,3"], "six numbers"),
     (["--plane", "0,0,60,0,0,0"], "zero"),
 ])
-def test_bad_planes_one_line_exit_2(tmp_path, args, message):
+def test_bad_planes_one_line_exit_2(tmp_path, capsys, args, message):
+    """In-process (the process itself: ``test_missing_and_broken_input``): one line on stderr, exit
+    2, no traceback, the folder as it was."""
     step = wave_sheet.write_sheet(tmp_path)
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("earlier file")
-    proc = subprocess.run([sys.executable, "-m", "nurbsfold", "mirror", str(step), "-o", str(out), *args],
-                          capture_output=True, text=True)
-    assert proc.returncode == 2, proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and message in proc.stderr, proc.stderr
-    assert "Traceback" not in proc.stderr
+    try:
+        code = main(["mirror", str(step), "-o", str(out), *args])
+    except SystemExit as exc:                   # a value argparse refuses
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and message in err, err
+    assert "Traceback" not in err
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
 
 

@@ -52,24 +52,20 @@ def _two_patches():
     return mirror_fold(sheet, [([0, 0, 20.0], [0.1, 0.2, 1.0])])
 
 
-def _tripod_c():
-    """The mirror tripod: panels meet along seams sampled differently on their two sides (a ruling
-    of one, a boundary curve of the other), which the export must join without T-junctions."""
-    from nurbsfold.designs.tripod_mirror import build_mirror_tripod
-
-    return build_mirror_tripod("basic").model
-
-
-BUILDERS = {"cylinder": _cylinder, "cone": _cone, "tangent": _tangent, "two_patches": _two_patches,
-            "tripod_c": _tripod_c}
+BUILDERS = {"cylinder": _cylinder, "cone": _cone, "tangent": _tangent, "two_patches": _two_patches}
+#: the mirror tripod (the session's): panels meet along seams sampled differently on their two
+#: sides (a ruling of one, a boundary curve of the other), which the export must join without
+#: T-junctions
+SHARED = {"tripod_c": lambda built: built.mirror_tripod("basic").model}
 _CACHE: dict = {}
 
 
-@pytest.fixture(params=sorted(BUILDERS), scope="module")
+@pytest.fixture(params=sorted({**BUILDERS, **SHARED}), scope="module")
 def case(request):
     """(model, FOLD dict, read-back FoldFile) at the default sampling."""
     if request.param not in _CACHE:
-        model = BUILDERS[request.param]()
+        model = (SHARED[request.param](request.getfixturevalue("built")) if request.param in SHARED
+                 else BUILDERS[request.param]())
         data = fold_dict(model)
         _CACHE[request.param] = (model, data, from_dict(data))
     return _CACHE[request.param]

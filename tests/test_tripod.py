@@ -138,13 +138,11 @@ def _outline(model):
 
 
 @pytest.mark.parametrize("variant", ["plane", "straight", "c-plane"])
-def test_boundary_lies_on_the_ground(tripods, variant):
+def test_boundary_lies_on_the_ground(tripods, built, variant):
     """(b): legs cut at the ground, apices on it; (c) plane: the sheet trimmed by the ground plane,
     an exact plane section (1e-12 of the size), every outline curve as long in 3D as in 2D."""
     if variant == "c-plane":
-        from nurbsfold.designs.tripod_mirror import build_mirror_tripod
-
-        model = build_mirror_tripod("plane").model
+        model = built.mirror_tripod("plane").model
     else:
         model = tripods[variant][0].model
     outline, degenerate = _outline(model)
