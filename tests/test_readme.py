@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -32,31 +34,48 @@ print("README-FACTS " + _json.dumps(_facts))
 """
 
 
-def test_readme_python_blocks_run_alone(tmp_path):
-    """Each ```python block, verbatim, in a fresh interpreter of its own (nothing it needs comes
-    from an earlier block): every block prints what it made, and together they make what the
-    README says (the mirror fold's files, a constructed cone, a closed tripod, a solved mesh, a
-    fitted strip)."""
+#: fact -> (the README variable it reads, a check of its value)
+_BOUNDS = {"step_isometry": ("step", lambda v: v < 1e-9), "tripod_closure": ("tripod", lambda v: v < 1e-10),
+           "m_isometry": ("m", lambda v: v < 1e-10), "res_converged": ("res", lambda v: v is True),
+           "fit_defect": ("fit", lambda v: v < 1e-2)}
+
+
+def _assigns(block: str, name: str) -> bool:
+    return re.search(rf"^{name}(\s*,\s*\w+)*\s*=[^=]", block, flags=re.M) is not None
+
+
+def test_readme_python_blocks_make_what_it_says():
+    """Together the blocks make what the README says: the mirror fold's files, a constructed
+    cone, a closed tripod, a solved mesh, a fitted strip (each checked where it is made, by
+    ``test_readme_python_block_runs_alone``)."""
     blocks = _blocks("python")
     assert len(blocks) >= 3
+    for fact, (name, _) in _BOUNDS.items():
+        assert any(_assigns(block, name) for block in blocks), (fact, name)
+    assert any('"out"' in block and "write_outputs" in block for block in blocks)
+
+
+@pytest.mark.parametrize("index", range(len(_blocks("python"))))
+def test_readme_python_block_runs_alone(tmp_path, index):
+    """Each ```python block, verbatim, in a fresh interpreter of its own (nothing it needs comes
+    from an earlier block): it prints what it made, and what it made holds its bounds (the mirror
+    fold writes its files; isometry, closure, convergence and fit defect of what it builds)."""
+    block = _blocks("python")[index]
     root = README.parent
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")])}
-    facts, printed = {}, ""
-    for index, block in enumerate(blocks):
-        cwd = tmp_path / f"block{index}"
-        cwd.mkdir()
-        done = subprocess.run([sys.executable, "-c", block + _FACTS], cwd=cwd, env=env,
-                              capture_output=True, text=True)
-        assert done.returncode == 0, (index, done.stderr[-2000:])
-        lines = done.stdout.strip().splitlines()
-        assert lines[-1].startswith("README-FACTS ") and len(lines) > 1, (index, "prints nothing")
-        facts.update(json.loads(lines[-1].split(" ", 1)[1]))
-        printed += done.stdout
-    assert any((tmp_path / f"block{i}" / "out" / "arc.dxf").exists() and
-               (tmp_path / f"block{i}" / "out" / "arc.json").exists() for i in range(len(blocks)))
-    assert facts["step_isometry"] < 1e-9 and facts["tripod_closure"] < 1e-10
-    assert "cone" in printed
-    assert facts["m_isometry"] < 1e-10 and facts["res_converged"] and facts["fit_defect"] < 1e-2
+    done = subprocess.run([sys.executable, "-c", block + _FACTS], cwd=tmp_path, env=env,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = done.stdout.strip().splitlines()
+    assert lines[-1].startswith("README-FACTS ") and len(lines) > 1, "prints nothing"
+    facts = json.loads(lines[-1].split(" ", 1)[1])
+    for fact, (name, holds) in _BOUNDS.items():
+        if _assigns(block, name):
+            assert fact in facts and holds(facts[fact]), (fact, facts.get(fact))
+    if "write_outputs" in block:
+        assert (tmp_path / "out" / "arc.dxf").exists() and (tmp_path / "out" / "arc.json").exists()
+    if "construct" in block:
+        assert "cone" in done.stdout
 
 
 def test_readme_construct_example_works_as_written(tmp_path):
