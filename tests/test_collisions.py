@@ -13,9 +13,6 @@ face-to-face distance (BRepExtrema) between what is left.
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -24,6 +21,7 @@ from hypothesis import strategies as st
 from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, _occ
 from nurbsfold.sheet.collisions import collisions, fold_defects
 from nurbsfold.errors import GeometryError, NurbsfoldError
+from nurbsfold.cli import main
 from nurbsfold.methods.mirror import mirror_fold
 
 WAVE = [(0, 0, 0), (40, 25, 0), (80, -10, 0), (125, 10, 0)]
@@ -75,13 +73,13 @@ def test_steep_plane_kept_on_request_is_reported_and_still_collides(wall):
         mirror_fold(wall, [STEEP], flat_folds="keep")
 
 
-def test_steep_plane_through_the_cli(wall_step, tmp_path):
+def test_steep_plane_through_the_cli(wall_step, tmp_path, capsys):
+    """``nurbsfold mirror`` (in-process; the CLI's refusals as a process: ``test_cli``)."""
     out = tmp_path / "out"
-    run = subprocess.run([sys.executable, "-m", "nurbsfold", "mirror", str(wall_step), "--plane",
-                          "0,0,25,0.2,0,1", "-o", str(out)], capture_output=True, text=True)
-    assert run.returncode == 2, run.stderr
-    lines = run.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in run.stderr
+    assert main(["mirror", str(wall_step), "--plane", "0,0,25,0.2,0,1", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err
     assert "'crease 1 on face 1'" in lines[0] and "fold angle" in lines[0]
     assert not out.exists()
 
