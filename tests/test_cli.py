@@ -141,14 +141,18 @@ def test_bad_planes_one_line_exit_2(tmp_path, capsys, args, message):
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
 
 
-def test_missing_and_broken_input(tmp_path):
+def test_missing_and_broken_input(tmp_path, capsys):
+    """A broken file as a real process (exit 2, one line, no traceback); a missing one in-process."""
     broken = tmp_path / "broken.step"
     broken.write_text("ISO-10303-21;\nthis is not STEP\n")
-    for path in (tmp_path / "missing.step", broken):
-        proc = subprocess.run([sys.executable, "-m", "nurbsfold", "mirror", str(path), "--plane",
-                               "0,0,1,0,0,1", "-o", str(tmp_path / "o")], capture_output=True, text=True)
-        assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
-        assert not (tmp_path / "o").exists()
+    proc = subprocess.run([sys.executable, "-m", "nurbsfold", "mirror", str(broken), "--plane",
+                           "0,0,1,0,0,1", "-o", str(tmp_path / "o")], capture_output=True, text=True)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr and "broken.step" in proc.stderr
+    assert main(["mirror", str(tmp_path / "missing.step"), "--plane", "0,0,1,0,0,1", "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "missing.step" in err
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.parametrize("argv, option, value", [
