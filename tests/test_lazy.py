@@ -84,3 +84,39 @@ def test_lazy_and_computed_tripods_agree(tripod_models):
             np.testing.assert_allclose(pa.points3d(u, s), pb.points3d(u, s), atol=1e-12 * model.size)
             assert pa.face().area == pytest.approx(pb.face().area, rel=1e-12), (label, pa.name)
         assert isinstance(model.panels[0], Panel)
+
+
+def test_constructed_patches_equal_the_checked_ones(tripod_models):
+    """Every patch of every tripod variant, built by the library's constructions without the checks
+    that user input gets, is the patch the checked constructor makes of the same curves: same kind,
+    apex and ruling direction (to 1e-12 of its size), same developability defect, same development."""
+    from nurbsfold import DevelopablePatch
+
+    for label, model in tripod_models.items():
+        for patch in model.patches:
+            checked = DevelopablePatch(patch.p, patch.q, name=patch.name, tolerance=patch.tolerance,
+                                       regression=patch.regression)
+            where = (label, patch.name)
+            assert checked.kind == patch.kind, where
+            for name in ("apex", "direction"):
+                a, b = getattr(patch, name), getattr(checked, name)
+                assert (a is None) == (b is None), where
+                if a is not None:
+                    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * patch.size, err_msg=str(where))
+            assert patch.defect == pytest.approx(checked.defect, abs=1e-15), where
+            u, v = np.meshgrid(np.linspace(*patch.domain, 9), np.linspace(0.0, 1.0, 5))
+            d_a, d_b = patch.development.points(u, v), checked.development.points(u, v)
+            # developments agree up to a rigid motion: compare distances to the first point
+            np.testing.assert_allclose(np.linalg.norm(d_a - d_a[0, 0], axis=-1),
+                                       np.linalg.norm(d_b - d_b[0, 0], axis=-1), rtol=0,
+                                       atol=1e-12 * patch.size, err_msg=str(where))
+
+
+def test_a_constructed_patch_must_say_its_kind():
+    """The constructed path refuses a kind without what defines it (a cone's apex, a cylinder's
+    direction) instead of making a patch that would fail later."""
+    from nurbsfold import DevelopablePatch, InputError, NurbsCurve
+
+    line = NurbsCurve.line([0, 0, 0], [1, 0, 0])
+    with pytest.raises(InputError, match="constructed cone needs its apex"):
+        DevelopablePatch.constructed(line, line.with_poles(line.poles + [0, 0, 1.0]), "cone")

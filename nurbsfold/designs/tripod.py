@@ -238,7 +238,8 @@ def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
     width = np.linalg.norm(lay.a[k] - lay.b[k - 1])
     p = directrix.with_poles(directrix.poles + extent[0] * width * along)
     q = directrix.with_poles(directrix.poles + extent[1] * width * along)
-    patch = DevelopablePatch(p, q, name=f"leg {k + 1}")
+    # a cylinder by construction: the directrix and its translate across the leg
+    patch = DevelopablePatch.constructed(p, q, "cylinder", direction=along, name=f"leg {k + 1}")
     u0 = patch.domain[0]
     dev = patch.development.points([u0, u0], [0.0, 1.0])
     placement, _ = rigid_fit(dev, np.array([p.poles[0][:2], q.poles[0][:2]]))
@@ -461,13 +462,14 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
     fan = []
     for kind, k, start, end in ring:
         edge = NurbsCurve.line(start, end)
-        patch = DevelopablePatch(edge, edge.with_poles(np.tile(lay.centre, (2, 1))),
-                                 name=f"top {kind} {k + 1}")
+        patch = DevelopablePatch.constructed(edge, edge.with_poles(np.tile(lay.centre, (2, 1))), "plane",
+                                             name=f"top {kind} {k + 1}")     # a triangle of the top
         fan.append((kind, k, Panel(patch, 0.0, 1.0, IDENTITY, place_flat(patch), patch.name)))
     flaps = []
     for k in range(3):
         edge = NurbsCurve.line(lay.a[k], lay.b[k])
-        patch = DevelopablePatch(edge.with_poles(np.tile(apices[k], (2, 1))), edge, name=f"flap {k + 1}")
+        patch = DevelopablePatch.constructed(edge.with_poles(np.tile(apices[k], (2, 1))), edge, "plane",
+                                             name=f"flap {k + 1}")           # a triangle to the apex
         a2 = cones[2 * k][2].apex_2d
         dev = patch.development.points([0.0, 1.0, 0.0], [1.0, 1.0, 0.0])
         placement, err = rigid_fit(dev, np.array([lay.a[k][:2], lay.b[k][:2], a2]))

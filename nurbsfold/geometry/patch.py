@@ -100,18 +100,63 @@ class DevelopablePatch:
 
     def __init__(self, p: NurbsCurve, q: NurbsCurve, *, tolerance: Tolerance = DEFAULT,
                  name: str = "", regression: tuple[NurbsCurve, float, float] | None = None):
+        self._setup(p, q, tolerance, name, regression)
+        self._check_rulings()
+        self.__dict__["defect"] = self._check_developable()
+        self._check_regular()
+        kind, self.apex, self.direction = self._classify()
+        self.kind = PatchKind(kind)
+        self._frozen = True
+
+    def _setup(self, p, q, tolerance, name, regression):
         if p.dim != 3 or q.dim != 3:
             raise InputError(f"patch {name!r}: boundary curves must be 3D, got {p.dim}D and {q.dim}D")
         self.p, self.q = common_basis([p, q])
         self.name = name
         self.tolerance = tolerance
         self._regression = regression
-        self._check_rulings()
-        self.defect = self._check_developable()
-        self._check_regular()
-        kind, self.apex, self.direction = self._classify()
-        self.kind = PatchKind(kind)
-        self._frozen = True
+
+    @classmethod
+    def constructed(cls, p: NurbsCurve, q: NurbsCurve, kind: str, *, apex=None, direction=None,
+                    name: str = "", tolerance: Tolerance = DEFAULT,
+                    regression: tuple[NurbsCurve, float, float] | None = None) -> "DevelopablePatch":
+        """A patch that one of the library's own constructions made developable of a known
+        ``kind`` — a curve and its translate (``"cylinder"``, unit ``direction`` along the
+        rulings), a curve and its apex (``"cone"``, ``apex``), coplanar curves (``"plane"``), a
+        patch moved by an isometry — so the checks that user input gets (sampled ruling lengths,
+        developability, regularity, the kind's classification) are skipped: valid by
+        construction.  :attr:`defect` is measured on first use.  The caller vouches for the
+        kind; :class:`DevelopablePatch` (the checked constructor) gives the same patch.
+
+        >>> import numpy as np
+        >>> from nurbsfold.geometry.nurbs import NurbsCurve
+        >>> arc = NurbsCurve.circular_arc([0, 0, 0], 10.0, 0.0, np.pi / 2)
+        >>> fast = DevelopablePatch.constructed(arc, arc.with_poles(arc.poles + [0, 0, 5.0]), "cylinder",
+        ...                                     direction=[0, 0, 1.0])
+        >>> checked = DevelopablePatch.cylinder(arc, [0, 0, 5.0])
+        >>> fast.kind == checked.kind, fast.direction.tolist() == checked.direction.tolist()
+        (True, True)
+        >>> fast.defect == checked.defect
+        True
+        """
+        patch = cls.__new__(cls)
+        patch._setup(p, q, tolerance, name, regression)
+        patch.kind = PatchKind(kind)
+        patch.apex = None if apex is None else _vector3("apex", apex)
+        patch.direction = None if direction is None else _unit(_vector3("direction", direction))
+        if (patch.kind == "cone") != (patch.apex is not None) or \
+                (patch.kind == "cylinder") != (patch.direction is not None):
+            raise InputError(f"patch {name!r}: a constructed {kind} needs "
+                             + ("its apex" if kind == "cone" else "its direction" if kind == "cylinder"
+                                else "neither apex nor direction"))
+        patch._frozen = True
+        return patch
+
+    @cached_property
+    def defect(self) -> float:
+        """The largest developability defect det[p', q', q − p] (relative) over the sampled
+        rulings (measured by the checked constructor, else on first use)."""
+        return self._developability_defect()[0]
 
     def __setattr__(self, name, value):
         if self.__dict__.get("_frozen"):
@@ -299,9 +344,17 @@ class DevelopablePatch:
         reg = self._regression
         if reg is not None:
             reg = (reg[0].transformed(matrix, offset), reg[1], reg[2])
-        return DevelopablePatch(self.p.transformed(matrix, offset), self.q.transformed(matrix, offset),
-                                tolerance=self.tolerance, name=self.name if name is None else name,
-                                regression=reg)
+        m = np.asarray(matrix, dtype=float)
+        shift = np.zeros(3) if offset is None else np.asarray(offset, dtype=float)
+        # an isometry keeps the patch developable, regular and of its kind: no checks again
+        moved = DevelopablePatch.constructed(
+            self.p.transformed(m, offset), self.q.transformed(m, offset), self.kind,
+            apex=None if self.apex is None else m @ self.apex + shift,
+            direction=None if self.direction is None else m @ self.direction,
+            tolerance=self.tolerance, name=self.name if name is None else name, regression=reg)
+        if "defect" in self.__dict__:
+            moved.__dict__["defect"] = self.defect
+        return moved
 
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""
@@ -332,6 +385,17 @@ class DevelopablePatch:
 
     def _check_developable(self) -> float:
         """Largest developability defect over the sampled rulings; raises if above tolerance."""
+        worst, i, u = self._developability_defect()
+        if worst > self.tolerance.developable:
+            raise NotDevelopableError(
+                f"patch {self.name or '(unnamed)'} is not developable: worst ruling at u={u[i]:.6g} "
+                f"(ruling {i} of {len(u)}) has det[p', q', q-p] defect {worst:.3g} "
+                f"> tolerance {self.tolerance.developable:.3g}"
+            )
+        return worst
+
+    def _developability_defect(self) -> tuple[float, int, np.ndarray]:
+        """(largest defect, its ruling's index, the sampled u)."""
         u = self._samples()
         (_, dp), (e, de) = self.rulings(u, 1)
         dq = dp + de
@@ -343,13 +407,7 @@ class DevelopablePatch:
         moving = speed > 1e-9 * speed.max()
         defect = np.where(moving, np.abs(det) / np.where(scale > 0, scale, 1.0), 0.0)
         i = int(np.argmax(defect))
-        if defect[i] > self.tolerance.developable:
-            raise NotDevelopableError(
-                f"patch {self.name or '(unnamed)'} is not developable: worst ruling at u={u[i]:.6g} "
-                f"(ruling {i} of {len(u)}) has det[p', q', q-p] defect {defect[i]:.3g} "
-                f"> tolerance {self.tolerance.developable:.3g}"
-            )
-        return float(defect[i])
+        return float(defect[i]), i, u
 
     def _check_regular(self):
         """Refuse singular patches.  X_u × X_v = (p' + v e') × e is linear in v; along a developable

@@ -34,6 +34,7 @@ from ...geometry.fitting import fit_curve
 from ...errors import GeometryError, InputError
 from ...sheet.panel import IDENTITY, RigidMotion, Panel, SplineCut, rigid_fit
 from ...geometry.patch import DevelopablePatch
+from ...tolerances import DEFAULT
 
 _SAMPLES = 129          # rulings on which v* is checked (errors name the first bad one)
 
@@ -478,16 +479,23 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
         far = gamma3.with_poles(gamma3.poles + generator.length * _direction(generator))
     gen_name = name or f"{'cone' if is_cone else 'cylinder'} on {panel.name}"
     # of the two orientations of the generated patch, the one whose development lands on the crease
-    # by a proper motion is the one consistent with the sheet's side (the other needs a mirror)
-    options = []
-    for first, second, side in ((gamma3, far, "lower"), (far, gamma3, "upper")):
-        try:
-            patch = DevelopablePatch(first, second, name=gen_name)
-        except InputError as exc:          # a generated patch that folds back on itself
-            raise GeometryError(f"{gen_name}: generated rulings cross ({exc})") from None
+    # by a proper motion is the one consistent with the sheet's side (the other needs a mirror).
+    # A development keeps the patch's orientation (X_u × X_v becomes +z), so it is the one whose
+    # rulings leave the 2D crease to the left of its direction of travel (v = 0 on the crease)
+    # or to the right (v = 1 on it); its placement's residual confirms it, else both are tried.
+    step = np.diff(g2, axis=0)
+    turn = step[:, 0] * toward[:-1, 1] - step[:, 1] * toward[:-1, 0]
+    options = ((gamma3, far, "lower"), (far, gamma3, "upper"))
+    if np.median(turn) < 0:
+        options = options[::-1]
+    tried = []
+    for first, second, side in options:
+        patch = _generated_patch(first, second, side, generator, gen_name)
         motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
-        options.append((residual, side, patch, motion))
-    _, crease_side, generated, placement = min(options, key=lambda o: o[0])
+        tried.append((residual, side, patch, motion))
+        if residual <= 1e-6 * panel.patch.size:
+            break
+    _, crease_side, generated, placement = min(tried, key=lambda o: o[0])
     gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
     _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
     if check_overlap and _overlaps(trimmed, gen_panel):
@@ -497,6 +505,30 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     _check_fold(crease, u, gen_name, "apex" if is_cone else "direction")
     made = GeneratedCone(_apex(generator), sol2d) if is_cone else GeneratedCylinder(_direction(generator), sol2d)
     return Construction(trimmed, gen_panel, crease, made, fit_error)
+
+
+def _generated_patch(first, second, crease_side: str, generator, name: str) -> DevelopablePatch:
+    """The generated patch between the 3D crease and the apex (or the crease's translate along the
+    direction): a cone or cylinder by construction (developable, of that kind — a cone whose poles
+    lie in one plane is left to the checked constructor to call a plane), checked only for
+    regularity (the rulings must not cross: the apex or direction off the crease's tangents)."""
+    poles = np.vstack([first.poles, second.poles])
+    centred = poles - poles.mean(axis=0)
+    size = float(np.linalg.norm(poles.max(axis=0) - poles.min(axis=0)))
+    off_plane = np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][2]).max()
+    try:
+        if off_plane <= 1e3 * DEFAULT.kind * size:       # (nearly) planar: the classification decides
+            return DevelopablePatch(first, second, name=name)
+        if isinstance(generator, Cone):
+            patch = DevelopablePatch.constructed(first, second, "cone", apex=_apex(generator), name=name)
+        else:
+            d = _direction(generator)
+            patch = DevelopablePatch.constructed(first, second, "cylinder", name=name,
+                                                 direction=d if crease_side == "lower" else -d)
+        patch._check_regular()
+    except InputError as exc:          # a generated patch that folds back on itself
+        raise GeometryError(f"{name}: generated rulings cross ({exc})") from None
+    return patch
 
 
 def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u: np.ndarray,
