@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
-# Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 8 pieces per knot span
-# (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
+# Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 2 pieces per knot span
+# to start with (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
 # curve that nearly stops).
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
-_PIECES_PER_SPAN = 8
+_PIECES_PER_SPAN = 2
 _REFINE_TOL = 1e-13          # relative to the integral of |f| over the domain
 _REFINE_LEVELS = 40
 
@@ -37,7 +37,7 @@ class Integral:
     """∫ f from the start of a curve's domain, for repeated vectorised queries.
 
     ``f(u) -> (m,)`` defaults to the curve's speed |C'(u)| (arc length).  The integrals over
-    8 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each; a piece
+    2 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each; a piece
     where the 8-point rule differs by more than 1e-13 of the whole integral is halved, until
     they agree), and with them, per piece, the antiderivative of the degree-15 polynomial
     through f at the 16 nodes (a Legendre series of degree 16; where the 8- and 16-point rules
@@ -68,44 +68,48 @@ class Integral:
         return mid + half * _GL_X[None, :], half * _GL_W[None, :]
 
     def _pieces(self, a, b):
-        """16-point integrals over the pieces [a, b] and their differences to 8-point ones."""
+        """16-point integrals over the pieces [a, b], their differences to 8-point ones and the
+        integrand at the 16 nodes of each piece."""
         half, mid = (b - a)[:, None] / 2, (a + b)[:, None] / 2
         x = np.hstack([mid + half * _GL_X[None, :], mid + half * _GL8_X[None, :]])
         fx = self.f(x.ravel()).reshape(x.shape)
         i16 = (fx[:, :16] * half * _GL_W[None, :]).sum(axis=1)
         i8 = (fx[:, 16:] * half * _GL8_W[None, :]).sum(axis=1)
-        return i16, np.abs(i16 - i8)
+        return i16, np.abs(i16 - i8), fx[:, :16]
 
     def _tabulate(self):
         bp = self.curve.breakpoints
         fine = np.concatenate([np.linspace(bp[i], bp[i + 1], _PIECES_PER_SPAN + 1)[:-1]
                                for i in range(len(bp) - 1)] + [bp[-1:]])
         a, b = fine[:-1], fine[1:]
-        value, error = self._pieces(a, b)
+        value, error, fx = self._pieces(a, b)
         scale = float(np.abs(value).sum())
-        done_a, done_v = [], []
+        done_a, done_b, done_v, done_f = [], [], [], []
         for _ in range(_REFINE_LEVELS):
             bad = error > _REFINE_TOL * scale
             done_a.append(a[~bad])
+            done_b.append(b[~bad])
             done_v.append(value[~bad])
+            done_f.append(fx[~bad])
             if not bad.any():
                 break
             a, b = a[bad], b[bad]
             m = (a + b) / 2
             a, b = np.r_[a, m], np.r_[m, b]
-            value, error = self._pieces(a, b)
+            value, error, fx = self._pieces(a, b)
         else:                             # a singular integrand: keep the finest pieces as they are
             done_a.append(a)
+            done_b.append(b)
             done_v.append(value)
-        a, value = np.concatenate(done_a), np.concatenate(done_v)
+            done_f.append(fx)
+        a, b, value, fx = (np.concatenate(d) for d in (done_a, done_b, done_v, done_f))
         order = np.argsort(a, kind="stable")
         fine = np.r_[a[order], bp[-1]]
         # per piece: the Legendre series (in x in [-1, 1]) of the antiderivative from the piece's
-        # start of the interpolant of f at the 16 nodes, times the half-width
-        half = np.diff(fine) / 2
-        x, _ = self._nodes(fine[:-1], fine[1:])
-        fx = self.f(x.ravel()).reshape(x.shape)
-        series = _ANTIDERIVATIVE @ fx.T * half[None, :]          # (17, pieces)
+        # start of the interpolant of f at the 16 nodes (the values the rule took), times the
+        # half-width
+        half = (b[order] - a[order]) / 2
+        series = _ANTIDERIVATIVE @ fx[order].T * half[None, :]          # (17, pieces)
         # drop the trailing orders negligible on every piece (below 1e-17 of the whole integral)
         keep = np.flatnonzero(np.abs(series).max(axis=1) > 1e-17 * max(scale, 1e-300))
         series = series[: max(int(keep[-1]) + 1 if len(keep) else 1, 2)]
@@ -120,7 +124,9 @@ class Integral:
         idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
         a, b = fine[idx], fine[idx + 1]
         x = (2 * u - a - b) / (b - a)
-        return cumulative[idx] + np.polynomial.legendre.legval(x, series[:, idx], tensor=False)
+        inside = np.polynomial.legendre.legval(x, series[:, idx], tensor=False)
+        # at a piece's start (a knot among them) the tabulated sum itself, not the series' rounding
+        return cumulative[idx] + np.where(u == a, 0.0, inside)
 
     def quadrature(self, u) -> np.ndarray:
         """The same integral by the 16-point rule on the partial piece up to each ``u``

@@ -37,11 +37,30 @@ def make_lsq_spline(u, y, knots, k):
     return lsq(u, y, knots, k=k)
 
 
-def _bspline(t, c, k):
-    """:class:`scipy.interpolate.BSpline` (extrapolating), imported on first use."""
-    from scipy.interpolate import BSpline
+def _evaluate(t, c, k, u):
+    """The B-spline (knots ``t``, coefficients ``c`` of shape (n, m), degree ``k``) at ``u``,
+    extrapolating: scipy's compiled de Boor evaluation called directly (a curve is evaluated in
+    many small calls, and :class:`scipy.interpolate.BSpline`'s own per-call work costs more than
+    the evaluation there), imported on first use."""
+    global _evaluate_spline
+    if _evaluate_spline is None:
+        from scipy.interpolate import _dierckx
+        _evaluate_spline = _dierckx.evaluate_spline
+    return _evaluate_spline(t, c, k, u, 0, True)
 
-    return BSpline(t, c, k, extrapolate=True)
+
+def _derivative(t, c, k):
+    """(knots, coefficients, degree) of the derivative spline, also across repeated interior
+    knots (where it is one-sided)."""
+    if k == 0:
+        return t, np.zeros_like(c), 0
+    dt = (t[k + 1 : -1] - t[1:-k - 1])[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
+    return np.ascontiguousarray(t[1:-1]), np.ascontiguousarray(dc), k - 1
+
+
+_evaluate_spline = None
 
 
 def _as_float_array(name: str, value, ndim: int) -> np.ndarray:
@@ -211,17 +230,17 @@ class NurbsCurve:
         return np.unique(self.knots)
 
     @cached_property
-    def _homogeneous(self) -> list:
-        """``[numerator, numerator', ...]`` splines (scipy ``BSpline``) of the homogeneous curve
-        (w·P, w)."""
+    def _homogeneous(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
+        """``[(knots, coefficients, degree)]`` of the homogeneous curve (w·P, w) (or of P) and of
+        its derivatives up to order 3 (derived spline by spline, also across repeated interior
+        knots, where they are one-sided), contiguous, for :func:`_evaluate`."""
         if self.weights is None:
-            h = _bspline(self.knots, self.poles, self.degree)
+            c = self.poles
         else:
-            hp = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
-            h = _bspline(self.knots, hp, self.degree)
-        out = [h]
+            c = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
+        out = [(np.ascontiguousarray(self.knots), np.ascontiguousarray(c), self.degree)]
         for _ in range(3):
-            out.append(_derivative(out[-1]))
+            out.append(_derivative(*out[-1]))
         return out
 
     # ------------------------------------------------------------------------------ evaluation
@@ -230,10 +249,10 @@ class NurbsCurve:
 
         Returns a list ``[C(u), C'(u), ..., C^(order)(u)]`` of arrays of shape ``(len(u), dim)``.
         """
-        u = np.atleast_1d(np.asarray(u, dtype=float))
+        u = np.ascontiguousarray(np.atleast_1d(np.asarray(u, dtype=float)).ravel())
         if order > 3:
             raise InputError(f"order: derivatives up to order 3 are available, got {order}")
-        hs = [self._homogeneous[j](u) for j in range(order + 1)]
+        hs = [_evaluate(*self._homogeneous[j], u) for j in range(order + 1)]
         if self.weights is None:
             return hs
         # Quotient rule: A = w C  =>  C^(k) = (A^(k) - sum_{i=1..k} binom(k,i) w^(i) C^(k-i)) / w
@@ -241,7 +260,7 @@ class NurbsCurve:
         w = [h[:, -1:] for h in hs]
         c: list[np.ndarray] = []
         for k in range(order + 1):
-            acc = a[k].copy()
+            acc = a[k].copy() if k else a[0]
             for i in range(1, k + 1):
                 acc -= comb(k, i) * w[i] * c[k - i]
             c.append(acc / w[0])
@@ -249,8 +268,8 @@ class NurbsCurve:
 
     def homogeneous(self, u) -> tuple[np.ndarray, np.ndarray]:
         """The homogeneous numerator w(u)·C(u), shape (m, dim), and the weight w(u), shape (m,)."""
-        u = np.atleast_1d(np.asarray(u, dtype=float))
-        h = self._homogeneous[0](u)
+        u = np.ascontiguousarray(np.atleast_1d(np.asarray(u, dtype=float)).ravel())
+        h = _evaluate(*self._homogeneous[0], u)
         if self.weights is None:
             return h, np.ones(len(u))
         return h[:, :-1], h[:, -1]
@@ -269,8 +288,9 @@ class NurbsCurve:
         """Arc length from the start of the domain to each parameter in ``u`` (vectorised).
 
         ``speed(u) -> (m,)`` replaces |C'(u)| when given (used for the arc length of a curve's
-        spherical image).  Quadrature: 16-point Gauss–Legendre on 8 pieces per knot span, exact
-        to rounding for the smooth integrands met here.  For repeated queries of one integrand
+        spherical image).  Quadrature: 16-point Gauss–Legendre on 2 pieces per knot span
+        (halved until an 8-point rule agrees), exact to rounding for the smooth integrands met
+        here.  For repeated queries of one integrand
         keep an :class:`~nurbsfold.geometry.integral.Integral` instead (it tabulates the pieces once).
         """
         from .integral import Integral
@@ -325,18 +345,6 @@ class NurbsCurve:
         inner = np.concatenate([[b] * (m + raise_by) for b, m in mult.items()]) if mult else []
         knots = np.r_[[bp[0]] * (degree + 1), inner, [bp[-1]] * (degree + 1)]
         return _refit(self, degree, knots)
-
-
-def _derivative(spl):
-    """The derivative spline, also across repeated interior knots (where it is one-sided)."""
-    t, c, k = spl.t, spl.c, spl.k
-    if k == 0:
-        return _bspline(t, np.zeros_like(c), 0)
-    dt = (t[k + 1 : -1] - t[1:-k - 1])
-    dt = dt.reshape((-1,) + (1,) * (c.ndim - 1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
-    return _bspline(t[1:-1], dc, k - 1)
 
 
 def _refit(curve: NurbsCurve, degree: int, knots: np.ndarray) -> NurbsCurve:
