@@ -118,3 +118,23 @@ def test_common_basis_knots_as_before_and_curves_unchanged():
             for c, o in zip(curves, common_basis(curves)):
                 assert np.array_equal(o.knots, expect)
                 assert np.abs(o(u) - c(u)).max() < 1e-12
+
+
+def test_straight_closure_in_closed_form_equals_the_one_from_leg_patches():
+    """The closure's residual from closed-form ground points equals the one from built leg
+    patches, their developments and the constructive crease v* (the previous computation), at
+    the default start, perturbed radii and tilts, and a non-symmetric tripod."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(7)
+    for par in (T.TripodParameters(), replace(T.TripodParameters(), angle_1=50.0, apex_shift=6.0)):
+        lay = T.layout(par)
+        for trial in range(3):
+            radii = par.radius * (1 + (0.2 * rng.uniform(-1, 1, 3) if trial else np.zeros(3)))
+            tilts = par.tilt + (5 * rng.uniform(-1, 1, 3) if trial else np.zeros(3))
+            closed = T._closure(lay, par, radii, tilts)
+            built = T._closure_from_patches(lay, par, radii, tilts)
+            assert np.abs(built).max() > 1e-3                    # away from the solution: a real residual
+            np.testing.assert_allclose(closed, built, rtol=0, atol=1e-13)
+    with pytest.raises(T.GeometryError, match="leg 2: an arc of radius"):
+        T._closure(T.layout(T.TripodParameters()), T.TripodParameters(), [150.0, 1e4, 150.0], [10.0] * 3)

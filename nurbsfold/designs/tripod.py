@@ -179,34 +179,44 @@ def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters,
                   beyond: float = 0.0) -> NurbsCurve:
     """Arc of ``radius`` through ``leg_angle`` from the G1 line, then straight to the ground (and
     ``beyond`` mm further, below it)."""
-    theta = np.radians(par.leg_angle)
-    drop = radius * (1 - np.cos(theta))
-    if drop >= par.height:
-        raise GeometryError(f"tripod leg {k + 1}: an arc of radius {radius:.4g} mm through "
-                            f"{par.leg_angle} deg drops {drop:.4g} mm, more than the height {par.height} mm")
+    theta, length, r = _leg_shape(k, radius, par, beyond)
     bis, top = lay.outward[k], lay.g1[k]
     centre = top - radius * _Z
     arc = NurbsCurve.circular_arc(centre, radius, 0.0, theta, x_axis=_Z, y_axis=bis)
     p0, p1, p2 = arc.poles
     c = arc.weights[1]
     tangent = np.cos(theta) * bis - np.sin(theta) * _Z
-    length = p2[2] / np.sin(theta) + beyond
     ground = p2 + length * tangent
     if not beyond:
         ground[2] = 0.0                          # exactly on the ground
     # The line continues the arc as a rational quadratic span whose middle weight and pole make the
     # *homogeneous* curve C1 at the joint: then the joint knot can be single and the leg surface is
     # C1 (OCCT offsets only C1 surfaces into solids).
-    r = (length / radius) / theta                # parameter span of the line / of the arc
     w_m = 1 + r * (1 - c)
     p_m = p2 + (r * c / w_m) * (p2 - p1)
-    if np.dot(p_m - p2, tangent) >= length:
-        raise GeometryError(f"tripod leg {k + 1}: the straight part of the leg is too short for its arc")
     span = r * theta
     double = NurbsCurve(2, [0, 0, 0, theta, theta, theta + span] + [theta + span] * 2,
                         np.vstack([p0, p1, p2, p_m, ground]), np.array([1.0, c, 1.0, w_m, 1.0]))
     return fit_rational(lambda u: double.homogeneous(u)[0], lambda u: double.homogeneous(u)[1], 2,
                         np.array([0, 0, 0, theta, theta + span, theta + span, theta + span]))
+
+
+def _leg_shape(k: int, radius: float, par: TripodParameters, beyond: float = 0.0):
+    """(turn θ of the arc, length of the straight part, its parameter span over the arc's) of
+    leg k's directrix, or the GeometryError that the leg cannot be built."""
+    theta = np.radians(par.leg_angle)
+    drop = radius * (1 - np.cos(theta))
+    if drop >= par.height:
+        raise GeometryError(f"tripod leg {k + 1}: an arc of radius {radius:.4g} mm through "
+                            f"{par.leg_angle} deg drops {drop:.4g} mm, more than the height {par.height} mm")
+    length = (par.height - drop) / np.sin(theta) + beyond
+    r = (length / radius) / theta
+    # the rational span of the line has its middle pole (r c / w_m)·R tan(θ/2) past the arc's end
+    # (c = cos(θ/2) the arc's middle weight, w_m = 1 + r (1 − c)); it must lie before the ground
+    c = np.cos(theta / 2)
+    if r * c / (1 + r * (1 - c)) * radius * np.tan(theta / 2) >= length:
+        raise GeometryError(f"tripod leg {k + 1}: the straight part of the leg is too short for its arc")
+    return theta, length, r
 
 
 def _apex(lay: _Layout, k: int, tilt_deg: float, par: TripodParameters, variant: str) -> np.ndarray:
@@ -230,10 +240,12 @@ def _flat_apex(lay: _Layout, k: int, apex: np.ndarray) -> np.ndarray:
 
 
 def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
-               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN)) -> Panel:
-    """Leg k, the cylinder over its directrix; ``extent`` is the span of its rulings across the
-    directrix, in units of the G1 line's width (counter-clockwise positive)."""
-    directrix = leg_directrix(lay, k, radius, par)
+               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN), directrix=None) -> Panel:
+    """Leg k, the cylinder over its directrix (``leg_directrix``, unless given); ``extent`` is the
+    span of its rulings across the directrix, in units of the G1 line's width (counter-clockwise
+    positive)."""
+    if directrix is None:
+        directrix = leg_directrix(lay, k, radius, par)
     along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
     width = np.linalg.norm(lay.a[k] - lay.b[k - 1])
     p = directrix.with_poles(directrix.poles + extent[0] * width * along)
@@ -250,7 +262,8 @@ def _fitted_legs(lay, par, radii, apices) -> list[Panel]:
     """The legs, each just wide enough for its two creases (plus a margin): the creases' closed
     forms v*(u) on a first, nominal leg give their reach across it.  A crease that runs off far
     (a ruling nearly parallel to it) keeps the nominal width, so construct() names the ruling."""
-    legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
+    directrices = [leg_directrix(lay, k, radii[k], par) for k in range(3)]
+    legs = [_leg_panel(lay, k, radii[k], par, directrix=directrices[k]) for k in range(3)]
     reach = [[-0.5, 0.5] for _ in range(3)]     # the G1 line, where both creases start
     lo, hi = -0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN
     for k in range(3):
@@ -262,8 +275,8 @@ def _fitted_legs(lay, par, radii, apices) -> list[Panel]:
             offset = lo + v * (hi - lo)
             if np.all(np.isfinite(offset)) and np.abs(offset).max() < _EXTENT_LIMIT:
                 reach[leg_index] += [offset.min(), offset.max()]
-    return [_leg_panel(lay, k, radii[k], par, (min(reach[k]) - _EXTENT_MARGIN, max(reach[k]) + _EXTENT_MARGIN))
-            for k in range(3)]
+    return [_leg_panel(lay, k, radii[k], par, (min(reach[k]) - _EXTENT_MARGIN, max(reach[k]) + _EXTENT_MARGIN),
+                       directrices[k]) for k in range(3)]
 
 
 def _crease_v(leg: Panel, cone: Cone, tangent, hint, u: np.ndarray):
@@ -307,12 +320,63 @@ def _ground_points(lay, legs, apices):
 
 
 def _closure(lay, par, radii, tilts):
+    """The straight variant's six closure conditions in closed form, without building a patch:
+    per leg, its two creases' ground points (v on the leg) must coincide; per flap, its two
+    creases' ground points in the pattern and its flat apex must be collinear.
+
+    Leg k is the cylinder over its directrix (an arc of ``radius`` through ``leg_angle``, then a
+    line to the ground) along the unit ruling direction L; it unrolls onto the pattern as the
+    top's continuation: the ground ruling is G + w·L in 3D and Q + w·L' in the pattern, G the
+    directrix's ground point, Q = g1 + s_g·b (the G1 line's centre plus the directrix's length
+    along the outward bisector).  The flap's 2D apex A' is the apex unfolded about its crease
+    segment (it meets both inputs of the crease's construction: |A' − a| = |A − a| and the
+    crease tangent's condition along the segment), and on each ruling the crease lies where
+    |X − A| = |X̃ − A'|, linear in w:
+
+        w = (|Q − A'|² − |G − A|²) / (2 [(G − A)·L − (Q − A')·L'])
+
+    (the constructive crease v*(u) of :mod:`nurbsfold.methods.constructive.construction` on the
+    ground ruling).  :func:`_closure_from_patches` is the same residual from built leg patches."""
+    ground, pattern, along, width = [], [], [], []
+    for k in range(3):
+        theta, length, _ = _leg_shape(k, radii[k], par)
+        bis = lay.outward[k]
+        end = lay.g1[k] + radii[k] * (np.sin(theta) * bis + (np.cos(theta) - 1) * _Z)
+        g = end + length * (np.cos(theta) * bis - np.sin(theta) * _Z)
+        g[2] = 0.0
+        ground.append(g)
+        pattern.append(lay.g1[k][:2] + (radii[k] * theta + length) * bis[:2])
+        along.append(np.cross(_Z, bis))
+        width.append(np.linalg.norm(lay.a[k] - lay.b[k - 1]) * _WIDTH_MARGIN)
+    res = np.empty(6)
+    sides = []
+    for k in range(3):
+        apex = _apex(lay, k, tilts[k], par, "straight")
+        flat = _flat_apex(lay, k, apex)
+        out = []
+        for j in (k, (k + 1) % 3):
+            g, q, ell = ground[j], pattern[j], along[j]
+            w = (np.sum((q - flat) ** 2) - np.sum((g - apex) ** 2)) / \
+                (2 * (np.dot(g - apex, ell) - np.dot(q - flat, ell[:2])))
+            out.append((w, q + w * ell[:2]))
+        sides.append((out, flat))
+    for k in range(3):
+        # leg k carries crease k (side a of flap k) and crease k-1 (side b of flap k-1)
+        res[2 * k] = (sides[k][0][0][0] - sides[k - 1][0][1][0]) / width[k]
+        (_, c_a), (_, c_b) = sides[k][0]
+        da, db = c_a - sides[k][1], c_b - sides[k][1]
+        res[2 * k + 1] = (da[0] * db[1] - da[1] * db[0]) / (np.linalg.norm(da) * np.linalg.norm(db))
+    return res
+
+
+def _closure_from_patches(lay, par, radii, tilts):
+    """:func:`_closure` from built leg patches and their developments (the constructive crease
+    v* on each leg's ground ruling): the reference the closed form is tested against."""
     legs = [_leg_panel(lay, k, radii[k], par) for k in range(3)]
     apices = [_apex(lay, k, tilts[k], par, "straight") for k in range(3)]
     ground = _ground_points(lay, legs, apices)
     res = []
     for k in range(3):
-        # leg k carries crease k (side a of flap k) and crease k-1 (side b of flap k-1)
         res.append(ground[k][0][0] - ground[k - 1][1][0])
         (_, c_a, a2), (_, c_b, _) = ground[k]
         da, db = c_a - a2, c_b - a2
