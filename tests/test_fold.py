@@ -376,3 +376,33 @@ def test_merge_needs_coincidence_in_both_frames():
     ids, reps = _merge(x3, x2, 1e-9)
     assert ids.tolist() == [0, 1, 2, 2]               # 0/1 touch only when folded: kept apart
     assert reps.tolist() == [0, 1, 2]
+
+
+def test_face_edges_as_a_walk_round_the_faces():
+    """The vectorised edge table (first traversal, left face, right face = the last other one)
+    against a walk round the faces with a dictionary, on random polygons sharing edges."""
+    from nurbsfold.sheet.tessellation import face_edges
+
+    rng = np.random.default_rng(11)
+    faces = []
+    for _ in range(60):
+        n = int(rng.integers(3, 6))
+        faces.append([int(v) for v in rng.choice(12, n, replace=False)])
+    edge_of, edges, left, right = {}, [], [], []
+    for f, poly in enumerate(faces):
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            key = (min(a, b), max(a, b))
+            if key not in edge_of:
+                edge_of[key] = len(edges)
+                edges.append([a, b])
+                left.append(f)
+                right.append(-1)
+            else:
+                right[edge_of[key]] = f
+    got_edges, got_left, got_right, index = face_edges(faces, 12)
+    assert got_edges.tolist() == edges and got_left.tolist() == left and got_right.tolist() == right
+    pairs = np.array(list(edge_of))
+    assert index(pairs[:, 1], pairs[:, 0]).tolist() == list(edge_of.values())
+    missing = [(a, b) for a in range(12) for b in range(a + 1, 12) if (a, b) not in edge_of][:3]
+    if missing:
+        assert (index(*np.array(missing).T) == -1).all()

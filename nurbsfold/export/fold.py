@@ -34,7 +34,7 @@ their rulings (:mod:`nurbsfold.sheet.tessellation`), a mesh model gives its own 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -57,7 +57,8 @@ def fold_dict(model, **options) -> dict:
     GeometryError
         If a crease edge does not end up between two faces (panels that do not meet).
     """
-    return fold_document(**asdict(model.fold_data(**options)))
+    data = model.fold_data(**options)       # its fields as they are (no deep copy: written, not kept)
+    return fold_document(**{f.name: getattr(data, f.name) for f in fields(data)})
 
 
 def fold_document(title: str, vertices2d, vertices3d, faces, edges, assignment, angles, *,

@@ -16,6 +16,8 @@ The FOLD file itself is written by :mod:`nurbsfold.export.fold`.
 
 from __future__ import annotations
 
+from itertools import chain
+
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -110,32 +112,78 @@ def _close_t_junctions(faces: list[list[int]], v3: np.ndarray, v2: np.ndarray, t
     3D and in 2D (within ``tol``): where panels meet along a seam sampled differently on its two
     sides (a ruling of one, a boundary curve of the other), the faces then share their edges and
     the mesh is manifold.  The inserted vertices are on the edge, so faces stay planar."""
-    count: dict[tuple[int, int], int] = {}
-    for poly in faces:
-        for a, b in zip(poly, poly[1:] + poly[:1]):
-            key = (min(a, b), max(a, b))
-            count[key] = count.get(key, 0) + 1
-    tree = cKDTree(v3)
-    out = []
+    a, b, _ = _half_edges(faces)
+    keys = np.minimum(a, b) * len(v3) + np.maximum(a, b)
+    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    lone = np.flatnonzero(counts[inverse.ravel()] == 1)
+    d3, d2 = v3[b[lone]] - v3[a[lone]], v2[b[lone]] - v2[a[lone]]
+    length = np.linalg.norm(d3, axis=1)
+    near_all = cKDTree(v3).query_ball_point((v3[a[lone]] + v3[b[lone]]) / 2, length / 2 + tol) \
+        if len(lone) else []
+    inserted: dict[int, list[int]] = {}          # half-edge -> the vertices inside it, in order
+    for h, i0, i1, e3, e2, ell, near in zip(lone, a[lone], b[lone], d3, d2, length, near_all):
+        near = np.array(near, dtype=int)
+        near = near[(near != i0) & (near != i1)]
+        if not len(near) or ell <= tol:
+            continue
+        t = (v3[near] - v3[i0]) @ e3 / ell ** 2
+        off3 = np.linalg.norm(v3[near] - v3[i0] - t[:, None] * e3, axis=1)
+        off2 = np.linalg.norm(v2[near] - v2[i0] - t[:, None] * e2, axis=1)
+        inside = (t * ell > tol) & ((1 - t) * ell > tol) & (off3 <= tol) & (off2 <= tol)
+        if inside.any():
+            inserted[int(h)] = near[inside][np.argsort(t[inside], kind="stable")].tolist()
+    if not inserted:
+        return [list(p) for p in faces]
+    out, h = [], 0
     for poly in faces:
         new = []
-        for a, b in zip(poly, poly[1:] + poly[:1]):
-            new.append(a)
-            if count[(min(a, b), max(a, b))] > 1:
-                continue
-            d3, d2 = v3[b] - v3[a], v2[b] - v2[a]
-            length = float(np.linalg.norm(d3))
-            near = np.array(tree.query_ball_point((v3[a] + v3[b]) / 2, length / 2 + tol), dtype=int)
-            near = near[(near != a) & (near != b)]
-            if not len(near) or length <= tol:
-                continue
-            t = (v3[near] - v3[a]) @ d3 / length ** 2
-            off3 = np.linalg.norm(v3[near] - v3[a] - t[:, None] * d3, axis=1)
-            off2 = np.linalg.norm(v2[near] - v2[a] - t[:, None] * d2, axis=1)
-            inside = (t * length > tol) & ((1 - t) * length > tol) & (off3 <= tol) & (off2 <= tol)
-            new += near[inside][np.argsort(t[inside], kind="stable")].tolist()
+        for v in poly:
+            new.append(v)
+            new += inserted.get(h, [])
+            h += 1
         out.append(new)
     return out
+
+
+def _half_edges(faces: list[list[int]]):
+    """Every face's edges in order as arrays: (from vertex, to vertex, face)."""
+    lengths = np.array([len(p) for p in faces], dtype=int)
+    a = np.fromiter(chain.from_iterable(faces), dtype=int, count=int(lengths.sum()))
+    starts = np.r_[0, np.cumsum(lengths)[:-1]]
+    nxt = np.arange(len(a)) + 1
+    nxt[starts + lengths - 1] = starts                   # the last vertex of a face closes it
+    return a, a[nxt], np.repeat(np.arange(len(faces)), lengths)
+
+
+def face_edges(faces: list[list[int]], vertices: int):
+    """The edges of polygons ``faces`` (vertex ids below ``vertices``), numbered by their first
+    appearance going round the faces in order, vectorised: ``(edges (E, 2) as first traversed,
+    left face (the first), right face (the last other one, -1 on the boundary), edge_index)``,
+    ``edge_index(a, b)`` giving the ids of the edges between the vertex arrays a and b (-1 where
+    none)."""
+    a, b, face = _half_edges(faces)
+    keys = np.minimum(a, b) * vertices + np.maximum(a, b)
+    unique, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty(len(order), dtype=int)
+    rank[order] = np.arange(len(order))
+    edge = rank[inverse.ravel()]
+    last = np.full(len(order), -1)
+    np.maximum.at(last, edge, np.arange(len(a)))
+    head = first[order]
+    edges = np.stack([a[head], b[head]], axis=1)
+    left = face[head]
+    tail = last                                           # the edge's last half-edge
+    right = np.where(tail != head, face[tail], -1)
+
+    def edge_index(u, v):
+        u, v = np.asarray(u, dtype=int), np.asarray(v, dtype=int)
+        k = np.minimum(u, v) * vertices + np.maximum(u, v)
+        at = np.clip(np.searchsorted(unique, k), 0, max(len(unique) - 1, 0))
+        found = unique[at] == k if len(unique) else np.zeros(len(k), bool)
+        return np.where(found, rank[at], -1)
+
+    return edges, left, right, edge_index
 
 
 def _float_list(a) -> list:
@@ -193,28 +241,17 @@ def fold_data(model, *, rulings_per_panel: int | None = None) -> FoldData:
                 faces.append(poly)
 
     faces = _close_t_junctions(faces, v3, v2, MERGE * size)
-    edge_of: dict[tuple[int, int], int] = {}
-    edges, left, right = [], [], []
-    for f, poly in enumerate(faces):
-        for a, b in zip(poly, poly[1:] + poly[:1]):
-            key = (min(a, b), max(a, b))
-            if key not in edge_of:
-                edge_of[key] = len(edges)
-                edges.append([a, b])
-                left.append(f)
-                right.append(-1)
-            else:
-                right[edge_of[key]] = f
-
-    assignment = ["F" if r >= 0 else "B" for r in right]
-    angle = [0.0] * len(edges)
+    edges, left, right, edge_index = face_edges(faces, len(v3))
+    assignment = np.where(right >= 0, "F", "B").astype(object)
+    angle = np.zeros(len(edges))
     vectors = newell_vectors(v3, faces)
     normals = vectors / np.linalg.norm(vectors, axis=1, keepdims=True)
-    for e, (a, b) in enumerate(edges):
-        if right[e] >= 0:
-            n1, n2 = normals[left[e]], normals[right[e]]
-            t = (v3[b] - v3[a]) / np.linalg.norm(v3[b] - v3[a])
-            angle[e] = float(np.degrees(np.arctan2(np.dot(np.cross(n2, n1), t), np.dot(n1, n2))))
+    inner = np.flatnonzero(right >= 0)
+    n1, n2 = normals[left[inner]], normals[right[inner]]
+    t = v3[edges[inner, 1]] - v3[edges[inner, 0]]
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    angle[inner] = np.degrees(np.arctan2(np.einsum("ij,ij->i", np.cross(n2, n1), t),
+                                         np.einsum("ij,ij->i", n1, n2)))
 
     creases2d, creases3d = [], []
     for c, crease in enumerate(model.creases):
@@ -225,20 +262,20 @@ def fold_data(model, *, rulings_per_panel: int | None = None) -> FoldData:
         verts = ids[offsets[k] + 2 * np.arange(len(u)) + (1 if side == "upper" else 0)].tolist()
         keep = [0] + [j for j in range(1, len(u)) if verts[j] != verts[j - 1]]
         verts, params = [verts[j] for j in keep], u[keep]
-        along = []
-        rho = np.degrees(crease.fold_angle((params[:-1] + params[1:]) / 2)) if len(params) > 1 else []
-        for j, (a, b) in enumerate(zip(verts[:-1], verts[1:])):
-            e = edge_of[(min(a, b), max(a, b))]
-            if right[e] < 0:
-                raise GeometryError(f"crease {crease.name!r}: edge {e} has only one face")
-            assignment[e] = crease.assignment
-            angle[e] = float(rho[j])
-            along.append(e)
+        along = edge_index(verts[:-1], verts[1:])
+        if len(along):
+            if (along < 0).any() or (right[along] < 0).any():
+                j = int(np.argmax((along < 0) | (right[np.maximum(along, 0)] < 0)))
+                raise GeometryError(f"crease {crease.name!r}: its edge from vertex {verts[j]} to "
+                                    f"{verts[j + 1]} has {'no face' if along[j] < 0 else 'only one face'}")
+            assignment[along] = crease.assignment
+            angle[along] = np.degrees(crease.fold_angle((params[:-1] + params[1:]) / 2))
+        along = along.tolist()
         entry = {"name": crease.name, "assignment": crease.assignment, "edges": along,
                  "vertices": verts, "parameters": _float_list(params)}
         creases2d.append({**entry, "curve": _curve(crease.curve2d)})
         creases3d.append({**entry, "curve": _curve(crease.curve3d)})
 
-    return FoldData(model.name, v2, v3, faces, edges, assignment, angle,
+    return FoldData(model.name, v2, v3, faces, edges.tolist(), assignment.tolist(), angle.tolist(),
                     pattern_extra={"nurbsfold:creases": creases2d},
                     folded_extra={"nurbsfold:creases": creases3d})
