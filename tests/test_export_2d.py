@@ -429,3 +429,25 @@ def test_preview_exaggerates_a_flat_ish_model_and_turns_the_pattern_onto_its_axe
     box = ax3.get_box_aspect()
     assert box[2] / box[0] == pytest.approx(k * (span[2] + 2 * pad) / (span[0] + 2 * pad), rel=1e-9)
     assert 0.2 <= k * span[2] / span[0] <= 0.4 + 1e-12     # drawn at 20 to 40% of the width
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5])
+def test_bezier_segments_are_the_curve(degree):
+    """Each span's Bézier control points (from the one-sided derivatives at its start), evaluated
+    by de Casteljau, give the B-spline's own points on that span, also across repeated knots."""
+    from nurbsfold.export.svg import bezier_segments
+    from nurbsfold.geometry.nurbs import NurbsCurve
+
+    rng = np.random.default_rng(degree)
+    inner = np.r_[0.3, 0.3, 1.1, 2.5] if degree > 1 else np.r_[0.3, 1.1, 2.5]   # a double knot: C^(degree-2)
+    knots = np.r_[[0.0] * (degree + 1), inner, [3.0] * (degree + 1)]
+    curve = NurbsCurve(degree, knots, rng.normal(size=(len(knots) - degree - 1, 2)) * 50)
+    segments = bezier_segments(curve)
+    bp = curve.breakpoints
+    assert len(segments) == len(bp) - 1
+    for (a, b), seg in zip(zip(bp[:-1], bp[1:]), segments):
+        t = np.linspace(0.0, 1.0, 7)
+        pts = np.repeat(seg[None], len(t), axis=0)
+        for r in range(degree):                             # de Casteljau
+            pts = (1 - t)[:, None, None] * pts[:, :-1] + t[:, None, None] * pts[:, 1:]
+        np.testing.assert_allclose(pts[:, 0], curve(a + t * (b - a)), rtol=0, atol=1e-11)

@@ -20,6 +20,7 @@ or ``L`` segments from :mod:`nurbsfold.export.cutter_curves`, each outline loop 
 
 from __future__ import annotations
 
+from math import comb, factorial
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
@@ -44,7 +45,12 @@ def _xy(p) -> str:
 
 
 def bezier_segments(curve: NurbsCurve) -> list[np.ndarray]:
-    """The Bézier segments of a polynomial B-spline, exactly, by knot insertion.
+    """The Bézier segments of a polynomial B-spline, exactly, all spans at once.
+
+    On the span [a, b] (h = b − a) the curve is the polynomial with Taylor coefficients
+    c_j = h^j C^(j)(a) / j! (the B-spline's one-sided derivatives at a), whose Bernstein control
+    points are P_i = Σ_{j<=i} binom(i, j) / binom(p, j) · c_j — the points knot insertion
+    gives, to rounding.
 
     Parameters
     ----------
@@ -59,21 +65,27 @@ def bezier_segments(curve: NurbsCurve) -> list[np.ndarray]:
     if curve.is_rational:
         raise ValueError("bezier_segments: rational curves have no polynomial Bézier form")
     p = curve.degree
-    knots = list(curve.knots)
-    poles = np.array(curve.poles, dtype=float)
-    for u in curve.breakpoints[1:-1]:
-        while (s := sum(1 for k in knots if k == u)) < p:
-            k = int(np.searchsorted(knots, u, side="right")) - 1
-            new = np.empty((len(poles) + 1, poles.shape[1]))
-            new[: k - p + 1] = poles[: k - p + 1]
-            for i in range(k - p + 1, k - s + 1):
-                a = (u - knots[i]) / (knots[i + p] - knots[i])
-                new[i] = (1 - a) * poles[i - 1] + a * poles[i]
-            new[k - s + 1 :] = poles[k - s :]
-            poles = new
-            knots.insert(k + 1, float(u))
-    spans = (len(poles) - 1) // p
-    return [poles[j * p : j * p + p + 1] for j in range(spans)]
+    bp = curve.breakpoints
+    a, h = bp[:-1], np.diff(bp)
+    derivs = curve.derivatives(a, p) if p <= 3 else _all_derivatives(curve, a, p)
+    taylor = np.stack([derivs[j] * (h[:, None] ** j / factorial(j)) for j in range(p + 1)], axis=1)
+    mix = np.array([[comb(i, j) / comb(p, j) if j <= i else 0.0 for j in range(p + 1)]
+                    for i in range(p + 1)])
+    points = np.einsum("ij,sjd->sid", mix, taylor)                 # (spans, p + 1, dim)
+    points[:, 0] = curve(a)                                           # the span ends exactly
+    points[:, -1] = curve(bp[1:])
+    return list(points)
+
+
+def _all_derivatives(curve: NurbsCurve, u, order: int) -> list[np.ndarray]:
+    """Derivatives up to ``order`` (beyond 3) of a polynomial curve, from its derivative curves."""
+    from ..geometry.patch import _derivative_curve
+
+    out, c = [curve(u)], curve
+    for _ in range(order):
+        c = _derivative_curve(c) if c.degree > 1 else None
+        out.append(c(u) if c is not None else np.zeros_like(out[0]))
+    return out
 
 
 def _curve_element(curve: NurbsCurve, tolerance: float, title: str) -> str:

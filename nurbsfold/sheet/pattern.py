@@ -65,9 +65,8 @@ class PatternCurve:
 
 def _dense_parameters(curve: NurbsCurve, per_span: int) -> np.ndarray:
     bp = curve.breakpoints
-    return np.concatenate(
-        [np.linspace(bp[i], bp[i + 1], per_span + 1)[:-1] for i in range(len(bp) - 1)] + [bp[-1:]]
-    )
+    steps = np.arange(per_span) / per_span
+    return np.r_[(bp[:-1, None] + np.diff(bp)[:, None] * steps[None, :]).ravel(), bp[-1]]
 
 
 def curve_bounds(curve: NurbsCurve) -> tuple[np.ndarray, np.ndarray]:
@@ -100,6 +99,12 @@ def curve_bounds(curve: NurbsCurve) -> tuple[np.ndarray, np.ndarray]:
             value = curve([res.x])[0, j]
             out[j] = min(out[j], value) if sign > 0 else max(out[j], value)
     return lo, hi
+
+
+def _sampled_box(curve: NurbsCurve) -> tuple[np.ndarray, np.ndarray]:
+    """The box of ``curve``'s dense samples (of its poles for a degree-1 curve: exact)."""
+    pts = curve.poles if curve.degree == 1 else curve(_dense_parameters(curve, _BOUNDS_SAMPLES_PER_SPAN))
+    return pts.min(axis=0), pts.max(axis=0)
 
 
 def dense_points(curve: NurbsCurve, per_span: int = _BOUNDS_SAMPLES_PER_SPAN) -> np.ndarray:
@@ -149,7 +154,14 @@ class FlatPattern:
         """
         if not self.curves:
             raise InputError("pattern: an empty pattern has no bounds")
-        boxes = [curve_bounds(c.curve) for c in self.curves]
+        # the sampled boxes first; only the curves that reach within 1 % of the pattern's size of
+        # its sampled box (far more than sampling at 64 points a span can miss) are refined
+        sampled = [_sampled_box(c.curve) for c in self.curves]
+        lo = np.min([b[0] for b in sampled], axis=0)
+        hi = np.max([b[1] for b in sampled], axis=0)
+        margin = 1e-2 * float(np.linalg.norm(hi - lo))
+        boxes = [curve_bounds(c.curve) if (np.any(b[0] <= lo + margin) or np.any(b[1] >= hi - margin)) else b
+                 for c, b in zip(self.curves, sampled)]
         lo = np.min([b[0] for b in boxes], axis=0)
         hi = np.max([b[1] for b in boxes], axis=0)
         return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
