@@ -173,10 +173,13 @@ def _crossing(mesh_a, mesh_b, size: float):
     """A point where the two panel meshes cross (outside the band along what they share), or None."""
     va, ta, ba, sag_a = mesh_a
     vb, tb, bb, sag_b = mesh_b
-    near_a = _touches(va, np.unique(ba), vb[bb], 1e-6 * size + 2 * sag_b)
-    near_b = _touches(vb, np.unique(bb), va[ba], 1e-6 * size + 2 * sag_a)
-    band_a, band_b = near_a[ta].any(axis=1), near_b[tb].any(axis=1)
     ia, ib = _overlapping_triangles(va[ta], vb[tb])
+    if not len(ia):
+        return None
+    # the band along what the panels share, on the boundary vertices of the overlapping triangles
+    near_a = _touches(va, np.intersect1d(ba, ta[ia]), vb[bb], 1e-6 * size + 2 * sag_b)
+    near_b = _touches(vb, np.intersect1d(bb, tb[ib]), va[ba], 1e-6 * size + 2 * sag_a)
+    band_a, band_b = near_a[ta].any(axis=1), near_b[tb].any(axis=1)
     keep = ~(band_a[ia] & band_b[ib])
     tri_a, tri_b = va[ta[ia[keep]]], vb[tb[ib[keep]]]
     keep = _boxes_meet(tri_a, tri_b) & _planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a)

@@ -241,9 +241,12 @@ class FoldedModel:
 
     @property
     def size(self) -> float:
-        """Diagonal of the bounding box of the folded model."""
-        pts = np.concatenate([p.grid(33)[2].reshape(-1, 3) for p in self.panels])
-        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+        """Diagonal of the bounding box of the folded model (measured once)."""
+        def measure():
+            pts = np.concatenate([p.grid(33)[2].reshape(-1, 3) for p in self.panels])
+            return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+
+        return self._derive("size", measure)
 
     def panels_of(self, patch) -> list[Panel]:
         return [p for p in self.panels if p.patch is patch]
