@@ -37,7 +37,19 @@ class RigidMotion:
         return cls(m, 2 * np.dot(n, origin) * n)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
+        if self._identity:                   # x @ I + 0 is x: a copy, without the product
+            return np.array(x, dtype=float)
         return np.asarray(x) @ self.matrix.T + self.offset
+
+    def rotate(self, x: np.ndarray) -> np.ndarray:
+        """Vectors (rows of ``x``) turned by the motion's matrix (no offset)."""
+        if self._identity:
+            return np.array(x, dtype=float)
+        return np.asarray(x) @ self.matrix.T
+
+    @cached_property
+    def _identity(self) -> bool:
+        return bool(np.array_equal(self.matrix, np.eye(len(self.offset))) and not np.any(self.offset))
 
     def then(self, other: "RigidMotion") -> "RigidMotion":
         """``other`` applied after ``self``."""

@@ -244,8 +244,7 @@ def _folded_rulings(panel: Panel, u):
     """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern."""
     (p,), (e,) = panel.patch.rulings(u)
     p2, e2 = panel.patch.development.rulings(u)
-    return (panel.motion(p), e @ panel.motion.matrix.T, panel.placement(p2),
-            e2 @ panel.placement.matrix.T)
+    return panel.motion(p), panel.motion.rotate(e), panel.placement(p2), panel.placement.rotate(e2)
 
 
 def solutions_2d(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None):
