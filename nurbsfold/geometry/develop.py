@@ -152,15 +152,18 @@ def _develop_cylinder(patch) -> Development:
 
     h0 = float(patch.p(patch.domain[0])[0] @ d)
     unrolled = Integral(section, speed)
+    # the heights p·d and e·d along the rulings: one scalar NURBS each, on the patch's basis
+    # (p and q share degree, knots and weights, so e = q − p has the poles Q − P)
+    heights = patch.p.with_poles(np.stack([patch.p.poles @ d, (patch.q.poles - patch.p.poles) @ d], axis=1))
 
     def rulings(u):
-        (p,), (e,) = patch.rulings(u)
-        x = unrolled(u)
-        return np.stack([x, p @ d - h0], axis=1), np.stack([np.zeros(len(u)), e @ d], axis=1)
+        (h,) = heights.derivatives(u, 0)
+        zero = np.zeros(len(u))
+        return np.stack([unrolled(u), h[:, 0] - h0], axis=1), np.stack([zero, h[:, 1]], axis=1)
 
     def derivatives(u):        # the unrolled length's derivative is the section's speed
-        (_, dp), (_, de) = patch.rulings(u, 1)
-        return np.stack([speed(u), dp @ d], axis=1), np.stack([np.zeros(len(u)), de @ d], axis=1)
+        _, dh = heights.derivatives(u, 1)
+        return np.stack([speed(u), dh[:, 0]], axis=1), np.stack([np.zeros(len(u)), dh[:, 1]], axis=1)
 
     return Development(patch, "cylinder", rulings, derivatives)
 
