@@ -10,7 +10,9 @@ per-step wall times ``write_outputs`` reports).  Baselines:
 - per-ruling crease v*: the same evaluation with ``Integral.quadrature`` (16-point rule per
   ruling, the previous computation) in place of the tabulated piecewise polynomial;
 - the straight tripod: its closure solved by the trust-region solve with finite differences
-  (the previous solver), cold;
+  (the previous solver), cold, on the closed-form residual; one residual evaluation against the
+  same residual from built leg patches (the previous computation; target: 20 ms over the 18
+  evaluations of a cold solve);
 - ``nurbsfold --help``: ``python -c "import numpy"``.
 """
 
@@ -98,6 +100,10 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
         0.020, "s", None))
     out.append(("  its closure solve (base: trust region)", cpu_median(
         lambda _: T._solve_straight(lay, par), 1), 0.020, "s", base))
+    x = (np.full(3, par.radius), np.full(3, par.tilt))
+    out.append(("  one closure residual (base: from leg patches)", cpu_median(
+        lambda _: T._closure(lay, par, *x), args.repeat), 0.020 / 18, "s",
+        cpu_median(lambda _: T._closure_from_patches(lay, par, *x), args.repeat)))
     previous = T.build_tripod("straight", par)
     out.append(("build_tripod (b) straight, warm start", cpu_median(
         lambda i: T.build_tripod("straight", replace(par, height=par.height + 0.01 * (i + 1)), start=previous),
