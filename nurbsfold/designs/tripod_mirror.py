@@ -227,7 +227,7 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     ...     build_mirror_tripod("plane", height=30.0)
     ... except GeometryError as exc:
     ...     print(exc)
-    tripod by method c, variant 'plane': the boundary reaches the ground only for height/size below 0.1186 (the sheet's edge on 'leg 1- upper foot.1a' comes up to 18.97 mm below the top), got height/size = 0.1875; lower the height, or move the creases inward (a larger reach or tilt)
+    tripod by method c, variant 'plane': the boundary reaches the ground only for height/size below 0.1186 (the sheet's edge on 'leg 1+ upper foot.1b' comes up to 18.97 mm below the top), got height/size = 0.1875; lower the height, or move the creases inward (a larger reach or tilt)
     """
     t0 = time.perf_counter()
     if variant in _REASONS:
@@ -373,10 +373,12 @@ def _edge_points(panel: Panel, edge: str, u: np.ndarray) -> np.ndarray:
 
 def _highest_outline_point(model: FoldedModel) -> tuple[float, str]:
     """The highest point of the folded sheet's outline: (z, panel name), each edge sampled and
-    its highest sample refined by a bounded search."""
+    its highest sample refined by a bounded search; of panels as high to rounding (the symmetric
+    ones) the first is named."""
     from scipy.optimize import minimize_scalar
 
     best, where = -np.inf, ""
+    tie = 1e-9 * model.size
     t = np.linspace(0.0, 1.0, 257)
     for panel in model.panels:
         for edge in model.outline_edges(panel):
@@ -386,8 +388,9 @@ def _highest_outline_point(model: FoldedModel) -> tuple[float, str]:
             found = minimize_scalar(lambda x: -_edge_points(panel, edge, np.array([x]))[0, 2], bounds=(lo, hi),
                                     method="bounded", options={"xatol": 1e-12})
             top = max(float(z[i]), -float(found.fun))
-            if top > best:
+            if top > best + tie:
                 best, where = top, panel.name
+            best = max(best, top)
     return best, where
 
 
