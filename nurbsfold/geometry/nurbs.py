@@ -412,10 +412,12 @@ def product_knots(knots: np.ndarray, degree: int, factors: int = 2,
         parts.append((np.asarray(other[0], float), int(other[1])))
     deg = sum(d for _, d in parts)
     bps = np.unique(np.concatenate([k for k, _ in parts]))
-    inner = []
-    for b in bps[1:-1]:
-        smooth = min((d - int(np.sum(k == b))) if np.any(k == b) else deg for k, d in parts)
-        inner += [b] * max(0, deg - smooth)
+    inner = bps[1:-1]
+    smooth = np.full(len(inner), deg)
+    for k, d in parts:              # multiplicities by sorted search (the knots are non-decreasing)
+        mult = np.searchsorted(k, inner, side="right") - np.searchsorted(k, inner, side="left")
+        np.minimum(smooth, np.where(mult > 0, d - mult, deg), out=smooth)
+    inner = np.repeat(inner, np.maximum(0, deg - smooth))
     return deg, np.r_[[bps[0]] * (deg + 1), inner, [bps[-1]] * (deg + 1)]
 
 
