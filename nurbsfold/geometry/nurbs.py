@@ -44,8 +44,13 @@ def _evaluate(t, c, k, u):
     the evaluation there), imported on first use."""
     global _evaluate_spline
     if _evaluate_spline is None:
-        from scipy.interpolate import _dierckx
-        _evaluate_spline = _dierckx.evaluate_spline
+        try:                   # scipy's private entry point (scipy is pinned); else its public class
+            from scipy.interpolate._dierckx import evaluate_spline as _evaluate_spline
+        except ImportError:    # pragma: no cover - another scipy
+            from scipy.interpolate import BSpline
+
+            def _evaluate_spline(t, c, k, u, nu, extrapolate):
+                return BSpline(t, c, k, extrapolate=extrapolate)(u, nu)
     return _evaluate_spline(t, c, k, u, 0, True)
 
 
