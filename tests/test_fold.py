@@ -52,24 +52,20 @@ def _two_patches():
     return mirror_fold(sheet, [([0, 0, 20.0], [0.1, 0.2, 1.0])])
 
 
-def _tripod_c():
-    """The mirror tripod: panels meet along seams sampled differently on their two sides (a ruling
-    of one, a boundary curve of the other), which the export must join without T-junctions."""
-    from nurbsfold.designs.tripod_mirror import build_mirror_tripod
-
-    return build_mirror_tripod("basic").model
-
-
-BUILDERS = {"cylinder": _cylinder, "cone": _cone, "tangent": _tangent, "two_patches": _two_patches,
-            "tripod_c": _tripod_c}
+BUILDERS = {"cylinder": _cylinder, "cone": _cone, "tangent": _tangent, "two_patches": _two_patches}
+#: the mirror tripod (the session's): panels meet along seams sampled differently on their two
+#: sides (a ruling of one, a boundary curve of the other), which the export must join without
+#: T-junctions
+SHARED = {"tripod_c": lambda built: built.mirror_tripod("basic").model}
 _CACHE: dict = {}
 
 
-@pytest.fixture(params=sorted(BUILDERS), scope="module")
+@pytest.fixture(params=sorted({**BUILDERS, **SHARED}), scope="module")
 def case(request):
     """(model, FOLD dict, read-back FoldFile) at the default sampling."""
     if request.param not in _CACHE:
-        model = BUILDERS[request.param]()
+        model = (SHARED[request.param](request.getfixturevalue("built")) if request.param in SHARED
+                 else BUILDERS[request.param]())
         data = fold_dict(model)
         _CACHE[request.param] = (model, data, from_dict(data))
     return _CACHE[request.param]
@@ -376,3 +372,33 @@ def test_merge_needs_coincidence_in_both_frames():
     ids, reps = _merge(x3, x2, 1e-9)
     assert ids.tolist() == [0, 1, 2, 2]               # 0/1 touch only when folded: kept apart
     assert reps.tolist() == [0, 1, 2]
+
+
+def test_face_edges_as_a_walk_round_the_faces():
+    """The vectorised edge table (first traversal, left face, right face = the last other one)
+    against a walk round the faces with a dictionary, on random polygons sharing edges."""
+    from nurbsfold.sheet.tessellation import face_edges
+
+    rng = np.random.default_rng(11)
+    faces = []
+    for _ in range(60):
+        n = int(rng.integers(3, 6))
+        faces.append([int(v) for v in rng.choice(12, n, replace=False)])
+    edge_of, edges, left, right = {}, [], [], []
+    for f, poly in enumerate(faces):
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            key = (min(a, b), max(a, b))
+            if key not in edge_of:
+                edge_of[key] = len(edges)
+                edges.append([a, b])
+                left.append(f)
+                right.append(-1)
+            else:
+                right[edge_of[key]] = f
+    got_edges, got_left, got_right, index = face_edges(faces, 12)
+    assert got_edges.tolist() == edges and got_left.tolist() == left and got_right.tolist() == right
+    pairs = np.array(list(edge_of))
+    assert index(pairs[:, 1], pairs[:, 0]).tolist() == list(edge_of.values())
+    missing = [(a, b) for a in range(12) for b in range(a + 1, 12) if (a, b) not in edge_of][:3]
+    if missing:
+        assert (index(*np.array(missing).T) == -1).all()
