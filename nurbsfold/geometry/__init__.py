@@ -9,4 +9,5 @@ Layer 1 of the library (above :mod:`nurbsfold.errors`, :mod:`nurbsfold.tolerance
 - :mod:`.develop`: :class:`~.develop.Development`, a patch's isometric flat image;
 - :mod:`.strain`: how far a development is from an isometry;
 - :mod:`.graph`: chains of edges (crease polylines of meshes and B-reps).
+- :mod:`.grid_boxes`: box hierarchies of grid meshes (which triangles of two meshes may meet).
 """

@@ -11,9 +11,13 @@ A sheet folded along curved creases may pass through itself in two ways, and bot
   phases: a broad phase on the panels' bounding boxes, then a narrow phase on triangle meshes
   sampled from the exact panels (every ruling straight, the directrix sampled so that each mesh
   segment turns by at most ``turn`` degrees), where an edge of one panel's mesh crossing a
-  triangle of the other is a collision.  Panels that share a crease, a seam or a corner touch
-  there by design: the triangles of both panels that touch the shared boundary are not tested
-  against each other (a band one mesh row wide on each side), everything else is.
+  triangle of the other is a collision.  The narrow phase tests only the triangles whose boxes
+  meet, found from each mesh's grid of cells as a box hierarchy
+  (:mod:`nurbsfold.geometry.grid_boxes`), so that neighbours, whose boxes always overlap, cost
+  the cells along what they share rather than every triangle against every other.  Panels that
+  share a crease, a seam or a corner touch there by design: the triangles of both panels that
+  touch the shared boundary are not tested against each other (a band one mesh row wide on each
+  side), everything else is.
 
 The meshes stand in for the exact surfaces to within their chord error (about
 ``size · turn² / 8`` of a curved panel's directrix, well below 1e-3 of the size at the default
@@ -154,44 +158,51 @@ class Collision:
 def collisions(model, turn: float = 4.0, rows: int = 16) -> list[Collision]:
     """The pairs of panels of ``model`` that pass through each other away from what they share
     (one :class:`Collision` per pair, sorted), by the two phases described in the module."""
+    from ..geometry.grid_boxes import GridBoxes
+
     size = model.size
     meshes = [panel_mesh(p, turn, rows) for p in model.panels]
-    boxes = np.array([[m[0].min(axis=0), m[0].max(axis=0)] for m in meshes])
+    boxes = [GridBoxes(m[0], len(m[0]) // rows, rows) for m in meshes]
     pad = 1e-9 * size
     out = []
     for i in range(len(meshes)):
         for j in range(i + 1, len(meshes)):
-            if np.any(boxes[i, 0] > boxes[j, 1] + pad) or np.any(boxes[j, 0] > boxes[i, 1] + pad):
+            (lo_i, hi_i), (lo_j, hi_j) = boxes[i].levels[-1], boxes[j].levels[-1]
+            if np.any(lo_i > hi_j + pad) or np.any(lo_j > hi_i + pad):
                 continue                                    # broad phase: boxes apart
-            point = _crossing(meshes[i], meshes[j], size)
+            point = _crossing(meshes[i], meshes[j], boxes[i], boxes[j], size)
             if point is not None:
                 out.append(Collision(i, j, tuple(float(x) for x in point)))
     return out
 
 
-def _crossing(mesh_a, mesh_b, size: float):
-    """A point where the two panel meshes cross (outside the band along what they share), or None."""
+def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float):
+    """A point where the two panel meshes cross (outside the band along what they share), or None.
+
+    The triangles tested are the pairs whose bounding boxes meet (found by descending the two
+    meshes' box hierarchies together) and whose planes cut each other, less the pairs of which
+    both triangles touch the shared boundary."""
+    from ..geometry.grid_boxes import meeting_triangles
+
     va, ta, ba, sag_a = mesh_a
     vb, tb, bb, sag_b = mesh_b
-    ia, ib = _overlapping_triangles(va[ta], vb[tb])
+    ia, ib = meeting_triangles(boxes_a, boxes_b)
     if not len(ia):
         return None
-    # the band along what the panels share, on the boundary vertices of the overlapping triangles
+    tri_a, tri_b = va[ta[ia]], vb[tb[ib]]
+    keep = _planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a)
+    ia, ib = ia[keep], ib[keep]
+    if not len(ia):
+        return None
+    # the band along what the panels share, on the boundary vertices of the triangles left
     near_a = _touches(va, np.intersect1d(ba, ta[ia]), vb[bb], 1e-6 * size + 2 * sag_b)
     near_b = _touches(vb, np.intersect1d(bb, tb[ib]), va[ba], 1e-6 * size + 2 * sag_a)
-    band_a, band_b = near_a[ta].any(axis=1), near_b[tb].any(axis=1)
-    keep = ~(band_a[ia] & band_b[ib])
+    keep = ~(near_a[ta[ia]].any(axis=1) & near_b[tb[ib]].any(axis=1))
     tri_a, tri_b = va[ta[ia[keep]]], vb[tb[ib[keep]]]
-    keep = _boxes_meet(tri_a, tri_b) & _planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a)
-    tri_a, tri_b = tri_a[keep], tri_b[keep]
     if not len(tri_a):
         return None
     hit = _edges_cross(tri_a, tri_b, size)
     return hit if hit is not None else _edges_cross(tri_b, tri_a, size)
-
-
-def _boxes_meet(tri_a: np.ndarray, tri_b: np.ndarray) -> np.ndarray:
-    return np.all((tri_a.min(axis=1) <= tri_b.max(axis=1)) & (tri_b.min(axis=1) <= tri_a.max(axis=1)), axis=1)
 
 
 def _planes_cut(tri_a: np.ndarray, tri_b: np.ndarray) -> np.ndarray:
@@ -224,18 +235,6 @@ def _touches(vertices: np.ndarray, candidates: np.ndarray, segments: np.ndarray,
     dist = np.linalg.norm(pts[rows] - (a + t[:, None] * d), axis=1)
     mask[candidates[np.unique(rows[dist <= tol])]] = True
     return mask
-
-
-def _overlapping_triangles(tri_a: np.ndarray, tri_b: np.ndarray):
-    """Index pairs (ia, ib) of triangles whose bounding spheres (about the centroid) overlap."""
-    from scipy.spatial import cKDTree
-
-    ca, cb = tri_a.mean(axis=1), tri_b.mean(axis=1)
-    ra = np.linalg.norm(tri_a - ca[:, None], axis=2).max()
-    rb = np.linalg.norm(tri_b - cb[:, None], axis=2).max()
-    pairs = cKDTree(ca).sparse_distance_matrix(cKDTree(cb), float(ra + rb) * (1 + 1e-9), output_type="ndarray")
-    ia, ib = pairs["i"].astype(int), pairs["j"].astype(int)
-    return ia, ib
 
 
 def _edges_cross(tri_a: np.ndarray, tri_b: np.ndarray, size: float):
