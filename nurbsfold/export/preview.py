@@ -39,25 +39,28 @@ _PAPER = np.array([0.93, 0.87, 0.70])
 _LIGHT = np.array([-0.4, -0.5, 0.77]) / np.linalg.norm([-0.4, -0.5, 0.77])
 
 
-def _facecolors(g: np.ndarray) -> np.ndarray:
-    """Light, two-sided Lambert shading of a grid (both sides of the paper are lit alike)."""
-    du = np.gradient(g, axis=0)
-    dv = np.gradient(g, axis=1)
-    n = np.cross(du, dv)
-    norm = np.linalg.norm(n, axis=2, keepdims=True)
-    n = np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
-    lum = 0.6 + 0.4 * np.abs(n @ _LIGHT)
-    rgb = np.clip(lum[..., None] * _PAPER, 0, 1)
-    return np.concatenate([rgb, np.ones(rgb.shape[:2] + (1,))], axis=2)
+def _quads(g: np.ndarray) -> np.ndarray:
+    """The quadrilaterals (k, 4, 3) of an (m, n, 3) grid, cell by cell."""
+    return np.stack([g[:-1, :-1], g[1:, :-1], g[1:, 1:], g[:-1, 1:]], axis=2).reshape(-1, 4, 3)
+
+
+def _shaded(normals: np.ndarray) -> np.ndarray:
+    """Light, two-sided Lambert shading (both sides of the paper are lit alike) of faces with
+    the (k, 3) ``normals`` (any length), as RGBA colours."""
+    norm = np.linalg.norm(normals, axis=1, keepdims=True)
+    n = np.divide(normals, norm, out=np.zeros_like(normals), where=norm > 0)
+    rgb = np.clip((0.6 + 0.4 * np.abs(n @ _LIGHT))[:, None] * _PAPER, 0, 1)
+    return np.concatenate([rgb, np.ones((len(rgb), 1))], axis=1)
+
+
+def _quad_colors(quads: np.ndarray) -> np.ndarray:
+    """The shading of quadrilaterals (k, 4, 3), from the cross product of their diagonals."""
+    return _shaded(np.cross(quads[:, 2] - quads[:, 0], quads[:, 3] - quads[:, 1]))
 
 
 def _facet_colors(facets: list) -> np.ndarray:
-    """The same two-sided Lambert shading for planar polygons (Newell normals)."""
-    n = np.array([np.cross(f, np.roll(f, -1, axis=0)).sum(axis=0) for f in facets]).reshape(-1, 3)
-    norm = np.linalg.norm(n, axis=1, keepdims=True)
-    n = np.divide(n, norm, out=np.zeros_like(n), where=norm > 0)
-    rgb = np.clip((0.6 + 0.4 * np.abs(n @ _LIGHT))[:, None] * _PAPER, 0, 1)
-    return np.concatenate([rgb, np.ones((len(rgb), 1))], axis=1)
+    """The same shading for planar polygons (Newell normals)."""
+    return _shaded(np.array([np.cross(f, np.roll(f, -1, axis=0)).sum(axis=0) for f in facets]).reshape(-1, 3))
 
 
 def _check_facets(facets) -> list:
@@ -89,18 +92,17 @@ def fit_3d_axes(ax, points: np.ndarray, margin: float, exaggerate: bool = False)
 
 
 def draw_folded(ax, panels, creases, facets=()) -> None:
-    pts = []
-    if len(facets):
-        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    """Draw the folded sheet on the 3D axes ``ax``: the cells of the ``panels`` grids and the
+    ``facets``, shaded, as one collection (so that they are sorted by depth together), and the
+    ``creases`` (pairs of a (k, 3) polyline and a layer) over them."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-        ax.add_collection3d(Poly3DCollection(facets, facecolors=_facet_colors(facets), linewidths=0.2,
+    pts = [np.asarray(f) for f in facets] + [g.reshape(-1, 3) for g in panels]
+    quads = np.concatenate([_quads(g) for g in panels]) if len(panels) else np.zeros((0, 4, 3))
+    if len(quads) or len(facets):
+        colors = np.concatenate([_quad_colors(quads), _facet_colors(facets) if len(facets) else np.zeros((0, 4))])
+        ax.add_collection3d(Poly3DCollection(list(quads) + list(facets), facecolors=colors, linewidths=0.2,
                                              edgecolors=(0.5, 0.45, 0.35, 0.3)))
-        pts += facets
-    for g in panels:
-        ax.plot_surface(g[..., 0], g[..., 1], g[..., 2], facecolors=_facecolors(g), shade=False,
-                        rstride=1, cstride=1, linewidth=0.2, edgecolor=(0.5, 0.45, 0.35, 0.3),
-                        antialiased=True)
-        pts.append(g.reshape(-1, 3))
     for i, (poly, layer) in enumerate(creases):
         p = np.asarray(poly, dtype=float)
         if p.ndim != 2 or p.shape[1] != 3:
@@ -204,8 +206,14 @@ def draw_flat(ax, pattern: FlatPattern) -> None:
     turn = np.array([[c, -s], [s, c]])
     for layer in LAYERS:
         color, style, width = LAYER_COLORS[layer]
-        for k, item in enumerate(pattern.by_layer(layer)):
-            p = dense_points(item.curve)[:, :2] @ turn.T
+        lines = [dense_points(item.curve)[:, :2] @ turn.T for item in pattern.by_layer(layer)]
+        if layer == "RULINGS" and lines:        # many: one collection, and the legend's best place ignores them
+            from matplotlib.collections import LineCollection
+
+            ax.add_collection(LineCollection(lines, colors=color, linestyles=style, linewidths=width,
+                                             label=layer.lower()))
+            continue
+        for k, p in enumerate(lines):
             ax.plot(p[:, 0], p[:, 1], color=color, linestyle=style, linewidth=width,
                     label=layer.lower() if k == 0 else None)
     ax.set_aspect("equal", adjustable="datalim")
@@ -243,7 +251,7 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
         fig.suptitle(title)
     fig.tight_layout()
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=_DPI)
+    fig.savefig(buffer, format="png", dpi=_DPI, pil_kwargs={"compress_level": 1})   # zlib's fastest: as small here
     return buffer.getvalue()
 
 

@@ -446,10 +446,11 @@ class FoldedModel:
 
     def preview(self, samples: int = 33):
         """Every panel as a grid of points and every crease as a polyline
-        (:class:`~nurbsfold.sheet.protocol.Preview`)."""
+        (:class:`~nurbsfold.sheet.protocol.Preview`): ``samples`` rulings a panel, each its two
+        ends (rulings are straight, and a developable panel is flat between neighbouring ones)."""
         from .protocol import Preview
 
-        panels = [panel.grid(samples, 5)[2] for panel in self.panels]
+        panels = [panel.grid(samples, 2)[2] for panel in self.panels]
         creases = []
         for crease in self.creases:
             u = np.linspace(*crease.domain, 4 * samples)
