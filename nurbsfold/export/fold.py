@@ -120,6 +120,9 @@ def _float_list(a) -> list:
     return (np.asarray(a, dtype=float) + 0.0).tolist()      # + 0.0 turns -0.0 into 0.0
 
 
+_ENCODER = json.JSONEncoder(allow_nan=False)       # json.dumps(allow_nan=False) builds one per call
+
+
 def _dumps(value, indent: int = 0) -> str:
     """JSON with one key per line, one item per line for lists of lists, nested dicts expanded."""
     pad, inner = " " * indent, " " * (indent + 1)
@@ -128,9 +131,9 @@ def _dumps(value, indent: int = 0) -> str:
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
     if isinstance(value, list) and value and all(isinstance(v, (list, dict)) for v in value):
         items = [inner + _dumps(v, indent + 1) if isinstance(v, dict)
-                 else inner + json.dumps(v, allow_nan=False) for v in value]
+                 else inner + _ENCODER.encode(v) for v in value]
         return "[\n" + ",\n".join(items) + "\n" + pad + "]"
-    return json.dumps(value, allow_nan=False)
+    return _ENCODER.encode(value)
 
 
 def write_fold(model, path, **options) -> Path:

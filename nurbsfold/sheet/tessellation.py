@@ -91,14 +91,22 @@ def ruling_parameters(model, rulings_per_panel: int | None = None) -> list[np.nd
 
 
 def _merge(x3: np.ndarray, x2: np.ndarray, tol: float):
-    """Raw vertex -> merged id (numbered by first occurrence) and the index of each representative."""
-    pairs = cKDTree(x3).query_pairs(tol, output_type="ndarray")
+    """Raw vertex -> merged id (numbered by first occurrence) and the index of each representative.
+
+    Vertices within ``tol`` of each other in 3D and in 2D are merged, transitively; points equal
+    in both are merged first (the ends of the rulings through a cone's apex or a panel's corner:
+    hundreds of them, whose pairs would otherwise dominate the work)."""
+    distinct, inverse = np.unique(np.hstack([x3, x2]), axis=0, return_inverse=True)
+    d3, d2 = distinct[:, :3], distinct[:, 3:]
+    pairs = cKDTree(d3).query_pairs(tol, output_type="ndarray")
     if len(pairs):
-        pairs = pairs[np.linalg.norm(x2[pairs[:, 0]] - x2[pairs[:, 1]], axis=1) <= tol]
-    n = len(x3)
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) \
-        if len(pairs) else coo_matrix((n, n))
+        pairs = pairs[np.linalg.norm(d2[pairs[:, 0]] - d2[pairs[:, 1]], axis=1) <= tol]
+    m = len(distinct)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(m, m)) \
+        if len(pairs) else coo_matrix((m, m))
     count, labels = connected_components(graph, directed=False)
+    labels = labels[np.ravel(inverse)]
+    n = len(x3)
     first = np.full(count, n)
     np.minimum.at(first, labels, np.arange(n))
     order = np.argsort(first, kind="stable")
