@@ -121,6 +121,9 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
         core = sum(timings.get(k, 0.0) for k in ("shell", "step solid", "step surface", "flat pattern", "dxf", "fold"))
         out.append(("STEP + surface STEP + DXF + FOLD (wall)", core, 1.0, "s", None))
         out.append(("all seven outputs (wall)", sum(timings.values()), 1.5, "s", None))
+        out.append(("  all but the STEP solid (wall)", sum(timings.values()) - timings.get("step solid", 0.0),
+                    1.5, "s", None))
+        out.append(("  its preview PNG (wall)", timings.get("png", 0.0), 0.2, "s", None))
     rate = crease_rate(args.rulings, args.repeat)
     out.append(("per-ruling crease v* (base: quadrature)", rate, 1e6, "rulings/s",
                 crease_rate(args.rulings, args.repeat, quadrature=True)))
