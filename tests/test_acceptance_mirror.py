@@ -243,24 +243,28 @@ def test_non_developable_face_refused(tmp_path):
         read_sheet(path)
 
 
-def test_solids_are_mitred_or_the_report_says_why(folded):
-    """Every crease's panels share a mitre, unless their offsets do not meet on some ruling
-    (tangent or folded flat there): then the panels are thickened each on its own and the report's
-    construction names the crease and the ruling (never a silent change of the solid)."""
-    from nurbsfold.errors import GeometryError
-    from nurbsfold.sheet.mitre import mitre
-    from nurbsfold.sheet.offset import SheetOffset
-    from nurbsfold.sheet.solid import solid_domains
-
+def test_every_crease_is_mitred(folded):
+    """Every crease's panels share a mitre, also where an offset crease runs past the sheet's free
+    end rulings (the panels go on there by their tangent planes, nurbsfold.sheet.continuation;
+    the cylinder folded twice had its offsets meet past its end before): the construction says
+    so and the report gives every crease's shift."""
     for case, (model, _, _, report) in folded.items():
-        how = report["solid"]["construction"]
-        sheet = SheetOffset(1.0, "mid")
-        try:
-            domains = solid_domains(model, sheet)
-            for crease in model.creases:
-                mitre(crease, sheet.inner, sheet.outer, domains)
-        except GeometryError as exc:
-            assert how == f"per-panel solids, not mitred ({exc})", case
-            assert "crease '" in how and "ruling u=" in how
-        else:
-            assert how == "per-panel solids", case
+        assert report["solid"]["construction"] == "per-panel solids", case
+        assert [s["name"] for s in report["solid"]["crease_shift"]] == [c.name for c in model.creases], case
+
+
+def test_mitred_neighbours_touch_without_overlap(folded):
+    """OCCT's Boolean common and distance of the two solids of the crease whose offsets meet past
+    the end ruling of the cylinder folded twice."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+    from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+
+    model = folded["cylinder", 2][0]
+    solid = model.solid(1.0)
+    crease = model.creases[1]
+    a, b = (solid.parts[model.panels.index(p)].wrapped for p in crease.panels)
+    common = BRepAlgoAPI_Common(a, b)
+    assert common.IsDone()
+    assert abs(_occ.volume(common.Shape())) <= 1e-9 * min(_occ.volume(a), _occ.volume(b))
+    dist = BRepExtrema_DistShapeShape(a, b)
+    assert dist.IsDone() and dist.Value() < 1e-9

@@ -43,9 +43,17 @@ def _cylinder_crease_height(t, d):
     where it meets the other panel's offset, the mirror image of the cylinder of radius R − d (the
     sheet normal flips under the reflection).  With σ the signed distance to the mirror plane,
     |(X − 2σn)_xy| = R − d gives σ = (√((R−d)² − (R+d)² sin² t) − (R+d) cos t) / (2 sin θ), and
-    z = H0 + (σ + (R+d) cos t · sin θ) / cos θ."""
+    z = H0 + (σ + (R+d) cos t · sin θ) / cos θ.
+
+    Where the mirror image X − 2σn falls past the sheet's end rulings (angle 0 or SWEEP), the other
+    panel goes on by its tangent plane there (nurbsfold.sheet.continuation): the mirror image of
+    the plane x cos tₑ + y sin tₑ = R − d, which gives σ = (R − d − (R+d) cos(t − tₑ)) / (2 sin θ cos tₑ)."""
     c = (R + d) * np.cos(t)
     sigma = (np.sqrt((R - d) ** 2 - ((R + d) * np.sin(t)) ** 2) - c) / (2 * np.sin(THETA))
+    mirrored = np.arctan2((R + d) * np.sin(t), c + 2 * sigma * np.sin(THETA))    # the image's angle (y stays)
+    for end, past in ((0.0, mirrored < 0), (SWEEP, mirrored > SWEEP)):
+        plane = (R - d - (R + d) * np.cos(t - end)) / (2 * np.sin(THETA) * np.cos(end))
+        sigma = np.where(past, plane, sigma)
     return H0 + (sigma + c * np.sin(THETA)) / np.cos(THETA)
 
 
@@ -67,7 +75,6 @@ def test_cylinder_offset_crease_is_its_closed_form(folded_cylinder, d):
     assert abs(shift["panel_a"]["max_mm"] - expected.max()) < 1e-9
     assert abs(shift["panel_a"]["mean_mm"] - expected.mean()) < 1e-9
     assert shift["panel_a"]["max_mm"] > 0.1 * abs(d)          # it does move
-
 
 @pytest.mark.parametrize("d", [-0.7, 0.3])
 def test_plane_fold_shift_is_d_tan_half_angle(folded_plane, d):

@@ -57,3 +57,30 @@ def test_reference_pattern_isometric_and_shifts_reported(thick):
     for s in shifts:
         assert s["reference"] == s["inner"] and s["inner"]["max_mm"] > 0
         assert s["inner"]["mean_mm"] <= s["inner"]["max_mm"]
+
+
+def test_solids_across_seams_do_not_overlap(thick):
+    """Where a crease crosses a seam (the top onto a leg), the four solids around the crossing
+    share the one mitre surface: OCCT's Boolean common of every two touching panel solids (across
+    the crease, the seam or both) is at most 1e-9 of the smaller one's volume."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    model, solid = thick
+    parts = [p.wrapped for p in solid.parts]
+    boxes = []
+    for p in parts:
+        box = Bnd_Box()
+        BRepBndLib.Add_s(p, box)
+        boxes.append(box)
+    for i in range(len(parts)):
+        for j in range(i + 1, len(parts)):
+            if boxes[i].IsOut(boxes[j]):
+                continue
+            dist = BRepExtrema_DistShapeShape(parts[i], parts[j])
+            if not dist.IsDone() or dist.Value() > 1e-7:
+                continue
+            common = BRepAlgoAPI_Common(parts[i], parts[j])
+            assert common.IsDone()
+            limit = 1e-9 * min(_volume(parts[i]), _volume(parts[j]))
+            assert abs(_volume(common.Shape())) <= limit, (model.panels[i].name, model.panels[j].name)

@@ -222,8 +222,9 @@ def solid_report(solid, thickness: float, offset="mid", model=None) -> dict:
     out = {"thickness_mm": thickness, "offset_k": sheet.k, "inner_offset_mm": sheet.inner,
            "outer_offset_mm": sheet.outer, "construction": solid.how,
            "solids": solid.solids, "volume_mm3": solid.volume}
-    if model is not None and getattr(model, "exact", False) and model.creases and not solid.not_mitred:
-        out["crease_shift"] = crease_shifts(model, sheet)     # where the mitres are (else: the reason in construction)
+    if model is not None and getattr(model, "exact", False) and model.creases:
+        # where the creases are mitred (the others: the reason in construction)
+        out["crease_shift"] = crease_shifts(model, sheet, skip=getattr(solid, "unmitred", ()))
     return out
 
 

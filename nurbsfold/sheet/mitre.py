@@ -1,13 +1,20 @@
 """The mitre of a thick sheet at a crease: the ruled surface joining the inner and the outer offset
 creases (:func:`nurbsfold.sheet.offset.meet`), shared by the solids of the crease's two panels.
 
-The mitre M(u, w) = (1 − w)·γ_in(u) + w·γ_out(u) is parametrised by the u of the crease's first
-panel a: its rulings at a's end rulings lie in the planes of a's end faces (each spanned by a's
-ruling and sheet normal there).  Panel b meets the offset creases at other parameters of a
-(its rulings cut them elsewhere), so its part of the mitre is bounded by the curves where the
-planes of b's end faces cut M, found per point of the curve as a root in u.  Both solids bound
-themselves by the one surface M, from either side: they touch along it, with no gap and no
-overlap.
+The mitre M(u, w) = (1 − w)·γ_in(u) + w·γ_out(u) is parametrised by the u of one of the crease's
+panels, a (its *lead*): its rulings at a's end rulings lie in the planes of a's end faces (each
+spanned by a's ruling and sheet normal there).  Panel b meets the offset creases at other
+parameters of a (its rulings cut them elsewhere), so its part of the mitre is bounded by the
+curves where the planes of b's end faces cut M, found per point of the curve as a root in u.
+Both solids bound themselves by the one surface M, from either side: they touch along it, with
+no gap and no overlap.
+
+Near an end ruling the offset creases run past one of the panels: there the panel goes on as the
+sheet does (:mod:`nurbsfold.sheet.continuation`: across a seam the next panel, at a free end its
+tangent plane), and the offset creases are fitted with C0 knots where a panel changes so.  A
+crease that goes on across a seam as another crease is mitred from the same side of the sheet
+on both patches (:meth:`~nurbsfold.sheet.continuation.Continuation.leads`): each mitre ruling
+lies in a normal plane of that side, so past the seam the two creases' mitres are one surface.
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ from ..geometry.nurbs import NurbsCurve, common_basis, restricted
 from .offset import crease_sides, meet, normals, offset_rulings, secant
 
 _FIT = 1e-9
+_DEGREE = 5
 
 
 @dataclass(frozen=True)
@@ -46,9 +54,13 @@ def _snapped(u: np.ndarray, domain) -> np.ndarray:
     return u
 
 
-def _breakpoints(panel, lo: float, hi: float, extra=()) -> np.ndarray:
-    """The panel's breakpoints and ``extra`` inside (lo, hi), with lo and hi, none closer than
-    1e-9 of the interval to another."""
+def _breakpoints(panel, lo: float, hi: float, extra=()) -> NurbsCurve:
+    """A quintic basis over [lo, hi] with the panel's breakpoints and ``extra`` inside as C0 knots
+    (none closer than 1e-9 of the interval to another): there the offset crease may turn, where a
+    panel goes on past its end ruling (:mod:`nurbsfold.sheet.continuation`) or a directrix is
+    only as smooth as its knots, so that the fit need not chase a kink (a fit with simple knots
+    there refines its spans many times over: 3.5 s instead of 0.45 s for a leg crease of the (b)
+    tripod)."""
     bp = np.r_[panel.basis.breakpoints, extra]
     inside = np.unique(bp[(bp > lo) & (bp < hi)])
     out = [lo]
@@ -57,7 +69,8 @@ def _breakpoints(panel, lo: float, hi: float, extra=()) -> np.ndarray:
             out.append(b)
         elif b == hi:
             out[-1] = hi
-    return np.array(out)
+    knots = np.r_[[out[0]] * (_DEGREE + 1), np.repeat(out[1:-1], _DEGREE), [out[-1]] * (_DEGREE + 1)]
+    return NurbsCurve(_DEGREE, knots, np.zeros((len(knots) - _DEGREE - 1, 3)))
 
 
 def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
@@ -67,26 +80,38 @@ def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
                                np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1), (a, b)
 
 
-def mitre(crease, inner: float, outer: float, domains: dict | None = None) -> tuple[MitreSide, MitreSide]:
+def mitre(crease, inner: float, outer: float, domains: dict | None = None, reach=None,
+          lead=None) -> tuple[MitreSide, MitreSide]:
     """The mitre of ``crease`` between the offsets ``inner`` and ``outer``: the part of it that
     bounds each of the crease's two panels (:class:`MitreSide`, panels in the crease's order),
     between the panels' end rulings, or those of ``domains`` (``id(panel)`` -> (u0, u1): a panel
-    cut short where its two creases' offsets cross, :func:`nurbsfold.sheet.solid.solid_domains`)."""
+    cut short where its two creases' offsets cross, :func:`nurbsfold.sheet.solid.solid_domains`).
+    Where the mitre reaches past an end ruling of a panel, the panel goes on as ``reach``
+    continues it (:class:`~nurbsfold.sheet.continuation.Continuation`); ``lead``: the panel of the
+    crease whose rulings parametrise the mitre (default: its first, see
+    :meth:`~nurbsfold.sheet.continuation.Continuation.leads`)."""
     domains = domains or {}
     (pa, _), (pb, _) = crease_sides(crease)
+    if lead is pb:
+        side_b, side_a = _mitre(pb, pa, crease, inner, outer, domains, reach)
+        return side_a, side_b
+    return _mitre(pa, pb, crease, inner, outer, domains, reach)
+
+
+def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, MitreSide]:
     size = max(pa.patch.size, pb.patch.size)
     tol = _FIT * size
     what = f"crease {crease.name!r}"
     ua, ub = domains.get(id(pa), pa.domain), np.array(domains.get(id(pb), pb.domain))
     # b's end rulings in a's parameter, on the inner and outer offsets
-    ends = {d: _snapped(meet(pb, pa, d, ub, what=what).u_other, ua) for d in (inner, outer)}
+    ends = {d: _snapped(meet(pb, pa, d, ub, what=what, reach=reach).u_other, ua) for d in (inner, outer)}
     lo = min(ua[0], *(e[0] for e in ends.values()))
     hi = max(ua[1], *(e[1] for e in ends.values()))
     # the offset creases are as smooth as both panels: a's knots and b's, mapped onto a's rulings
-    mapped = [meet(pb, pa, d, pb.basis.breakpoints, what=what).u_other for d in (inner, outer)]
-    basis = _breakpoints(pa, lo, hi, np.concatenate(mapped + [list(ua)]))
-    curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what).points for d in (inner, outer)], basis, tol,
-                        degree=5)
+    mapped = [meet(pb, pa, d, pb.basis.breakpoints, what=what, reach=reach).u_other for d in (inner, outer)]
+    basis = _breakpoints(pa, lo, hi, np.concatenate(mapped + [list(ua)] + list(ends.values())))
+    curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what, reach=reach).points for d in (inner, outer)], basis, tol,
+                        degree=_DEGREE)
     surface, (g_in, g_out) = _ruled_surface(*curves)
 
     def on_mitre(u, w):

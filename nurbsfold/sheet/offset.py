@@ -37,11 +37,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError, InputError
+from .continuation import Continuation
 
 #: The named positions of the designed surface in the sheet (fractions of the thickness from
 #: the inner face): ``inner`` the designed surface is the sheet's inner face, ``outer`` its outer.
 NAMED = {"inner": 0.0, "mid": 0.5, "outer": 1.0}
 _ITERATIONS = 60
+_FREE = Continuation()
 
 
 def parse_fraction(value, what: str = "offset") -> float:
@@ -119,14 +121,12 @@ def normals(panel, u) -> np.ndarray:
     return panel.motion.orientation * (n @ panel.motion.matrix.T)
 
 
-def offset_rulings(panel, u, d: float) -> tuple[np.ndarray, np.ndarray]:
+def offset_rulings(panel, u, d: float, reach=None) -> tuple[np.ndarray, np.ndarray]:
     """Base point M·p(u) + d·N(u) and vector M·e(u) of the offset rulings of ``panel`` at ``u``
-    (N the unit (p′ + e′/2) × e, as :func:`normals`, from one evaluation of the derivatives)."""
-    (p, dp), (e, de) = panel.patch.rulings(np.atleast_1d(np.asarray(u, float)), 1)
-    n = np.cross(dp + 0.5 * de, e)
-    n *= panel.motion.orientation / np.linalg.norm(n, axis=1, keepdims=True)
-    m = panel.motion.matrix
-    return panel.motion(p) + d * (n @ m.T), e @ m.T
+    (N the unit (p′ + e′/2) × e, as :func:`normals`), past the panel's end rulings as ``reach``
+    continues it (a :class:`~nurbsfold.sheet.continuation.Continuation`; default: free ends)."""
+    base, ruling, normal = (reach or _FREE).rulings(panel, u)
+    return base + d * normal, ruling
 
 
 def offset_points(panel, u, v, d: float) -> np.ndarray:
@@ -148,14 +148,15 @@ class OffsetCrease:
     points: np.ndarray
 
 
-def meet(panel, other, d: float, u, hint=None, *, what: str = "crease") -> OffsetCrease:
+def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=None) -> OffsetCrease:
     """Where the offset by ``d`` of ``panel``'s rulings at ``u`` cut ``other``'s offset by ``d``.
 
     A ruling line L(v) = a + v·r of the one meets the ruled surface b(w) + t·f(w) of the other
     where det[a − b(w), r, f(w)] = 0 (the line and the other's ruling at w are coplanar): a
     scalar root in w, found by the secant method from ``hint`` (default: the same u, where the
     designed crease joins the two panels) and iterated until it stops changing; v and t then
-    solve the 3 × 2 linear system a + v·r = b + t·f.
+    solve the 3 × 2 linear system a + v·r = b + t·f.  Past their end rulings the panels go on as
+    ``reach`` continues them (:mod:`nurbsfold.sheet.continuation`; default: free ends).
 
     Raises
     ------
@@ -164,18 +165,18 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease") -> Offse
         panels tangent along the crease, or folded flat: their offsets are parallel there).
     """
     u = np.atleast_1d(np.asarray(u, float))
-    a, r = offset_rulings(panel, u, d)
+    a, r = offset_rulings(panel, u, d, reach)
     size = panel.patch.size
 
     def residual(w, idx=slice(None)):
-        b, f = offset_rulings(other, w, d)
+        b, f = offset_rulings(other, w, d, reach)
         ai, ri = a[idx], r[idx]
         return np.einsum("ij,ij->i", np.cross(ai - b, ri), f) / (np.linalg.norm(ri, axis=1) * np.linalg.norm(f, axis=1))
 
     span = float(np.subtract(*other.patch.domain[::-1]))
     w0 = u.copy() if hint is None else np.asarray(hint, float).copy()
     w1 = secant(residual, w0, w0 + 1e-7 * span, 1e-15 * span, 1e-15 * size)
-    b, f = offset_rulings(other, w1, d)
+    b, f = offset_rulings(other, w1, d, reach)
     system = np.stack([r, -f], axis=2)                               # (n, 3, 2)
     rhs = (b - a)[..., None]
     vt = np.linalg.solve(np.einsum("nki,nkj->nij", system, system), np.einsum("nki,nkj->nij", system, rhs))[..., 0]
@@ -220,16 +221,17 @@ def crease_sides(crease):
     return (a, 1.0 if crease.sides[0] == "upper" else 0.0), (b, 1.0 if crease.sides[1] == "upper" else 0.0)
 
 
-def crease_shift(crease, d: float, samples: int = 97) -> dict:
+def crease_shift(crease, d: float, samples: int = 97, reach=None) -> dict:
     """How far the crease moves along the rulings of each of its panels from the designed surface
     to their offsets by ``d``: max and mean of |v_d − v_0|·|e| over ``samples`` rulings per
-    panel, mm (in the flat pattern of the offset surface, where rulings keep their length)."""
+    panel, mm (in the flat pattern of the offset surface, where rulings keep their length);
+    ``reach``: how the panels go on past their end rulings (:func:`meet`)."""
     (pa, sa), (pb, sb) = crease_sides(crease)
     out = {"name": crease.name, "offset_mm": float(d)}
     moved = []
     for key, (panel, s), other in (("a", (pa, sa), pb), ("b", (pb, sb), pa)):
         u = np.linspace(*panel.domain, samples)
-        found = meet(panel, other, d, u, what=f"crease {crease.name!r}")
+        found = meet(panel, other, d, u, what=f"crease {crease.name!r}", reach=reach)
         v0 = panel.v(u, np.full(len(u), s))
         length = np.linalg.norm(panel.patch.rulings(u)[1][0], axis=1)
         shift = np.abs(found.v - v0) * length
@@ -240,12 +242,16 @@ def crease_shift(crease, d: float, samples: int = 97) -> dict:
     return out
 
 
-def crease_shifts(model, sheet: SheetOffset) -> list[dict]:
-    """Per crease of ``model``, how far it moves along the rulings on the inner and the outer
-    face of ``sheet`` (and on its reference surface, when that is not the designed one): max and
-    mean in mm (:func:`crease_shift`)."""
+def crease_shifts(model, sheet: SheetOffset, skip=()) -> list[dict]:
+    """Per crease of ``model`` (but those named in ``skip``), how far it moves along the rulings
+    on the inner and the outer face of ``sheet`` (and on its reference surface, when that is not
+    the designed one): max and mean in mm (:func:`crease_shift`, the panels continued past their
+    end rulings as the sheet goes on, :class:`~nurbsfold.sheet.continuation.Continuation`)."""
     out = []
+    reach = Continuation(model)
     for crease in model.creases:
+        if crease.name in skip:
+            continue
         entry = {"name": crease.name}
         faces = [("inner", sheet.inner), ("outer", sheet.outer)]
         if sheet.reference:
@@ -254,7 +260,7 @@ def crease_shifts(model, sheet: SheetOffset) -> list[dict]:
             if d == 0:
                 entry[key] = {"max_mm": 0.0, "mean_mm": 0.0}
                 continue
-            shift = crease_shift(crease, d)
+            shift = crease_shift(crease, d, reach=reach)
             entry[key] = {"max_mm": shift["max_mm"], "mean_mm": shift["mean_mm"]}
         out.append(entry)
     return out

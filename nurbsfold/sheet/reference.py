@@ -26,6 +26,7 @@ import numpy as np
 from ..geometry.fitting import fit_curve
 from ..geometry.integral import Integral
 from ..geometry.nurbs import NurbsCurve
+from .continuation import Continuation
 from .offset import crease_sides, meet
 from .panel import edge_coordinates, reaches, rigid_fit
 
@@ -114,6 +115,7 @@ class ReferencePattern:
     def __init__(self, model, d: float, samples: int = 65):
         self.model, self.d, self.samples = model, float(d), samples
         self.developments = {id(p): OffsetDevelopment(p, d) for p in model.panels}
+        self.reach = Continuation(model)
         self._bounds: dict[tuple[int, str], object] = {}
         for crease in model.creases:
             (pa, _), (pb, _) = crease_sides(crease)
@@ -127,7 +129,7 @@ class ReferencePattern:
         other = self._bounds.get((id(panel), side))
         if other is None or self.d == 0:
             return panel.v(u, np.full(len(u), 0.0 if side == "lower" else 1.0))
-        return meet(panel, other, self.d, u, what=f"panel {panel.name!r} {side} crease").v
+        return meet(panel, other, self.d, u, what=f"panel {panel.name!r} {side} crease", reach=self.reach).v
 
     def local_points(self, panel, u, s) -> np.ndarray:
         """Unplaced developed points of ``panel`` at panel coordinates (u, s) of the reference."""
@@ -181,7 +183,7 @@ class ReferencePattern:
         for crease in self.model.creases:
             (pa, sa), (pb, sb) = crease_sides(crease)
             u = np.linspace(*pa.domain, self.samples)
-            found = meet(pa, pb, self.d, u, what=f"crease {crease.name!r}") if self.d else None
+            found = meet(pa, pb, self.d, u, what=f"crease {crease.name!r}", reach=self.reach) if self.d else None
 
             def pairs(panel, pa=pa, pb=pb, sa=sa, sb=sb, u=u, found=found):
                 if panel is pa:

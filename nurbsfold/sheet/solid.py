@@ -11,7 +11,9 @@ the panel size, extended along the rulings to wherever the panel's offset crease
 sides: at a crease, the crease's mitre (:mod:`nurbsfold.sheet.mitre`), shared with the panel on
 the other side; at a free edge, the ruled surface along the sheet normal between the edge's inner
 and outer offsets; at the end rulings, the planar faces spanned by the ruling and the normal there
-(shared with the next panel across a smooth seam).
+(shared with the next panel across a smooth seam).  A crease whose panels' offsets do not meet
+(tangent or folded flat on some ruling) is left unmitred, alone: its two panels get side faces
+along the normal there (``SheetSolid.not_mitred`` says which crease and ruling).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from .. import _occ
 from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
+from .continuation import Continuation
 from .mitre import MitreSide, mitre
 from .offset import SheetOffset, check_creases, offset_points, offset_rulings
 
@@ -40,7 +43,8 @@ class SheetSolid:
     solids: int
     checked: bool = False      # every part passed BRepCheck as it was built (no need to check again)
     parts: tuple | None = None  # the panel solids, one per panel, when they were not fused
-    not_mitred: str = ""       # why the creases are not mitred ("" where they are, or have none)
+    not_mitred: str = ""       # why some creases are not mitred ("" where all are, or there are none)
+    unmitred: tuple = ()       # the names of the creases not mitred
 
 
 def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") -> SheetSolid:
@@ -53,19 +57,28 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     and (1 − K)·T, mitred at the creases."""
     sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
     check_creases(model)
-    not_mitred = ""
-    try:
-        domains = solid_domains(model, sheet)
-        mitres: dict[tuple[int, str], MitreSide] = {}
-        for crease in model.creases:
-            sides = mitre(crease, sheet.inner, sheet.outer, domains)
-            for panel, side, m in zip(crease.panels, crease.sides, sides):
-                mitres[(id(panel), str(side))] = m
-    except GeometryError as exc:
-        # a crease whose panels' offsets do not meet (tangent or folded flat on some ruling): the
-        # panels are thickened each on its own, and the report says so (``how``)
-        domains, mitres = {}, {}
-        not_mitred = str(exc)
+    reach = Continuation(model)
+    creases, refused = list(model.creases), {}
+    while True:
+        # a crease whose panels' offsets do not meet (tangent or folded flat on some ruling) is not
+        # mitred: its two panels get side faces along the normal there, and the report says which
+        # crease and ruling (``not_mitred``); the other creases are mitred as before
+        try:
+            domains = solid_domains(model, sheet, creases, reach)
+            mitres: dict[tuple[int, str], MitreSide] = {}
+            leads = reach.leads(creases)
+            for crease in creases:
+                try:
+                    sides = mitre(crease, sheet.inner, sheet.outer, domains, reach, leads[id(crease)])
+                except GeometryError as exc:
+                    raise _Refused(crease) from exc
+                for panel, side, m in zip(crease.panels, crease.sides, sides):
+                    mitres[(id(panel), str(side))] = m
+            break
+        except _Refused as exc:
+            refused[exc.crease.name] = str(exc.__cause__)
+            creases.remove(exc.crease)
+    not_mitred = "; ".join(refused.values())
     how = "per-panel solids" + (f", not mitred ({not_mitred})" if not_mitred else "")
     parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
                          domain=domains.get(id(panel)))
@@ -73,26 +86,36 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
         return SheetSolid(fused, how.replace("per-panel solids", "one solid"), _occ.volume(fused), 1,
-                          not_mitred=not_mitred)
+                          not_mitred=not_mitred, unmitred=tuple(refused))
     compound = _occ.compound(parts)
     return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), parts=tuple(parts),
-                      not_mitred=not_mitred)
+                      not_mitred=not_mitred, unmitred=tuple(refused))
 
 
-def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
+class _Refused(Exception):
+    """A crease that cannot be mitred (its GeometryError is the cause)."""
+
+    def __init__(self, crease):
+        super().__init__(crease.name)
+        self.crease = crease
+
+
+def solid_domains(model, sheet: SheetOffset, creases=None, reach=None, samples: int = 129) -> dict:
     """The u intervals of the panels whose edges' offsets cross (``id(panel)`` -> (u0, u1)).
 
     Where a panel narrows to a point between a crease and another edge (the tip of a leg), the
     crease's offset crosses the other edge on one of the sheet's faces before the tip: the panel's
     solid ends at the ruling where they meet (a secant root of v_upper − v_lower = 0 on the worse
-    face), the rest of the tip being mitred away by its neighbours' solids."""
+    face), the rest of the tip being mitred away by its neighbours' solids.  ``creases``: the
+    creases mitred (default: all of ``model``'s); ``reach``: how the panels go on past their end
+    rulings (:class:`~nurbsfold.sheet.continuation.Continuation`)."""
     from .offset import meet, secant
 
     other = {}
-    for crease in model.creases:
+    for crease in model.creases if creases is None else creases:
         a, b = crease.panels
-        other[(id(a), str(crease.sides[0]))] = b
-        other[(id(b), str(crease.sides[1]))] = a
+        other[(id(a), str(crease.sides[0]))] = b, crease
+        other[(id(b), str(crease.sides[1]))] = a, crease
     out = {}
     for panel in model.panels:
         lo, hi = other.get((id(panel), "lower")), other.get((id(panel), "upper"))
@@ -103,7 +126,10 @@ def solid_domains(model, sheet: SheetOffset, samples: int = 129) -> dict:
             def edge(u, neighbour, s, d=d):
                 if neighbour is None:
                     return panel.v(u, np.full(len(u), s))
-                return meet(panel, neighbour, d, u).v
+                try:
+                    return meet(panel, neighbour[0], d, u, what=f"crease {neighbour[1].name!r}", reach=reach).v
+                except GeometryError as exc:
+                    raise _Refused(neighbour[1]) from exc
 
             def width(u, idx=None):
                 return edge(u, hi, 1.0) - edge(u, lo, 0.0)
