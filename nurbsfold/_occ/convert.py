@@ -180,7 +180,7 @@ def face_from_surface(geom_surface, u0=None, u1=None, v0=None, v1=None) -> Face:
     return Face(mf.Face())
 
 
-def face_from_wire_on_surface(geom_surface, edges: list) -> Face:
+def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> Face:
     """A face of ``geom_surface`` bounded by a closed loop of 3D curves lying on it.
 
     Parameters
@@ -189,6 +189,8 @@ def face_from_wire_on_surface(geom_surface, edges: list) -> Face:
         The carrier surface (``Geom_Surface``).
     edges:
         3D :class:`NurbsCurve` objects forming one closed loop, in order, end to start.
+    check:
+        Check the face with BRepCheck (``False`` for a face of a solid that is checked whole).
 
     Raises
     ------
@@ -199,12 +201,13 @@ def face_from_wire_on_surface(geom_surface, edges: list) -> Face:
     mf = BRepBuilderAPI_MakeFace(geom_surface, wire, True)
     if not mf.IsDone():
         raise ExportError("face_from_wire_on_surface: OCCT could not build the face on the surface")
-    return _healed(mf.Face(), "face_from_wire_on_surface")
+    return _healed(mf.Face(), "face_from_wire_on_surface", check)
 
 
-def planar_face(edges: list) -> Face:
+def planar_face(edges: list, check: bool = True) -> Face:
     """The planar face bounded by a closed loop of 3D curves (:class:`NurbsCurve`, in order, end
-    to start) lying in one plane (to OCCT's tolerance, 1e-7 mm).
+    to start) lying in one plane (to OCCT's tolerance, 1e-7 mm); ``check``: as
+    :func:`face_from_wire_on_surface`.
 
     Raises
     ------
@@ -216,7 +219,7 @@ def planar_face(edges: list) -> Face:
     if not mf.IsDone():
         raise ExportError(f"planar_face: the loop of {len(edges)} curves does not bound a planar face "
                           f"({str(mf.Error()).split('_')[-1]})")
-    return _healed(mf.Face(), "planar_face")
+    return _healed(mf.Face(), "planar_face", check)
 
 
 def _closed_wire(edges: list, what: str):
@@ -234,7 +237,7 @@ def _closed_wire(edges: list, what: str):
     return wire
 
 
-def _healed(face, what: str) -> Face:
+def _healed(face, what: str, check: bool = True) -> Face:
     # MakeFace leaves the edges without pcurves; ShapeFix_Shape (ShapeFix_Face + ShapeFix_Wire)
     # computes them and fixes the wire orientation. ShapeFix_Face alone leaves the wire reversed.
     fix = ShapeFix_Shape(face)
@@ -244,6 +247,6 @@ def _healed(face, what: str) -> Face:
     if len(faces) != 1:
         raise ExportError(f"{what}: shape healing gave {len(faces)} faces")
     fixed = faces[0]
-    if not is_valid(fixed):
+    if check and not is_valid(fixed):
         raise ExportError(f"{what}: the face is invalid ({_check_report(fixed)})")
     return Face(fixed)

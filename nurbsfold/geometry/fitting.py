@@ -48,17 +48,24 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
         knots_inner = np.sort(np.r_[knots_inner, extra])
 
 
-def fit_curves(points: list[Callable[[np.ndarray], np.ndarray]], basis, tolerance: float,
-               degree: int = 3) -> list[NurbsCurve]:
+def fit_curves(points, basis, tolerance: float, degree: int = 3) -> list[NurbsCurve]:
     """B-splines fitted by :func:`fit_curve` to several curves of one parameter at once, on one
-    knot vector (the rows of a ruled surface, ready to be stacked into its poles)."""
+    knot vector (the rows of a ruled surface, ready to be stacked into its poles).  ``points``: a
+    list of functions of the parameter, one per curve, or one function returning the list (when
+    the curves share their costly part, evaluated once)."""
     dims = []
 
     def stacked(u):
-        parts = [np.asarray(f(u), float) for f in points]
+        parts = points(u) if callable(points) else [f(u) for f in points]
+        parts = [np.asarray(p, float) for p in parts]
         dims[:] = [p.shape[1] for p in parts]
         return np.concatenate(parts, axis=1)
 
-    joint = fit_curve(stacked, basis, tolerance / np.sqrt(len(points)), degree)
+    if callable(points):
+        first = basis.domain[0] if isinstance(basis, NurbsCurve) else float(np.asarray(basis)[0])
+        count = len(points(np.array([first])))
+    else:
+        count = len(points)
+    joint = fit_curve(stacked, basis, tolerance / np.sqrt(count), degree)
     cuts = np.cumsum([0] + dims)
     return [joint.with_poles(joint.poles[:, a:b]) for a, b in zip(cuts[:-1], cuts[1:])]

@@ -161,7 +161,7 @@ def _side(surface, crease_edges, end_edges, what, panel) -> MitreSide:
     start, end = end_edges
     loop = [c for c in (inner, end, outer.reversed(), start.reversed()) if _length(c) > 1e-12]
     try:
-        face = _occ.face_from_wire_on_surface(surface, loop)
+        face = _occ.face_from_wire_on_surface(surface, loop, check=False)
     except ExportError as exc:
         raise ExportError(f"{what}: the mitre of panel {panel.name!r}: {exc}") from None
     return MitreSide(inner, outer, start, end, face)

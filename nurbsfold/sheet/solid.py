@@ -26,9 +26,9 @@ from .. import _occ
 from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
-from .continuation import Continuation
+from .continuation import Continuation, own_rulings
 from .mitre import MitreSide, mitre
-from .offset import SheetOffset, check_creases, offset_points, offset_rulings
+from .offset import SheetOffset, check_creases, offset_rulings
 
 _FIT = 1e-9
 
@@ -88,8 +88,9 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
         return SheetSolid(fused, how.replace("per-panel solids", "one solid"), _occ.volume(fused), 1,
                           not_mitred=not_mitred, unmitred=tuple(refused))
     compound = _occ.compound(parts)
-    return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), parts=tuple(parts),
-                      not_mitred=not_mitred, unmitred=tuple(refused))
+    # each part passed BRepCheck as a solid (``_occ.solid_from_faces``): the writer need not check again
+    return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), checked=True,
+                      parts=tuple(parts), not_mitred=not_mitred, unmitred=tuple(refused))
 
 
 class _Refused(Exception):
@@ -163,8 +164,11 @@ def _ruled_face(a: NurbsCurve, b: NurbsCurve):
 def _offset_surface(panel, d: float, v_range: tuple[float, float], tol: float):
     """The offset by ``d`` of the patch under ``panel``, its rulings running over ``v_range``."""
     lo, hi = v_range
-    a, b = fit_curves([lambda u, v=v: offset_points(panel, u, np.full(len(u), v), d) for v in (lo, hi)],
-                      panel.basis, tol, degree=5)
+    def rows(u):
+        base, ruling = offset_rulings(panel, u, d)          # one evaluation for both rows
+        return [base + lo * ruling, base + hi * ruling]
+
+    a, b = fit_curves(rows, panel.basis, tol, degree=5)
     return _occ.surface_to_occ(np.stack([a.poles, b.poles], axis=1), None, a.knots,
                                np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1)
 
@@ -188,8 +192,12 @@ def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None):
         if m is not None:
             edges[side] = (m.inner, m.outer)
         else:
-            fitted = fit_curves([lambda u, d=d: offset_points(panel, u, panel.v(u, np.full(len(u), s)), d)
-                                 for d in levels], panel.basis, tol, degree=5)
+            def rows(u, s=s):
+                base, ruling, normal, _, _ = own_rulings(panel, u)      # one evaluation for both offsets
+                edge = base + panel.v(u, np.full(len(u), s))[:, None] * ruling
+                return [edge + d * normal for d in levels]
+
+            fitted = fit_curves(rows, panel.basis, tol, degree=5)
             cut = domain is not None and tuple(domain) != tuple(panel.domain)
             edges[side] = tuple(restricted(c, domain) if cut else c for c in fitted)
     faces = []
@@ -248,7 +256,7 @@ def _nearest_u(panel, pts, d):
 def _face_on(surface, loop, panel, what):
     loop = [c for c in loop if _length(c) > 1e-9 * panel.patch.size]
     try:
-        return _occ.face_from_wire_on_surface(surface, loop)
+        return _occ.face_from_wire_on_surface(surface, loop, check=False)
     except ExportError as exc:
         raise ExportError(f"thicken panel {panel.name!r}, {what}: {exc}") from None
 
@@ -271,7 +279,7 @@ def _end_face(panel, edges, k: int, mitres):
     if len(loop) < 3 and all(_length(c) <= 1e-9 * panel.patch.size for c in loop[:1]):
         return None
     try:
-        return _occ.planar_face(loop)
+        return _occ.planar_face(loop, check=False)
     except ExportError as exc:
         raise ExportError(f"thicken panel {panel.name!r}, its {'start' if k == 0 else 'end'} ruling: {exc}") from None
 
