@@ -56,8 +56,9 @@ def test_two_kinds_of_accuracy_and_their_order(run):
     data = json.loads((out / "comparison.json").read_text())
     rows = {r["name"]: r for r in data["rows"]}
     err = {m: [r["smooth_error"] for r in rows.values() if r["method"] == m] for m in "abc"}
-    # the paper's ordering on the smooth-surface accuracy, on the measured numbers
-    assert max(err["c"]) < min(err["b"]) and max(err["b"]) < min(err["a"])
+    # the paper's ordering on the smooth-surface accuracy, on the measured numbers: (c) below (b),
+    # or tied with it where both are exact to rounding
+    assert (max(err["c"]) < min(err["b"]) or max(err["c"]) <= C.ROUNDING) and max(err["b"]) < min(err["a"])
     assert max(err["c"]) < 1e-12                           # (c): exact to floating point
     assert max(err["b"]) < 1e-12                           # (b): its panels exact too (to rounding) ...
     assert all(rows[f"tripod-b-{v}"]["constraint"] > max(err["c"]) for v in C.VARIANTS)  # ... its crease fit not
@@ -70,7 +71,7 @@ def test_two_kinds_of_accuracy_and_their_order(run):
         assert rows[f"tripod-c-{v}"]["gaussian"] < 1e-20 and rows[f"tripod-c-{v}"]["g1"] < 1e-12
     assert data["ordering"]["holds"] is True
     md = (out / "comparison.md").read_text()
-    assert "the seed's ordering holds" in md and "Two kinds of accuracy" in md
+    assert "ordering holds" in md and "Two kinds of accuracy" in md
 
 
 def test_convergence_and_resolution_studies(run):
@@ -138,3 +139,17 @@ def test_cli_compare(run, monkeypatch, capsys, tmp_path):
     assert "ordering holds" in captured.out and "comparison.md" in captured.out
     with pytest.raises(SystemExit):
         main(["compare"])                                  # -o is required
+
+
+def test_ordering_ties_only_at_rounding():
+    """(c) above (b) is a tie only where (c) is exact to floating point; (b) must stay below (a)."""
+    from types import SimpleNamespace
+
+    def rows(c, b, a):
+        return [SimpleNamespace(method=m, smooth_error=e) for m, es in zip("cba", (c, b, a)) for e in es]
+
+    assert C._ordering(rows([3e-15], [7e-15, 3e-14], [1e-4]))["holds"]
+    tie = C._ordering(rows([7.3e-15], [7.1e-15, 3e-14], [1e-4]))
+    assert tie["holds"] and tie["c_b_tied_at_rounding"] and "~" in C.ordering_text(tie)
+    assert not C._ordering(rows([5e-12], [1e-12], [1e-4]))["holds"]          # (c) worse, beyond rounding
+    assert not C._ordering(rows([3e-15], [7e-15, 2e-4], [1e-4]))["holds"]     # (b) not below (a)

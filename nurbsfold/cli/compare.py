@@ -24,7 +24,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """``nurbsfold compare``: build, measure and write the report."""
-    from ..advice.compare import compare
+    from ..advice.compare import compare, ordering_text
 
     start = time.perf_counter()
 
@@ -35,7 +35,6 @@ def run(args) -> int:
 
     result = compare(args.output, quick=args.quick, progress=progress)
     o = result.ordering
-    print(f"smooth-surface accuracy: (c) {o['c_max']:.1e} < (b) {o['b_min']:.1e}..{o['b_max']:.1e} < "
-          f"(a) {o['a_min']:.1e}: ordering {'holds' if o['holds'] else 'does NOT hold'}")
+    print(f"smooth-surface accuracy: {ordering_text(o)}")
     print(f"wrote {len(result.files)} files to {args.output} in {result.seconds:.0f} s: {', '.join(result.files)}")
     return 0
