@@ -332,12 +332,10 @@ def _ordering(rows) -> dict:
 
 def ordering_text(o: dict) -> str:
     """The ordering as one line: ``(c) 2.9e-15 < (b) 7.1e-15..3.5e-14 < (a) 1.7e-03: ordering holds``."""
-    c_b = ("~" if o.get("c_b_tied_at_rounding") else "<")
-    line = (f"(c) {_e(o['c_max'])} {c_b} (b) {_e(o['b_min'])}..{_e(o['b_max'])} < (a) {_e(o['a_min'])}: "
-            f"ordering {'holds' if o['holds'] else 'does NOT hold'}")
-    if o.get("c_b_tied_at_rounding"):
-        line += f" ((c) and (b) both exact to rounding, below {ROUNDING:.0e} of the size)"
-    return line
+    tied = o["c_b_tied_at_rounding"]
+    line = (f"(c) {_e(o['c_max'])} {'~' if tied else '<'} (b) {_e(o['b_min'])}..{_e(o['b_max'])} < "
+            f"(a) {_e(o['a_min'])}: ordering {'holds' if o['holds'] else 'does NOT hold'}")
+    return line + (f" ((c) and (b) both exact to rounding, below {ROUNDING:.0e} of the size)" if tied else "")
 
 
 # ------------------------------------------------------------------------------- figures
