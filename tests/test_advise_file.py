@@ -12,7 +12,7 @@ from nurbsfold.cli import main
 @pytest.fixture(scope="module")
 def steps(built):
     """The folders with the surface STEP of the (c) basic and (b) basic tripods, from the CLI."""
-    return {"tripod-c-basic": built.tripod_run("c"), "tripod-b-basic": built.tripod_run("b", "basic")}
+    return {"tripod-c-basic": built.tripod_run("c", "basic"), "tripod-b-basic": built.tripod_run("b", "basic")}
 
 
 def test_mirror_tripod_file_admits_all_three_methods(steps):

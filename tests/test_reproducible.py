@@ -111,8 +111,8 @@ def test_mirror_command_twice_in_two_processes(tmp_path):
 def test_tripod_c_command_twice(tmp_path, built):
     """The session's run of ``nurbsfold tripod --method c`` and a second run from scratch."""
     second = tmp_path / "second"
-    _ok(main(["tripod", "--method", "c", "-o", str(second), "-q"]))
-    check_same(built.tripod_run("c"), second, "tripod-c-basic")
+    _ok(main(["tripod", "--method", "c", "--variant", "basic", "-o", str(second), "-q"]))
+    check_same(built.tripod_run("c", "basic"), second, "tripod-c-basic")
 
 
 def test_tripod_b_built_twice(tmp_path):

@@ -374,12 +374,12 @@ def test_cli_shop_errors_one_line(capsys, tmp_path):
 
 
 # ------------------------------------------------------------------------ STEP names, colours
-def test_step_assembly_names_and_colours_read_by_gmsh(tmp_path, tripod):
+def test_step_assembly_names_and_colours_read_by_gmsh(built, tripod):
+    """The session's ``nurbsfold tripod --method b --variant straight`` STEP solid, read by gmsh."""
     from gmsh_reader import step_labels_gmsh
-    from nurbsfold.export.step import KIND_COLOURS, write_step_solid
+    from nurbsfold.export.step import KIND_COLOURS
 
-    write_step_solid(tripod, tmp_path / "t.step", 1.0, name="tripod-b-straight")
-    labels = step_labels_gmsh(tmp_path / "t.step")
+    labels = step_labels_gmsh(built.tripod_run("b", "straight") / "tripod-b-straight.step")
     kinds = [p.patch.kind for p in tripod.panels]
     assert len(labels) == len(kinds) and len(set(kinds)) >= 3          # planes, cones, cylinders
     for k, ((name, rgba), kind) in enumerate(zip(labels, kinds)):
