@@ -151,9 +151,12 @@ class Built:
         return self._get(("shared", name), own)
 
     def tripod_run(self, method: str, variant: str | None = None, *extra: str):
-        """The folder of ``nurbsfold tripod --method METHOD [--variant VARIANT] EXTRA... -q``, run
+        """The folder of ``nurbsfold tripod --method METHOD --variant VARIANT EXTRA... -q``, run
         once per session in-process (every output file)."""
-        args = ["tripod", "--method", method, *(["--variant", variant] if variant else []), *extra, "-q"]
+        from nurbsfold.export.variant import DEFAULT_VARIANT
+
+        # the variant always spelled out, so that ("c") and ("c", "basic") are one run
+        args = ["tripod", "--method", method, "--variant", variant or DEFAULT_VARIANT[method], *extra, "-q"]
 
         def run(out):
             from nurbsfold.cli import main
