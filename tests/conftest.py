@@ -202,3 +202,36 @@ def tripod_models(built) -> dict:
     out = {f"b-{v}": built.tripod(v).model for v in ("basic", "plane", "straight")}
     out["c-basic"] = built.mirror_tripod("basic").model
     return out
+
+
+# ------------------------------------------------------------------- pytest-xdist work units
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Under ``--dist loadgroup`` (tools/run-tests), keep the tests that share a module- or
+    session-scoped fixture of a test module (a model written once, a cluster started once) on one
+    worker, so that the fixture is computed once per run, not once per worker that happens to get
+    one of its tests.  Modules joined through such a fixture (``round_trip_models`` and the two
+    modules that read its bundles) form one group; tests without one are spread one by one.  The
+    fixtures of this file are cheap per worker or shared between workers (``Built._shared``)."""
+    parent: dict[str, str] = {}
+
+    def root(m: str) -> str:
+        while parent.setdefault(m, m) != m:
+            m = parent[m]
+        return m
+
+    owners = {}
+    for item in items:
+        info, module = getattr(item, "_fixtureinfo", None), getattr(item, "module", None)
+        if info is None or module is None:                  # doctests
+            continue
+        here = module.__name__
+        shared = {d.func.__module__ for defs in info.name2fixturedefs.values() for d in defs
+                  if d.scope in ("module", "session") and d.func.__module__ not in ("conftest", __name__)
+                  and not d.func.__module__.startswith(("_pytest", "pytest", "xdist", "hypothesis"))}
+        if shared:
+            owners[item] = here
+            for m in shared:
+                parent[root(m)] = root(here)
+    for item, here in owners.items():
+        item.add_marker(pytest.mark.xdist_group(root(here)))
