@@ -2,10 +2,9 @@
 
 The names users script with are importable from the package itself (``from nurbsfold import
 construct, mirror_fold, solve``); they are listed in ``__all__`` and documented, with a runnable
-example each, in ``docs/api.md``.  Only the errors, :class:`NurbsCurve`, :class:`DevelopablePatch`
-and :class:`Tolerance` are imported with the package: every other name is loaded from its module
-on first use (PEP 562), so ``import nurbsfold`` stays light and loads OpenCascade only when a name
-that needs it is used.
+example each, in ``docs/api.md``.  Only the errors and :class:`Tolerance` are imported with the
+package: every other name is loaded from its module on first use (PEP 562), so ``import nurbsfold``
+stays light — it loads no numpy, and OpenCascade only when a name that needs it is used.
 
 Examples
 --------
@@ -19,15 +18,13 @@ True
 
 from .errors import (ExportError, FileFormatError, GeometryError, InputError,
                      NotDevelopableError, NurbsfoldError)
-from .geometry.nurbs import NurbsCurve
-from .geometry.patch import DevelopablePatch
 from .tolerances import DEFAULT as DEFAULT_TOLERANCE, Tolerance
 
 __version__ = "0.6.0"
 
 # Every public name -> "module:attribute" (modules relative to the package), grouped by topic as
 # in docs/api.md (tools/api-doc reads the groups).  The names not imported above are loaded from
-# their module on first use.  A public name must not be the name of a submodule: importing the
+# their module on first use (NurbsCurve and DevelopablePatch too: they need numpy).  A public name must not be the name of a submodule: importing the
 # submodule would rebind the package attribute to it, so nurbsfold.geometry.develop.develop and
 # nurbsfold.advice.compare.compare are not exported as ``develop`` and ``compare`` (the latter is
 # ``compare_methods``; a patch's development is ``patch.development``).
@@ -77,10 +74,10 @@ _PUBLIC = {
         "fit_strips": "methods.isometry.strip_fit:fit_strips",
     },
     "Designs: the tripod": {
-        "TripodParameters": "designs.tripod:TripodParameters",
+        "TripodParameters": "designs.tripod_parameters:TripodParameters",
         "build_tripod": "designs.tripod:build_tripod",
         "build_isometry_tripod": "designs.tripod_isometry:build_isometry_tripod",
-        "MirrorTripodParameters": "designs.tripod_mirror:MirrorTripodParameters",
+        "MirrorTripodParameters": "designs.tripod_parameters:MirrorTripodParameters",
         "build_mirror_tripod": "designs.tripod_mirror:build_mirror_tripod",
     },
     "Reading and writing files": {
@@ -105,7 +102,7 @@ _PUBLIC = {
     },
 }
 _TARGETS = {name: target for group in _PUBLIC.values() for name, target in group.items()}
-# the names imported above spelt out (for static tools: pyflakes, IDEs), then the lazy ones
+# the core names spelt out (for static tools: pyflakes, IDEs), then the others
 __all__ = ["NurbsCurve", "DevelopablePatch", "Tolerance", "DEFAULT_TOLERANCE", "NurbsfoldError",
            "InputError", "NotDevelopableError", "GeometryError", "FileFormatError", "ExportError"]
 __all__ += [name for name in _TARGETS if name not in __all__]

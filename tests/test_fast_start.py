@@ -1,5 +1,6 @@
-"""Fast start: the CLI's help loads neither OpenCascade nor scipy's interpolation nor matplotlib
-(scipy's B-splines are imported on a curve's first evaluation, which still gives OCCT's values)."""
+"""Fast start: the CLI's help and ``import nurbsfold`` load neither OpenCascade nor scipy nor
+matplotlib nor numpy (the parser's defaults and help texts come from light modules; scipy's B-splines
+are imported on a curve's first evaluation, which still gives OCCT's values)."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ from nurbsfold import _occ
 from nurbsfold.geometry.nurbs import NurbsCurve
 
 ROOT = Path(__file__).resolve().parents[1]
-HEAVY = ("OCP", "build123d", "scipy.interpolate", "matplotlib")
+HEAVY = ("OCP", "build123d", "scipy.interpolate", "scipy.optimize", "scipy.linalg", "scipy.sparse",
+         "matplotlib", "numpy")
 
 
 def _env():
@@ -34,15 +36,16 @@ def test_help_imports_no_heavy_module():
     imported = {line.split("|")[-1].strip() for line in run.stderr.splitlines()
                 if line.startswith("import time:")}
     assert "nurbsfold.cli" in imported                       # the listing is what it claims
-    loaded = sorted(m for m in imported if m.split(".")[0] in ("OCP", "build123d", "matplotlib")
-                    or m == "scipy.interpolate" or m.startswith("scipy.interpolate."))
+    loaded = sorted(m for m in imported if any(m == h or m.startswith(h + ".") for h in HEAVY))
     assert loaded == []
 
 
-@pytest.mark.parametrize("argv", [["--help"], ["tripod", "--help"], ["advise", "--help"]])
-def test_sys_modules_after_help(argv):
-    code = ("import sys\nfrom nurbsfold.cli import main\n"
-            f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass\n"
+@pytest.mark.parametrize("argv", [["--help"], ["tripod", "--help"], ["advise", "--help"], None])
+def test_sys_modules_after_help_or_import(argv):
+    # None: a bare ``import nurbsfold``
+    call = "import nurbsfold\n" if argv is None else (
+        f"from nurbsfold.cli import main\ntry:\n    main({argv!r})\nexcept SystemExit:\n    pass\n")
+    code = ("import sys\n" + call +
             f"print(sorted(m for m in sys.modules if any(m == h or m.startswith(h + '.') for h in {HEAVY!r})))")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(),
                          cwd=ROOT, timeout=300)

@@ -32,11 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from . import GALLERY
 from .advisor import METHODS, advise
 from ..errors import GeometryError, InputError
 
 VARIANTS = ("basic", "plane", "straight")
-GALLERY = ("kissing_cones", "taijitu", "bud", "wave_mirror", "huffman_torsion", "pleated_warning")
 FIGURES = ("convergence-b.png", "resolution-a.png", "tripods-3d.png", "tripods-flat.png")
 _SETTINGS = {  # (a) resolution of the table rows, (a) resolution study, (b) spans of the crease fit
     False: {"resolution": 16, "study": (4, 6, 8, 12, 16, 24), "spans": (2, 4, 8, 16, 32, 64)},

@@ -10,7 +10,7 @@ from ..errors import InputError
 def register(subparsers) -> None:
     """Add ``advise`` to an argparse sub-parsers object (what ``parser.add_subparsers()``
     returned)."""
-    from ..advice.compare import GALLERY
+    from ..advice import GALLERY
 
     advise = subparsers.add_parser(
         "advise", help="say which design methods (a), (b), (c) can make a model, and why not the others",

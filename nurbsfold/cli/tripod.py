@@ -82,8 +82,7 @@ def run(args) -> int:
 
 
 def _tripod_epilog() -> str:
-    from ..designs.tripod import TripodParameters
-    from ..designs.tripod_mirror import MirrorTripodParameters
+    from ..designs.tripod_parameters import MirrorTripodParameters, TripodParameters
 
     lines = []
     for title, cls in (("method b", TripodParameters), ("method c", MirrorTripodParameters)):

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, fields, replace
-
-import numpy as np
 
 from ..errors import InputError
 
@@ -23,7 +22,7 @@ class DesignParameters:
     def _check_finite(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, (int, float)) or not np.isfinite(value):
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f"tripod parameter {f.name}: must be a finite number, got {value!r}")
 
     @classmethod

@@ -38,77 +38,13 @@ from ..sheet.model import FoldedModel, Seam
 from ..geometry.nurbs import NurbsCurve, fit_rational
 from ..sheet.panel import IDENTITY, Panel, rigid_fit
 from ..geometry.patch import DevelopablePatch
-from .parameters import DesignParameters
+from .tripod_parameters import TripodParameters
 
 VARIANTS = ("basic", "plane", "straight")
 _Z = np.array([0.0, 0.0, 1.0])
 _WIDTH_MARGIN = 1.6      # first leg patch width relative to its G1 line (then fitted to the creases)
 _EXTENT_MARGIN = 0.1     # the fitted leg reaches this far (in G1 widths) past its creases
 _EXTENT_LIMIT = 50.0     # creases farther out (in G1 widths) are left to construct() to refuse
-
-
-@dataclass(frozen=True)
-class TripodParameters(DesignParameters):
-    """Parameters of the tripod, with defaults that give a pleasing model.
-
-    ``radius`` and ``tilt`` are starting values that the ``straight`` variant solves for.
-
-    Examples
-    --------
-    >>> from nurbsfold import InputError, TripodParameters, build_tripod
-    >>> par = TripodParameters(height=50.0)                 # the defaults, one changed
-    >>> par.height, par.UNITS["height"], par.as_dict()["truncation"]
-    (50.0, 'mm', 45.0)
-    >>> tri = build_tripod("basic", par)
-    >>> tri.parameters is par, len(tri.model.panels), len(tri.model.creases)
-    (True, 18, 9)
-    >>> try:
-    ...     TripodParameters.with_overrides({"heigth": 50.0})
-    ... except InputError as exc:
-    ...     print(exc)
-    tripod parameter 'heigth': unknown for method b (known: angle_1, angle_2, apex_height, apex_shift, height, leg_angle, radius, size, tilt, truncation)
-    """
-
-    size: float = 160.0          # mm: side length of the top triangle (before truncation)
-    height: float = 60.0         # mm: height of the top above the ground
-    truncation: float = 45.0     # mm: from each top corner to its leg's G1 line, along the bisector
-    radius: float = 150.0        # mm: radius of the legs' arcs
-    leg_angle: float = 22.0      # deg: turn of the legs' arcs before they run straight down
-    tilt: float = 10.0           # deg: the side planes' tilt from the vertical, outwards
-    apex_height: float = 15.0    # mm: height of the flap apices above the ground (basic only)
-    apex_shift: float = 0.0      # mm: shift of every flap apex along its top edge
-    angle_1: float = 60.0        # deg: first corner angle of the top triangle
-    angle_2: float = 60.0        # deg: second corner angle (the third makes 180)
-
-    UNITS = {"size": "mm", "height": "mm", "truncation": "mm", "radius": "mm", "leg_angle": "deg",
-             "tilt": "deg", "apex_height": "mm", "apex_shift": "mm", "angle_1": "deg", "angle_2": "deg"}
-    HELP = {
-        "size": "side length of the top triangle", "height": "height of the top above the ground",
-        "truncation": "distance from a top corner to its leg's G1 line",
-        "radius": "radius of the legs' arcs (solved per leg in 'straight')",
-        "leg_angle": "turn of the legs' arcs before they run straight to the ground",
-        "tilt": "tilt of the side planes from the vertical (solved per flap in 'straight')",
-        "apex_height": "height of the flap apices above the ground ('basic' only)",
-        "apex_shift": "shift of each flap apex along its top edge",
-        "angle_1": "first corner angle of the top triangle", "angle_2": "second corner angle",
-    }
-
-    METHOD = "b"
-
-    def __post_init__(self):
-        self._check_finite()
-        for name in ("size", "height", "truncation", "radius", "leg_angle", "angle_1", "angle_2"):
-            if getattr(self, name) <= 0:
-                raise InputError(f"tripod parameter {name}: must be positive, got {getattr(self, name)}")
-        if self.angle_1 + self.angle_2 >= 180:
-            raise InputError(f"tripod parameters angle_1 + angle_2 = {self.angle_1 + self.angle_2} deg: "
-                             "the top triangle needs them below 180")
-        if not 0 < self.leg_angle <= 90:
-            raise InputError(f"tripod parameter leg_angle: must be in (0, 90] deg, got {self.leg_angle}")
-        if not -60 < self.tilt < 80:
-            raise InputError(f"tripod parameter tilt: must be in (-60, 80) deg, got {self.tilt}")
-        if self.apex_height < 0:
-            raise InputError(f"tripod parameter apex_height: must be >= 0, got {self.apex_height}")
 
 
 @dataclass

@@ -36,7 +36,7 @@ Variants:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -48,8 +48,8 @@ from ..geometry.integral import Integral
 from ..geometry.nurbs import NurbsCurve, split_curve
 from ..sheet.panel import IDENTITY, Panel, SplineCut, rigid_fit
 from ..geometry.patch import DevelopablePatch
-from .parameters import DesignParameters
-from .tripod import TripodParameters, layout, leg_directrix, place_flat
+from .tripod import layout, leg_directrix, place_flat
+from .tripod_parameters import MirrorTripodParameters
 
 VARIANTS = ("basic", "plane")
 _REASONS = {
@@ -57,62 +57,6 @@ _REASONS = {
                 "crease: the straight variant is impossible by mirror reflection (use --method b)",
 }
 _Z = np.array([0.0, 0.0, 1.0])
-
-
-@dataclass(frozen=True)
-class MirrorTripodParameters(DesignParameters):
-    """Parameters of the tripod by method (c), with defaults that give a pleasing model.
-
-    Examples
-    --------
-    >>> from nurbsfold import MirrorTripodParameters, build_mirror_tripod
-    >>> par = MirrorTripodParameters.with_overrides({"tilt": 30.0})
-    >>> par.tilt, par.UNITS["tilt"], par.HELP["tilt"]
-    (30.0, 'deg', 'tilt of each mirror plane from the vertical, about its axis')
-    >>> build_mirror_tripod(parameters=par).model
-    <FoldedModel 'tripod-c-basic': 31 panels, 9 creases>
-    >>> MirrorTripodParameters.defaults("plane").height       # the plane variant's own proportions
-    17.0
-    """
-
-    size: float = 160.0          # mm: side length of the sheet's triangle
-    height: float = 60.0         # mm: height of the flat top above the ground
-    truncation: float = 60.0     # mm: from each corner of the triangle to its leg's G1 line
-    radius: float = 40.0         # mm: radius of the legs' arcs
-    leg_angle: float = 60.0      # deg: turn of the legs' arcs before they run straight
-    tilt: float = 40.0           # deg: tilt of the mirror planes from the vertical
-    reach: float = 0.55          # fraction of a leg's boundary where the crease meets it
-
-    UNITS = {"size": "mm", "height": "mm", "truncation": "mm", "radius": "mm", "leg_angle": "deg",
-             "tilt": "deg", "reach": ""}
-    HELP = {"size": "side length of the sheet's triangle", "height": "height of the flat top",
-            "truncation": "distance from a corner to its leg's G1 line",
-            "radius": "radius of the legs' arcs",
-            "leg_angle": "turn of the legs' arcs before they run straight",
-            "tilt": "tilt of each mirror plane from the vertical, about its axis",
-            "reach": "fraction of a leg's boundary where its crease meets it (0..1)"}
-
-    METHOD = "c"
-    #: ``plane``: proportions whose boundary reaches the ground (a low top, wide flaps hanging
-    #: vertically, the creases meeting the perimeter on the legs' planar feet)
-    VARIANT_DEFAULTS = {"plane": {"height": 17.0, "radius": 30.0, "tilt": 45.0, "reach": 0.6}}
-
-    def __post_init__(self):
-        self._check_finite()
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if value <= 0:
-                raise InputError(f"tripod parameter {f.name}: must be positive, got {value}")
-        if not self.reach < 1:
-            raise InputError(f"tripod parameter reach: must be in (0, 1), got {self.reach}")
-        if not self.tilt < 90:
-            raise InputError(f"tripod parameter tilt: must be in (0, 90) deg, got {self.tilt}")
-        if not self.leg_angle <= 90:
-            raise InputError(f"tripod parameter leg_angle: must be in (0, 90] deg, got {self.leg_angle}")
-
-    def _as_b(self) -> TripodParameters:
-        return TripodParameters(size=self.size, height=self.height, truncation=self.truncation,
-                                radius=self.radius, leg_angle=self.leg_angle)
 
 
 @dataclass

@@ -43,11 +43,9 @@ SOLVERS = ("newton", "relax")
 
 def parameters_class(method: str):
     """The parameter set (:class:`~nurbsfold.designs.parameters.DesignParameters`) of ``method``."""
-    if method == "c":
-        from ..designs.tripod_mirror import MirrorTripodParameters
-        return MirrorTripodParameters
-    from ..designs.tripod import TripodParameters
-    return TripodParameters
+    from ..designs.tripod_parameters import MirrorTripodParameters, TripodParameters
+
+    return MirrorTripodParameters if method == "c" else TripodParameters
 
 
 @dataclass
