@@ -13,7 +13,9 @@ per-step wall times ``write_outputs`` reports).  Baselines:
   (the previous solver), cold, on the closed-form residual; one residual evaluation against the
   same residual from built leg patches (the previous computation; target: 20 ms over the 18
   evaluations of a cold solve);
-- ``nurbsfold --help``: ``python -c "import numpy"``.
+- ``nurbsfold --help``: the same help with the designs imported first (the previous start, whose
+  parser read its defaults from them and so loaded scipy.optimize); ``import nurbsfold``: the bare
+  interpreter (``python -c pass``).
 """
 
 from __future__ import annotations
@@ -47,12 +49,17 @@ def cpu_median(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
-def wall(cmd: list[str]) -> float:
+def _run(cmd: list[str]) -> tuple[float, str]:
+    """Wall seconds of ``cmd`` (in a scratch folder, this checkout first on the path) and its stderr."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        subprocess.run(cmd, cwd=tmp, env=env, check=True, capture_output=True)
-        return time.perf_counter() - t0
+        run = subprocess.run(cmd, cwd=tmp, env=env, check=True, capture_output=True, text=True)
+        return time.perf_counter() - t0, run.stderr
+
+
+def wall(cmd: list[str]) -> float:
+    return _run(cmd)[0]
 
 
 def _crease_setup():
@@ -128,14 +135,32 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
     out.append(("per-ruling crease v* (base: quadrature)", rate, 1e6, "rulings/s",
                 crease_rate(args.rulings, args.repeat, quadrature=True)))
     py = sys.executable
-    out.append(("nurbsfold --help (wall; base: import numpy)",
+    out.append(("nurbsfold --help (wall; base: designs loaded first)",
                 statistics.median(wall([py, "-m", "nurbsfold", "--help"]) for _ in range(3)), 0.3, "s",
-                statistics.median(wall([py, "-c", "import numpy"]) for _ in range(3))))
+                statistics.median(wall([py, "-c", _HELP_WITH_DESIGNS]) for _ in range(3))))
+    out.append(("import nurbsfold (wall; base: python -c pass)",
+                statistics.median(wall([py, "-c", "import nurbsfold"]) for _ in range(3)), 0.3, "s",
+                statistics.median(wall([py, "-c", "pass"]) for _ in range(3))))
     if args.process:
-        out.append(("nurbsfold tripod --method b --variant plane (wall)",
-                    wall([py, "-m", "nurbsfold", "tripod", "--method", "b", "--variant", "plane", "-o", "out"]),
-                    2.0, "s", None))
+        cmd = ["-m", "nurbsfold", "tripod", "--method", "b", "--variant", "plane", "-o", "out", "-q"]
+        out.append(("nurbsfold tripod --method b --variant plane (wall)", wall([py, *cmd]), 2.0, "s", None))
+        seconds, share = import_share([py, "-X", "importtime", *cmd])
+        out.append((f"  its imports (wall; {share:.0%} of that run)", seconds, 2.0, "s", None))
     return out
+
+
+# the previous start: the parser built with the designs (and so scipy.optimize) imported
+_HELP_WITH_DESIGNS = ("import nurbsfold.designs.tripod, nurbsfold.designs.tripod_mirror\n"
+                      "from nurbsfold.cli import main\nmain(['--help'])")
+
+
+def import_share(cmd: list[str]) -> tuple[float, float]:
+    """Seconds a process spends importing (the top-level modules' cumulative times that
+    ``-X importtime`` lists) and their share of its wall time."""
+    total, stderr = _run(cmd)
+    top = [line.split("|") for line in stderr.splitlines() if line.startswith("import time:")]
+    seconds = sum(int(cum) for _, cum, name in top[1:] if not name.startswith("  ")) / 1e6
+    return seconds, seconds / total
 
 
 def main(argv=None) -> list:
