@@ -34,9 +34,10 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
         inner = np.concatenate([[b] * max(1, degree - smooth.get(float(b), degree - 1))
                                 for b in knots_inner[1:-1]]) if spans > 1 else []
         knots = np.r_[[knots_inner[0]] * (degree + 1), inner, [knots_inner[-1]] * (degree + 1)]
-        curve = NurbsCurve.interpolate(u, points(u), degree, knots)
         mids = (a + h * np.linspace(0.0, 1.0, 2 * degree + 3)[None, 1:-1]).ravel()
-        err = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
+        values = points(np.r_[u, mids])        # the fit's samples and its checks in one call
+        curve = NurbsCurve.interpolate(u, values[:len(u)], degree, knots)
+        err = np.linalg.norm(curve(mids) - values[len(u):], axis=1).reshape(spans, -1).max(axis=1)
         bad = err > tolerance
         if not bad.any():
             return curve

@@ -299,11 +299,16 @@ class DevelopablePatch:
         """Poles of the surface, shape (n, 2, 3): ``poles[i, 0]`` on p, ``poles[i, 1]`` on q."""
         return np.stack([self.p.poles, self.q.poles], axis=1)
 
+    @cached_property
+    def _p_and_q(self) -> NurbsCurve:
+        """p and q as one 6D curve (they share degree, knots and weights): both evaluated in one
+        call, column by column the same arithmetic as each alone."""
+        return self.p.with_poles(np.hstack([self.p.poles, self.q.poles]))
+
     def rulings(self, u, order: int = 0) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """Derivatives up to ``order`` of p(u) and e(u): ``([p, p', ...], [e, e', ...])``."""
-        ps = self.p.derivatives(u, order)
-        qs = self.q.derivatives(u, order)
-        return ps, [b - a for a, b in zip(ps, qs)]
+        both = self._p_and_q.derivatives(u, order)
+        return [d[:, :3] for d in both], [d[:, 3:] - d[:, :3] for d in both]
 
     def points(self, u, v) -> np.ndarray:
         """X(u, v) for arrays u, v of one shape; returns shape ``u.shape + (3,)``."""

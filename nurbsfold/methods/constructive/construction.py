@@ -427,7 +427,8 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
 def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     is_cone = isinstance(generator, Cone)
     u = np.linspace(*panel.domain, _SAMPLES)
-    num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2)
+    rulings = _folded_rulings(panel, u)
+    num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2, rulings)
     bad = np.abs(den) <= 1e-10 * scale
     points = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
     flat = _on_tangent_plane(panel, uv, _apex(generator) - points if is_cone else
@@ -456,9 +457,9 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
 
     tolerance, degree, spans = fit
     t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans)
-    fit_error = float(np.abs(t(u)[:, 0] - v_star(u)[:, 0]).max())
+    fit_error = float(np.abs(t(u)[:, 0] - v).max())
     cut = SplineCut(panel.patch, t)
-    _, _, p2, e2 = _folded_rulings(panel, u)
+    _, _, p2, e2 = rulings
     # which side of the input is kept: the one opposite the generated surface in the pattern
     g2 = p2 + cut(u)[:, None] * e2
     toward = (sol2d - g2) if is_cone else np.broadcast_to(sol2d, g2.shape)
