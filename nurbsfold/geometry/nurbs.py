@@ -237,15 +237,24 @@ class NurbsCurve:
     @cached_property
     def _homogeneous(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
         """``[(knots, coefficients, degree)]`` of the homogeneous curve (w·P, w) (or of P) and of
-        its derivatives up to order 3 (derived spline by spline, also across repeated interior
-        knots, where they are one-sided), contiguous, for :func:`_evaluate`."""
+        its derivatives as far as they were asked for (:meth:`_homogeneous_upto`), contiguous,
+        for :func:`_evaluate`."""
         if self.weights is None:
             c = self.poles
         else:
             c = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
-        out = [(np.ascontiguousarray(self.knots), np.ascontiguousarray(c), self.degree)]
-        for _ in range(3):
-            out.append(_derivative(*out[-1]))
+        return [(np.ascontiguousarray(self.knots), np.ascontiguousarray(c), self.degree)]
+
+    def _homogeneous_upto(self, order: int) -> list[tuple[np.ndarray, np.ndarray, int]]:
+        """:attr:`_homogeneous` with the derivative splines up to ``order`` (derived spline by
+        spline, also across repeated interior knots, where they are one-sided), derived on first
+        need (a new list replaces the cached one: never a half-extended list)."""
+        out = self._homogeneous
+        if len(out) <= order:
+            out = list(out)
+            while len(out) <= order:
+                out.append(_derivative(*out[-1]))
+            self.__dict__["_homogeneous"] = out
         return out
 
     # ------------------------------------------------------------------------------ evaluation
@@ -257,7 +266,7 @@ class NurbsCurve:
         u = np.ascontiguousarray(np.atleast_1d(np.asarray(u, dtype=float)).ravel())
         if order > 3:
             raise InputError(f"order: derivatives up to order 3 are available, got {order}")
-        hs = [_evaluate(*self._homogeneous[j], u) for j in range(order + 1)]
+        hs = [_evaluate(*spline, u) for spline in self._homogeneous_upto(order)[:order + 1]]
         if self.weights is None:
             return hs
         # Quotient rule: A = w C  =>  C^(k) = (A^(k) - sum_{i=1..k} binom(k,i) w^(i) C^(k-i)) / w
@@ -313,11 +322,20 @@ class NurbsCurve:
         poles = self.poles @ m.T
         if offset is not None:
             poles = poles + np.asarray(offset, dtype=float)
-        return NurbsCurve(self.degree, self.knots, poles, self.weights)
+        return self.with_poles(poles)
 
     def with_poles(self, poles) -> "NurbsCurve":
-        """The same basis (degree, knots, weights) with other poles, of any dimension."""
-        return NurbsCurve(self.degree, self.knots, poles, self.weights)
+        """The same basis (degree, knots, weights) with other poles, of any dimension (only the
+        poles are checked: the basis is this curve's, valid already)."""
+        poles = _as_float_array("poles", poles, 2)
+        if len(poles) != len(self.poles):
+            raise InputError(f"poles: expected {len(self.poles)} poles on this basis, got {len(poles)}")
+        poles.setflags(write=False)
+        curve = object.__new__(NurbsCurve)
+        for name, value in (("degree", self.degree), ("knots", self.knots), ("poles", poles),
+                            ("weights", self.weights)):
+            object.__setattr__(curve, name, value)
+        return curve
 
     def reparametrized(self, domain=(0.0, 1.0)) -> "NurbsCurve":
         """The same curve with its domain mapped linearly onto ``domain``."""
