@@ -339,16 +339,26 @@ def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2,
     ``rulings`` may give ``_folded_rulings(panel, u)`` already evaluated."""
     p3, e3, p2, e2 = rulings if rulings is not None else _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
     if isinstance(generator, Cone):
-        apex = _apex(generator)
-        num = np.sum((p2 - sol2d) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)
-        den = 2 * (np.sum((p3 - apex) * e3, 1) - np.sum((p2 - sol2d) * e2, 1))
-        scale = np.linalg.norm(e3, axis=1) * (np.linalg.norm(p3 - apex, axis=1) + np.linalg.norm(e3, axis=1))
+        r3, r2 = p3 - _apex(generator), p2 - sol2d
+        e3e3 = _row_dot(e3, e3)
+        num = _row_dot(r2, r2) - _row_dot(r3, r3)
+        den = 2 * (_row_dot(r3, e3) - _row_dot(r2, e2))
+        scale = np.sqrt(e3e3) * (np.sqrt(_row_dot(r3, r3)) + np.sqrt(e3e3))
     else:
         d = _direction(generator)
         num = (p1_3 - p3) @ d - (p1_2 - p2) @ sol2d
         den = e3 @ d - e2 @ sol2d
-        scale = np.linalg.norm(e3, axis=1)
+        scale = np.sqrt(_row_dot(e3, e3))
     return num, den, scale
+
+
+def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products of (m, k) arrays, k <= 3: the column products summed in order (what
+    ``np.sum(a * b, 1)`` computes, without its reduction machinery)."""
+    out = a[:, 0] * b[:, 0]
+    for j in range(1, a.shape[1]):
+        out = out + a[:, j] * b[:, j]
+    return out
 
 
 def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
