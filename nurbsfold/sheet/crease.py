@@ -117,15 +117,18 @@ class Crease:
         u0, u1 = self.domain
         h = 1e-6 * (u1 - u0)
         lo, hi = np.clip(u - h, u0, u1), np.clip(u + h, u0, u1)
-        return self.points3d(hi) - self.points3d(lo)
+        both = self.points3d(np.r_[hi, lo])            # one evaluation for both sides
+        return both[:len(u)] - both[len(u):]
 
     @cached_property
     def _a_side(self) -> float:
         """+1 if panel a lies to the left of the crease's 2D tangent (as u grows), else −1."""
         u0, u1 = self.domain
         u = np.linspace(u0, u1, 9)[1:-1]
-        t2 = self.points2d(u + 1e-6 * (u1 - u0)) - self.points2d(u - 1e-6 * (u1 - u0))
-        inner = self.panels[0].points2d(u, np.full(len(u), 0.5)) - self.points2d(u)
+        n = len(u)
+        ends = self.points2d(np.r_[u + 1e-6 * (u1 - u0), u - 1e-6 * (u1 - u0), u])
+        t2 = ends[:n] - ends[n:2 * n]
+        inner = self.panels[0].points2d(u, np.full(n, 0.5)) - ends[2 * n:]
         return float(np.sign(np.sum(t2[:, 0] * inner[:, 1] - t2[:, 1] * inner[:, 0])))
 
     def ruling_angle(self, u) -> np.ndarray:

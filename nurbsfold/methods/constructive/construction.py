@@ -187,8 +187,8 @@ def _image_of_tangent(panel: Panel, u: float, v: float, tangent3d) -> np.ndarray
         raise InputError(f"tangent: T leaves the tangent plane at (u={u:.6g}, v={v:.6g}) by "
                          f"{np.degrees(np.arcsin(min(off, 1.0))):.3g} deg; a crease tangent lies on the surface")
     angle = np.arctan2(np.dot(np.cross(e3, t), n), np.dot(e3, t))
-    u_ = np.array([u])
-    e2 = panel.points2d(u_, [1.0])[0] - panel.points2d(u_, [0.0])[0]
+    top, bottom = panel.points2d(np.array([u, u]), [1.0, 0.0])
+    e2 = top - bottom
     e2 = e2 / np.linalg.norm(e2)
     c, s = np.cos(angle), np.sin(angle)
     return np.linalg.norm(t) * np.array([c * e2[0] - s * e2[1], s * e2[0] + c * e2[1]])
@@ -557,8 +557,9 @@ def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u:
 def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
     """Generated rulings must not cross: the 2D crease seen from the apex turns one way only
     (cone), or advances one way across the direction (cylinder)."""
-    a = panel.points2d(u, np.zeros(len(u)))
-    b = panel.points2d(u, np.ones(len(u)))
+    n = len(u)
+    ends = panel.points2d(np.r_[u, u], np.r_[np.zeros(n), np.ones(n)])
+    a, b = ends[:n], ends[n:]
     ruling = b - a
     step = np.diff(a if crease_side == "lower" else b, axis=0)
     turn = ruling[:-1, 0] * step[:, 1] - ruling[:-1, 1] * step[:, 0]
