@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .nurbs import spans_samples
+
 # Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 2 pieces per knot span
 # to start with (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
 # curve that nearly stops).
@@ -79,8 +81,7 @@ class Integral:
 
     def _tabulate(self):
         bp = self.curve.breakpoints
-        fine = np.concatenate([np.linspace(bp[i], bp[i + 1], _PIECES_PER_SPAN + 1)[:-1]
-                               for i in range(len(bp) - 1)] + [bp[-1:]])
+        fine = spans_samples(bp, _PIECES_PER_SPAN)
         a, b = fine[:-1], fine[1:]
         value, error, fx = self._pieces(a, b)
         scale = float(np.abs(value).sum())

@@ -444,6 +444,18 @@ def product_knots(knots: np.ndarray, degree: int, factors: int = 2,
     return deg, np.r_[[bps[0]] * (deg + 1), inner, [bps[-1]] * (deg + 1)]
 
 
+def spans_samples(breakpoints: np.ndarray, per_span: int) -> np.ndarray:
+    """``per_span`` uniform parameters per span from each breakpoint on, and the last breakpoint:
+    each span's ``np.linspace`` without its end, for all spans in one call (the same values).
+
+    >>> spans_samples(np.array([0.0, 1.0, 3.0]), 2).tolist()
+    [0.0, 0.5, 1.0, 2.0, 3.0]
+    """
+    bp = np.asarray(breakpoints, dtype=float)
+    inner = np.linspace(bp[:-1], bp[1:], per_span + 1, axis=1)[:, :-1]
+    return np.r_[inner.ravel(), bp[-1:]]
+
+
 def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,
                  max_refinements: int = 12) -> NurbsCurve:
     """The exact NURBS with homogeneous ``numerator(u)`` (m, dim) and ``denominator(u)`` (m,),
@@ -456,8 +468,7 @@ def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,
     knots = np.asarray(knots, dtype=float)
     for _ in range(max_refinements + 1):
         bp = np.unique(knots)
-        u = np.concatenate([np.linspace(bp[i], bp[i + 1], degree + 3)[:-1]
-                            for i in range(len(bp) - 1)] + [bp[-1:]])
+        u = spans_samples(bp, degree + 2)
         num = np.asarray(numerator(u), dtype=float).reshape(len(u), -1)
         den = np.asarray(denominator(u), dtype=float)
         if np.all(den < 0):

@@ -37,6 +37,13 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (m, 3) arrays: ``np.cross``'s arithmetic without its axis
+    handling (the same values)."""
+    a0, a1, a2, b0, b1, b2 = a[:, 0], a[:, 1], a[:, 2], b[:, 0], b[:, 1], b[:, 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
+
+
 def _vector3(name: str, value) -> np.ndarray:
     arr = np.asarray(value, dtype=float).reshape(-1)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
@@ -321,7 +328,7 @@ class DevelopablePatch:
         u, v = np.broadcast_arrays(np.asarray(u, float), np.asarray(v, float))
         (_, dp), (e, de) = self.rulings(u.ravel(), 1)
         xu = dp + v.reshape(-1, 1) * de
-        return _unit(np.cross(xu, e)).reshape(u.shape + (3,))
+        return _unit(_cross(xu, e)).reshape(u.shape + (3,))
 
     def grid(self, nu: int, nv: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """A parameter grid (U, V) of shape (nu, nv) and its points, shape (nu, nv, 3)."""
