@@ -1,7 +1,8 @@
 """The fast paths against the previous computation, on every tripod variant: arc lengths and
 turning angles from the piecewise polynomials tabulated once per patch (Integral.__call__)
 against the 16-point quadrature per query (Integral.quadrature) they replaced; the straight
-tripod's closure by Broyden steps against the trust-region solve."""
+tripod's closure by Broyden steps against the trust-region solve; the evaluation shortcuts of a
+rebuild against what they replace (bit for bit)."""
 
 from __future__ import annotations
 
@@ -138,3 +139,52 @@ def test_straight_closure_in_closed_form_equals_the_one_from_leg_patches():
             np.testing.assert_allclose(closed, built, rtol=0, atol=1e-13)
     with pytest.raises(T.GeometryError, match="leg 2: an arc of radius"):
         T._closure(T.layout(T.TripodParameters()), T.TripodParameters(), [150.0, 1e4, 150.0], [10.0] * 3)
+
+
+def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
+    """The shortcuts of a rebuild against what they replace, compared exactly: a patch's two
+    boundary curves evaluated as one 6D curve, row-wise cross and dot products, the per-span
+    samples in one linspace, derivative splines derived on first need."""
+    from nurbsfold import DevelopablePatch
+    from nurbsfold.geometry.nurbs import spans_samples
+    from nurbsfold.geometry.patch import _cross
+    from nurbsfold.methods.constructive.construction import _row_dot
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.5)                 # rational, 2 spans
+    cubic = NurbsCurve(3, [0, 0, 0, 0, 0.4, 1, 1, 1, 1], [[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 1], [5, 1, 0]])
+    rng = np.random.default_rng(5)
+    for patch in (DevelopablePatch.cylinder(arc, [0, 0, 30.0]), DevelopablePatch.cylinder(cubic, [0, 0, 2.0])):
+        u = np.sort(rng.uniform(*patch.domain, 300))
+        for order in (0, 1, 2):
+            ps, es = patch.rulings(u, order)
+            p_alone, q_alone = patch.p.derivatives(u, order), patch.q.derivatives(u, order)
+            for k in range(order + 1):
+                assert np.array_equal(ps[k], p_alone[k])
+                assert np.array_equal(es[k], q_alone[k] - p_alone[k])
+    a, b = rng.normal(size=(2, 500, 3))
+    assert np.array_equal(_cross(a, b), np.cross(a, b))
+    assert np.array_equal(_row_dot(a, b), np.sum(a * b, 1))
+    assert np.array_equal(_row_dot(a[:, :2], b[:, :2]), np.sum(a[:, :2] * b[:, :2], 1))
+    bp = np.unique(np.r_[0.0, rng.uniform(0, 3, 7), 3.0])
+    for per_span in (2, 7):
+        expected = np.concatenate([np.linspace(bp[i], bp[i + 1], per_span + 1)[:-1] for i in range(len(bp) - 1)]
+                                  + [bp[-1:]])
+        assert np.array_equal(spans_samples(bp, per_span), expected)
+    fresh, used = (NurbsCurve(arc.degree, arc.knots, arc.poles, arc.weights) for _ in range(2))
+    used.derivatives(u[:3], 0)                       # then extended to order 3 on first need
+    assert all(np.array_equal(x, y) for x, y in zip(used.derivatives(u, 3), fresh.derivatives(u, 3)))
+
+
+def test_with_poles_still_checks_the_poles():
+    from nurbsfold import InputError
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 1.0, 0.0, 2.0)
+    moved = arc.with_poles(arc.poles + 1.0)
+    assert moved.knots is arc.knots and np.array_equal(moved.weights, arc.weights)
+    np.testing.assert_allclose(moved([0.7]), arc([0.7]) + 1.0, rtol=0, atol=1e-14)
+    with pytest.raises(InputError, match="expected 5 poles"):
+        arc.with_poles(arc.poles[:2])
+    with pytest.raises(InputError, match="non-finite"):
+        arc.with_poles(np.where(np.arange(15).reshape(5, 3) == 4, np.nan, arc.poles))
+    with pytest.raises(InputError, match="2-dimensional"):
+        arc.with_poles(arc.poles.ravel())
