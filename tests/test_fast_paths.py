@@ -144,7 +144,8 @@ def test_straight_closure_in_closed_form_equals_the_one_from_leg_patches():
 def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     """The shortcuts of a rebuild against what they replace, compared exactly: a patch's two
     boundary curves evaluated as one 6D curve, row-wise cross and dot products, the per-span
-    samples in one linspace, derivative splines derived on first need."""
+    samples in one linspace, least-squares fits by scipy's compiled steps, derivative splines
+    derived on first need."""
     from nurbsfold import DevelopablePatch
     from nurbsfold.geometry.nurbs import spans_samples
     from nurbsfold.geometry.patch import _cross
@@ -170,6 +171,17 @@ def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
         expected = np.concatenate([np.linspace(bp[i], bp[i + 1], per_span + 1)[:-1] for i in range(len(bp) - 1)]
                                   + [bp[-1:]])
         assert np.array_equal(spans_samples(bp, per_span), expected)
+    from scipy.interpolate import make_lsq_spline as scipy_lsq
+
+    from nurbsfold.geometry.nurbs import make_lsq_spline
+
+    knots = np.r_[[0.0] * 6, np.sort(rng.uniform(0, 1, 9)), [1.0] * 6]
+    x = np.sort(np.r_[0.0, rng.uniform(0, 1, 80), 1.0])
+    y = np.stack([np.sin(3 * x), np.exp(x)], axis=1)
+    ours, theirs = make_lsq_spline(x, y, knots, 5), scipy_lsq(x, y, knots, k=5)
+    assert np.array_equal(ours.t, theirs.t) and np.array_equal(ours.c, theirs.c)
+    with pytest.raises(ValueError):                  # bad input still gets scipy's own checks
+        make_lsq_spline(x[::-1], y, knots, 5)
     fresh, used = (NurbsCurve(arc.degree, arc.knots, arc.poles, arc.weights) for _ in range(2))
     used.derivatives(u[:3], 0)                       # then extended to order 3 on first need
     assert all(np.array_equal(x, y) for x, y in zip(used.derivatives(u, 3), fresh.derivatives(u, 3)))

@@ -31,10 +31,42 @@ import numpy as np
 from ..errors import InputError
 
 def make_lsq_spline(u, y, knots, k):
-    """:func:`scipy.interpolate.make_lsq_spline`, imported on first use."""
-    from scipy.interpolate import make_lsq_spline as lsq
+    """:func:`scipy.interpolate.make_lsq_spline` (2D ``y``: the coefficients ``c`` have its
+    columns), imported on first use.  Sorted parameters inside the clamped knots' domain go
+    straight to scipy's compiled QR steps, which that function runs for them (the same
+    coefficients without its per-call argument handling, which costs more than the fit for the
+    small fits of a rebuild); anything else goes through the function itself and its checks."""
+    global _lsq_steps
+    if _lsq_steps is None:
+        try:               # scipy's private entry points (scipy is pinned); else its public function
+            from scipy.interpolate import _dierckx as _lsq_steps
+            _lsq_steps.data_matrix, _lsq_steps.qr_reduce, _lsq_steps.fpback
+        except (ImportError, AttributeError):    # pragma: no cover - another scipy
+            _lsq_steps = False
+    u, y, t = (np.ascontiguousarray(a, dtype=float) for a in (u, y, knots))
+    if (_lsq_steps is False or u.ndim != 1 or y.ndim != 2 or len(y) != len(u) or len(u) < k + 1
+            or np.any(np.diff(u) < 0) or np.any(np.diff(t) < 0) or not (t[k] <= u[0] and u[-1] <= t[-k - 1])
+            or not (np.all(np.isfinite(y)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))):
+        from scipy.interpolate import make_lsq_spline as lsq
 
-    return lsq(u, y, knots, k=k)
+        return lsq(u, y, t, k=k)
+    w = np.ones_like(u)
+    y_w = y * w[:, None]
+    a, offset, nc = _lsq_steps.data_matrix(u, t, k, w)
+    _lsq_steps.qr_reduce(a, offset, nc, y_w)                 # in place, as scipy runs it
+    c, _, _ = _lsq_steps.fpback(a, nc, u, y, t, k, w, y_w)
+    return _Spline(t, c.reshape(len(t) - k - 1, y.shape[1]))
+
+
+@dataclass(frozen=True)
+class _Spline:
+    """Knots and coefficients of a least-squares fit (what :func:`make_lsq_spline` returns)."""
+
+    t: np.ndarray
+    c: np.ndarray
+
+
+_lsq_steps = None
 
 
 def _evaluate(t, c, k, u):
