@@ -26,16 +26,20 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     else:
         bp, smooth = np.asarray(basis, dtype=float), {}
     knots_inner = np.unique(np.r_[bp, np.linspace(bp[0], bp[-1], spans + 1)]) if spans else bp
+    # (np.concatenate, not np.r_: this loop runs in every constructive step)
+    at_samples = np.linspace(0.0, 1.0, degree + 2)[None, :-1]
+    at_checks = np.linspace(0.0, 1.0, 2 * degree + 3)[None, 1:-1]
+    ends = np.ones(degree + 1)
     while True:
         spans = len(knots_inner) - 1
         # degree+2 samples per span, so the least-squares fit is well posed
         a, h = knots_inner[:-1, None], np.diff(knots_inner)[:, None]
-        u = np.r_[(a + h * np.linspace(0.0, 1.0, degree + 2)[None, :-1]).ravel(), knots_inner[-1]]
-        inner = np.concatenate([[b] * max(1, degree - smooth.get(float(b), degree - 1))
-                                for b in knots_inner[1:-1]]) if spans > 1 else []
-        knots = np.r_[[knots_inner[0]] * (degree + 1), inner, [knots_inner[-1]] * (degree + 1)]
-        mids = (a + h * np.linspace(0.0, 1.0, 2 * degree + 3)[None, 1:-1]).ravel()
-        values = points(np.r_[u, mids])        # the fit's samples and its checks in one call
+        u = np.concatenate([(a + h * at_samples).ravel(), knots_inner[-1:]])
+        inner = np.repeat(knots_inner[1:-1], [max(1, degree - smooth.get(float(b), degree - 1))
+                                              for b in knots_inner[1:-1]])
+        knots = np.concatenate([knots_inner[0] * ends, inner, knots_inner[-1] * ends])
+        mids = (a + h * at_checks).ravel()
+        values = points(np.concatenate([u, mids]))        # the fit's samples and its checks in one call
         curve = NurbsCurve.interpolate(u, values[:len(u)], degree, knots)
         err = np.linalg.norm(curve(mids) - values[len(u):], axis=1).reshape(spans, -1).max(axis=1)
         bad = err > tolerance
@@ -46,7 +50,7 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
                 f"curve fit: {spans} spans still leave an error of {err.max():.3g} > {tolerance:.3g}"
             )
         extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
-        knots_inner = np.sort(np.r_[knots_inner, extra])
+        knots_inner = np.sort(np.concatenate([knots_inner, extra]))
 
 
 def fit_curves(points, basis, tolerance: float, degree: int = 3) -> list[NurbsCurve]:
