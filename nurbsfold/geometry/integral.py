@@ -35,6 +35,27 @@ def _antiderivative_matrix() -> np.ndarray:
 _ANTIDERIVATIVE = _antiderivative_matrix()
 
 
+def _legendre_series_at(series: np.ndarray, idx: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``legval(x, series[:, idx], tensor=False)``: each query's piece's Legendre series (a column
+    of ``series``, at least 2 orders) at its ``x``, by numpy's Clenshaw recursion step for step
+    (the same values), gathering one order at a time into reused buffers instead of all orders
+    of every query at once."""
+    orders = len(series)
+    c0, c1 = series[orders - 2].take(idx), series[orders - 1].take(idx)
+    ci, spare = np.empty_like(x), np.empty_like(x)
+    nd = orders
+    for i in range(3, orders + 1):
+        nd -= 1
+        series[orders - i].take(idx, out=ci)
+        np.multiply(c1, (nd - 1) / nd, out=spare)
+        np.subtract(ci, spare, out=spare)                    # the next c0 = c[-i] - c1 (nd-1)/nd
+        np.multiply(c1, x, out=c1)
+        np.multiply(c1, (2 * nd - 1) / nd, out=c1)
+        np.add(c0, c1, out=c1)                               # the next c1 = c0 + c1 x (2nd-1)/nd
+        c0, spare = spare, c0
+    return c0 + c1 * x
+
+
 class Integral:
     """∫ f from the start of a curve's domain, for repeated vectorised queries.
 
@@ -125,7 +146,7 @@ class Integral:
         idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
         a, b = fine[idx], fine[idx + 1]
         x = (2 * u - a - b) / (b - a)
-        inside = np.polynomial.legendre.legval(x, series[:, idx], tensor=False)
+        inside = _legendre_series_at(series, idx, x)
         # at a piece's start (a knot among them) the tabulated sum itself, not the series' rounding
         return cumulative[idx] + np.where(u == a, 0.0, inside)
 
