@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .nurbs import spans_samples
-
 # Gauss–Legendre nodes for arc-length quadrature: 16 points per piece, 2 pieces per knot span
 # to start with (halved where an 8-point rule disagrees: an integrand that varies sharply, as the speed of a
 # curve that nearly stops).
@@ -102,7 +100,8 @@ class Integral:
 
     def _tabulate(self):
         bp = self.curve.breakpoints
-        fine = spans_samples(bp, _PIECES_PER_SPAN)
+        # each span's np.linspace without its end, for all spans in one call (the same values)
+        fine = np.r_[np.linspace(bp[:-1], bp[1:], _PIECES_PER_SPAN + 1, axis=1)[:, :-1].ravel(), bp[-1:]]
         a, b = fine[:-1], fine[1:]
         value, error, fx = self._pieces(a, b)
         scale = float(np.abs(value).sum())
