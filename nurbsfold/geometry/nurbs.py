@@ -31,10 +31,42 @@ import numpy as np
 from ..errors import InputError
 
 def make_lsq_spline(u, y, knots, k):
-    """:func:`scipy.interpolate.make_lsq_spline`, imported on first use."""
-    from scipy.interpolate import make_lsq_spline as lsq
+    """:func:`scipy.interpolate.make_lsq_spline` (2D ``y``: the coefficients ``c`` have its
+    columns), imported on first use.  Sorted parameters inside the clamped knots' domain go
+    straight to scipy's compiled QR steps, which that function runs for them (the same
+    coefficients without its per-call argument handling, which costs more than the fit for the
+    small fits of a rebuild); anything else goes through the function itself and its checks."""
+    global _lsq_steps
+    if _lsq_steps is None:
+        try:               # scipy's private entry points (scipy is pinned); else its public function
+            from scipy.interpolate import _dierckx as _lsq_steps
+            _lsq_steps.data_matrix, _lsq_steps.qr_reduce, _lsq_steps.fpback
+        except (ImportError, AttributeError):    # pragma: no cover - another scipy
+            _lsq_steps = False
+    u, y, t = (np.ascontiguousarray(a, dtype=float) for a in (u, y, knots))
+    if (_lsq_steps is False or u.ndim != 1 or y.ndim != 2 or len(y) != len(u) or len(u) < k + 1
+            or np.any(np.diff(u) < 0) or np.any(np.diff(t) < 0) or not (t[k] <= u[0] and u[-1] <= t[-k - 1])
+            or not (np.all(np.isfinite(y)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))):
+        from scipy.interpolate import make_lsq_spline as lsq
 
-    return lsq(u, y, knots, k=k)
+        return lsq(u, y, t, k=k)
+    w = np.ones_like(u)
+    y_w = y * w[:, None]
+    a, offset, nc = _lsq_steps.data_matrix(u, t, k, w)
+    _lsq_steps.qr_reduce(a, offset, nc, y_w)                 # in place, as scipy runs it
+    c, _, _ = _lsq_steps.fpback(a, nc, u, y, t, k, w, y_w)
+    return _Spline(t, c.reshape(len(t) - k - 1, y.shape[1]))
+
+
+@dataclass(frozen=True)
+class _Spline:
+    """Knots and coefficients of a least-squares fit (what :func:`make_lsq_spline` returns)."""
+
+    t: np.ndarray
+    c: np.ndarray
+
+
+_lsq_steps = None
 
 
 def _evaluate(t, c, k, u):
@@ -237,15 +269,24 @@ class NurbsCurve:
     @cached_property
     def _homogeneous(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
         """``[(knots, coefficients, degree)]`` of the homogeneous curve (w·P, w) (or of P) and of
-        its derivatives up to order 3 (derived spline by spline, also across repeated interior
-        knots, where they are one-sided), contiguous, for :func:`_evaluate`."""
+        its derivatives as far as they were asked for (:meth:`_homogeneous_upto`), contiguous,
+        for :func:`_evaluate`."""
         if self.weights is None:
             c = self.poles
         else:
             c = np.hstack([self.poles * self.weights[:, None], self.weights[:, None]])
-        out = [(np.ascontiguousarray(self.knots), np.ascontiguousarray(c), self.degree)]
-        for _ in range(3):
-            out.append(_derivative(*out[-1]))
+        return [(np.ascontiguousarray(self.knots), np.ascontiguousarray(c), self.degree)]
+
+    def _homogeneous_upto(self, order: int) -> list[tuple[np.ndarray, np.ndarray, int]]:
+        """:attr:`_homogeneous` with the derivative splines up to ``order`` (derived spline by
+        spline, also across repeated interior knots, where they are one-sided), derived on first
+        need (a new list replaces the cached one: never a half-extended list)."""
+        out = self._homogeneous
+        if len(out) <= order:
+            out = list(out)
+            while len(out) <= order:
+                out.append(_derivative(*out[-1]))
+            self.__dict__["_homogeneous"] = out
         return out
 
     # ------------------------------------------------------------------------------ evaluation
@@ -257,7 +298,7 @@ class NurbsCurve:
         u = np.ascontiguousarray(np.atleast_1d(np.asarray(u, dtype=float)).ravel())
         if order > 3:
             raise InputError(f"order: derivatives up to order 3 are available, got {order}")
-        hs = [_evaluate(*self._homogeneous[j], u) for j in range(order + 1)]
+        hs = [_evaluate(*spline, u) for spline in self._homogeneous_upto(order)[:order + 1]]
         if self.weights is None:
             return hs
         # Quotient rule: A = w C  =>  C^(k) = (A^(k) - sum_{i=1..k} binom(k,i) w^(i) C^(k-i)) / w
@@ -313,11 +354,20 @@ class NurbsCurve:
         poles = self.poles @ m.T
         if offset is not None:
             poles = poles + np.asarray(offset, dtype=float)
-        return NurbsCurve(self.degree, self.knots, poles, self.weights)
+        return self.with_poles(poles)
 
     def with_poles(self, poles) -> "NurbsCurve":
-        """The same basis (degree, knots, weights) with other poles, of any dimension."""
-        return NurbsCurve(self.degree, self.knots, poles, self.weights)
+        """The same basis (degree, knots, weights) with other poles, of any dimension (only the
+        poles are checked: the basis is this curve's, valid already)."""
+        poles = _as_float_array("poles", poles, 2)
+        if len(poles) != len(self.poles):
+            raise InputError(f"poles: expected {len(self.poles)} poles on this basis, got {len(poles)}")
+        poles.setflags(write=False)
+        curve = object.__new__(NurbsCurve)
+        for name, value in (("degree", self.degree), ("knots", self.knots), ("poles", poles),
+                            ("weights", self.weights)):
+            object.__setattr__(curve, name, value)
+        return curve
 
     def reparametrized(self, domain=(0.0, 1.0)) -> "NurbsCurve":
         """The same curve with its domain mapped linearly onto ``domain``."""
@@ -426,6 +476,18 @@ def product_knots(knots: np.ndarray, degree: int, factors: int = 2,
     return deg, np.r_[[bps[0]] * (deg + 1), inner, [bps[-1]] * (deg + 1)]
 
 
+def spans_samples(breakpoints: np.ndarray, per_span: int) -> np.ndarray:
+    """``per_span`` uniform parameters per span from each breakpoint on, and the last breakpoint:
+    each span's ``np.linspace`` without its end, for all spans in one call (the same values).
+
+    >>> spans_samples(np.array([0.0, 1.0, 3.0]), 2).tolist()
+    [0.0, 0.5, 1.0, 2.0, 3.0]
+    """
+    bp = np.asarray(breakpoints, dtype=float)
+    inner = np.linspace(bp[:-1], bp[1:], per_span + 1, axis=1)[:, :-1]
+    return np.r_[inner.ravel(), bp[-1:]]
+
+
 def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,
                  max_refinements: int = 12) -> NurbsCurve:
     """The exact NURBS with homogeneous ``numerator(u)`` (m, dim) and ``denominator(u)`` (m,),
@@ -438,8 +500,7 @@ def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,
     knots = np.asarray(knots, dtype=float)
     for _ in range(max_refinements + 1):
         bp = np.unique(knots)
-        u = np.concatenate([np.linspace(bp[i], bp[i + 1], degree + 3)[:-1]
-                            for i in range(len(bp) - 1)] + [bp[-1:]])
+        u = spans_samples(bp, degree + 2)
         num = np.asarray(numerator(u), dtype=float).reshape(len(u), -1)
         den = np.asarray(denominator(u), dtype=float)
         if np.all(den < 0):

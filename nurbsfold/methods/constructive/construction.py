@@ -187,8 +187,8 @@ def _image_of_tangent(panel: Panel, u: float, v: float, tangent3d) -> np.ndarray
         raise InputError(f"tangent: T leaves the tangent plane at (u={u:.6g}, v={v:.6g}) by "
                          f"{np.degrees(np.arcsin(min(off, 1.0))):.3g} deg; a crease tangent lies on the surface")
     angle = np.arctan2(np.dot(np.cross(e3, t), n), np.dot(e3, t))
-    u_ = np.array([u])
-    e2 = panel.points2d(u_, [1.0])[0] - panel.points2d(u_, [0.0])[0]
+    top, bottom = panel.points2d(np.array([u, u]), [1.0, 0.0])
+    e2 = top - bottom
     e2 = e2 / np.linalg.norm(e2)
     c, s = np.cos(angle), np.sin(angle)
     return np.linalg.norm(t) * np.array([c * e2[0] - s * e2[1], s * e2[0] + c * e2[1]])
@@ -339,16 +339,26 @@ def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2,
     ``rulings`` may give ``_folded_rulings(panel, u)`` already evaluated."""
     p3, e3, p2, e2 = rulings if rulings is not None else _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
     if isinstance(generator, Cone):
-        apex = _apex(generator)
-        num = np.sum((p2 - sol2d) ** 2, 1) - np.sum((p3 - apex) ** 2, 1)
-        den = 2 * (np.sum((p3 - apex) * e3, 1) - np.sum((p2 - sol2d) * e2, 1))
-        scale = np.linalg.norm(e3, axis=1) * (np.linalg.norm(p3 - apex, axis=1) + np.linalg.norm(e3, axis=1))
+        r3, r2 = p3 - _apex(generator), p2 - sol2d
+        e3e3 = _row_dot(e3, e3)
+        num = _row_dot(r2, r2) - _row_dot(r3, r3)
+        den = 2 * (_row_dot(r3, e3) - _row_dot(r2, e2))
+        scale = np.sqrt(e3e3) * (np.sqrt(_row_dot(r3, r3)) + np.sqrt(e3e3))
     else:
         d = _direction(generator)
         num = (p1_3 - p3) @ d - (p1_2 - p2) @ sol2d
         den = e3 @ d - e2 @ sol2d
-        scale = np.linalg.norm(e3, axis=1)
+        scale = np.sqrt(_row_dot(e3, e3))
     return num, den, scale
+
+
+def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products of (m, k) arrays, k <= 3: the column products summed in order (what
+    ``np.sum(a * b, 1)`` computes, without its reduction machinery)."""
+    out = a[:, 0] * b[:, 0]
+    for j in range(1, a.shape[1]):
+        out = out + a[:, j] * b[:, j]
+    return out
 
 
 def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
@@ -427,7 +437,8 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
 def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     is_cone = isinstance(generator, Cone)
     u = np.linspace(*panel.domain, _SAMPLES)
-    num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2)
+    rulings = _folded_rulings(panel, u)
+    num, den, scale = crease_terms(panel, u, generator, sol2d, p1_3, p1_2, rulings)
     bad = np.abs(den) <= 1e-10 * scale
     points = panel.motion(panel.patch.points(uv[:, 0], uv[:, 1]))
     flat = _on_tangent_plane(panel, uv, _apex(generator) - points if is_cone else
@@ -456,9 +467,9 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
 
     tolerance, degree, spans = fit
     t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans)
-    fit_error = float(np.abs(t(u)[:, 0] - v_star(u)[:, 0]).max())
+    fit_error = float(np.abs(t(u)[:, 0] - v).max())
     cut = SplineCut(panel.patch, t)
-    _, _, p2, e2 = _folded_rulings(panel, u)
+    _, _, p2, e2 = rulings
     # which side of the input is kept: the one opposite the generated surface in the pattern
     g2 = p2 + cut(u)[:, None] * e2
     toward = (sol2d - g2) if is_cone else np.broadcast_to(sol2d, g2.shape)
@@ -546,8 +557,9 @@ def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u:
 def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
     """Generated rulings must not cross: the 2D crease seen from the apex turns one way only
     (cone), or advances one way across the direction (cylinder)."""
-    a = panel.points2d(u, np.zeros(len(u)))
-    b = panel.points2d(u, np.ones(len(u)))
+    n = len(u)
+    ends = panel.points2d(np.r_[u, u], np.r_[np.zeros(n), np.ones(n)])
+    a, b = ends[:n], ends[n:]
     ruling = b - a
     step = np.diff(a if crease_side == "lower" else b, axis=0)
     turn = ruling[:-1, 0] * step[:, 1] - ruling[:-1, 1] * step[:, 0]
