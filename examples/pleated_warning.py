@@ -81,7 +81,7 @@ def solve_mesh(name: str) -> MeshModel:
     guess, rulings = {"wrong diagonals": lambda: grid_mesh(False), "ruling diagonals": lambda: grid_mesh(True),
                       "ruling mesh": ruling_mesh}[name]()
     flat = flatten(guess)
-    eq = equalize(flat.mesh, anchors=[0], joint=True)
+    eq = equalize(flat.mesh, anchors=[0], joint=True, tol=1e-12)       # as the tripod build
     return MeshModel(eq.mesh, name, np.zeros(len(guess.faces), dtype=np.int64), ["cylinder"], ["cylinder"],
                      rulings, [], [], history={"guess": guess, "flatten": flat, "equalize": eq})
 

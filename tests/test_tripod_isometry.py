@@ -192,12 +192,12 @@ def solved_1k():
 
 
 @pytest.mark.parametrize("limit", ["on", "off"])
-def test_far_start_reaches_the_isometry_by_the_fold_limit(solved_1k, limit, monkeypatch):
+def test_far_start_reaches_the_isometry(solved_1k, limit, monkeypatch):
     """From the solved tripod with its planar twin grown by 6 % (every 3D edge 6 % short), the
     top vertex anchored, newton reaches an isometry of the grown twin: every distance within each face
-    equal in 3D and 2D, measured outside the solver (also the quad diagonal no goal uses).  Without the step's fold-angle
-    limit the first steps lengthen the edges by folding vertex stars through themselves and the
-    solve stalls in that crumpled state far above tol."""
+    equal in 3D and 2D, measured outside the solver (also the quad diagonal no goal uses), one
+    factorisation a step.  The fold angles in the step's damping keep the first steps from
+    folding vertex stars through themselves, with or without the step's fold-angle limit."""
     from nurbsfold.methods.isometry import newton
     from nurbsfold.methods.isometry.enforcement import equalize
 
@@ -206,9 +206,6 @@ def test_far_start_reaches_the_isometry_by_the_fold_limit(solved_1k, limit, monk
     top = int(np.argmax(solved_1k.vertices3d[:, 2]))
     start = solved_1k.with_vertices(solved_1k.vertices3d, solved_1k.vertices2d * 1.06)
     res = equalize(start, anchors=[top], tol=1e-10, max_iter=40, check=False)
-    if limit == "off":
-        assert not res.converged and res.history[-1, 0] > 1e-7
-        return
     assert res.converged and res.factorisations == res.iterations        # one factorisation a step
     m = res.mesh                       # every pairwise distance in each face, the unused diagonal too
     flat = np.pad(m.vertices2d, ((0, 0), (0, 1)))
@@ -217,15 +214,23 @@ def test_far_start_reaches_the_isometry_by_the_fold_limit(solved_1k, limit, monk
 
 
 def test_a_solve_that_folds_quads_through_is_refused(monkeypatch):
-    """A guess 40 mm off (the crease bumped by about a strip's width): the equalize step converges,
-    but to a twin in which quads of a leg are bow-ties (the two halves of the quad, split along
-    the diagonal that the goals keep, face opposite ways in the pattern and the same way in 3D).
-    The build refuses it, naming a quad, which is folded in the solved mesh handed to the check,
-    measured here from its own triangles' normals."""
+    """A guess 40 mm off (the crease bumped by about a strip's width), solved without the fold
+    angles in the step's damping: the equalize step converges, but to a twin in which quads of a
+    leg are bow-ties (the two halves of the quad, split along the diagonal that the goals keep,
+    face opposite ways in the pattern and the same way in 3D).  The build refuses it, naming a
+    quad, which is folded in the solved mesh handed to the check, measured here from its own
+    triangles' normals.  With the damping the same solve collapses that quad's edge, and the
+    build refuses that too, naming the two vertices."""
     import re
 
     from nurbsfold.designs import tripod_isometry
     from nurbsfold.errors import GeometryError
+    from nurbsfold.methods.isometry import newton
+
+    with pytest.raises(GeometryError, match=r"newton solve: the solved mesh is degenerate after \d+ iterations "
+                                            r".*vertices \d+ and \d+ coincide"):
+        build_isometry_tripod("plane", resolution=6, guess=40)
+    monkeypatch.setattr(newton, "FOLD_DAMPING", 0.0)
 
     seen = []
     refuse = tripod_isometry._refuse_folded_quads

@@ -12,8 +12,8 @@ The three steps of method (a), on a mesh along guessed rulings:
 2. **Flatten.**  The planar twin: every edge and quad diagonal as long as in the guess, in the
    least-squares sense (Length goals in 2D).
 3. **Equalize.**  Both frames move until every 3D edge equals its 2D twin (EqualLength), with the
-   top anchored in 3D (Anchor), quads planar (Planarize), rulings straight when they have inner
-   vertices, a Rod along every curved crease that keeps it fair on the way and decays to zero, a
+   top anchored in 3D (Anchor), quads planar (Planarize), rulings straight in both frames when
+   they have inner vertices (StraightRulings: exactly, their inner vertices eliminated), a Rod along every curved crease that keeps it fair on the way and decays to zero, a
    soft pull towards the guess that decays too (it keeps the solve near the guess along the
    mesh's mechanisms), and the boundary that stands on the ground kept there (OnPlane: the legs'
    feet; for ``plane`` and ``straight`` the whole boundary); ``straight`` also keeps each sheet
@@ -36,6 +36,7 @@ from ..meshes.metrics import angle_defects
 from ..meshes.model import MeshModel, ruling_mesh
 from ..methods.isometry.goals import Anchor, EqualLength, OnPlane, Planarize, Rod
 from ..methods.isometry.enforcement import SolveResult, flatten, solve
+from ..methods.isometry.rulings import StraightRulings
 from ..methods.isometry.on_mesh import folded_quads
 from .tripod import TripodParameters, build_tripod
 
@@ -187,8 +188,7 @@ def equalize_goals(guessed: MeshModel, mesh: FoldMesh, variant: str, *, rod_weig
         goals.append(Rod(curved, weight=rod_weight, rest="start", name="rod creases"))
     inner = [row for _, row in guessed.rulings if len(row) >= 3]
     if inner:
-        goals += [Rod(inner, decay=False, name="straight rulings"),
-                  Rod(inner, decay=False, frame="2d", name="straight rulings 2d")]
+        goals.append(StraightRulings(inner, name="straight rulings"))
     ground = _ground(guessed, size)          # the guess moves creases horizontally: z is kept
     goals.append(OnPlane(ground, normal=(0, 0, 1), name="ground"))
     if variant == "straight":

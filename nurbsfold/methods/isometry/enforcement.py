@@ -229,7 +229,11 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     out_mesh = None
     if mesh is not None:
         f2 = layout.frames.get("2d")
-        out_mesh = mesh.with_vertices(layout.frames["3d"].points(x), None if f2 is None else f2.points(x))
+        try:
+            out_mesh = mesh.with_vertices(layout.frames["3d"].points(x), None if f2 is None else f2.points(x))
+        except InputError as err:              # e.g. two vertices collapsed onto each other
+            raise GeometryError(f"{method} solve: the solved mesh is degenerate after {it} iterations "
+                                f"(residual {final:.3g}): {err}") from None
     steps = state.get("steps")
     return SolveResult(x, layout, method, it, hist, res, meas, ok, message, out_mesh, p.goals, linear,
                        steps.factorisations if steps else 0, steps.cg if steps else 0)

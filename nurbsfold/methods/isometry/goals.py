@@ -437,7 +437,7 @@ class Hinge(Goal):
     def residuals(self, x):
         return np.mod(self.angles(x) - self.target + np.pi, 2 * np.pi) - np.pi
 
-    def jacobian(self, x):
+    def jacobian_values(self, x):
         F, G, H, A, B = self._parts(x)
         g = np.linalg.norm(G, axis=1)[:, None]
         a2 = np.sum(A * A, 1)[:, None]
@@ -447,10 +447,10 @@ class Hinge(Goal):
         dk, dl = -g / a2 * A, g / b2 * B
         di = -dk + fg * A - hg * B
         dj = -dl - fg * A + hg * B
-        k = len(self.hinges)
-        cols = self.cols(self.hinges).reshape(k, 12)
-        vals = np.concatenate([di, dj, dk, dl], 1)
-        return coo(np.repeat(np.arange(k), 12), cols, vals, (k, len(x)))
+        return np.concatenate([di, dj, dk, dl], 1).ravel()
+
+    def _entries(self):
+        return np.repeat(np.arange(len(self.hinges)), 12), self.cols(self.hinges).reshape(-1)
 
     def locate(self, rows):
         return [f"edge ({self.hinges[r, 0]}, {self.hinges[r, 1]})" for r in rows]

@@ -1,15 +1,23 @@
 """The ``newton`` backend of :func:`~nurbsfold.methods.isometry.enforcement.solve` (method (a)):
 Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.Problem`.
 
-- **Steps.**  ``(JᵀJ + λI) dy = -Jᵀr`` with the damping ``λ = μ|r|`` (Fan–Yuan: it vanishes with
-  the residual, so the convergence stays quadratic where the solution is not isolated — rigid
-  motions, the planar twin's free placement — and the soft bending modes are not held back by a
-  damping that stays).  One sparse Cholesky factorisation per Jacobian (:mod:`~.sparse_solve`:
-  one symbolic analysis per goal set, the pattern being fixed), its solve refined by conjugate
-  gradients to ``η = min(0.1, √r_max)`` relative (a tiny damping leaves the factor of a nearly
-  singular matrix a few digits short).  A factor of an *earlier* Jacobian is not reused as a
-  preconditioner: measured on the tripod at 10k vertices, conjugate gradients need 60 to over 200
-  steps with it (the soft modes move between iterations), dearer than a new factorisation.
+- **Steps.**  ``(JᵀJ + λ(I + c HᵀH)) dy = -Jᵀr`` with the damping ``λ = μ|r|`` (Fan–Yuan: it
+  vanishes with the residual, so the convergence stays quadratic where the solution is not
+  isolated — rigid motions, the planar twin's free placement) and, on a mesh, the fold angles'
+  Jacobian ``H`` in it (``c`` = :data:`FOLD_DAMPING`): a Levenberg–Marquardt scaling that makes a
+  step turning fold angles dear, not one moving or bending panels as a whole.  A mesh along
+  rulings is a mechanism to first order (a vertex moved off its faces changes no length at
+  first order), so the plain Gauss–Newton step of a small residual folds facets far along those
+  modes: measured on the tripod, the solve then converged to an isometric but pleated mesh
+  (facets folding 16° at 1k vertices, 45° and 384 pleats at 10k) after a creep of many steps
+  the fold-angle limit cut to 6 % (46 steps at 2.4k vertices, 400 strips); with the fold angles
+  in the damping 11, 11 and 12 steps, no pleat, facets within 1.2°.  One sparse Cholesky
+  factorisation per Jacobian (:mod:`~.sparse_solve`: one symbolic analysis per goal set, the
+  pattern being fixed), its solve refined by conjugate gradients to ``η = min(0.1, √r_max)``
+  relative (a tiny damping leaves the factor of a nearly singular matrix a few digits short).
+  A factor of an *earlier* Jacobian is not reused as a preconditioner: measured on the tripod at
+  10k vertices, conjugate gradients need 60 to over 200 steps with it (the soft modes move
+  between iterations), dearer than a new factorisation.
 - **Line search.**  A step is accepted when the cost falls by a fair part of what the linear model
   predicts; a rejected step raises the damping ``λ`` fourfold (not ``μ``: below the floor
   that leaves ``λ`` where it was for several tries: measured on the tripod at 10k vertices, a
@@ -20,7 +28,9 @@ Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.P
   faces at an edge) turns by more than :data:`FOLD_LIMIT` in it: a trust region on the shape that
   lets panels move and turn as a whole, but not the full Gauss–Newton step of a far start, which
   lengthens edges by folding vertex stars nearly flat and through themselves (a crumpled local
-  minimum the solve does not leave).  Near the solution the limit never binds.
+  minimum the solve does not leave).  With the fold angles in the damping the limit is a
+  safety net: it did not bind in the measured solves (at the former 0.2 rad it cut the far start
+  at 1k vertices to 30 steps, against 12 at 0.5 rad or without it).
 """
 
 from __future__ import annotations
@@ -35,7 +45,10 @@ from .sparse_solve import NormalSolver, pcg
 __all__ = ["newton", "FOLD_LIMIT"]
 
 #: the largest change of a fold angle (between the two faces at an edge) in one step, radians
-FOLD_LIMIT = 0.2
+FOLD_LIMIT = 0.5
+#: the weight of the fold angles in the damping: the step solves ``(JᵀJ + λ(I + c HᵀH)) dy = -Jᵀr``
+#: with ``H`` the fold angles' Jacobian (per unit of the size)
+FOLD_DAMPING = 1e-3
 #: conjugate-gradient steps tried on a re-solve before a new factorisation is made instead
 CG_STEPS = 12
 
@@ -50,24 +63,31 @@ class _Steps:
         self.J = self.lam = None           # the Jacobian and damping the factor was made for
         self.cg = 0
 
-    def solve(self, J, g, lam, eta):
-        """``dy`` with ``|(JᵀJ + λI) dy + g| <= η |g|`` (exact when the factor is of this λ)."""
+    def solve(self, J, D, g, lam, eta):
+        """``dy`` with ``|(JᵀJ + λ(I + DᵀD)) dy + g| <= η |g|`` (exact when the factor is of this
+        λ; ``D`` the damping matrix or ``None``)."""
         if self.solver is None:            # the pattern is fixed: faded goals keep zero rows
-            self.solver = NormalSolver(J, self.p.position[self.p.free])
+            self.solver = NormalSolver(J, self.p.position[self.p.free], damping=D)
         if self.J is not J:
-            self.solver.assemble(J)
+            self.solver.assemble(J, D)
         elif self.lam != lam:
-            dy, ok = self._cg(J, g, lam, eta)
+            dy, ok = self._cg(J, D, g, lam, eta)
             if ok:
                 return dy
         self.solver.factor(lam)
         self.J, self.lam = J, lam
         if self.solver.backend not in self.used:
             self.used.append(self.solver.backend)
-        return self._cg(J, g, lam, eta)[0]       # on its own factor: one step and refinement
+        return self._cg(J, D, g, lam, eta)[0]       # on its own factor: one step and refinement
 
-    def _cg(self, J, g, lam, eta):
-        dy, steps, ok = pcg(lambda v: J.T @ (J @ v) + lam * v, -g, self.solver.solve, eta, CG_STEPS)
+    def _cg(self, J, D, g, lam, eta):
+        if D is None:
+            def apply(v):
+                return J.T @ (J @ v) + lam * v
+        else:
+            def apply(v):
+                return J.T @ (J @ v) + lam * (v + D.T @ (D @ v))
+        dy, steps, ok = pcg(apply, -g, self.solver.solve, eta, CG_STEPS)
         self.cg += steps
         return dy, ok
 
@@ -96,13 +116,13 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
         if was_decaying and not p.decaying(w):
             mu = 1e-3               # the goals just settled: the damping raised on the way is not theirs
         was_decaying = p.decaying(w)
-        J = p.jacobian(x, w)
+        J, D = p.jacobian(x, w), (p.fold_jacobian(x, FOLD_DAMPING) if FOLD_DAMPING > 0 else None)
         g, cost = J.T @ r, float(r @ r)
         floor = 1e-12 * max(float(J.data @ J.data) / max(J.shape[1], 1), 1e-300)   # of the diagonal's mean
         eta = min(0.1, np.sqrt(worst))
         for _ in range(40):
             lam = mu * np.sqrt(cost) + floor
-            dy = steps.solve(J, g, lam, eta)
+            dy = steps.solve(J, D, g, lam, eta)
             step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
             if step is not None:
                 alpha, actual, pred, x, known, capped = step
@@ -141,11 +161,10 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     ``(α, actual, predicted, x, (r, worst), α_cap)`` or ``None``.  The solver uses one try while
     decaying goals act: there a larger damping, not a shorter step, spreads the correction
     (shorter Gauss–Newton steps kink a mesh's outline)."""
-    dx = np.zeros_like(x)
-    dx[p.free] = dy * p.size
+    dx = p.step(dy)
     alpha = cap = _fold_cap(p, x, dx)
     for _ in range(tries):
-        x_try = x + alpha * dx
+        x_try = p.settle(x + alpha * dx)
         r_try, worst_try = p.residuals(x_try, w)
         actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
         if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):

@@ -66,11 +66,21 @@ class Problem:
             if lock is not None:
                 self.x[lock[0]] = lock[1]
                 fixed[lock[0]] = True
-        self.fixed = fixed
         self.locked = np.zeros(len(x0), bool)
         for g in self.goals:
             if g.fixed() is not None:
                 self.locked[g.fixed()[0]] = True
+        # coordinates that follow others linearly (x_c = (1 - t) x_a + t x_b: exact constraints
+        # eliminated from the unknowns), then no longer free
+        parts = [g.eliminate(~fixed) for g in self.goals if hasattr(g, "eliminate")]
+        parts = [q for q in parts if q is not None and len(q[0])]
+        self.dependent = None
+        if parts:
+            c, a, b, t = (np.concatenate(v) for v in zip(*parts))
+            fixed[c] = True
+            self.dependent = (c, a, b, t)
+            self.x = self.settle(self.x)
+        self.fixed = fixed
         self.free = np.flatnonzero(~fixed)
         self.colmap = np.full(len(x0), -1, np.int64)
         self.colmap[self.free] = np.arange(len(self.free))
@@ -83,12 +93,45 @@ class Problem:
             self.position[f.offset:f.offset + f.dim * f.count] = np.repeat(pts, f.dim, axis=0)
         self.soft = [g for g in self.goals if g.fixed() is None]
         self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
-        self._jac = self._fast = None
+        self._jac = self._fold = None
         # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit
         self.hinge = None
         if hinges is not None and len(hinges) and first.dim == 3:
             self.hinge = Hinge(hinges)
             self.hinge.bind(layout, x0)
+
+    def settle(self, x):
+        """``x`` with every dependent coordinate set from the ones it follows (in place)."""
+        if self.dependent is not None:
+            c, a, b, t = self.dependent
+            x[c] = (1 - t) * x[a] + t * x[b]
+        return x
+
+    def step(self, dy):
+        """The change of the full coordinate vector for a step ``dy`` of the free coordinates
+        (relative to the size, as the newton step is)."""
+        dx = np.zeros(len(self.x))
+        dx[self.free] = dy * self.size
+        return self.settle(dx)
+
+    def spread(self, cols):
+        """Where entries in the full coordinates ``cols`` go among the free ones:
+        ``(entry, free column, coefficient)`` (a locked coordinate goes nowhere; a dependent one
+        to the free coordinates it follows, with their weights)."""
+        cols = np.ravel(cols)
+        direct = self.colmap[cols]
+        which, to, coef = [np.flatnonzero(direct >= 0)], [direct[direct >= 0]], [np.ones(int(np.sum(direct >= 0)))]
+        if self.dependent is not None:
+            c, a, b, t = self.dependent
+            slot = np.full(len(self.x), -1, np.int64)
+            slot[c] = np.arange(len(c))
+            k = np.flatnonzero(slot[cols] >= 0)
+            d = slot[cols[k]]
+            for src, weight in ((a, 1 - t), (b, t)):
+                f = self.colmap[src[d]]
+                keep = f >= 0
+                which.append(k[keep]), to.append(f[keep]), coef.append(weight[d][keep])
+        return tuple(np.concatenate(v) for v in (which, to, coef))
 
     def weights(self, it, horizon):
         return [g.weight_at(it, horizon) for g in self.soft]
@@ -107,40 +150,20 @@ class Problem:
         return (np.concatenate(parts) if parts else np.zeros(0)), worst
 
     def jacobian(self, x, weights):
-        """The stacked weighted Jacobian over the free coordinates, CSR.  Goals with a fixed
-        pattern (:meth:`~.goals.Goal.jacobian_values`) give only their values: the map of the
-        entries into the CSR arrays is made once; others give a sparse matrix, and the map is
-        cached while their patterns repeat."""
-        if self._fast is None:
-            self._fast = all(type(g).jacobian is Goal.jacobian and type(g).jacobian_values is not Goal.jacobian_values
-                             for g in self.soft)
-        rows, cols, vals, m = [], [], [], 0
-        for g, w, s in zip(self.soft, weights, self.scale):
-            if self._fast:
-                r, c, shape = g.pattern(x)
-                v = np.asarray(g.jacobian_values(x), float).ravel()
-                r, c = (None, None) if self._jac is not None else (np.ravel(r), np.ravel(c))
-            else:
-                J = g.jacobian(x).tocoo()
-                r, c, v, shape = J.row, J.col, J.data, J.shape
-            if shape[1] != len(x):
-                raise InputError(f"{g.name}: jacobian has {shape[1]} columns, expected {len(x)}")
-            if r is not None:
-                rows.append(r + m)
-                cols.append(c)
-            vals.append(v * (np.sqrt(w) * self.size / s))
-            m += shape[0]
-        vals = np.concatenate(vals)
-        nf, c = len(self.free), self._jac
-        if rows:
-            rows, cols = np.concatenate(rows), np.concatenate(cols)
-        if c is None or (not self._fast and (c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)))):
-            keep = self.colmap[cols] >= 0
-            key, where = np.unique(rows[keep].astype(np.int64) * nf + self.colmap[cols[keep]], return_inverse=True)
-            indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
-            c = self._jac = (m, rows, cols, keep, where, key % max(nf, 1), indptr)
-        data = np.bincount(c[4], vals[c[3]], minlength=len(c[5]))
-        return sp.csr_matrix((data, c[5].copy(), c[6].copy()), shape=(m, nf))
+        """The stacked weighted Jacobian over the free coordinates, CSR (see :class:`_Stack`)."""
+        if self._jac is None:
+            self._jac = _Stack(self, self.soft)
+        return self._jac(x, weights, self.scale)
+
+    def fold_jacobian(self, x, weight: float = 1.0):
+        """The Jacobian of the mesh's fold angles over the free coordinates, CSR, times
+        ``√weight`` (its rows in radians per unit of the free coordinates relative to the size:
+        the units of the newton step); ``None`` without hinges."""
+        if self.hinge is None:
+            return None
+        if self._fold is None:
+            self._fold = _Stack(self, [self.hinge])
+        return self._fold(x, [weight], [1.0])
 
     def report(self, x, weights):
         res, meas = {}, {}
@@ -178,3 +201,47 @@ class Problem:
             if f.offset <= col < f.offset + f.dim * f.count:
                 return f"{name} vertex {(col - f.offset) // f.dim}"
         return f"coordinate {col}"
+
+
+class _Stack:
+    """The stacked weighted Jacobian of some goals over the free coordinates of a
+    :class:`Problem`, CSR.  Goals with a fixed pattern (:meth:`~.goals.Goal.jacobian_values`) give
+    only their values: the map of the entries into the CSR arrays is made once; others give a
+    sparse matrix, and the map is cached while their patterns repeat."""
+
+    def __init__(self, p: Problem, goals):
+        self.p, self.goals, self.map = p, goals, None
+        self.fast = all(type(g).jacobian is Goal.jacobian and type(g).jacobian_values is not Goal.jacobian_values
+                        for g in goals)
+
+    def __call__(self, x, weights, scales):
+        p = self.p
+        rows, cols, vals, m = [], [], [], 0
+        for g, w, s in zip(self.goals, weights, scales):
+            if self.fast:
+                r, c, shape = g.pattern(x)
+                v = np.asarray(g.jacobian_values(x), float).ravel()
+                r, c = (None, None) if self.map is not None else (np.ravel(r), np.ravel(c))
+            else:
+                J = g.jacobian(x).tocoo()
+                r, c, v, shape = J.row, J.col, J.data, J.shape
+            if shape[1] != len(x):
+                raise InputError(f"{g.name}: jacobian has {shape[1]} columns, expected {len(x)}")
+            if r is not None:
+                rows.append(r + m)
+                cols.append(c)
+            vals.append(v * (np.sqrt(w) * p.size / s))
+            m += shape[0]
+        vals = np.concatenate(vals)
+        nf, c = len(p.free), self.map
+        if rows:
+            rows, cols = np.concatenate(rows), np.concatenate(cols)
+        if c is None or (not self.fast and (c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)))):
+            which, to, coef = p.spread(cols)
+            key, where = np.unique(rows[which].astype(np.int64) * nf + to, return_inverse=True)
+            indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
+            unit = None if p.dependent is None else coef
+            c = self.map = (m, rows, cols, which, where, key % max(nf, 1), indptr, unit)
+        v = vals[c[3]] if c[7] is None else vals[c[3]] * c[7]
+        data = np.bincount(c[4], v, minlength=len(c[5]))
+        return sp.csr_matrix((data, c[5].copy(), c[6].copy()), shape=(m, nf))

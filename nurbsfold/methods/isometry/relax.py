@@ -19,18 +19,19 @@ class _Projections:
     sweep only its values (:meth:`~nurbsfold.methods.goals.Goal.jacobian_values`) are computed."""
 
     def __init__(self, goal, p: Problem, x):
-        self.goal, self.nf, self.colmap = goal, len(p.free), p.colmap
+        self.goal, self.nf, self.p = goal, len(p.free), p
         self.fast = goal.jacobian_values(x) is not None
         if self.fast:
             rows, cols, _ = goal.pattern(x)
             self._bind(rows, cols)
 
     def _bind(self, rows, cols):
-        self.rows, c = np.ravel(rows), self.colmap[np.ravel(cols)]
-        keep = c >= 0
-        self.keep = None if keep.all() else np.flatnonzero(keep)       # None: every entry is free
-        self.c = c if self.keep is None else c[self.keep]
-        self.count = np.bincount(self.c, minlength=self.nf).astype(float)
+        self.rows = np.ravel(rows)
+        which, self.c, coef = self.p.spread(cols)
+        simple = len(which) == len(self.rows) and np.array_equal(which, np.arange(len(which)))
+        self.keep = None if simple else which             # None: every entry is free
+        self.coef = None if self.p.dependent is None else coef      # a dependent's move goes to
+        self.count = np.bincount(self.c, coef, minlength=self.nf)   # what it follows, weighted
         # rows of one length k, in order (every built-in goal): sums over rows by a reshape
         n_rows = int(self.rows[-1]) + 1 if len(self.rows) else 0
         k = len(self.rows) // max(n_rows, 1)
@@ -53,7 +54,8 @@ class _Projections:
         else:
             g2 = np.bincount(self.rows, vals * vals, minlength=len(r))
             move = (-r / np.where(g2 > 0, g2, 1.0))[self.rows] * vals
-        return r, np.bincount(self.c, move if self.keep is None else move[self.keep], minlength=self.nf), self.count
+        move = move if self.keep is None else move[self.keep]
+        return r, np.bincount(self.c, move if self.coef is None else move * self.coef, minlength=self.nf), self.count
 
 
 def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, state):
@@ -71,6 +73,7 @@ def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, 
         w = p.weights(it, horizon)
         xp = x.copy()
         xp[free] += v                                    # the momentum step
+        p.settle(xp)
         sum_wm, sum_w, worst = np.zeros(nf), np.zeros(nf), 0.0
         for proj, wg, s in zip(goals, w, p.scale):
             if wg <= 0:
@@ -93,6 +96,7 @@ def relax(p: Problem, tol, max_iter, horizon, progress, t0, damping, speed_tol, 
         v = np.where(v * delta < 0, damping * v, v) + delta
         x = xp
         x[free] += delta
+        p.settle(x)
         if settled and it - gained > 100 and np.mean(v ** 2) / p.size ** 2 < speed_tol:   # at rest, no gain
             break
     if not converged and np.isfinite(best[0]):

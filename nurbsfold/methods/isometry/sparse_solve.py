@@ -2,9 +2,9 @@
 :mod:`~nurbsfold.methods.isometry.enforcement`.
 
 :class:`NormalSolver` is bound to one sparsity pattern of ``J`` (the goals acting): it does the
-symbolic work once — the pattern of ``JᵀJ`` and where every entry goes — and then, per Jacobian,
-assembles ``JᵀJ`` by one ``bincount`` and, per ``λ``, factorises and solves with a well-kept sparse
-library.  Backends, tried in the order of :data:`BACKENDS`:
+symbolic work once — the pattern of ``JᵀJ`` (and of a damping matrix's ``DᵀD``) — and then, per
+Jacobian, assembles ``JᵀJ`` by scipy's sparse product into that pattern and, per ``λ``, factorises
+and solves with a well-kept sparse library.  Backends, tried in the order of :data:`BACKENDS`:
 
 - ``"cholmod"``: CHOLMOD through ``cvxopt`` (supernodal LLᵀ on BLAS; the symbolic analysis — the
   fill-reducing order and the supernodes — is done once per pattern, every later factorisation
@@ -95,7 +95,9 @@ def _dissect(adj: sp.csr_matrix, pos: np.ndarray, weight: np.ndarray, leaf: floa
 
 
 class NormalSolver:
-    """``(JᵀJ + λI) dy = b`` for Jacobians with the pattern of ``J`` (CSR, no duplicates).
+    """``(JᵀJ + λ(I + DᵀD)) dy = b`` for Jacobians with the pattern of ``J`` (CSR, no duplicates)
+    and, optionally, a damping matrix ``D`` of a fixed pattern (``damping``: Levenberg–Marquardt
+    with a scaling of the step; without it ``D = 0``).
 
     ``pos`` (one point per column) drives the nested-dissection order of the SuperLU fallback;
     columns at the same point (the coordinates of a vertex) are kept together.  Use:
@@ -103,53 +105,52 @@ class NormalSolver:
     wanted; the symbolic analysis of a backend is kept for every later :meth:`factor`.
     """
 
-    def __init__(self, J, pos, *, leaf: int = 96, backends=None):
-        J = sp.csr_matrix(J)
-        J.sum_duplicates()
+    def __init__(self, J, pos, *, damping=None, leaf: int = 96, backends=None):
+        J = _canonical(J)
+        self.patterns = [(J.indptr.copy(), J.indices.copy())]
+        if damping is not None:
+            D = _canonical(damping)
+            self.patterns.append((D.indptr.copy(), D.indices.copy()))
+            J = sp.vstack([J, D], format="csr")
         n = J.shape[1]
         self.n, self.backends = n, list(BACKENDS if backends is None else backends)
-        self.indptr_J, self.indices_J = J.indptr.copy(), J.indices.copy()
         self._pos, self._leaf, self._J = np.asarray(pos, float), leaf, J
-        # products J[r, a] J[r, b] per row (a ≤ b, grouped by the row length) go to the lower
-        # triangle, CSC: column-sorted, then row-sorted
-        count = np.diff(J.indptr)
-        first, second, keys = [], [], []
-        for k in np.unique(count[count > 0]):
-            rows = np.flatnonzero(count == k)
-            ia, ib = np.triu_indices(k)
-            src = J.indptr[rows][:, None] + np.arange(k)
-            c = J.indices[src].astype(np.int64)
-            first.append(src[:, ia].ravel())
-            second.append(src[:, ib].ravel())
-            keys.append((np.minimum(c[:, ia], c[:, ib]) * n + np.maximum(c[:, ia], c[:, ib])).ravel())
-        keys.append(np.arange(n, dtype=np.int64) * (n + 1))        # the diagonal always (λ goes there)
-        keys = np.concatenate(keys)
-        # one sort: the products in the order of their entries of JᵀJ (the sum of each run is
-        # one entry; in order, the bincount of assemble writes in runs, ~6x faster than scattered)
-        order = np.argsort(keys, kind="stable")
-        ordered = keys[order]
-        new = np.r_[True, ordered[1:] != ordered[:-1]]
-        key, target = ordered[new], np.cumsum(new) - 1
-        products = order < len(keys) - n                  # the products (not the added diagonal)
-        order, target = order[products], target[products]
-        empty = np.zeros(0, np.int64)
-        self.first = np.concatenate(first)[order] if first else empty
-        self.second = np.concatenate(second)[order] if second else empty
-        self.target = target
-        self.cols, self.rows = key // n, key % n
-        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(self.cols, minlength=n))])
+        # the pattern of JᵀJ (+ DᵀD) and the identity, lower triangle by columns (CSC): from the
+        # product of the patterns with positive entries, where no entry cancels
+        S = sp.csr_matrix((np.ones(len(J.indices)), J.indices, J.indptr), shape=J.shape)
+        A = sp.triu(S.T @ S + sp.identity(n, format="csr"), format="csr")
+        A.sort_indices()
+        self.cols = np.repeat(np.arange(n), np.diff(A.indptr))       # CSR of the upper triangle
+        self.rows = A.indices.astype(np.int64)                        # = CSC of the lower one
+        self.key = self.cols * n + self.rows                           # sorted
+        self.indptr = A.indptr.astype(np.int64)
         self.diag = self.indptr[:-1]                      # the diagonal leads every column
         self._lu = self._chol = self._factor = self._symbolic = self._perm = None
-        self.backend, self.data = None, None
+        self.backend, self.data, self.damp = None, None, 0.0
         self.factorisations = 0
 
-    def assemble(self, J):
-        """Set the matrix ``JᵀJ`` (``J`` with the pattern this solver was made for)."""
-        J = sp.csr_matrix(J)
-        J.sum_duplicates()
-        if not (np.array_equal(J.indptr, self.indptr_J) and np.array_equal(J.indices, self.indices_J)):
-            raise ValueError("the Jacobian's sparsity pattern changed")
-        self.data = np.bincount(self.target, J.data[self.first] * J.data[self.second], minlength=len(self.rows))
+    def assemble(self, J, damping=None):
+        """Set the matrices ``JᵀJ`` and ``DᵀD`` (``J`` and the damping matrix ``D`` with the
+        patterns this solver was made for)."""
+        given = [J] if damping is None else [J, damping]
+        if len(given) != len(self.patterns):
+            raise ValueError("a damping matrix is given if and only if the solver was made with one")
+        data = []
+        for M, (indptr, indices) in zip(given, self.patterns):
+            M = _canonical(M)
+            if not (np.array_equal(M.indptr, indptr) and np.array_equal(M.indices, indices)):
+                raise ValueError("the Jacobian's sparsity pattern changed")
+            data.append(M)
+        self.data = self._gram(data[0])
+        self.damp = self._gram(data[1]) if len(data) > 1 else 0.0
+
+    def _gram(self, M) -> np.ndarray:
+        """The entries of ``MᵀM`` in the solver's pattern (sparse product; an entry that cancels
+        to zero there is simply left 0)."""
+        A = sp.triu(M.T @ M, format="coo")
+        out = np.zeros(len(self.rows))
+        out[np.searchsorted(self.key, A.row.astype(np.int64) * self.n + A.col)] = A.data
+        return out
 
     def diagonal_mean(self) -> float:
         return float(self.data[self.diag].mean()) if self.n else 0.0
@@ -186,7 +187,7 @@ class NormalSolver:
         return x
 
     def _shifted(self, lam):
-        data = self.data.copy()
+        data = self.data + lam * self.damp
         data[self.diag] += lam
         return data
 
@@ -247,6 +248,12 @@ def pcg(apply, b, precondition, rtol: float, maxiter: int):
         rz, rz_old = float(r @ z), rz
         d = z + (rz / rz_old) * d
     return x, maxiter, False
+
+
+def _canonical(M) -> sp.csr_matrix:
+    M = sp.csr_matrix(M)
+    M.sum_duplicates()
+    return M
 
 
 def _nested_dissection(J: sp.csr_matrix, pos: np.ndarray, leaf: float) -> np.ndarray:
