@@ -99,6 +99,7 @@ class _Steps:
 def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
     x, history, mu, slow = p.x.copy(), [], 1e-3, 0
     it, converged, stalled, known, was_decaying = 0, False, False, None, False
+    D = None
     steps = state["steps"] = _Steps(p)
     state["history"] = history
     for it in range(max_iter + 1):
@@ -116,7 +117,9 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
         if was_decaying and not p.decaying(w):
             mu = 1e-3               # the goals just settled: the damping raised on the way is not theirs
         was_decaying = p.decaying(w)
-        J, D = p.jacobian(x, w), (p.fold_jacobian(x, FOLD_DAMPING) if FOLD_DAMPING > 0 else None)
+        J = p.jacobian(x, w)
+        if D is None and FOLD_DAMPING > 0:        # the fold angles' metric of the start: a scaling
+            D = p.fold_jacobian(x, FOLD_DAMPING)  # of the step need not follow the iterate
         g, cost = J.T @ r, float(r @ r)
         floor = 1e-12 * max(float(J.data @ J.data) / max(J.shape[1], 1), 1e-300)   # of the diagonal's mean
         eta = min(0.1, np.sqrt(worst))
@@ -144,14 +147,19 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
     return x, it, np.array(history), converged, "+".join(steps.used)
 
 
-def _fold_cap(p: Problem, x, dx) -> float:
+def _fold_cap(p: Problem, x, dx):
     """The largest ``α <= 1`` with which no hinge of the mesh turns by more than
-    :data:`FOLD_LIMIT` (one evaluation of the fold angles at the full step, scaled down)."""
+    :data:`FOLD_LIMIT` (one evaluation of the fold angles at the full step, scaled down), and the
+    fold angles at the full step (``None`` without hinges).  The angles at ``x`` are those of the
+    last full step taken when ``x`` is its result (``p.fold_angles``)."""
     if p.hinge is None:
-        return 1.0
-    turn = np.abs(np.mod(p.hinge.angles(x + dx) - p.hinge.angles(x) + np.pi, 2 * np.pi) - np.pi)
+        return 1.0, None
+    known = p.fold_angles
+    before = known[1] if known is not None and known[0] is x else p.hinge.angles(x)
+    after = p.hinge.angles(x + dx)
+    turn = np.abs(np.mod(after - before + np.pi, 2 * np.pi) - np.pi)
     most = float(np.max(turn, initial=0.0))
-    return min(1.0, FOLD_LIMIT / most) if most > 0 else 1.0
+    return (min(1.0, FOLD_LIMIT / most) if most > 0 else 1.0), after
 
 
 def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
@@ -162,12 +170,15 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     decaying goals act: there a larger damping, not a shorter step, spreads the correction
     (shorter Gauss–Newton steps kink a mesh's outline)."""
     dx = p.step(dy)
-    alpha = cap = _fold_cap(p, x, dx)
+    cap, after = _fold_cap(p, x, dx)
+    alpha = cap
     for _ in range(tries):
         x_try = p.settle(x + alpha * dx)
         r_try, worst_try = p.residuals(x_try, w)
         actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
         if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
+            if alpha == 1.0 and after is not None:
+                p.fold_angles = (x_try, after)          # x_try is x + dx (settled: to rounding)
             return alpha, actual, pred, x_try, (r_try, worst_try), cap
         alpha /= 2
     return None

@@ -99,6 +99,7 @@ class Problem:
         if hinges is not None and len(hinges) and first.dim == 3:
             self.hinge = Hinge(hinges)
             self.hinge.bind(layout, x0)
+        self.fold_angles = None        # (x, the fold angles at x), kept by the newton line search
 
     def settle(self, x):
         """``x`` with every dependent coordinate set from the ones it follows (in place)."""
@@ -244,4 +245,6 @@ class _Stack:
             c = self.map = (m, rows, cols, which, where, key % max(nf, 1), indptr, unit)
         v = vals[c[3]] if c[7] is None else vals[c[3]] * c[7]
         data = np.bincount(c[4], v, minlength=len(c[5]))
-        return sp.csr_matrix((data, c[5].copy(), c[6].copy()), shape=(m, nf))
+        J = sp.csr_matrix((data, c[5], c[6]), shape=(m, nf), copy=False)     # shares the fixed
+        J.has_sorted_indices = J.has_canonical_format = True                 # pattern: read only
+        return J

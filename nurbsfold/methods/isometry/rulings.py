@@ -73,13 +73,19 @@ class StraightRulings(Goal):
         self._frame, self._pattern = self._frames[0], None
         _check_range(self, np.concatenate(self.rows)[:, None])
         p = self.points(x0)
-        t = []
-        for r in self.rows:
-            d = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p[r], axis=0), axis=1))]
-            if not d[-1] > 0:
-                raise InputError(f"{self.name}: ruling from vertex {r[0]} to {r[-1]} has zero length")
-            t.append(d[1:-1] / d[-1])
-        self.t = np.concatenate(t)
+        lengths = [len(r) for r in self.rows]
+        flat = np.concatenate(self.rows)
+        step = np.linalg.norm(np.diff(p[flat], axis=0), axis=1)
+        start = np.cumsum(lengths) - np.array(lengths)                 # each row's first vertex in flat
+        run = np.r_[0.0, np.cumsum(step)]                              # arc length along all rows
+        total = run[start + np.array(lengths) - 1] - run[start]
+        zero = np.flatnonzero(~(total > 0))
+        if len(zero):
+            r = self.rows[zero[0]]
+            raise InputError(f"{self.name}: ruling from vertex {r[0]} to {r[-1]} has zero length")
+        row = np.repeat(np.arange(len(lengths)), np.array(lengths) - 2)
+        inner = np.concatenate([np.arange(s + 1, s + n - 1) for s, n in zip(start, lengths)])
+        self.t = (run[inner] - run[start[row]]) / total[row]
         self.kept = np.arange(len(self.inner))
 
     def eliminate(self, free):

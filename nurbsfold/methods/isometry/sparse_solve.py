@@ -126,7 +126,8 @@ class NormalSolver:
         self.indptr = A.indptr.astype(np.int64)
         self.diag = self.indptr[:-1]                      # the diagonal leads every column
         self._lu = self._chol = self._factor = self._symbolic = self._perm = None
-        self.backend, self.data, self.damp = None, None, 0.0
+        self.backend, self.data, self.damp, self._damping = None, None, 0.0, None
+        self._grams = {}
         self.factorisations = 0
 
     def assemble(self, J, damping=None):
@@ -142,15 +143,15 @@ class NormalSolver:
                 raise ValueError("the Jacobian's sparsity pattern changed")
             data.append(M)
         self.data = self._gram(data[0])
-        self.damp = self._gram(data[1]) if len(data) > 1 else 0.0
+        if len(data) > 1 and damping is not self._damping:      # the same damping matrix: kept
+            self.damp, self._damping = self._gram(data[1]), damping
 
     def _gram(self, M) -> np.ndarray:
-        """The entries of ``MᵀM`` in the solver's pattern (sparse product; an entry that cancels
-        to zero there is simply left 0)."""
-        A = sp.triu(M.T @ M, format="coo")
-        out = np.zeros(len(self.rows))
-        out[np.searchsorted(self.key, A.row.astype(np.int64) * self.n + A.col)] = A.data
-        return out
+        """The entries of ``MᵀM`` in the solver's pattern (:class:`_Gram`, made once per pattern)."""
+        key = (M.shape, len(M.indices))
+        if key not in self._grams:
+            self._grams[key] = _Gram(M.indptr, M.indices, self.n, self.key)
+        return self._grams[key](M.data)
 
     def diagonal_mean(self) -> float:
         return float(self.data[self.diag].mean()) if self.n else 0.0
@@ -214,6 +215,44 @@ class NormalSolver:
         low = sp.csc_matrix((self._shifted(lam), self.rows, self.indptr), shape=(self.n, self.n))
         full = (low + sp.tril(low, -1, format="csc").T).tocsc()[self._perm][:, self._perm].tocsc()
         self._lu = spla.splu(full, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+
+
+class _Gram:
+    """``MᵀM`` for matrices of one CSR pattern, in the solver's pattern (``key``: its sorted
+    ``column * n + row`` of the lower triangle).  Rows over the same columns form a group and
+    a group's sum of outer products is one dense product ``BᵀB`` (``B`` its rows): after the
+    ruling vertices are eliminated many rows share their columns (every edge of a strip between
+    two rulings reaches the same four end vertices), so this is several times fewer operations
+    than row by row, and batched (groups of one row count and length at a time)."""
+
+    def __init__(self, indptr, indices, n, key):
+        length = np.diff(indptr)
+        self.batches, where = [], []
+        for k in np.unique(length[length > 0]):
+            rows = np.flatnonzero(length == k)
+            src = indptr[rows][:, None] + np.arange(k)              # (rows, k) places in data
+            cols = indices[src].astype(np.int64)                    # sorted in each row
+            _, label, size = np.unique(cols, axis=0, return_inverse=True, return_counts=True)
+            label = label.ravel()
+            order = np.argsort(label, kind="stable")                 # groups contiguous
+            grouped = size[label[order]]
+            ia, ib = np.triu_indices(k)
+            for g in np.unique(size):
+                sel = order[grouped == g]
+                self.batches.append((src[sel].reshape(-1, g, k), ia, ib))
+                head = cols[sel[::g]]                                # each group's columns
+                where.append(np.searchsorted(key, (head[:, ia] * n + head[:, ib]).ravel()))
+        self.where = np.concatenate(where) if where else np.zeros(0, np.int64)
+        self.size = len(key)
+
+    def __call__(self, data) -> np.ndarray:
+        if not self.batches:
+            return np.zeros(self.size)
+        parts = []
+        for src, ia, ib in self.batches:
+            B = data[src]                                            # (groups, g, k)
+            parts.append(np.matmul(B.transpose(0, 2, 1), B)[:, ia, ib].ravel())
+        return np.bincount(self.where, np.concatenate(parts), minlength=self.size)
 
 
 def pcg(apply, b, precondition, rtol: float, maxiter: int):
