@@ -232,8 +232,7 @@ class _Gram:
             rows = np.flatnonzero(length == k)
             src = indptr[rows][:, None] + np.arange(k)              # (rows, k) places in data
             cols = indices[src].astype(np.int64)                    # sorted in each row
-            _, label, size = np.unique(cols, axis=0, return_inverse=True, return_counts=True)
-            label = label.ravel()
+            label, size = _same_rows(cols)
             order = np.argsort(label, kind="stable")                 # groups contiguous
             grouped = size[label[order]]
             ia, ib = np.triu_indices(k)
@@ -253,6 +252,17 @@ class _Gram:
             B = data[src]                                            # (groups, g, k)
             parts.append(np.matmul(B.transpose(0, 2, 1), B)[:, ia, ib].ravel())
         return np.bincount(self.where, np.concatenate(parts), minlength=self.size)
+
+
+def _same_rows(a: np.ndarray):
+    """Labels of the distinct rows of an integer array and their counts (``np.unique(axis=0)``'s
+    inverse and counts), by one random linear hash per row, checked (the slow exact way on a
+    collision)."""
+    h = a @ np.random.default_rng(0).integers(1, 2 ** 61, a.shape[1], dtype=np.int64)   # wraps: fine
+    _, first, label, size = np.unique(h, return_index=True, return_inverse=True, return_counts=True)
+    if not np.array_equal(a[first[label]], a):
+        _, label, size = np.unique(a, axis=0, return_inverse=True, return_counts=True)
+    return label.ravel(), size
 
 
 def pcg(apply, b, precondition, rtol: float, maxiter: int):
