@@ -8,7 +8,8 @@ about the asked number of vertices; its planar twin is the guess's conformal map
 rulings (:func:`~nurbsfold.designs.tripod_isometry.straighten_twin`: the joint equalize step moves
 both frames, so a least-squares twin first is not needed).  Then the equalize goals of the
 tripod build (EqualLength, Anchor on the top, Planarize, Rod on the creases decaying, a decaying
-pull to the guess, straight rulings in both frames, OnPlane on the ground) are solved by each
+pull to the guess, straight rulings in both frames (StraightRulings: their inner vertices
+eliminated), OnPlane on the ground) are solved by each
 backend from the same start, to an isometry of 1e-10 (every goal's largest relative residual).
 
 Printed per size and backend: wall and CPU time (the figure that counts on a shared machine) to 1e-10 (or what it reached in its budget),

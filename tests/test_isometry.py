@@ -329,8 +329,10 @@ def test_linear_solver_backends_agree(monkeypatch):
 
 @pytest.mark.parametrize("seed", range(6))
 def test_normal_solver_matches_dense(seed):
-    """(JᵀJ + λI) dy = b by every backend against numpy, on random sparse Jacobians with 3 columns
-    per point, coincident points, unused columns and two uncoupled clusters (empty separators)."""
+    """(JᵀJ + λ(I + DᵀD)) dy = b by every backend against numpy, on random sparse Jacobians with 3
+    columns per point, rows repeating the columns of others (the grouped products), coincident
+    points, unused columns and two uncoupled clusters (empty separators); without and with a
+    damping matrix D."""
     import scipy.sparse as sp
     from nurbsfold.methods.isometry.sparse_solve import NormalSolver
 
@@ -338,26 +340,37 @@ def test_normal_solver_matches_dense(seed):
     npts = int(rng.integers(20, 160))
     pts = np.concatenate([rng.normal(size=(npts // 2, 3)), 10 + rng.normal(size=(npts - npts // 2, 3))])
     pts[1] = pts[0]
-    rows, cols, vals = [], [], []
-    for r in range(2 * npts):
-        a = int(rng.integers(npts))
-        near = np.argsort(np.linalg.norm(pts - pts[a], axis=1))[1:5]
-        cs = np.unique(np.r_[3 * a + rng.choice(3, 2), 3 * rng.choice(near) + rng.choice(3, 2)])
-        rows += [r] * len(cs)
-        cols += list(cs)
-        vals += list(rng.normal(size=len(cs)))
-    J = sp.csr_matrix((vals, (rows, cols)), shape=(2 * npts, 3 * npts + 2))   # two columns unused
+
+    def jacobian(m):
+        rows, cols, vals = [], [], []
+        for r in range(m):
+            if r and rng.random() < 0.4:                  # the columns of an earlier row again
+                cs = last
+            else:
+                a = int(rng.integers(npts))
+                near = np.argsort(np.linalg.norm(pts - pts[a], axis=1))[1:5]
+                cs = np.unique(np.r_[3 * a + rng.choice(3, 2), 3 * rng.choice(near) + rng.choice(3, 2)])
+            last = cs
+            rows += [r] * len(cs)
+            cols += list(cs)
+            vals += list(rng.normal(size=len(cs)))
+        return sp.csr_matrix((vals, (rows, cols)), shape=(m, 3 * npts + 2))   # two columns unused
+
+    J, D = jacobian(2 * npts), jacobian(npts)
     pos = np.concatenate([np.repeat(pts, 3, axis=0), [[0.0, 0, 0], [0, 0, 0]]])
-    A = (J.T @ J).toarray()
     b = rng.normal(size=J.shape[1])
     for backends in [("cholmod",), ("cholespy",), ("superlu",)]:
         pytest.importorskip({"cholmod": "cvxopt"}.get(backends[0], backends[0]).replace("superlu", "scipy"))
-        s = NormalSolver(J, pos, leaf=int(rng.integers(2, 30)), backends=backends)
-        s.assemble(J)
-        s.factor(0.05)
-        assert s.backend == backends[0]
-        x = s.solve(b)
-        assert np.max(np.abs((A + 0.05 * np.eye(len(b))) @ x - b)) < 1e-9 * np.max(np.abs(b))
+        for damping in (None, D):
+            A = (J.T @ J).toarray() + 0.05 * np.eye(len(b))
+            if damping is not None:
+                A += 0.05 * (D.T @ D).toarray()
+            s = NormalSolver(J, pos, damping=damping, leaf=int(rng.integers(2, 30)), backends=backends)
+            s.assemble(J, damping)
+            s.factor(0.05)
+            assert s.backend == backends[0]
+            x = s.solve(b)
+            assert np.max(np.abs(A @ x - b)) < 1e-9 * np.max(np.abs(b))
 
 
 @pytest.mark.parametrize("method", ["newton", "relax"])
@@ -384,3 +397,39 @@ def test_interrupt_keeps_the_last_state(method):
     l3 = np.linalg.norm(np.diff(res.mesh.vertices3d[e], axis=1)[:, 0], axis=1)
     l2 = np.linalg.norm(np.diff(res.mesh.vertices2d[e], axis=1)[:, 0], axis=1)
     assert np.abs(l3 - l2).max() / mesh.size == pytest.approx(res.residuals["equallength"], rel=1e-9)
+
+
+@pytest.mark.parametrize("method", ["newton", "relax"])
+def test_straight_rulings_are_exact_and_eliminated(method):
+    """A cylinder strip with its 16 rulings cut into 7 segments each, bumped in 3D, solved in both
+    frames with StraightRulings: every inner vertex of a ruling lies on the chord of its ruling's
+    ends at the fraction of the ruling's 3D length it started at, in both frames, to rounding
+    (also for relax, stopped early: the constraint is not a residual); the unknowns are the
+    rulings' end vertices and one locked inner vertex, which keeps the constraint as residual
+    rows, met too.  Newton reaches the isometry of every quad (all six distances)."""
+    from nurbsfold.methods.isometry.problem import Problem
+    from nurbsfold.methods.isometry.rulings import StraightRulings
+
+    nu, nv = 16, 8
+    v3, quads, v2 = cylinder(nu, nv)
+    start = FoldMesh(smooth_bump(v3, 0.01), quads, v2)
+    rows = np.arange(nu * nv).reshape(nu, nv)
+    goals = [EqualLength(start.bracing_edges), Planarize(start.quads), Anchor([0, nv - 1, nv * nu - 1]),
+             Anchor([3 * nv + 2], name="locked inner"), StraightRulings(rows)]
+    x0, layout, size, _ = _layout(start)
+    p = Problem(x0, layout, goals, None, size)
+    eliminated = nu * (nv - 2) - 1                        # all inner vertices but the locked one
+    assert len(p.free) == 5 * (nu * nv - eliminated) - 3 * 4
+    res = solve(start, goals, method, tol=1e-10, max_iter=None if method == "newton" else 300, check=False)
+    seg = np.linalg.norm(np.diff(start.vertices3d[rows], axis=1), axis=2)
+    arc = np.concatenate([np.zeros((nu, 1)), np.cumsum(seg, axis=1)], axis=1)
+    t = (arc / arc[:, -1:])[:, 1:-1, None]                # fractions along each ruling at the start
+    for v in (res.mesh.vertices3d, res.mesh.vertices2d):
+        chord = (1 - t) * v[rows[:, :1]] + t * v[rows[:, -1:]]
+        off = np.linalg.norm(v[rows[:, 1:-1]] - chord, axis=2)
+        assert np.delete(off.ravel(), 3 * (nv - 2) + 1).max() < 1e-12 * size
+        if method == "newton":
+            assert off.max() < 1e-10 * size
+    if method == "newton":
+        assert res.converged
+        assert quad_defects(res.mesh.vertices3d, res.mesh.vertices2d, quads)[0] < 1e-9
