@@ -433,3 +433,12 @@ def test_straight_rulings_are_exact_and_eliminated(method):
     if method == "newton":
         assert res.converged
         assert quad_defects(res.mesh.vertices3d, res.mesh.vertices2d, quads)[0] < 1e-9
+
+
+def test_a_degenerate_solved_mesh_is_a_geometry_error():
+    """Goals that put two vertices of a mesh onto each other (a vertex locked onto another): the
+    solved mesh (two coincident vertices) is refused with a GeometryError naming them."""
+    m = FoldMesh([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2, 3]])
+    with pytest.raises(GeometryError, match=r"newton solve: the solved mesh is degenerate after \d+ iterations "
+                                            r"\(residual .*\): .*vertices 1 and 2 coincide"):
+        solve(m, [Anchor([2], targets=[[1.0, 0, 0]]), Length([[0, 3]], target=2.0), Anchor([0, 1])])
