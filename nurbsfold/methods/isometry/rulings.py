@@ -11,9 +11,10 @@ rulings an isometry is affine, so it keeps the fractions along them.  What is le
 the mesh of the rulings' end vertices; a quad strip between two rulings is planar and isometric
 as soon as the quad of their ends is.
 
-An inner vertex that cannot be eliminated — locked (an :class:`~.goals.Anchor`), on two
-rulings, or on a ruling whose end is itself an inner vertex of another — keeps the constraint as
-residual rows ``p - (1 - t) a - t b`` (a length; zero at the solution).
+An inner vertex that cannot be eliminated — locked (an :class:`~.goals.Anchor`, or in a frame
+held still by ``solve(..., fix=...)``), on two rulings, or on a ruling whose end is itself an inner
+vertex of another — keeps the constraint as residual rows ``p - (1 - t) a - t b`` (a length; zero
+at the solution).
 
 Examples
 --------
