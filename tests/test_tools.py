@@ -69,9 +69,9 @@ def test_setup_env_installs_once_and_again_when_pyproject_changes(project):
 def test_run_tests_leaves_the_slow_runs_out_unless_asked(project):
     root, venv, log, env = project
     _run(root, env, "run-tests", "-x", "tests/test_nurbs.py")
-    assert [c for c in _calls(log) if c.startswith("-m pytest")] == ["-m pytest -q -n auto -m not slow -x tests/test_nurbs.py"]
+    assert [c for c in _calls(log) if c.startswith("-m pytest")] == ["-m pytest -q -n auto --dist loadgroup -m not slow -x tests/test_nurbs.py"]
     _run(root, env, "run-tests", "--slow")
-    assert [c for c in _calls(log) if c.startswith("-m pytest")] == ["-m pytest -q -n auto"]
+    assert [c for c in _calls(log) if c.startswith("-m pytest")] == ["-m pytest -q -n auto --dist loadgroup"]
 
 
 def test_ci_runs_the_readme_test_command():
