@@ -26,6 +26,8 @@ Examples
 
 from __future__ import annotations
 
+import copy
+
 from itertools import chain
 from pathlib import Path
 
@@ -243,9 +245,20 @@ class FoldMesh:
         return np.concatenate([self.edges, np.sort(self.diagonals, axis=1)])
 
     def with_vertices(self, vertices3d=None, vertices2d=None) -> "FoldMesh":
-        """A copy with new coordinates (``None`` keeps the current ones); validated again."""
-        return FoldMesh(self.vertices3d if vertices3d is None else vertices3d, self.faces,
-                        self.vertices2d if vertices2d is None else vertices2d)
+        """A copy with new coordinates (``None`` keeps the current ones); the coordinates are
+        validated again, the faces and their topology (edges, hinges: read-only arrays) shared
+        with this mesh, which checked them (a third of the time of a new mesh)."""
+        out = copy.copy(self)
+        out.vertices3d = self.vertices3d if vertices3d is None else _points(vertices3d, 3, "vertices3d")
+        out.vertices2d = self.vertices2d if vertices2d is None else _points(vertices2d, 2, "vertices2d")
+        n = len(self.vertices3d)
+        for name in ("vertices3d", "vertices2d"):
+            pts = getattr(out, name)
+            if pts is not None and len(pts) != n:
+                raise InputError(f"{name} has {len(pts)} vertices but the mesh has {n}: the faces index {n}")
+            if pts is not None and pts is not getattr(self, name):
+                out._check_geometry(name, pts)
+        return out
 
     def __repr__(self) -> str:
         twin = "with" if self.vertices2d is not None else "without"
