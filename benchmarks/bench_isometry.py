@@ -14,8 +14,8 @@ backend from the same start, to an isometry of 1e-10 (every goal's largest relat
 
 Printed per size and backend: wall and CPU time (the figure that counts on a shared machine) to 1e-10 (or what it reached in its budget),
 iterations (Newton steps with the number of factorisations, or relaxation sweeps), peak memory
-(traced Python-side allocations, and the process's resident high-water mark, which includes the
-sparse factor), the linear solver; then the ratio newton/relax in time and the iteration count at
+(traced Python-side allocations, in a second run of the same solve: the timed run is untraced;
+and the process's resident high-water mark, which includes the sparse factor), the linear solver; then the ratio newton/relax in time and the iteration count at
 each size against the one at 1k (target: within 2x).  Targets: 10k <= 2 s, 100k <= 30 s.  relax
 gets 10x newton's CPU time (at least 5 s, at most 120 s): it is Kangaroo's update rule (momentum,
 damped only on reversal) with one read of each Jacobian pattern, the fair baseline.
@@ -49,6 +49,8 @@ from nurbsfold.methods.isometry.goals import Length
 
 TOL = 1e-10
 TARGETS = {10000: 2.0, 100000: 30.0}
+#: CPU seconds of the traced run that measures relax's memory
+MEMORY_BUDGET = 3.0
 
 #: (strips per curved panel, edges per ruling) for the benchmark sizes: whole-ruling strips at 1k,
 #: rulings cut into segments above (whole-ruling strips of 10k vertices are ~600:1 slivers)
@@ -64,7 +66,19 @@ def tripod_mesh(n_vertices: int, variant: str = "plane"):
 
 
 def run(guessed, mesh, variant: str, method: str, budget: float) -> dict:
-    """One backend to :data:`TOL` or its time ``budget``; the figures of the run."""
+    """One backend to :data:`TOL` or its time ``budget``; the figures of the run.  Time and memory
+    come from two runs of the same solve: tracing Python's allocations costs time (measured: 0.5 s
+    of 3.6 s CPU at 10k vertices), so the timed run is untraced; the memory run (for ``relax`` at
+    most :data:`MEMORY_BUDGET` of CPU: its memory does not grow with the sweeps) is traced."""
+    out = _solve(guessed, mesh, variant, method, budget)
+    traced = _solve(guessed, mesh, variant, method, budget if method == "newton" else min(budget, MEMORY_BUDGET),
+                    trace=True)
+    out["peak_mb"] = traced["peak_mb"]
+    out["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return out
+
+
+def _solve(guessed, mesh, variant: str, method: str, budget: float, trace: bool = False) -> dict:
     stop = {"it": 0, "res": np.nan}
     t_end = time.process_time() + budget            # CPU time: the machine is shared
 
@@ -74,7 +88,8 @@ def run(guessed, mesh, variant: str, method: str, budget: float) -> dict:
             raise TimeoutError
 
     goals = equalize_goals(guessed, mesh, variant)
-    tracemalloc.start()
+    if trace:
+        tracemalloc.start()
     t0, c0 = time.perf_counter(), time.process_time()
     try:
         res = solve(mesh, goals, method, tol=TOL, check=False, progress=watch,
@@ -87,9 +102,9 @@ def run(guessed, mesh, variant: str, method: str, budget: float) -> dict:
         out = {"iterations": stop["it"], "residual": stop["res"], "converged": False, "solver": "(budget)",
                "mesh": None, "factorisations": 0, "cg": 0}
     out["time"], out["cpu"] = time.perf_counter() - t0, time.process_time() - c0
-    out["peak_mb"] = tracemalloc.get_traced_memory()[1] / 2 ** 20
-    tracemalloc.stop()
-    out["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    if trace:
+        out["peak_mb"] = tracemalloc.get_traced_memory()[1] / 2 ** 20
+        tracemalloc.stop()
     return out
 
 
