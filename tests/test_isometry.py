@@ -435,6 +435,45 @@ def test_straight_rulings_are_exact_and_eliminated(method):
         assert quad_defects(res.mesh.vertices3d, res.mesh.vertices2d, quads)[0] < 1e-9
 
 
+def test_rows_along_eliminated_rulings_merge_exactly():
+    """The newton solve stacks the EqualLength edges along an eliminated ruling as one row (the
+    ruling's end-to-end edge times the root sum of squares of the edges' fractions): on the
+    bumped cylinder strip, off the solution, that goal's sum of squares, JᵀJ and Jᵀr over the free
+    coordinates equal the unmerged goal's (its own sparse Jacobian by the chain rule of the
+    eliminated coordinates) to rounding, and its largest residual is the goal's own.  Rows at the
+    locked inner vertex stay (they are not along an eliminated ruling)."""
+    import scipy.sparse as sp
+    from nurbsfold.methods.isometry.problem import Problem
+    from nurbsfold.methods.isometry.rulings import AlongRulings, StraightRulings
+
+    nu, nv = 16, 8
+    v3, quads, v2 = cylinder(nu, nv)
+    start = FoldMesh(smooth_bump(v3, 0.01), quads, v2)
+    rows = np.arange(nu * nv).reshape(nu, nv)
+    lengths = EqualLength(start.bracing_edges)
+    goals = [lengths, Anchor([0]), Anchor([3 * nv + 2], name="locked inner"), StraightRulings(rows)]
+    x0, layout, size, _ = _layout(start)
+    p = Problem(x0, layout, goals, None, size)
+    merged = p.rows[p.soft.index(lengths)]
+    assert isinstance(merged, AlongRulings)
+    assert len(merged.edges) == len(lengths.edges) - (nu * (nv - 1) - 2) + nu
+    c, a, b, t = p.dependent                              # the chain rule: full <- free coordinates
+    E = sp.lil_matrix((len(x0), len(p.free)))
+    E[p.free, np.arange(len(p.free))] = 1.0
+    E = E.tocsr()
+    for end, weight in ((a, 1 - t), (b, t)):             # an end locked (vertex 0): no column
+        keep = p.colmap[end] >= 0
+        E = E + sp.csr_matrix((weight[keep], (c[keep], p.colmap[end][keep])), E.shape)
+    x = p.settle(x0 + 1e-3 * size * np.random.default_rng(3).standard_normal(len(x0)))
+    r0, r1 = lengths.residuals(x), merged.residuals(x)
+    J0, J1 = lengths.jacobian(x) @ E, merged.jacobian(x) @ E
+    assert r1 @ r1 == pytest.approx(r0 @ r0, rel=1e-12)
+    A0, A1 = (J0.T @ J0).toarray(), (J1.T @ J1).toarray()
+    assert np.abs(A1 - A0).max() < 1e-12 * np.abs(A0).max()
+    assert np.abs(J1.T @ r1 - J0.T @ r0).max() < 1e-12 * np.abs(J0.T @ r0).max()
+    assert np.max(np.abs(r1) * merged.report) == pytest.approx(np.max(np.abs(r0)), rel=1e-12)
+
+
 def test_a_degenerate_solved_mesh_is_a_geometry_error():
     """Goals that put two vertices of a mesh onto each other (a vertex locked onto another): the
     solved mesh (two coincident vertices) is refused with a GeometryError naming them."""

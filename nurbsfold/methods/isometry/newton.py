@@ -105,7 +105,7 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
     for it in range(max_iter + 1):
         state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
         w = p.weights(it, horizon)
-        r, worst = known[1] if known is not None and known[0] == w else p.residuals(x, w)
+        r, worst = p.weigh(known if known is not None else p.normalised(x), w)
         history.append((worst, time.perf_counter() - t0))
         if progress is not None:
             progress(it, worst)
@@ -128,8 +128,7 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
             dy = steps.solve(J, D, g, lam, eta)
             step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
             if step is not None:
-                alpha, actual, pred, x, known, capped = step
-                known = (w, known)                          # the next iteration's residuals, if w stays
+                alpha, actual, pred, x, known, capped = step    # known: the goals' residuals at x
                 if alpha < capped:                          # the model overshot: trust it less
                     mu *= 2
                 elif actual > 0.75 * pred:
@@ -166,7 +165,7 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     """The Levenberg–Marquardt step ``dy``, shortened to the strain limit, or a fraction
     ``α = 1, 1/2, 1/4`` of that, accepted when the cost falls by a fair part of what the linear
     model predicts for it (no refactorisation for the shorter steps).  Returns
-    ``(α, actual, predicted, x, (r, worst), α_cap)`` or ``None``.  The solver uses one try while
+    ``(α, actual, predicted, x, the goals' normalised residuals at x, α_cap)`` or ``None``.  The solver uses one try while
     decaying goals act: there a larger damping, not a shorter step, spreads the correction
     (shorter Gauss–Newton steps kink a mesh's outline)."""
     dx = p.step(dy)
@@ -174,11 +173,12 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     alpha = cap
     for _ in range(tries):
         x_try = p.settle(x + alpha * dx)
-        r_try, worst_try = p.residuals(x_try, w)
+        parts = p.normalised(x_try)
+        r_try = p.weigh(parts, w)[0]
         actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
         if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
             if alpha == 1.0 and after is not None:
                 p.fold_angles = (x_try, after)          # x_try is x + dx (settled: to rounding)
-            return alpha, actual, pred, x_try, (r_try, worst_try), cap
+            return alpha, actual, pred, x_try, parts, cap
         alpha /= 2
     return None

@@ -93,6 +93,18 @@ class Problem:
             self.position[f.offset:f.offset + f.dim * f.count] = np.repeat(pts, f.dim, axis=0)
         self.soft = [g for g in self.goals if g.fixed() is None]
         self.scale = [size if g.units == "length" else 1.0 for g in self.soft]
+        # the rows the newton solve stacks: the soft goals, with rows implied by eliminated
+        # coordinates merged (see StraightRulings.merged), and each row's largest residual per
+        # unit of it (None: the row's own)
+        self.rows = list(self.soft)
+        if self.dependent is not None:
+            for g in self.goals:
+                if hasattr(g, "merged"):
+                    self.rows = [g.merged(q) for q in self.rows]
+            for q in self.rows:
+                if q not in self.soft:
+                    q.bind(layout, x0)
+        self._report = [getattr(q, "report", None) for q in self.rows]
         self._jac = self._fold = None
         # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit
         self.hinge = None
@@ -142,18 +154,26 @@ class Problem:
 
     def residuals(self, x, weights):
         """Stacked weighted normalised residuals and the largest relative residual."""
-        parts, worst = [], 0.0
-        for g, w, s in zip(self.soft, weights, self.scale):       # a faded goal keeps its rows (zero):
-            r = np.asarray(g.residuals(x), float) / s              # one pattern, one analysis per solve
-            parts.append(np.sqrt(w) * r)
+        return self.weigh(self.normalised(x), weights)
+
+    def normalised(self, x):
+        """Every soft goal's residuals at ``x`` over its scale, unweighted (:meth:`weigh` them:
+        the newton solve keeps them for the next iteration, whose weights may differ)."""
+        return [np.asarray(g.residuals(x), float) / s for g, s in zip(self.rows, self.scale)]
+
+    def weigh(self, parts, weights):
+        """:meth:`residuals` from the goals' :meth:`normalised` residuals."""
+        out, worst = [], 0.0
+        for r, w, unit in zip(parts, weights, self._report):     # a faded goal keeps its rows (zero):
+            out.append(np.sqrt(w) * r)                            # one pattern, one analysis per solve
             if w > 0:
-                worst = max(worst, float(np.max(np.abs(r), initial=0.0)))
-        return (np.concatenate(parts) if parts else np.zeros(0)), worst
+                worst = max(worst, float(np.max(np.abs(r) if unit is None else np.abs(r) * unit, initial=0.0)))
+        return (np.concatenate(out) if out else np.zeros(0)), worst
 
     def jacobian(self, x, weights):
         """The stacked weighted Jacobian over the free coordinates, CSR (see :class:`_Stack`)."""
         if self._jac is None:
-            self._jac = _Stack(self, self.soft)
+            self._jac = _Stack(self, self.rows)
         return self._jac(x, weights, self.scale)
 
     def fold_jacobian(self, x, weight: float = 1.0):
@@ -241,10 +261,12 @@ class _Stack:
             which, to, coef = p.spread(cols)
             key, where = np.unique(rows[which].astype(np.int64) * nf + to, return_inverse=True)
             indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
-            unit = None if p.dependent is None else coef
-            c = self.map = (m, rows, cols, which, where, key % max(nf, 1), indptr, unit)
-        v = vals[c[3]] if c[7] is None else vals[c[3]] * c[7]
-        data = np.bincount(c[4], v, minlength=len(c[5]))
-        J = sp.csr_matrix((data, c[5], c[6]), shape=(m, nf), copy=False)     # shares the fixed
+            # the entries' map as a sparse matrix (entry of J <- goal's entries, with the
+            # weights of the coordinates followed): one product a Jacobian, twice as fast as a
+            # gather and a bincount
+            spread = sp.csr_matrix((coef, (where, which)), shape=(len(key), len(vals)))
+            c = self.map = (m, rows, cols, spread, key % max(nf, 1), indptr)
+        data = c[3] @ vals
+        J = sp.csr_matrix((data, c[4], c[5]), shape=(m, nf), copy=False)     # shares the fixed
         J.has_sorted_indices = J.has_canonical_format = True                 # pattern: read only
         return J

@@ -35,9 +35,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
-from .goals import Goal, _check_range
+from .goals import EqualLength, Goal, _check_range
 
-__all__ = ["StraightRulings"]
+__all__ = ["StraightRulings", "AlongRulings"]
 
 
 class StraightRulings(Goal):
@@ -108,6 +108,45 @@ class StraightRulings(Goal):
             t.append(np.repeat(self.t[done], f.dim))
         return tuple(np.concatenate(v) for v in (cols, a, b, t))
 
+    def merged(self, goal):
+        """``goal`` with its rows along the eliminated rulings merged (:class:`AlongRulings`), or
+        ``goal`` itself when it has none (only an :class:`~.goals.EqualLength` in frames this
+        goal eliminates has such rows)."""
+        if not isinstance(goal, EqualLength) or not set(goal.frames) <= set(self.frames) or not len(self.inner):
+            return goal
+        done = np.setdiff1d(np.arange(len(self.inner)), self.kept)
+        if not len(done):
+            return goal
+        # each eliminated vertex's ruling (its ends) and fraction; an edge is along a ruling when
+        # both its ends are that ruling's (an eliminated vertex on it or one of its end vertices)
+        n = self._frame.count
+        ruling = np.full(n, -1, np.int64)
+        frac = np.zeros(n)
+        pair = self.ends[done, 0] * n + self.ends[done, 1]
+        ruling[self.inner[done]], frac[self.inner[done]] = pair, self.t[done]
+        e = goal.edges
+        i_in, j_in = ruling[e[:, 0]] >= 0, ruling[e[:, 1]] >= 0
+        key = np.where(i_in, ruling[e[:, 0]], ruling[e[:, 1]])
+        a, b = key // n, key % n
+
+        def on(v, inside):                                 # v on the ruling (a, b): its fraction
+            t = np.where(inside, frac[v], np.where(v == a, 0.0, 1.0))
+            return t, np.where(inside, ruling[v] == key, (v == a) | (v == b))
+
+        (ti, oki), (tj, okj) = on(e[:, 0], i_in), on(e[:, 1], j_in)
+        along = (i_in | j_in) & oki & okj
+        if not along.any():
+            return goal
+        rulings, group = np.unique(key[along], return_inverse=True)
+        f = np.abs(ti - tj)[along]
+        total = np.sqrt(np.bincount(group, f * f))
+        most = np.zeros(len(rulings))
+        np.maximum.at(most, group, f)
+        edges = np.concatenate([e[~along], np.stack([rulings // n, rulings % n], 1)])
+        factor = np.r_[np.ones(int(np.sum(~along))), total]
+        report = np.r_[np.ones(int(np.sum(~along))), np.divide(most, total, out=np.zeros_like(total), where=total > 0)]
+        return AlongRulings(goal, edges, factor, report)
+
     def _chords(self, x):
         k = self.kept
         out = []
@@ -145,3 +184,26 @@ class StraightRulings(Goal):
                     break
                 r -= n * f.dim
         return out
+
+
+class AlongRulings(EqualLength):
+    """An :class:`~.goals.EqualLength` whose rows along the rulings that :class:`StraightRulings`
+    eliminates are merged, exactly: an edge of a ruling ``(a, b)`` between its vertices at
+    fractions ``s`` and ``t`` is ``|s - t|`` times the ruling's end-to-end edge in every frame,
+    so its residual and Jacobian row are ``|s - t|`` times the end-to-end ones, and the edges of a
+    ruling together are one row, the end-to-end edge's times ``f = √Σ|s - t|²``: the same sum of
+    squares, ``JᵀJ`` and ``Jᵀr`` (measured on the tripod at 10k vertices, a third of the
+    EqualLength rows).  ``report`` is each row's largest edge residual per unit of it
+    (``max|s - t| / f``), so the largest relative residual is the goal's own.  Used by the newton
+    solve only; the goal's report and messages are the unmerged goal's."""
+
+    def __init__(self, goal, edges, factor, report):
+        super().__init__(edges, frames=goal.frames, name=goal.name)
+        self.factor, self.report = factor, report
+
+    def residuals(self, x):
+        return super().residuals(x) * self.factor
+
+    def linearised(self, x):
+        r, v = super().linearised(x)
+        return r * self.factor, (v.reshape(len(self.factor), -1) * self.factor[:, None]).ravel()

@@ -241,8 +241,11 @@ class _Gram:
                 self.batches.append((src[sel].reshape(-1, g, k), ia, ib))
                 head = cols[sel[::g]]                                # each group's columns
                 where.append(np.searchsorted(key, (head[:, ia] * n + head[:, ib]).ravel()))
-        self.where = np.concatenate(where) if where else np.zeros(0, np.int64)
+        where = np.concatenate(where) if where else np.zeros(0, np.int64)
         self.size = len(key)
+        # the groups' products summed into the pattern: a sparse matrix of ones (one product,
+        # twice as fast as a bincount)
+        self.sum = sp.csr_matrix((np.ones(len(where)), (where, np.arange(len(where)))), shape=(self.size, len(where)))
 
     def __call__(self, data) -> np.ndarray:
         if not self.batches:
@@ -251,7 +254,7 @@ class _Gram:
         for src, ia, ib in self.batches:
             B = data[src]                                            # (groups, g, k)
             parts.append(np.matmul(B.transpose(0, 2, 1), B)[:, ia, ib].ravel())
-        return np.bincount(self.where, np.concatenate(parts), minlength=self.size)
+        return self.sum @ np.concatenate(parts)
 
 
 def _same_rows(a: np.ndarray):
