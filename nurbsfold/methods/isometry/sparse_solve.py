@@ -115,19 +115,21 @@ class NormalSolver:
         n = J.shape[1]
         self.n, self.backends = n, list(BACKENDS if backends is None else backends)
         self._pos, self._leaf, self._J = np.asarray(pos, float), leaf, J
-        # the pattern of JᵀJ (+ DᵀD) and the identity, lower triangle by columns (CSC): from the
-        # product of the patterns with positive entries, where no entry cancels
-        S = sp.csr_matrix((np.ones(len(J.indices)), J.indices, J.indptr), shape=J.shape)
-        A = sp.triu(S.T @ S + sp.identity(n, format="csr"), format="csr")
-        A.sort_indices()
-        self.cols = np.repeat(np.arange(n), np.diff(A.indptr))       # CSR of the upper triangle
-        self.rows = A.indices.astype(np.int64)                        # = CSC of the lower one
-        self.key = self.cols * n + self.rows                           # sorted
-        self.indptr = A.indptr.astype(np.int64)
+        # the pattern of JᵀJ (+ DᵀD) and the identity, upper triangle by rows (CSR) = lower by
+        # columns (CSC): the union of the pairs of columns of each row of J and D (where no entry
+        # cancels), found with the row groups of the Gram products, which then know their places
+        self._grams = [_Gram(indptr, indices, n) for indptr, indices in self.patterns]
+        pairs = [g.pairs for g in self._grams] + [np.arange(n, dtype=np.int64) * (n + 1)]
+        self.key, place = np.unique(np.concatenate(pairs), return_inverse=True)      # sorted
+        start = np.cumsum([0] + [len(q) for q in pairs])
+        for k, g in enumerate(self._grams):
+            g.place(place.ravel()[start[k]:start[k + 1]], len(self.key))
+        self.cols = self.key // max(n, 1)                               # CSR of the upper triangle
+        self.rows = self.key % max(n, 1)                                # = CSC of the lower one
+        self.indptr = np.searchsorted(self.cols, np.arange(n + 1)).astype(np.int64)
         self.diag = self.indptr[:-1]                      # the diagonal leads every column
         self._lu = self._chol = self._factor = self._symbolic = self._perm = None
         self.backend, self.data, self.damp, self._damping = None, None, 0.0, None
-        self._grams = {}
         self.factorisations = 0
 
     def assemble(self, J, damping=None):
@@ -144,14 +146,12 @@ class NormalSolver:
             data.append(M)
         self.data = self._gram(data[0])
         if len(data) > 1 and damping is not self._damping:      # the same damping matrix: kept
-            self.damp, self._damping = self._gram(data[1]), damping
+            self.damp, self._damping = self._gram(data[1], 1), damping
 
-    def _gram(self, M) -> np.ndarray:
-        """The entries of ``MᵀM`` in the solver's pattern (:class:`_Gram`, made once per pattern)."""
-        key = (M.shape, len(M.indices))
-        if key not in self._grams:
-            self._grams[key] = _Gram(M.indptr, M.indices, self.n, self.key)
-        return self._grams[key](M.data)
+    def _gram(self, M, k: int = 0) -> np.ndarray:
+        """The entries of ``MᵀM`` in the solver's pattern (``M`` of the ``k``-th pattern: the
+        Jacobian's, the damping matrix's)."""
+        return self._grams[k](M.data)
 
     def diagonal_mean(self) -> float:
         return float(self.data[self.diag].mean()) if self.n else 0.0
@@ -218,16 +218,18 @@ class NormalSolver:
 
 
 class _Gram:
-    """``MᵀM`` for matrices of one CSR pattern, in the solver's pattern (``key``: its sorted
-    ``column * n + row`` of the lower triangle).  Rows over the same columns form a group and
-    a group's sum of outer products is one dense product ``BᵀB`` (``B`` its rows): after the
-    ruling vertices are eliminated many rows share their columns (every edge of a strip between
-    two rulings reaches the same four end vertices), so this is several times fewer operations
-    than row by row, and batched (groups of one row count and length at a time)."""
+    """``MᵀM`` for matrices of one CSR pattern (``indptr``, ``indices``; ``n`` columns), in a
+    pattern of the upper triangle.  Rows over the same columns form a group and a group's sum of
+    outer products is one dense product ``BᵀB`` (``B`` its rows): after the ruling vertices are
+    eliminated many rows share their columns (every edge of a strip between two rulings reaches
+    the same four end vertices), so this is several times fewer operations than row by row, and
+    batched (groups of one row count and length at a time).  :attr:`pairs` are the ``row * n +
+    column`` of the products' entries (row <= column); :meth:`place` them in a pattern before
+    use."""
 
-    def __init__(self, indptr, indices, n, key):
+    def __init__(self, indptr, indices, n):
         length = np.diff(indptr)
-        self.batches, where = [], []
+        self.batches, pairs = [], []
         for k in np.unique(length[length > 0]):
             rows = np.flatnonzero(length == k)
             src = indptr[rows][:, None] + np.arange(k)              # (rows, k) places in data
@@ -240,12 +242,15 @@ class _Gram:
                 sel = order[grouped == g]
                 self.batches.append((src[sel].reshape(-1, g, k), ia, ib))
                 head = cols[sel[::g]]                                # each group's columns
-                where.append(np.searchsorted(key, (head[:, ia] * n + head[:, ib]).ravel()))
-        where = np.concatenate(where) if where else np.zeros(0, np.int64)
-        self.size = len(key)
-        # the groups' products summed into the pattern: a sparse matrix of ones (one product,
-        # twice as fast as a bincount)
-        self.sum = sp.csr_matrix((np.ones(len(where)), (where, np.arange(len(where)))), shape=(self.size, len(where)))
+                pairs.append((head[:, ia] * n + head[:, ib]).ravel())
+        self.pairs = np.concatenate(pairs) if pairs else np.zeros(0, np.int64)
+        self.sum = None
+
+    def place(self, where, size: int):
+        """Where the :attr:`pairs` go in a pattern of ``size`` entries: the groups' products are
+        summed there by a sparse matrix of ones (one product, twice as fast as a bincount)."""
+        self.size = size
+        self.sum = sp.csr_matrix((np.ones(len(where)), (where, np.arange(len(where)))), shape=(size, len(where)))
 
     def __call__(self, data) -> np.ndarray:
         if not self.batches:
@@ -253,7 +258,10 @@ class _Gram:
         parts = []
         for src, ia, ib in self.batches:
             B = data[src]                                            # (groups, g, k)
-            parts.append(np.matmul(B.transpose(0, 2, 1), B)[:, ia, ib].ravel())
+            if B.shape[1] == 1:                                      # one row: its products
+                parts.append((B[:, 0, ia] * B[:, 0, ib]).ravel())    # (twice as fast)
+            else:
+                parts.append(np.matmul(B.transpose(0, 2, 1), B)[:, ia, ib].ravel())
         return self.sum @ np.concatenate(parts)
 
 
