@@ -29,8 +29,9 @@ Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.P
   lets panels move and turn as a whole, but not the full Gauss–Newton step of a far start, which
   lengthens edges by folding vertex stars nearly flat and through themselves (a crumpled local
   minimum the solve does not leave).  With the fold angles in the damping the limit is a
-  safety net: it did not bind in the measured solves (at the former 0.2 rad it cut the far start
-  at 1k vertices to 30 steps, against 12 at 0.5 rad or without it).
+  safety net that still binds on coarse meshes: at 0.3 rad it keeps the legs' last quads of a
+  coarse tripod from folding through (at 0.4 rad and above they do, see the refusal tests), and it
+  costs the far start at 1k and 10k vertices no step (11-12; at 0.2 rad 30 at 1k).
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ from .sparse_solve import NormalSolver, pcg
 __all__ = ["newton", "FOLD_LIMIT"]
 
 #: the largest change of a fold angle (between the two faces at an edge) in one step, radians
-FOLD_LIMIT = 0.5
+FOLD_LIMIT = 0.3
 #: the weight of the fold angles in the damping: the step solves ``(JᵀJ + λ(I + c HᵀH)) dy = -Jᵀr``
 #: with ``H`` the fold angles' Jacobian (per unit of the size)
 FOLD_DAMPING = 1e-3
