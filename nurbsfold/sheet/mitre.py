@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _occ
-from ..errors import ExportError
+from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curve, fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
 from .offset import crease_sides, meet, normals, offset_rulings, secant
@@ -35,14 +35,18 @@ _DEGREE = 5
 
 @dataclass(frozen=True)
 class MitreSide:
-    """One panel's part of a mitre: its inner and outer crease edges (as u of the panel grows),
-    and the mitre's edges at the panel's start and end rulings (inner to outer)."""
+    """One panel's part of a mitre: its inner and outer crease edges on the mitre, the mitre's
+    edges at the panel's start and end rulings (inner to outer), its face, the panel on the
+    crease's other side (``other``), and where the offset creases may kink as seen on this
+    panel's rulings (``kinks``: u and C^k smoothness, see :func:`fit_basis`)."""
 
     inner: NurbsCurve
     outer: NurbsCurve
     start: NurbsCurve
     end: NurbsCurve
     face: object
+    other: object = None
+    kinks: tuple = ((), ())
 
 
 def _snapped(u: np.ndarray, domain) -> np.ndarray:
@@ -54,22 +58,40 @@ def _snapped(u: np.ndarray, domain) -> np.ndarray:
     return u
 
 
-def _breakpoints(panel, lo: float, hi: float, extra=()) -> NurbsCurve:
-    """A quintic basis over [lo, hi] with the panel's breakpoints and ``extra`` inside as C0 knots
-    (none closer than 1e-9 of the interval to another): there the offset crease may turn, where a
-    panel goes on past its end ruling (:mod:`nurbsfold.sheet.continuation`) or a directrix is
-    only as smooth as its knots, so that the fit need not chase a kink (a fit with simple knots
-    there refines its spans many times over: 3.5 s instead of 0.45 s for a leg crease of the (b)
-    tripod)."""
-    bp = np.r_[panel.basis.breakpoints, extra]
-    inside = np.unique(bp[(bp > lo) & (bp < hi)])
-    out = [lo]
-    for b in list(inside) + [hi]:
-        if b - out[-1] > 1e-9 * (hi - lo):
-            out.append(b)
-        elif b == hi:
-            out[-1] = hi
-    knots = np.r_[[out[0]] * (_DEGREE + 1), np.repeat(out[1:-1], _DEGREE), [out[-1]] * (_DEGREE + 1)]
+def offset_kinks(panel) -> tuple[np.ndarray, np.ndarray]:
+    """The breakpoints of ``panel`` (its end rulings too) and how smooth its offset rulings
+    p + d·N are there: C^(k − m − 1) where the patch's B-splines of degree k have a knot of
+    multiplicity m (the sheet normal N takes one derivative), C^0 at the end rulings (past them
+    the sheet goes on by its tangent plane or across a seam, :mod:`nurbsfold.sheet.continuation`)."""
+    curve = panel.basis
+    bp, counts = np.unique(curve.knots, return_counts=True)
+    smooth = np.r_[0, curve.degree - counts[1:-1] - 1, 0]
+    return bp, np.maximum(smooth, 0)
+
+
+def fit_basis(lo: float, hi: float, u, smooth) -> NurbsCurve:
+    """A quintic basis over [lo, hi] with a knot at every ``u`` inside, as smooth as ``smooth``
+    says (C^k: multiplicity 5 − k, at least 1; none closer than 1e-9 of the interval to another,
+    the roughest kept): there an offset crease or edge may turn, where a panel goes on past its
+    end ruling (:mod:`nurbsfold.sheet.continuation`) or a directrix is only as smooth as its
+    knots, so that the fit need not chase a kink (a fit with simple knots at a C0 point refines
+    its spans many times over: 3.5 s instead of 0.45 s for a leg crease of the (b) tripod), and
+    is no rougher than the curve elsewhere (a C0 knot where the curve is C^4 only adds poles)."""
+    u, smooth = np.asarray(u, float), np.asarray(smooth, int)
+    inside = (u > lo) & (u < hi)
+    order = np.argsort(u[inside], kind="stable")
+    u, smooth = u[inside][order], smooth[inside][order]
+    knots, mult = [lo], [_DEGREE + 1]
+    for b, k in list(zip(u, smooth)) + [(hi, -1)]:
+        m = _DEGREE + 1 if k < 0 else int(np.clip(_DEGREE - k, 1, _DEGREE))
+        if b - knots[-1] > 1e-9 * (hi - lo):
+            knots.append(b)
+            mult.append(m)
+        elif k < 0:
+            knots[-1], mult[-1] = hi, m
+        else:
+            mult[-1] = max(mult[-1], m)
+    knots = np.repeat(knots, mult)
     return NurbsCurve(_DEGREE, knots, np.zeros((len(knots) - _DEGREE - 1, 3)))
 
 
@@ -107,9 +129,12 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
     ends = {d: _snapped(meet(pb, pa, d, ub, what=what, reach=reach).u_other, ua) for d in (inner, outer)}
     lo = min(ua[0], *(e[0] for e in ends.values()))
     hi = max(ua[1], *(e[1] for e in ends.values()))
-    # the offset creases are as smooth as both panels: a's knots and b's, mapped onto a's rulings
-    mapped = [meet(pb, pa, d, pb.basis.breakpoints, what=what, reach=reach).u_other for d in (inner, outer)]
-    basis = _breakpoints(pa, lo, hi, np.concatenate(mapped + [list(ua)] + list(ends.values())))
+    # the offset creases are as smooth as both panels: a's kinks and b's, mapped onto the other's rulings
+    kinks_a, kinks_b = _mapped_kinks(pb, pa, inner, outer, what, reach), _mapped_kinks(pa, pb, inner, outer, what, reach)
+    ends_u = np.concatenate([list(ua)] + list(ends.values()))
+    kinks_a = (np.r_[kinks_a[0], ends_u], np.r_[kinks_a[1], np.zeros(len(ends_u), int)])
+    own = offset_kinks(pa)
+    basis = fit_basis(lo, hi, np.r_[own[0], kinks_a[0]], np.r_[own[1], kinks_a[1]])
     curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what, reach=reach).points for d in (inner, outer)], basis, tol,
                         degree=_DEGREE)
     surface, (g_in, g_out) = _ruled_surface(*curves)
@@ -118,8 +143,14 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
         return (1 - w)[:, None] * g_in(u) + w[:, None] * g_out(u)
 
     # panel a: the mitre between a's own end rulings, whose mitre rulings lie in a's end planes
-    side_a = _side(surface, [restricted(g, ua) if ua != g.domain else g for g in (g_in, g_out)],
-                   [NurbsCurve.line(g_in(ua[k:k + 1])[0], g_out(ua[k:k + 1])[0]) for k in (0, 1)], what, pa)
+    # (the mitre's parameter lines there: its face is the parameter rectangle)
+    try:
+        face_a = _occ.face_from_surface(surface, ua[0], ua[1], 0.0, 1.0)
+    except GeometryError as exc:
+        raise ExportError(f"{what}: the mitre of panel {pa.name!r}: {exc}") from None
+    side_a = MitreSide(*[restricted(g, ua) if ua != g.domain else g for g in (g_in, g_out)],
+                       *[NurbsCurve.line(g_in(ua[k:k + 1])[0], g_out(ua[k:k + 1])[0]) for k in (0, 1)], face_a,
+                       pb, kinks_a)
     # panel b: bounded on the mitre by the planes of its end faces
     edges = []
     for k in (0, 1):
@@ -134,8 +165,23 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
         if not span[0] < span[1]:
             raise ExportError(f"{what}: its offset at {d:g} runs backwards along panel {pb.name!r}")
         pieces.append(restricted(g, span) if span != g.domain else g)
-    side_b = _side(surface, pieces, edges, what, pb)
+    side_b = _side(surface, pieces, edges, what, pb, pa, kinks_b)
     return side_a, side_b
+
+
+def _mapped_kinks(panel, other, inner, outer, what, reach) -> tuple[np.ndarray, np.ndarray]:
+    """``panel``'s kinks (:func:`offset_kinks`) where its rulings there meet ``other``'s offsets
+    at ``inner`` and ``outer``: u of ``other`` and smoothness (none where a ruling there does not
+    meet the other's offset: the fit then refines on its own)."""
+    u, smooth = offset_kinks(panel)
+    out_u, out_s = [], []
+    for d in (inner, outer):
+        try:
+            out_u.append(meet(panel, other, d, u, what=what, reach=reach).u_other)
+            out_s.append(smooth)
+        except GeometryError:
+            continue
+    return (np.concatenate(out_u), np.concatenate(out_s)) if out_u else (np.zeros(0), np.zeros(0, int))
 
 
 def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
@@ -156,7 +202,7 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
     return fit_curve(points, np.array([0.0, 1.0]), tol, degree=5)
 
 
-def _side(surface, crease_edges, end_edges, what, panel) -> MitreSide:
+def _side(surface, crease_edges, end_edges, what, panel, other, kinks) -> MitreSide:
     inner, outer = crease_edges
     start, end = end_edges
     loop = [c for c in (inner, end, outer.reversed(), start.reversed()) if _length(c) > 1e-12]
@@ -164,7 +210,7 @@ def _side(surface, crease_edges, end_edges, what, panel) -> MitreSide:
         face = _occ.face_from_wire_on_surface(surface, loop, check=False)
     except ExportError as exc:
         raise ExportError(f"{what}: the mitre of panel {panel.name!r}: {exc}") from None
-    return MitreSide(inner, outer, start, end, face)
+    return MitreSide(inner, outer, start, end, face, other, kinks)
 
 
 def _length(curve: NurbsCurve) -> float:

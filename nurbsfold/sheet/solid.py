@@ -6,9 +6,10 @@ OCCT's ``BRepOffset_MakeOffset`` cannot offset a face with a singular edge (a co
 apex) and has crashed on whole creased shells.  A developable panel has a simple offset: its normal
 N(u) is constant along each ruling, so X(u, v) + d·N(u) = (p + d·N) + v·e is again a ruled surface
 with the same rulings (:mod:`nurbsfold.sheet.offset`).  The solid of one panel lies between its
-offsets at the sheet's inner and outer faces (p + dN and q + dN fitted as B-splines to 1e-10 of
-the panel size, extended along the rulings to wherever the panel's offset creases reach).  Its
-sides: at a crease, the crease's mitre (:mod:`nurbsfold.sheet.mitre`), shared with the panel on
+offsets at the sheet's inner and outer faces: on each, the ruled surface joining the panel's two
+edges there (fitted as B-splines to 1e-9 of the panel size on one basis, as functions of the
+panel's u, so that the surface's rulings are the offset's own), built on its whole parameter
+rectangle.  Its sides: at a crease, the crease's mitre (:mod:`nurbsfold.sheet.mitre`), shared with the panel on
 the other side; at a free edge, the ruled surface along the sheet normal between the edge's inner
 and outer offsets; at the end rulings, the planar faces spanned by the ruling and the normal there
 (shared with the next panel across a smooth seam).  A crease whose panels' offsets do not meet
@@ -25,10 +26,10 @@ import numpy as np
 from .. import _occ
 from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curves
-from ..geometry.nurbs import NurbsCurve, common_basis, restricted
+from ..geometry.nurbs import NurbsCurve, common_basis
 from .continuation import Continuation, own_rulings
-from .mitre import MitreSide, mitre
-from .offset import SheetOffset, check_creases, offset_rulings
+from .mitre import MitreSide, fit_basis, mitre, offset_kinks
+from .offset import SheetOffset, check_creases, meet
 
 _FIT = 1e-9
 
@@ -81,7 +82,7 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     not_mitred = "; ".join(refused.values())
     how = "per-panel solids" + (f", not mitred ({not_mitred})" if not_mitred else "")
     parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
-                         domain=domains.get(id(panel)))
+                         domain=domains.get(id(panel)), reach=reach)
              for panel in model.panels]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
@@ -154,6 +155,8 @@ def solid_domains(model, sheet: SheetOffset, creases=None, reach=None, samples: 
 
 
 def _ruled_face(a: NurbsCurve, b: NurbsCurve):
+    """The face of the ruled surface joining ``a`` and ``b`` (on one basis), over its whole
+    parameter rectangle: its rulings join a(u) and b(u)."""
     a, b = common_basis([a, b])
     weights = None if a.weights is None else np.stack([a.weights] * 2, axis=1)
     surface = _occ.surface_to_occ(np.stack([a.poles, b.poles], axis=1), weights, a.knots,
@@ -161,104 +164,85 @@ def _ruled_face(a: NurbsCurve, b: NurbsCurve):
     return _occ.face_from_surface(surface)
 
 
-def _offset_surface(panel, d: float, v_range: tuple[float, float], tol: float):
-    """The offset by ``d`` of the patch under ``panel``, its rulings running over ``v_range``."""
-    lo, hi = v_range
+def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=None) -> dict:
+    """The edges of ``panel``'s solid along its two sides, each on the sheet's inner and outer
+    offsets, as the panel's u grows: ``{"lower": (inner, outer), "upper": (inner, outer)}``.
+
+    At a free side the side's offsets along the sheet normal; at a crease (``mitres[side]`` a
+    :class:`MitreSide`) where the panel's offset rulings meet the neighbour's offsets
+    (:func:`~nurbsfold.sheet.offset.meet`, the neighbour continued past its end rulings as
+    ``reach`` says).  All four are fitted at once on one basis (the panel's kinks and those its
+    neighbours' map onto it, :func:`~nurbsfold.sheet.mitre.fit_basis`), so that each offset face
+    is the ruled surface of two of them with the same poles' knots: its rulings are the panel's
+    offset rulings."""
+    mitres = mitres or {}
+    u0, u1 = domain if domain is not None else panel.domain
+    levels = (sheet.inner, sheet.outer)
+    kinks = [offset_kinks(panel)] + [m.kinks for m in mitres.values() if m is not None]
+    basis = fit_basis(u0, u1, np.concatenate([k[0] for k in kinks]), np.concatenate([k[1] for k in kinks]))
+
     def rows(u):
-        base, ruling = offset_rulings(panel, u, d)          # one evaluation for both rows
-        return [base + lo * ruling, base + hi * ruling]
+        base, ruling, normal, _, _ = own_rulings(panel, u)      # one evaluation for every free edge
+        out = []
+        for side, s in (("lower", 0.0), ("upper", 1.0)):
+            m = mitres.get(side)
+            if m is None:
+                edge = base + panel.v(u, np.full(len(u), s))[:, None] * ruling
+                out += [edge + d * normal for d in levels]
+            else:
+                out += [meet(panel, m.other, d, u, what=f"panel {panel.name!r} {side} crease", reach=reach).points
+                        for d in levels]
+        return out
 
-    a, b = fit_curves(rows, panel.basis, tol, degree=5)
-    return _occ.surface_to_occ(np.stack([a.poles, b.poles], axis=1), None, a.knots,
-                               np.array([0.0, 0.0, 1.0, 1.0]), a.degree, 1)
+    lower_in, lower_out, upper_in, upper_out = fit_curves(rows, basis, _FIT * panel.patch.size, degree=5)
+    return {"lower": (lower_in, lower_out), "upper": (upper_in, upper_out)}
 
 
-def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None):
+def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None, reach=None):
     """The solid of ``panel`` between the offsets ``sheet.inner`` and ``sheet.outer`` (a
     :class:`SheetOffset`, or a thickness in mm: the sheet on the normal side of the panel), bounded
     at its creases by their mitres (``mitres``: ``"lower"`` / ``"upper"`` -> :class:`MitreSide`),
-    between the end rulings of ``domain`` (default: the panel's)."""
+    between the end rulings of ``domain`` (default: the panel's); ``reach``: how the panels go on
+    past their end rulings (:class:`~nurbsfold.sheet.continuation.Continuation`).
+
+    Each face is built on its own surface's parameter rectangle (no trimming curves to project)
+    but for the mitre of a crease's second panel and the planar end faces: the offset faces are
+    the ruled surfaces of the panel's edges (:func:`panel_edges`), a free side the ruled surface
+    of its inner and outer edges (its rulings along the sheet normal)."""
     if not isinstance(sheet, SheetOffset):
         sheet = SheetOffset(sheet, "inner")
     mitres = mitres or {}
     size = panel.patch.size
-    tol = _FIT * size
-    levels = (sheet.inner, sheet.outer)
-    u0, u1 = panel.domain
-    # each side's edge at the inner and at the outer offset, as the panel's u grows
-    edges = {}
-    for side, s in (("lower", 0.0), ("upper", 1.0)):
-        m = mitres.get(side)
-        if m is not None:
-            edges[side] = (m.inner, m.outer)
-        else:
-            def rows(u, s=s):
-                base, ruling, normal, _, _ = own_rulings(panel, u)      # one evaluation for both offsets
-                edge = base + panel.v(u, np.full(len(u), s))[:, None] * ruling
-                return [edge + d * normal for d in levels]
-
-            fitted = fit_curves(rows, panel.basis, tol, degree=5)
-            cut = domain is not None and tuple(domain) != tuple(panel.domain)
-            edges[side] = tuple(restricted(c, domain) if cut else c for c in fitted)
+    edges = panel_edges(panel, sheet, mitres, domain=domain, reach=reach)
     faces = []
-    for k, d in enumerate(levels):
-        lower, upper = edges["lower"][k], edges["upper"][k]
-        loop = [lower, _join(lower, upper, 1), upper.reversed(), _join(upper, lower, 0)]
-        surface = _offset_surface(panel, d, _v_range(panel, d, loop), tol)
-        faces.append(_face_on(surface, loop, panel, f"its offset at {d:g}"))
+    for k in (0, 1):
+        lower, upper = _pinched(edges["lower"][k], edges["upper"][k], 10 * _FIT * size)
+        faces.append(_ruled_face(lower, upper))
     for side in ("lower", "upper"):
         m = mitres.get(side)
         faces.append(m.face if m is not None else _ruled_face(*edges[side]))
-    for k, u in ((0, u0), (1, u1)):
+    for k in (0, 1):
         face = _end_face(panel, edges, k, mitres)
         if face is not None:
             faces.append(face)
     try:
-        return _occ.solid_from_faces(faces, tolerance=max(1e-6, 10 * tol))
+        return _occ.solid_from_faces(faces, tolerance=max(1e-6, 10 * _FIT * size))
     except ExportError as exc:
         raise ExportError(f"thicken panel {panel.name!r}: {exc}") from None
 
 
+def _pinched(a: NurbsCurve, b: NurbsCurve, tol: float) -> tuple[NurbsCurve, NurbsCurve]:
+    """``a`` and ``b`` with the ends where they meet to ``tol`` (the tip of a panel) put on one
+    point, their middle: the ruled surface between them ends in a point there (a degenerate edge)."""
+    pa, pb = a.poles.copy(), b.poles.copy()
+    for i in (0, -1):
+        if np.linalg.norm(pa[i] - pb[i]) <= tol:
+            pa[i] = pb[i] = (pa[i] + pb[i]) / 2
+    return a.with_poles(pa), b.with_poles(pb)
+
+
 def _end(curve: NurbsCurve, k: int) -> np.ndarray:
     return curve(np.array([curve.domain[k]]))[0]
-
-
-def _join(a: NurbsCurve, b: NurbsCurve, k: int) -> NurbsCurve:
-    """The straight edge from the end ``k`` of ``a`` to the same end of ``b`` (an offset ruling)."""
-    return NurbsCurve.line(_end(a, k), _end(b, k))
-
-
-def _v_range(panel, d: float, loop) -> tuple[float, float]:
-    """The v interval (with a margin) of the patch's offset by ``d`` that holds the loop."""
-    vs = [0.0, 1.0]
-    for c in loop:
-        t = np.linspace(*c.domain, 33)
-        pts = c(t)
-        # v of each point on the ruling of the nearest u: project onto the panel's offset rulings
-        u = np.clip(_nearest_u(panel, pts, d), *panel.domain)
-        base, e = offset_rulings(panel, u, d)
-        vs += list(np.einsum("ij,ij->i", pts - base, e) / np.einsum("ij,ij->i", e, e))
-    lo, hi = min(vs), max(vs)
-    margin = 0.05 * (hi - lo)
-    return lo - margin, hi + margin
-
-
-def _nearest_u(panel, pts, d):
-    u = np.linspace(*panel.domain, 257)
-    base, e = offset_rulings(panel, u, d)
-    # distance of each point to each ruling line
-    rel = pts[:, None, :] - base[None]
-    along = np.einsum("pij,ij->pi", rel, e) / np.einsum("ij,ij->i", e, e)
-    dist = np.linalg.norm(rel - along[..., None] * e[None], axis=2)
-    return u[np.argmin(dist, axis=1)]
-
-
-def _face_on(surface, loop, panel, what):
-    loop = [c for c in loop if _length(c) > 1e-9 * panel.patch.size]
-    try:
-        return _occ.face_from_wire_on_surface(surface, loop, check=False)
-    except ExportError as exc:
-        raise ExportError(f"thicken panel {panel.name!r}, {what}: {exc}") from None
 
 
 def _end_face(panel, edges, k: int, mitres):
