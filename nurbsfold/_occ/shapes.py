@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 from build123d import Face, Shape, Shell, Solid
-from OCP.BRep import BRep_Builder
+from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse, BRepAlgoAPI_Splitter
 from OCP.BRepBuilderAPI import (BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon,
                                 BRepBuilderAPI_Transform)
@@ -17,7 +17,7 @@ from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
 from OCP.GeomAbs import GeomAbs_Arc
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
-from OCP.TopoDS import TopoDS_Shell
+from OCP.TopoDS import TopoDS, TopoDS_Shell
 
 from ..errors import ExportError, GeometryError, InputError
 from .common import _TOL, _check_report, _list_of_shapes, _sewing, _sub_shapes, _ts, is_valid, volume
@@ -166,8 +166,12 @@ def compound(shapes):
     return Compound([Shape.cast(_ts(s)) if not hasattr(s, "wrapped") else s for s in shapes])
 
 
-def solid_from_faces(faces, tolerance: float = 1e-6) -> Solid:
-    """A closed solid from faces that bound it (sewn, oriented outwards, checked).
+def solid_from_faces(faces, tolerance: float = 1e-6) -> tuple[Solid, float]:
+    """A closed solid from faces that bound it (sewn, oriented outwards, checked), and its volume.
+
+    Sewing orients the faces of the closed skin consistently; the solid is turned outwards by the
+    sign of its volume (the skin reversed where it is negative) rather than by ShapeFix_Solid's
+    point classification (a third of the time of a thick tripod panel).
 
     Raises
     ------
@@ -175,21 +179,24 @@ def solid_from_faces(faces, tolerance: float = 1e-6) -> Solid:
         If the faces do not close into one valid solid.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
-    from OCP.ShapeFix import ShapeFix_Solid
 
     shells = _sub_shapes(_sewing(faces, tolerance).SewedShape(), TopAbs_SHELL)
     if len(shells) != 1:
         raise ExportError(f"solid: the faces sew into {len(shells)} shells, not one closed skin")
-    maker = BRepBuilderAPI_MakeSolid(shells[0])
+    shell = shells[0]
+    if not BRep_Tool.IsClosed_s(shell):
+        raise ExportError("solid: the sewn skin is not closed (free edges left)")
+    maker = BRepBuilderAPI_MakeSolid(shell)
     if not maker.IsDone():
         raise ExportError("solid: OCCT could not make a solid of the sewn skin")
-    fix = ShapeFix_Solid(maker.Solid())
-    fix.Perform()
-    solids = _sub_shapes(fix.Shape(), TopAbs_SOLID)
-    if len(solids) != 1 or not is_valid(solids[0]) or volume(solids[0]) <= 0:
-        report = _check_report(solids[0]) if solids else "no solid"
+    solid = maker.Solid()
+    vol = volume(solid)
+    if vol < 0:                      # inside out: the same skin reversed bounds the volume -vol
+        solid, vol = BRepBuilderAPI_MakeSolid(TopoDS.Shell_s(shell.Reversed())).Solid(), -vol
+    if vol <= 0 or not is_valid(solid):
+        report = _check_report(solid) if vol > 0 else "no positive volume"
         raise ExportError(f"solid: the closed skin is not a valid solid ({report})")
-    return Solid(solids[0])
+    return Solid(solid), vol
 
 
 def polygon_face(points) -> Face:

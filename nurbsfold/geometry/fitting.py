@@ -26,6 +26,7 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     else:
         bp, smooth = np.asarray(basis, dtype=float), {}
     knots_inner = np.unique(np.r_[bp, np.linspace(bp[0], bp[-1], spans + 1)]) if spans else bp
+    points = _Remembered(points)             # a refined span's neighbours keep their samples
     while True:
         spans = len(knots_inner) - 1
         # degree+2 samples per span, so the least-squares fit is well posed
@@ -34,9 +35,13 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
         inner = np.concatenate([[b] * max(1, degree - smooth.get(float(b), degree - 1))
                                 for b in knots_inner[1:-1]]) if spans > 1 else []
         knots = np.r_[[knots_inner[0]] * (degree + 1), inner, [knots_inner[-1]] * (degree + 1)]
-        curve = NurbsCurve.interpolate(u, points(u), degree, knots)
-        mids = (a + h * np.linspace(0.0, 1.0, 2 * degree + 3)[None, 1:-1]).ravel()
-        err = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
+        at_samples = points(u)
+        curve = NurbsCurve.interpolate(u, at_samples, degree, knots)
+        # the error between samples (halfway) and at the samples inside each span (evaluated once)
+        mids = (a + h * ((2 * np.arange(degree + 1) + 1) / (2 * degree + 2))[None, :]).ravel()
+        between = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
+        on = np.linalg.norm(curve(u[:-1]) - at_samples[:-1], axis=1).reshape(spans, -1)[:, 1:]
+        err = np.maximum(between, on.max(axis=1)) if degree else between
         bad = err > tolerance
         if not bad.any():
             return curve
@@ -46,6 +51,33 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
             )
         extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
         knots_inner = np.sort(np.r_[knots_inner, extra])
+
+
+class _Remembered:
+    """``points(u)`` evaluated once per parameter value: the samples of the spans a refinement
+    leaves alone are not computed again (of a thick sheet's mitre fits, half the evaluations)."""
+
+    def __init__(self, points):
+        self.points, self.u, self.x = points, np.zeros(0), None
+
+    def __call__(self, u) -> np.ndarray:
+        u = np.asarray(u, float)
+        if self.x is None:
+            x = np.asarray(self.points(u), float)
+            order = np.argsort(u, kind="stable")
+            self.u, self.x = u[order], x[order]
+            return x
+        at = np.minimum(np.searchsorted(self.u, u), len(self.u) - 1)
+        known = self.u[at] == u
+        out = np.empty((len(u),) + self.x.shape[1:])
+        out[known] = self.x[at[known]]
+        if not known.all():
+            fresh = u[~known]
+            out[~known] = np.asarray(self.points(fresh), float)
+            merged = np.r_[self.u, fresh]
+            order = np.argsort(merged, kind="stable")
+            self.u, self.x = merged[order], np.concatenate([self.x, out[~known]])[order]
+        return out
 
 
 def fit_curves(points, basis, tolerance: float, degree: int = 3) -> list[NurbsCurve]:

@@ -33,11 +33,21 @@ from __future__ import annotations
 import numpy as np
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (n, 3) arrays (``np.cross`` without its axis handling, which
+    costs twice the product on the few hundred rulings of a fit's sample)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def own_rulings(panel, u) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Base point M·p(u), ruling M·e(u), unit sheet normal N(u), M·p′(u) and M·e′(u) of ``panel``'s
     patch at ``u``, placed in 3D (N the unit (p′ + e′/2) × e, turned with the motion's orientation)."""
     (p, dp), (e, de) = panel.patch.rulings(np.atleast_1d(np.asarray(u, float)), 1)
-    n = np.cross(dp + 0.5 * de, e)
+    n = cross(dp + 0.5 * de, e)
     n *= panel.motion.orientation / np.linalg.norm(n, axis=1, keepdims=True)
     m = panel.motion.matrix
     return panel.motion(p), e @ m.T, n @ m.T, dp @ m.T, de @ m.T

@@ -47,6 +47,7 @@ class MitreSide:
     face: object
     other: object = None
     kinks: tuple = ((), ())
+    lead: bool = False         # inner and outer run with the panel's own u (the mitre's parameter)
 
 
 def _snapped(u: np.ndarray, domain) -> np.ndarray:
@@ -67,6 +68,14 @@ def offset_kinks(panel) -> tuple[np.ndarray, np.ndarray]:
     bp, counts = np.unique(curve.knots, return_counts=True)
     smooth = np.r_[0, curve.degree - counts[1:-1] - 1, 0]
     return bp, np.maximum(smooth, 0)
+
+
+def curve_kinks(curve: NurbsCurve) -> tuple[np.ndarray, np.ndarray]:
+    """The breakpoints of ``curve`` and its smoothness there (C^(k − m), C^0 at its ends), as
+    :func:`fit_basis` takes them: a basis with them holds the curve itself (a quintic's fit
+    there reproduces it)."""
+    bp, counts = np.unique(curve.knots, return_counts=True)
+    return bp, np.r_[0, curve.degree - counts[1:-1], 0]
 
 
 def fit_basis(lo: float, hi: float, u, smooth) -> NurbsCurve:
@@ -148,9 +157,9 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
         face_a = _occ.face_from_surface(surface, ua[0], ua[1], 0.0, 1.0)
     except GeometryError as exc:
         raise ExportError(f"{what}: the mitre of panel {pa.name!r}: {exc}") from None
-    side_a = MitreSide(*[restricted(g, ua) if ua != g.domain else g for g in (g_in, g_out)],
-                       *[NurbsCurve.line(g_in(ua[k:k + 1])[0], g_out(ua[k:k + 1])[0]) for k in (0, 1)], face_a,
-                       pb, kinks_a)
+    crease_a = [restricted(g, ua) if ua != g.domain else g for g in (g_in, g_out)]
+    side_a = MitreSide(*crease_a, *[NurbsCurve.line(g_in(ua[k:k + 1])[0], g_out(ua[k:k + 1])[0]) for k in (0, 1)],
+                       face_a, pb, curve_kinks(crease_a[0]), lead=True)
     # panel b: bounded on the mitre by the planes of its end faces
     edges = []
     for k in (0, 1):

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError, InputError
-from .continuation import Continuation
+from .continuation import Continuation, cross
 
 #: The named positions of the designed surface in the sheet (fractions of the thickness from
 #: the inner face): ``inner`` the designed surface is the sheet's inner face, ``outer`` its outer.
@@ -171,7 +171,7 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=No
     def residual(w, idx=slice(None)):
         b, f = offset_rulings(other, w, d, reach)
         ai, ri = a[idx], r[idx]
-        return np.einsum("ij,ij->i", np.cross(ai - b, ri), f) / (np.linalg.norm(ri, axis=1) * np.linalg.norm(f, axis=1))
+        return np.einsum("ij,ij->i", cross(ai - b, ri), f) / (np.linalg.norm(ri, axis=1) * np.linalg.norm(f, axis=1))
 
     span = float(np.subtract(*other.patch.domain[::-1]))
     w0 = u.copy() if hint is None else np.asarray(hint, float).copy()

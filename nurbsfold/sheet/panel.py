@@ -55,7 +55,7 @@ class RigidMotion:
         """``other`` applied after ``self``."""
         return RigidMotion(other.matrix @ self.matrix, other.matrix @ self.offset + other.offset)
 
-    @property
+    @cached_property
     def orientation(self) -> float:
         """+1 for a proper motion, −1 when it contains a reflection."""
         return float(np.sign(np.linalg.det(self.matrix)))

@@ -81,16 +81,17 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
             creases.remove(exc.crease)
     not_mitred = "; ".join(refused.values())
     how = "per-panel solids" + (f", not mitred ({not_mitred})" if not_mitred else "")
-    parts = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
+    built = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
                          domain=domains.get(id(panel)), reach=reach)
              for panel in model.panels]
+    parts = [part for part, _ in built]
     fused = _occ.fuse(parts) if fuse else None
     if fused is not None:
         return SheetSolid(fused, how.replace("per-panel solids", "one solid"), _occ.volume(fused), 1,
                           not_mitred=not_mitred, unmitred=tuple(refused))
     compound = _occ.compound(parts)
     # each part passed BRepCheck as a solid (``_occ.solid_from_faces``): the writer need not check again
-    return SheetSolid(compound, how, sum(_occ.volume(p) for p in parts), len(parts), checked=True,
+    return SheetSolid(compound, how, sum(v for _, v in built), len(parts), checked=True,
                       parts=tuple(parts), not_mitred=not_mitred, unmitred=tuple(refused))
 
 
@@ -171,7 +172,7 @@ def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
     At a free side the side's offsets along the sheet normal; at a crease (``mitres[side]`` a
     :class:`MitreSide`) where the panel's offset rulings meet the neighbour's offsets
     (:func:`~nurbsfold.sheet.offset.meet`, the neighbour continued past its end rulings as
-    ``reach`` says).  All four are fitted at once on one basis (the panel's kinks and those its
+    ``reach`` says; the mitre's own edges where they run with the panel's u, reproduced).  All four are fitted at once on one basis (the panel's kinks and those its
     neighbours' map onto it, :func:`~nurbsfold.sheet.mitre.fit_basis`), so that each offset face
     is the ruled surface of two of them with the same poles' knots: its rulings are the panel's
     offset rulings."""
@@ -189,6 +190,8 @@ def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
             if m is None:
                 edge = base + panel.v(u, np.full(len(u), s))[:, None] * ruling
                 out += [edge + d * normal for d in levels]
+            elif m.lead:                        # the mitre's own edges: the basis holds them
+                out += [m.inner(u), m.outer(u)]
             else:
                 out += [meet(panel, m.other, d, u, what=f"panel {panel.name!r} {side} crease", reach=reach).points
                         for d in levels]
@@ -203,7 +206,8 @@ def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
     :class:`SheetOffset`, or a thickness in mm: the sheet on the normal side of the panel), bounded
     at its creases by their mitres (``mitres``: ``"lower"`` / ``"upper"`` -> :class:`MitreSide`),
     between the end rulings of ``domain`` (default: the panel's); ``reach``: how the panels go on
-    past their end rulings (:class:`~nurbsfold.sheet.continuation.Continuation`).
+    past their end rulings (:class:`~nurbsfold.sheet.continuation.Continuation`).  Returns the
+    solid (checked by BRepCheck) and its volume.
 
     Each face is built on its own surface's parameter rectangle (no trimming curves to project)
     but for the mitre of a crease's second panel and the planar end faces: the offset faces are
