@@ -1,7 +1,7 @@
 """Benchmark: the speed figures of a parametric rebuild, each beside its target, the ratio, and a
 baseline measured in the same run (the previous computation where it is still in the library).
 
-    python benchmarks/bench_speed.py [--repeat N] [--rulings N] [--no-export] [--no-process]
+    python benchmarks/bench_speed.py [--repeat N] [--rulings N] [--no-solid] [--no-export] [--no-process]
 
 CPU seconds (``time.process_time``, median of N) for work in this process; wall seconds for
 subprocesses (``nurbsfold --help``, a whole ``nurbsfold tripod`` run) and for the exports (the
@@ -13,7 +13,9 @@ per-step wall times ``write_outputs`` reports).  Baselines:
   (the previous solver), cold, on the closed-form residual; one residual evaluation against the
   same residual from built leg patches (the previous computation; target: 20 ms over the 18
   evaluations of a cold solve);
-- ``nurbsfold --help``: ``python -c "import numpy"``.
+- ``nurbsfold --help``: ``python -c "import numpy"``;
+- the thick sheet's mitred solids (``sheet_solid``, T = 1 mm, mid): the zero-thickness sheet's
+  faces built and sewn (what OCCT does for the surface STEP), on a fresh model each time.
 """
 
 from __future__ import annotations
@@ -83,6 +85,13 @@ def crease_rate(n: int, repeat: int, quadrature: bool = False) -> float:
         Integral.__call__ = call
 
 
+def _occ_shell(model):
+    """The zero-thickness sheet sewn (a fresh model's faces: nothing cached)."""
+    from nurbsfold import _occ
+
+    return _occ.sew(model.faces(), allow_many=True)
+
+
 def rows(args) -> list[tuple[str, float, float, str, float | None]]:
     """(figure, measured, target, unit, baseline) per row; ratio = measured / target (rates:
     target / measured), <= 1 where the target is met."""
@@ -112,6 +121,15 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
 
     build_mirror_tripod()
     out.append(("mirror tripod (c) basic", cpu_median(lambda _: build_mirror_tripod(), args.repeat), 0.020, "s", None))
+    if args.solid:
+        from nurbsfold.sheet.solid import sheet_solid
+
+        for label, build in (("(b) basic", lambda: T.build_tripod("basic").model),
+                             ("(c) mirror, 31 panels", lambda: build_mirror_tripod().model)):
+            model = build()
+            out.append((f"thick solid {label}, T = 1 mm (base: sewn shell)", cpu_median(
+                lambda _: sheet_solid(model, 1.0), args.repeat), 1.0, "s",
+                cpu_median(lambda _: _occ_shell(build()), args.repeat)))
     if args.export:
         from nurbsfold.export.bundle import write_outputs
 
@@ -143,6 +161,7 @@ def main(argv=None) -> list:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--rulings", type=int, default=100_000)
     parser.add_argument("--no-export", dest="export", action="store_false")
+    parser.add_argument("--no-solid", dest="solid", action="store_false")
     parser.add_argument("--no-process", dest="process", action="store_false")
     args = parser.parse_args(argv)
     table = rows(args)
