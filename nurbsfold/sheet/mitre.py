@@ -27,7 +27,7 @@ from .. import _occ
 from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curve, fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
-from .offset import crease_sides, meet, normals, offset_rulings, secant
+from .offset import Meeting, crease_sides, meet, normals, offset_rulings, secant
 
 _FIT = 1e-9
 _DEGREE = 5
@@ -144,8 +144,7 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
     kinks_a = (np.r_[kinks_a[0], ends_u], np.r_[kinks_a[1], np.zeros(len(ends_u), int)])
     own = offset_kinks(pa)
     basis = fit_basis(lo, hi, np.r_[own[0], kinks_a[0]], np.r_[own[1], kinks_a[1]])
-    curves = fit_curves([lambda u, d=d: meet(pa, pb, d, u, what=what, reach=reach).points for d in (inner, outer)], basis, tol,
-                        degree=_DEGREE)
+    curves = fit_curves([Meeting(pa, pb, d, what=what, reach=reach) for d in (inner, outer)], basis, tol, degree=_DEGREE)
     surface, (g_in, g_out) = _ruled_surface(*curves)
 
     def on_mitre(u, w):

@@ -191,6 +191,25 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=No
     return OffsetCrease(u, vt[:, 0], w1, vt[:, 1], (pa + pb) / 2)
 
 
+class Meeting:
+    """:func:`meet` of ``panel``'s offset rulings with ``other``'s offset by ``d``, as a function of
+    u alone (points, for a fit): each call starts its roots from the neighbour's rulings found
+    on the nearest rulings before (interpolated), a step or two from the root instead of four."""
+
+    def __init__(self, panel, other, d: float, *, what: str = "crease", reach=None):
+        self.panel, self.other, self.d, self.what, self.reach = panel, other, d, what, reach
+        self.u, self.w = np.zeros(0), np.zeros(0)
+
+    def __call__(self, u) -> np.ndarray:
+        u = np.atleast_1d(np.asarray(u, float))
+        hint = np.interp(u, self.u, self.w) if len(self.u) > 1 else None
+        found = meet(self.panel, self.other, self.d, u, hint, what=self.what, reach=self.reach)
+        merged, order = np.r_[self.u, u], None
+        order = np.argsort(merged, kind="stable")
+        self.u, self.w = merged[order], np.r_[self.w, found.u_other][order]
+        return found.points
+
+
 def secant(g, x0: np.ndarray, x1: np.ndarray, step: float, small: float = 0.0) -> np.ndarray:
     """Roots of the vectorised scalar function ``g`` by the secant method from ``x0``, ``x1``: each
     entry iterated until its step falls below ``step`` or |g| below ``small`` (then it is left

@@ -29,7 +29,7 @@ from ..geometry.fitting import fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis
 from .continuation import Continuation, own_rulings
 from .mitre import MitreSide, fit_basis, mitre, offset_kinks
-from .offset import SheetOffset, check_creases, meet
+from .offset import Meeting, SheetOffset, check_creases
 
 _FIT = 1e-9
 
@@ -180,6 +180,8 @@ def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
     u0, u1 = domain if domain is not None else panel.domain
     levels = (sheet.inner, sheet.outer)
     kinks = [offset_kinks(panel)] + [m.kinks for m in mitres.values() if m is not None]
+    crossing = {(side, d): Meeting(panel, m.other, d, what=f"panel {panel.name!r} {side} crease", reach=reach)
+                for side, m in mitres.items() if m is not None and not m.lead for d in levels}
     basis = fit_basis(u0, u1, np.concatenate([k[0] for k in kinks]), np.concatenate([k[1] for k in kinks]))
 
     def rows(u):
@@ -193,8 +195,7 @@ def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
             elif m.lead:                        # the mitre's own edges: the basis holds them
                 out += [m.inner(u), m.outer(u)]
             else:
-                out += [meet(panel, m.other, d, u, what=f"panel {panel.name!r} {side} crease", reach=reach).points
-                        for d in levels]
+                out += [crossing[(side, d)](u) for d in levels]
         return out
 
     lower_in, lower_out, upper_in, upper_out = fit_curves(rows, basis, _FIT * panel.patch.size, degree=5)
