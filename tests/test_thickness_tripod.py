@@ -86,8 +86,10 @@ def test_solids_across_seams_do_not_overlap(thick):
             if abs(_volume(common.Shape())) > 1e-9 * min(_volume(parts[i]), _volume(parts[j])):
                 overlapping.append((model.panels[i].name, model.panels[j].name))
     if overlapping and any(p.name.startswith("top crease") for p in model.panels):
-        # the (b) tripod: where several panels meet at the top (a 'top crease' panel and its
-        # leg, the top's middle panels and the flaps and cones) their solids overlap by up to
-        # 2.3e-5 of a panel's volume, as they did before the seam continuation (not yet mended)
+        # the (b) tripod: at each top corner five solids meet (top crease, top g1, leg, cone,
+        # flap) and their five boundaries (two mitres, three seam planes) do not meet in one
+        # line: the top crease's mitre bulges past the top-to-leg seam plane into the leg
+        # (2.3e-5 of a panel's volume), the leg-to-cone mitre past the top's end-ruling plane
+        # into the top g1 panel (not yet mended)
         pytest.xfail(f"(b): {len(overlapping)} pairs of solids overlap: {overlapping}")
     assert not overlapping
