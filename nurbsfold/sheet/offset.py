@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError, InputError
-from .continuation import Continuation
+from .continuation import Continuation, cross
 
 #: The named positions of the designed surface in the sheet (fractions of the thickness from
 #: the inner face): ``inner`` the designed surface is the sheet's inner face, ``outer`` its outer.
@@ -171,7 +171,7 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=No
     def residual(w, idx=slice(None)):
         b, f = offset_rulings(other, w, d, reach)
         ai, ri = a[idx], r[idx]
-        return np.einsum("ij,ij->i", np.cross(ai - b, ri), f) / (np.linalg.norm(ri, axis=1) * np.linalg.norm(f, axis=1))
+        return np.einsum("ij,ij->i", cross(ai - b, ri), f) / (np.linalg.norm(ri, axis=1) * np.linalg.norm(f, axis=1))
 
     span = float(np.subtract(*other.patch.domain[::-1]))
     w0 = u.copy() if hint is None else np.asarray(hint, float).copy()
@@ -189,6 +189,25 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=No
                             f"on the ruling u={u[i]:.6g} (left {gap[i]:.3g} apart): the panels are tangent or "
                             "folded flat there")
     return OffsetCrease(u, vt[:, 0], w1, vt[:, 1], (pa + pb) / 2)
+
+
+class Meeting:
+    """:func:`meet` of ``panel``'s offset rulings with ``other``'s offset by ``d``, as a function of
+    u alone (points, for a fit): each call starts its roots from the neighbour's rulings found
+    on the nearest rulings before (interpolated), a step or two from the root instead of four."""
+
+    def __init__(self, panel, other, d: float, *, what: str = "crease", reach=None):
+        self.panel, self.other, self.d, self.what, self.reach = panel, other, d, what, reach
+        self.u, self.w = np.zeros(0), np.zeros(0)
+
+    def __call__(self, u) -> np.ndarray:
+        u = np.atleast_1d(np.asarray(u, float))
+        hint = np.interp(u, self.u, self.w) if len(self.u) > 1 else None
+        found = meet(self.panel, self.other, self.d, u, hint, what=self.what, reach=self.reach)
+        merged, order = np.r_[self.u, u], None
+        order = np.argsort(merged, kind="stable")
+        self.u, self.w = merged[order], np.r_[self.w, found.u_other][order]
+        return found.points
 
 
 def secant(g, x0: np.ndarray, x1: np.ndarray, step: float, small: float = 0.0) -> np.ndarray:
