@@ -42,8 +42,8 @@ _PUBLIC = {
     },
     "Method (b): constructive": {
         "construct": "methods.constructive.construction:construct",
-        "Cone": "methods.constructive.construction:Cone",
-        "Cylinder": "methods.constructive.construction:Cylinder",
+        "Cone": "methods.constructive.conditions:Cone",
+        "Cylinder": "methods.constructive.conditions:Cylinder",
         "Construction": "methods.constructive.construction:Construction",
         "Step": "methods.constructive.chain:Step",
         "build_chain": "methods.constructive.chain:build_chain",

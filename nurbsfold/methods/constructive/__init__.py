@@ -1,5 +1,6 @@
 """Method (b): the constructive crease, per ruling in closed form (the paper, section 2(b)).
 
+- :mod:`.conditions`: the generators (cone, cylinder) and the 2D apex or direction the inputs fix;
 - :mod:`.construction`: one step — a cone or cylinder generated across a crease on a panel;
 - :mod:`.chain`: steps in dependency order, each on its parent's panel;
 - :mod:`.sheet_step`: one step on a sheet read from a file (crease points given in 3D or (u, v)).
