@@ -208,3 +208,23 @@ def test_with_poles_still_checks_the_poles():
         arc.with_poles(np.where(np.arange(15).reshape(5, 3) == 4, np.nan, arc.poles))
     with pytest.raises(InputError, match="2-dimensional"):
         arc.with_poles(arc.poles.ravel())
+
+
+def test_a_pointwise_fit_asks_half_as_often_for_the_same_curve():
+    """``fit_curve(pointwise=True)`` asks for each round's samples and check points in one call:
+    the same knots and poles bit for bit as two calls a round, in about half the calls."""
+    from nurbsfold.geometry.fitting import fit_curve
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.5)
+    calls = {False: 0, True: 0}
+
+    def points(pointwise):
+        def f(u):
+            calls[pointwise] += 1
+            return np.stack([np.sin(3 * u) / (1.5 + np.cos(u)), np.exp(-u) * u], axis=1)
+        return f
+
+    two, one = (fit_curve(points(flag), arc, 1e-12, degree=5, pointwise=flag) for flag in (False, True))
+    assert np.array_equal(two.knots, one.knots) and np.array_equal(two.poles, one.poles)
+    assert len(two.knots) > 2 * 6 + 4                                  # it refined: several rounds
+    assert calls[True] <= calls[False] // 2 + 1

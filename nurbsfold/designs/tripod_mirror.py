@@ -133,7 +133,7 @@ def _perimeter_bound(patch: DevelopablePatch, flipped: bool, arc: Integral, trun
         s = arc(u) / truncation
         return ((s if flipped else 1.0 - s))[:, None]
 
-    return SplineCut(patch, fit_curve(v_edge, patch.p, 1e-13, degree=5))
+    return SplineCut(patch, fit_curve(v_edge, patch.p, 1e-13, degree=5, pointwise=True))
 
 
 def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParameters | None = None,

@@ -105,7 +105,7 @@ class Development:
             c = self.patch.p.with_poles(self.patch.p.poles + v * (self.patch.q.poles - self.patch.p.poles))
             return c.with_poles(proj(c.poles))
         tol = (tolerance or 1e-10) * self.patch.size
-        return fit_curve(lambda u: self.points(u, np.full_like(u, v)), self.patch.p, tol)
+        return fit_curve(lambda u: self.points(u, np.full_like(u, v)), self.patch.p, tol, pointwise=True)
 
     def isometry_error(self, nu: int = 64, nv: int = 5) -> float:
         """Largest strain between the 3D patch and this development (see :func:`metric_strain`)."""

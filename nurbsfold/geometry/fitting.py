@@ -10,7 +10,7 @@ from ..errors import GeometryError
 from .nurbs import NurbsCurve
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
-              degree: int = 3, max_spans: int = 4096, spans: int = 0) -> NurbsCurve:
+              degree: int = 3, max_spans: int = 4096, spans: int = 0, pointwise: bool = False) -> NurbsCurve:
     """A B-spline interpolating ``points(u)``, refined until the error between samples is below
     ``tolerance`` (absolute).
 
@@ -19,6 +19,11 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  ``spans`` adds
     that many uniform spans to start from (``tolerance=np.inf`` then fixes the fit there, for
     convergence studies).  Spans whose error is too large are halved until the fit holds.
+
+    ``pointwise=True`` declares that ``points`` gives each parameter's value whatever else it is
+    asked for in the same call (a closed form, not an iteration seeded by earlier calls): each
+    round then asks for its samples and its check points in one call instead of two (the same
+    values, half the calls: a call's fixed cost dominates the small rounds of a rebuild).
     """
     if isinstance(basis, NurbsCurve):
         bp, counts = np.unique(basis.knots, return_counts=True)
@@ -39,10 +44,12 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
         inner = np.repeat(knots_inner[1:-1], [max(1, degree - smooth.get(float(b), degree - 1))
                                               for b in knots_inner[1:-1]])
         knots = np.concatenate([knots_inner[0] * ends, inner, knots_inner[-1] * ends])
+        mids = (a + h * halfway).ravel()
+        if pointwise:
+            points(np.concatenate([u, mids]))            # one call: the two lookups below are remembered
         samples = points(u)
         curve = NurbsCurve.interpolate(u, samples, degree, knots)
         # the error between samples (halfway) and at the samples inside each span (evaluated once)
-        mids = (a + h * halfway).ravel()
         between = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
         on = np.linalg.norm(curve(u[:-1]) - samples[:-1], axis=1).reshape(spans, -1)[:, 1:]
         err = np.maximum(between, on.max(axis=1)) if degree else between

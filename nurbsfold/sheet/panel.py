@@ -171,7 +171,7 @@ def _exact_or_fitted(patch, hom, degree: int, knots: np.ndarray, basis=None) -> 
         num, w = hom(u)
         return num / w[:, None]
 
-    return fit_curve(points, patch.p if basis is None else basis, 1e-11 * patch.size, degree=5)
+    return fit_curve(points, patch.p if basis is None else basis, 1e-11 * patch.size, degree=5, pointwise=True)
 
 
 def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:

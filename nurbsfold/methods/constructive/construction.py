@@ -266,7 +266,7 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
         return (n / d_)[:, None]
 
     tolerance, degree, spans = fit
-    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans)
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True)
     fit_error = float(np.abs(t(u)[:, 0] - v).max())
     cut = SplineCut(panel.patch, t)
     _, _, p2, e2 = rulings
