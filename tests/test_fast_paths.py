@@ -228,3 +228,20 @@ def test_a_pointwise_fit_asks_half_as_often_for_the_same_curve():
     assert np.array_equal(two.knots, one.knots) and np.array_equal(two.poles, one.poles)
     assert len(two.knots) > 2 * 6 + 4                                  # it refined: several rounds
     assert calls[True] <= calls[False] // 2 + 1
+
+
+def test_a_made_curve_equals_the_checked_one_and_still_refuses_non_finite_poles():
+    """``NurbsCurve.made`` (the library's own fits) skips the checks but makes the checked
+    constructor's curve: read-only copies, equal weights dropped; a singular fit's NaN poles are
+    still refused."""
+    from nurbsfold import InputError
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 3.0, 0.0, 2.0)
+    knots, poles, weights = (np.array(a) for a in (arc.knots, arc.poles, arc.weights))
+    made, checked = NurbsCurve.made(2, knots, poles, weights), NurbsCurve(2, knots, poles, weights)
+    u = np.linspace(0, 2, 7)
+    assert np.array_equal(made(u), checked(u)) and np.array_equal(made.weights, checked.weights)
+    assert knots.flags.writeable and not made.knots.flags.writeable and not made.poles.flags.writeable
+    assert NurbsCurve.made(2, knots, poles, np.full(len(poles), 2.0)).weights is None
+    with pytest.raises(InputError, match="non-finite"):
+        NurbsCurve.made(2, knots, np.where(poles > 1, np.nan, poles))

@@ -7,7 +7,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import GeometryError
-from .nurbs import NurbsCurve
+from .nurbs import NurbsCurve, make_lsq_spline
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
               degree: int = 3, max_spans: int = 4096, spans: int = 0, pointwise: bool = False) -> NurbsCurve:
@@ -45,13 +45,21 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
                                               for b in knots_inner[1:-1]])
         knots = np.concatenate([knots_inner[0] * ends, inner, knots_inner[-1] * ends])
         mids = (a + h * halfway).ravel()
-        if pointwise:
-            points(np.concatenate([u, mids]))            # one call: the two lookups below are remembered
-        samples = points(u)
-        curve = NurbsCurve.interpolate(u, samples, degree, knots)
-        # the error between samples (halfway) and at the samples inside each span (evaluated once)
-        between = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
-        on = np.linalg.norm(curve(u[:-1]) - samples[:-1], axis=1).reshape(spans, -1)[:, 1:]
+        if pointwise:                                    # samples and check points in one call
+            values = points(np.concatenate([u, mids]))
+            samples, at_mids = values[:len(u)], values[len(u):]
+        else:
+            samples = points(u)
+            at_mids = None
+        spline = make_lsq_spline(u, samples.reshape(len(u), -1), knots, k=degree)
+        curve = NurbsCurve.made(degree, spline.t, spline.c)
+        # the error between samples (halfway) and at the samples inside each span (the fit
+        # evaluated once at both)
+        fitted = curve(np.concatenate([mids, u[:-1]]))
+        if at_mids is None:
+            at_mids = points(mids)
+        between = np.linalg.norm(fitted[:len(mids)] - at_mids, axis=1).reshape(spans, -1).max(axis=1)
+        on = np.linalg.norm(fitted[len(mids):] - samples[:-1], axis=1).reshape(spans, -1)[:, 1:]
         err = np.maximum(between, on.max(axis=1)) if degree else between
         bad = err > tolerance
         if not bad.any():

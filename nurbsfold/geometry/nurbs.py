@@ -185,6 +185,34 @@ class NurbsCurve:
 
     # ----------------------------------------------------------------------------- constructors
     @classmethod
+    def made(cls, degree: int, knots: np.ndarray, poles: np.ndarray, weights=None) -> "NurbsCurve":
+        """A curve the library's own fits made (clamped knots of the right count, positive
+        weights), without the checks user input gets; non-finite poles (a fit gone singular)
+        still go through them, to be refused.  Equal weights become ``None`` as in the checked
+        constructor.
+
+        >>> import numpy as np
+        >>> c = NurbsCurve.made(1, np.array([0.0, 0, 1, 1]), np.array([[0.0, 0], [2.0, 1]]), np.ones(2))
+        >>> c.weights is None, c([0.5]).tolist()
+        (True, [[1.0, 0.5]])
+        """
+        knots, poles = np.asarray(knots, float), np.asarray(poles, float)
+        if weights is not None:
+            weights = np.asarray(weights, float)
+            if weights.min() == weights.max():
+                weights = None
+        if poles.ndim != 2 or not np.isfinite(poles).all():
+            return cls(degree, knots, poles, weights)
+        curve = object.__new__(cls)
+        for name, value in (("knots", knots), ("poles", poles), ("weights", weights)):
+            if value is not None and value.flags.writeable:      # a copy: never freeze a caller's array
+                value = value.copy()
+                value.setflags(write=False)
+            object.__setattr__(curve, name, value)
+        object.__setattr__(curve, "degree", int(degree))
+        return curve
+
+    @classmethod
     def line(cls, a, b, domain=(0.0, 1.0)) -> "NurbsCurve":
         """The straight segment from ``a`` to ``b`` as a degree-1 curve."""
         u0, u1 = domain
@@ -508,7 +536,7 @@ def fit_rational(numerator, denominator, degree: int, knots: np.ndarray,
         spl = make_lsq_spline(u, np.hstack([num, den[:, None]]), knots, k=degree)
         w = spl.c[:, -1]
         if np.all(w > 0):
-            return NurbsCurve(degree, spl.t, spl.c[:, :-1] / w[:, None], w)
+            return NurbsCurve.made(degree, spl.t, spl.c[:, :-1] / w[:, None], w)
         mids = (bp[:-1] + bp[1:]) / 2
         knots = np.sort(np.r_[knots, mids])
     raise InputError("fit_rational: the denominator changes sign (no positive NURBS weights exist)")
