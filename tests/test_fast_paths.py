@@ -245,3 +245,25 @@ def test_a_made_curve_equals_the_checked_one_and_still_refuses_non_finite_poles(
     assert NurbsCurve.made(2, knots, poles, np.full(len(poles), 2.0)).weights is None
     with pytest.raises(InputError, match="non-finite"):
         NurbsCurve.made(2, knots, np.where(poles > 1, np.nan, poles))
+
+
+@pytest.mark.parametrize("variant", ["basic", "plane"])
+def test_leg_reach_in_closed_form_equals_the_crease_on_a_built_leg(variant):
+    """The legs' widths come from v*(u) across each directrix in closed form; on a built leg of
+    the nominal width (the previous computation: the constructive crease's v* on its patch and
+    development) the same offsets to 1e-12 of a G1 width, on every crease."""
+    from nurbsfold.geometry.integral import Integral
+
+    par = T.TripodParameters()
+    lay = T.layout(par)
+    apices = [T._apex(lay, k, par.tilt, par, variant) for k in range(3)]
+    legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
+    lo, hi = -0.5 * T._WIDTH_MARGIN, 0.5 * T._WIDTH_MARGIN
+    for k in range(3):
+        flat = T._flat_apex(lay, k, apices[k])
+        for j, (leg, tangent, hint) in zip((k, (k + 1) % 3), T._crease_inputs(lay, legs, apices, k)):
+            u = np.linspace(*leg.domain, 257)
+            v, _ = T._crease_v(leg, T.Cone(apices[k]), tangent, hint, u)
+            directrix = T.leg_directrix(lay, j, par.radius, par)
+            closed = T._crease_offsets(lay, j, directrix, Integral(directrix), apices[k], flat)
+            np.testing.assert_allclose(closed, lo + v * (hi - lo), rtol=0, atol=1e-12)

@@ -196,23 +196,41 @@ def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
 
 def _fitted_legs(lay, par, radii, apices) -> list[Panel]:
     """The legs, each just wide enough for its two creases (plus a margin): the creases' closed
-    forms v*(u) on a first, nominal leg give their reach across it.  A crease that runs off far
-    (a ruling nearly parallel to it) keeps the nominal width, so construct() names the ruling."""
+    forms v*(u) across the leg's directrix (:func:`_crease_offsets`) give their reach.  A crease
+    that runs off far (a ruling nearly parallel to it) keeps the nominal width, so construct()
+    names the ruling."""
+    from ..geometry.integral import Integral
+
     directrices = [leg_directrix(lay, k, radii[k], par) for k in range(3)]
-    legs = [_leg_panel(lay, k, radii[k], par, directrix=directrices[k]) for k in range(3)]
+    arcs = [Integral(d) for d in directrices]
     reach = [[-0.5, 0.5] for _ in range(3)]     # the G1 line, where both creases start
-    lo, hi = -0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN
     for k in range(3):
-        for leg_index, (leg, tangent, hint) in zip((k, (k + 1) % 3), _crease_inputs(lay, legs, apices, k)):
-            try:
-                v, _ = _crease_v(leg, Cone(apices[k]), tangent, hint, np.linspace(*leg.domain, 257))
-            except NurbsfoldError:
-                continue
-            offset = lo + v * (hi - lo)
+        flat = _flat_apex(lay, k, apices[k])
+        for j in (k, (k + 1) % 3):
+            offset = _crease_offsets(lay, j, directrices[j], arcs[j], apices[k], flat)
             if np.all(np.isfinite(offset)) and np.abs(offset).max() < _EXTENT_LIMIT:
-                reach[leg_index] += [offset.min(), offset.max()]
+                reach[j] += [offset.min(), offset.max()]
     return [_leg_panel(lay, k, radii[k], par, (min(reach[k]) - _EXTENT_MARGIN, max(reach[k]) + _EXTENT_MARGIN),
                        directrices[k]) for k in range(3)]
+
+
+def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int = 257) -> np.ndarray:
+    """Where the crease of the cone with ``apex`` (and 2D apex ``flat``) crosses the rulings of
+    leg j at ``samples`` rulings, in G1 widths across its directrix (counter-clockwise positive).
+
+    The leg unrolls onto the pattern as the top's continuation (see :func:`_closure`): the ruling
+    at u is G(u) + w·L in 3D and Q(u) + w·L' in the pattern, G the directrix's point, Q = g1 +
+    s(u)·b (s its arc length), and the crease lies where |X − A| = |X̃ − A'|, linear in w — the
+    constructive crease v*(u) on a leg as wide as the G1 line per unit of v, without building
+    the leg (:func:`_crease_v` on a built leg is the reference the tests compare with)."""
+    u = np.linspace(*directrix.domain, samples)
+    bis = lay.outward[j]
+    along = np.cross(_Z, bis)
+    g = directrix(u) - apex
+    q = lay.g1[j][:2] + arc(u)[:, None] * bis[:2] - flat
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = (np.einsum("ij,ij->i", q, q) - np.einsum("ij,ij->i", g, g)) / (2 * (g @ along - q @ along[:2]))
+    return w / np.linalg.norm(lay.a[j] - lay.b[j - 1])
 
 
 def _crease_v(leg: Panel, cone: Cone, tangent, hint, u: np.ndarray):
