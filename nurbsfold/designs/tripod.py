@@ -111,6 +111,11 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
+def _cross_z(v: np.ndarray) -> np.ndarray:
+    """Row-wise v × ẑ of (n, 3) arrays (what ``np.cross(v, _Z)`` computes)."""
+    return np.stack([v[:, 1], -v[:, 0], np.zeros(len(v))], axis=1)
+
+
 def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters,
                   beyond: float = 0.0) -> NurbsCurve:
     """Arc of ``radius`` through ``leg_angle`` from the G1 line, then straight to the ground (and
@@ -140,39 +145,59 @@ def leg_directrix(lay: _Layout, k: int, radius: float, par: TripodParameters,
 def _leg_shape(k: int, radius: float, par: TripodParameters, beyond: float = 0.0):
     """(turn θ of the arc, length of the straight part, its parameter span over the arc's) of
     leg k's directrix, or the GeometryError that the leg cannot be built."""
+    theta, length, r = _leg_shapes(np.array([radius], float), par, beyond, legs=[k])
+    return theta, float(length[0]), float(r[0])
+
+
+def _leg_shapes(radii: np.ndarray, par: TripodParameters, beyond: float = 0.0, legs=(0, 1, 2)):
+    """:func:`_leg_shape` of the legs numbered ``legs`` with ``radii`` at once: θ and arrays of
+    the lengths and spans, or the GeometryError for the first leg that cannot be built."""
     theta = np.radians(par.leg_angle)
-    drop = radius * (1 - np.cos(theta))
-    if drop >= par.height:
-        raise GeometryError(f"tripod leg {k + 1}: an arc of radius {radius:.4g} mm through "
-                            f"{par.leg_angle} deg drops {drop:.4g} mm, more than the height {par.height} mm")
+    drop = radii * (1 - np.cos(theta))
+    for i in np.flatnonzero(drop >= par.height)[:1]:
+        raise GeometryError(f"tripod leg {legs[i] + 1}: an arc of radius {radii[i]:.4g} mm through "
+                            f"{par.leg_angle} deg drops {drop[i]:.4g} mm, more than the height {par.height} mm")
     length = (par.height - drop) / np.sin(theta) + beyond
-    r = (length / radius) / theta
+    r = (length / radii) / theta
     # the rational span of the line has its middle pole (r c / w_m)·R tan(θ/2) past the arc's end
     # (c = cos(θ/2) the arc's middle weight, w_m = 1 + r (1 − c)); it must lie before the ground
     c = np.cos(theta / 2)
-    if r * c / (1 + r * (1 - c)) * radius * np.tan(theta / 2) >= length:
-        raise GeometryError(f"tripod leg {k + 1}: the straight part of the leg is too short for its arc")
+    for i in np.flatnonzero(r * c / (1 + r * (1 - c)) * radii * np.tan(theta / 2) >= length)[:1]:
+        raise GeometryError(f"tripod leg {legs[i] + 1}: the straight part of the leg is too short for its arc")
     return theta, length, r
 
 
 def _apex(lay: _Layout, k: int, tilt_deg: float, par: TripodParameters, variant: str) -> np.ndarray:
-    a, b = lay.a[k], lay.b[k]
-    along = _unit(b - a)
-    out = np.cross(along, _Z)                    # outward normal of edge k (counter-clockwise top)
+    return _apices(lay, np.full(3, tilt_deg, float), par, variant)[k]
+
+
+def _apices(lay: _Layout, tilts: np.ndarray, par: TripodParameters, variant: str) -> np.ndarray:
+    """The three flap apices P3 (3, 3): below the middle of each crease segment (shifted by
+    ``apex_shift`` along it), tilted outward by ``tilts`` (deg)."""
+    along = lay.b - lay.a
+    along = along / np.linalg.norm(along, axis=1)[:, None]
+    out = _cross_z(along)                        # outward normal of edge k (counter-clockwise top)
     drop = par.height - (par.apex_height if variant == "basic" else 0.0)
-    mid = (a + b) / 2 + par.apex_shift * along
-    return mid + drop * np.tan(np.radians(tilt_deg)) * out - drop * _Z
+    mid = (lay.a + lay.b) / 2 + par.apex_shift * along
+    return mid + (drop * np.tan(np.radians(tilts)))[:, None] * out - drop * _Z
 
 
 def _flat_apex(lay: _Layout, k: int, apex: np.ndarray) -> np.ndarray:
     """P3 unfolded about its crease segment into the plane of the top (outside the top)."""
-    a, b = lay.a[k][:2], lay.b[k][:2]
-    ra, rb = np.linalg.norm(apex - lay.a[k]), np.linalg.norm(apex - lay.b[k])
-    d = np.linalg.norm(b - a)
+    return _flat_apices(lay, np.asarray(apex, float)[None, :], rows=[k])[0]
+
+
+def _flat_apices(lay: _Layout, apices: np.ndarray, rows=(0, 1, 2)) -> np.ndarray:
+    """The flap apices (n, 3) of the crease segments ``rows`` of the layout unfolded about them, (n, 2)."""
+    rows = list(rows)
+    a3, b3 = lay.a[rows], lay.b[rows]
+    a, b = a3[:, :2], b3[:, :2]
+    ra, rb = np.linalg.norm(apices - a3, axis=1), np.linalg.norm(apices - b3, axis=1)
+    d = np.linalg.norm(b - a, axis=1)
     x = (ra ** 2 - rb ** 2 + d ** 2) / (2 * d)
-    h = np.sqrt(max(ra ** 2 - x ** 2, 0.0))
-    ex = (b - a) / d
-    return a + x * ex + h * np.array([ex[1], -ex[0]])   # to the right of a→b: outside
+    h = np.sqrt(np.maximum(ra ** 2 - x ** 2, 0.0))
+    ex = (b - a) / d[:, None]
+    return a + x[:, None] * ex + h[:, None] * np.stack([ex[:, 1], -ex[:, 0]], axis=1)   # right of a→b
 
 
 def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
@@ -291,35 +316,28 @@ def _closure(lay, par, radii, tilts):
 
     (the constructive crease v*(u) of :mod:`nurbsfold.methods.constructive.construction` on the
     ground ruling).  :func:`_closure_from_patches` is the same residual from built leg patches."""
-    ground, pattern, along, width = [], [], [], []
-    for k in range(3):
-        theta, length, _ = _leg_shape(k, radii[k], par)
-        bis = lay.outward[k]
-        end = lay.g1[k] + radii[k] * (np.sin(theta) * bis + (np.cos(theta) - 1) * _Z)
-        g = end + length * (np.cos(theta) * bis - np.sin(theta) * _Z)
-        g[2] = 0.0
-        ground.append(g)
-        pattern.append(lay.g1[k][:2] + (radii[k] * theta + length) * bis[:2])
-        along.append(np.cross(_Z, bis))
-        width.append(np.linalg.norm(lay.a[k] - lay.b[k - 1]) * _WIDTH_MARGIN)
+    radii, tilts = np.asarray(radii, float), np.asarray(tilts, float)
+    theta, length, _ = _leg_shapes(radii, par)
+    bis = lay.outward
+    end = lay.g1 + radii[:, None] * (np.sin(theta) * bis + (np.cos(theta) - 1) * _Z)
+    ground = end + length[:, None] * (np.cos(theta) * bis - np.sin(theta) * _Z)
+    ground[:, 2] = 0.0
+    pattern = lay.g1[:, :2] + (radii * theta + length)[:, None] * bis[:, :2]
+    along = -_cross_z(bis)
+    width = np.linalg.norm(lay.a - lay.b[[2, 0, 1]], axis=1) * _WIDTH_MARGIN
+    apices = _apices(lay, tilts, par, "straight")
+    flat = _flat_apices(lay, apices)
+    # flap k's two creases: on leg k (side a) and on leg k + 1 (side b); arrays (flap, side, ...)
+    legs = np.array([[0, 1], [1, 2], [2, 0]])
+    g, q, ell = ground[legs] - apices[:, None], pattern[legs] - flat[:, None], along[legs]
+    w = (np.sum(q ** 2, axis=2) - np.sum(g ** 2, axis=2)) / \
+        (2 * (np.sum(g * ell, axis=2) - np.sum(q * ell[..., :2], axis=2)))
+    d = q + w[..., None] * ell[..., :2]                  # the ground points from the flat apex
     res = np.empty(6)
-    sides = []
-    for k in range(3):
-        apex = _apex(lay, k, tilts[k], par, "straight")
-        flat = _flat_apex(lay, k, apex)
-        out = []
-        for j in (k, (k + 1) % 3):
-            g, q, ell = ground[j], pattern[j], along[j]
-            w = (np.sum((q - flat) ** 2) - np.sum((g - apex) ** 2)) / \
-                (2 * (np.dot(g - apex, ell) - np.dot(q - flat, ell[:2])))
-            out.append((w, q + w * ell[:2]))
-        sides.append((out, flat))
-    for k in range(3):
-        # leg k carries crease k (side a of flap k) and crease k-1 (side b of flap k-1)
-        res[2 * k] = (sides[k][0][0][0] - sides[k - 1][0][1][0]) / width[k]
-        (_, c_a), (_, c_b) = sides[k][0]
-        da, db = c_a - sides[k][1], c_b - sides[k][1]
-        res[2 * k + 1] = (da[0] * db[1] - da[1] * db[0]) / (np.linalg.norm(da) * np.linalg.norm(db))
+    # leg k carries crease k (side a of flap k) and crease k-1 (side b of flap k-1)
+    res[0::2] = (w[:, 0] - w[[2, 0, 1], 1]) / width
+    da, db = d[:, 0], d[:, 1]
+    res[1::2] = (da[:, 0] * db[:, 1] - da[:, 1] * db[:, 0]) / (np.linalg.norm(da, axis=1) * np.linalg.norm(db, axis=1))
     return res
 
 
