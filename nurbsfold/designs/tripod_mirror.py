@@ -47,7 +47,7 @@ from ..sheet.model import FoldedModel, Seam
 from ..geometry.integral import Integral
 from ..geometry.nurbs import NurbsCurve, split_curve
 from ..sheet.panel import IDENTITY, Panel, SplineCut, rigid_fit
-from ..geometry.patch import DevelopablePatch
+from ..geometry.patch import DevelopablePatch, nearly_planar
 from .tripod import layout, leg_directrix, place_flat
 from .tripod_parameters import MirrorTripodParameters
 
@@ -74,8 +74,13 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _ruled(p: NurbsCurve, q: NurbsCurve, name: str) -> DevelopablePatch:
-    return DevelopablePatch(p, q, name=name)
+def _ruled(p: NurbsCurve, q: NurbsCurve, name: str, direction) -> DevelopablePatch:
+    """A half-leg patch: a piece of the directrix and its translate by ``direction`` (q − p), a
+    cylinder by construction; a piece whose poles are (nearly) in one plane — the straight foot —
+    is left to the checked constructor to call a plane."""
+    if nearly_planar(p, q):
+        return DevelopablePatch(p, q, name=name)
+    return DevelopablePatch.constructed(p, q, "cylinder", direction=direction, name=name)
 
 
 def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
@@ -116,10 +121,10 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
             name = f"leg {k + 1}{side} " + {(True, False): "upper", (True, True): "upper foot",
                                             (False, False): "tip", (False, True): "foot"}[upper, foot]
             moved = piece.with_poles(piece.poles + offset)
-            patch = _ruled(piece, moved, name)
+            patch = _ruled(piece, moved, name, offset)
             flip = np.dot(patch.normals([piece.domain[0]])[0], _Z) < 0
             if flip:                           # orient every patch with its normal up at the top
-                patch = _ruled(moved, piece, name)
+                patch = _ruled(moved, piece, name, -offset)
             parts.append((name, patch, flip, _perimeter_bound(patch, flip, arc, par.truncation), upper))
         out[side] = parts
     return out
@@ -185,14 +190,16 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     panels, seams = [], []
     # flat top: the central triangle and one trapezoid per edge
     m = lay.g1
-    centre = DevelopablePatch(NurbsCurve.line(m[0], m[1]), NurbsCurve.line(m[2], m[2]), name="top centre")
+    # the top's patches lie in the plane z = height by construction
+    centre = DevelopablePatch.constructed(NurbsCurve.line(m[0], m[1]), NurbsCurve.line(m[2], m[2]), "plane",
+                                          name="top centre")
     panels.append(Panel(centre, placement=place_flat(centre), name="top centre"))
     trapezoids = []
     for k in range(3):
         j = (k + 1) % 3
         # from the perimeter inwards, so that the normal is up (+z)
-        trap = DevelopablePatch(NurbsCurve.line(lay.a[k], lay.b[k]), NurbsCurve.line(m[k], m[j]),
-                                name=f"top {k + 1}")
+        trap = DevelopablePatch.constructed(NurbsCurve.line(lay.a[k], lay.b[k]), NurbsCurve.line(m[k], m[j]),
+                                            "plane", name=f"top {k + 1}")
         trapezoids.append(trap)
         panels.append(Panel(trap, placement=place_flat(trap), name=f"top {k + 1}"))
     seams += [_seam(centre, "lower", trapezoids[0], "upper"),
@@ -206,9 +213,10 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
                 lower, upper = (bound, 1.0) if flip else (0.0, bound)
                 panels.append(Panel(patch, lower, upper, IDENTITY, None, name))
     # place the legs in the pattern: each half-leg's first ruling on its trapezoid's end ruling
-    placed = []
+    placed, ends = [], []
     for panel in panels:
-        placed.append(_place_leg(panel, placed) if panel.placement is None else panel)
+        placed.append(_place_leg(panel, placed, ends) if panel.placement is None else panel)
+        ends.append(_end_rulings(placed[-1]))
     panels = placed
     sheet = FoldedModel(panels, [], seams + _leg_seams(legs, trapezoids), name="tripod-c-sheet")
     planes = [_plane(lay, k, legs, panels, par) for k in range(3)]
@@ -229,16 +237,22 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     return MirrorTripod(model, sheet, variant, par, time.perf_counter() - t0)
 
 
-def _place_leg(panel: Panel, panels) -> Panel:
+def _end_rulings(panel: Panel) -> list:
+    """The panel's two end rulings: (u, u), (0, 1) and their 3D points, at its start and end."""
+    return [(uu, ss, panel.patch.points(np.array(uu), np.array(ss)))
+            for uu, ss in (((panel.domain[0],) * 2, (0.0, 1.0)), ((panel.domain[1],) * 2, (0.0, 1.0)))]
+
+
+def _place_leg(panel: Panel, panels, ends) -> Panel:
     """Place a half-leg patch in the pattern: its development's first ruling onto the ruling where
-    it meets the flat top (upper parts) or the upper part's last ruling (tip parts)."""
+    it meets the flat top (upper parts) or the upper part's last ruling (tip parts); ``ends``
+    holds :func:`_end_rulings` of each of the placed ``panels``."""
     patch = panel.patch
     u0 = patch.domain[0]
     x3 = patch.points([u0, u0], [0.0, 1.0])
     # find the placed panel whose edge holds these two 3D points: a trapezoid or an upper part
-    for other in panels:
-        for uu, ss in (((other.domain[0],) * 2, (0.0, 1.0)), ((other.domain[1],) * 2, (0.0, 1.0))):
-            y3 = other.patch.points(np.array(uu), np.array(ss))
+    for other, rulings in zip(panels, ends):
+        for uu, ss, y3 in rulings:
             for order in ((0, 1), (1, 0)):
                 if np.abs(y3[list(order)] - x3).max() <= 1e-7 * patch.size:
                     dst = other.placement(other.patch.development.points(np.array(uu), np.array(ss)))[list(order)]

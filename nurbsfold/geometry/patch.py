@@ -51,6 +51,17 @@ def _vector3(name: str, value) -> np.ndarray:
     return arr
 
 
+def nearly_planar(p: NurbsCurve, q: NurbsCurve, factor: float = 1e3, tolerance: Tolerance = DEFAULT) -> bool:
+    """Whether the poles of two boundary curves lie within ``factor`` times the kind tolerance
+    (relative to their extent) of one plane: then only the checked constructor's classification
+    can tell a plane from a cylinder or cone, and a construction leaves the patch to it."""
+    poles = np.vstack([p.poles, q.poles])
+    centred = poles - poles.mean(axis=0)
+    size = float(np.linalg.norm(poles.max(axis=0) - poles.min(axis=0)))
+    off_plane = np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][2]).max()
+    return bool(off_plane <= factor * tolerance.kind * size)
+
+
 class PatchKind(StrEnum):
     """What a developable patch is: ``plane``, ``cylinder``, ``cone``, ``tangent`` (a tangent
     developable) or ``general``.  A member equals, prints and serialises as its value

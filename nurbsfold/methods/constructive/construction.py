@@ -33,8 +33,7 @@ from ...sheet.crease import Crease
 from ...geometry.fitting import fit_curve
 from ...errors import GeometryError, InputError
 from ...sheet.panel import IDENTITY, RigidMotion, Panel, SplineCut, rigid_fit
-from ...geometry.patch import DevelopablePatch
-from ...tolerances import DEFAULT
+from ...geometry.patch import DevelopablePatch, nearly_planar
 from .conditions import Cone, Cylinder, _apex, _crease_points, _direction, _on_tangent_plane, solutions_2d
 
 _SAMPLES = 129          # rulings on which v* is checked (errors name the first bad one)
@@ -322,12 +321,8 @@ def _generated_patch(first, second, crease_side: str, generator, name: str) -> D
     direction): a cone or cylinder by construction (developable, of that kind — a cone whose poles
     lie in one plane is left to the checked constructor to call a plane), checked only for
     regularity (the rulings must not cross: the apex or direction off the crease's tangents)."""
-    poles = np.vstack([first.poles, second.poles])
-    centred = poles - poles.mean(axis=0)
-    size = float(np.linalg.norm(poles.max(axis=0) - poles.min(axis=0)))
-    off_plane = np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][2]).max()
     try:
-        if off_plane <= 1e3 * DEFAULT.kind * size:       # (nearly) planar: the classification decides
+        if nearly_planar(first, second):                  # the classification decides
             return DevelopablePatch(first, second, name=name)
         if isinstance(generator, Cone):
             patch = DevelopablePatch.constructed(first, second, "cone", apex=_apex(generator), name=name)
