@@ -267,3 +267,17 @@ def test_leg_reach_in_closed_form_equals_the_crease_on_a_built_leg(variant):
             directrix = T.leg_directrix(lay, j, par.radius, par)
             closed = T._crease_offsets(lay, j, directrix, Integral(directrix), apices[k], flat)
             np.testing.assert_allclose(closed, lo + v * (hi - lo), rtol=0, atol=1e-12)
+
+
+def test_a_fit_keeps_the_basis_joints_and_adds_single_knots():
+    """The fit's knots: a breakpoint of the basis keeps the multiplicity that lets the fit be as
+    rough there as the basis (a C1 joint of a cubic: degree − 1 for a quintic fit), every knot a
+    refinement adds is single."""
+    from nurbsfold.geometry.fitting import fit_curve
+
+    basis = NurbsCurve(3, [0, 0, 0, 0, 0.4, 0.4, 1, 1, 1, 1], np.random.default_rng(2).normal(size=(6, 2)))
+    fit = fit_curve(lambda u: np.stack([np.sin(5 * u), np.abs(u - 0.4) ** 2.5], axis=1), basis, 1e-10,
+                    degree=5, pointwise=True)
+    values, counts = np.unique(fit.knots, return_counts=True)
+    inner = dict(zip(values[1:-1].tolist(), counts[1:-1].tolist()))
+    assert inner.pop(0.4) == 4 and len(inner) > 4 and set(inner.values()) == {1}

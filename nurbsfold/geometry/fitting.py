@@ -31,6 +31,9 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     else:
         bp, smooth = np.asarray(basis, dtype=float), {}
     knots_inner = np.unique(np.r_[bp, np.linspace(bp[0], bp[-1], spans + 1)]) if spans else bp
+    # each breakpoint's multiplicity as a knot of the fit (the ends' entries unused); the
+    # midpoints a refinement adds are single knots
+    repeats = np.array([max(1, degree - smooth.get(float(b), degree - 1)) for b in knots_inner])
     # (np.concatenate, not np.r_: this loop runs in every constructive step)
     at_samples = np.linspace(0.0, 1.0, degree + 2)[None, :-1]
     halfway = ((2 * np.arange(degree + 1) + 1) / (2 * degree + 2))[None, :]
@@ -41,8 +44,7 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
         # degree+2 samples per span, so the least-squares fit is well posed
         a, h = knots_inner[:-1, None], np.diff(knots_inner)[:, None]
         u = np.concatenate([(a + h * at_samples).ravel(), knots_inner[-1:]])
-        inner = np.repeat(knots_inner[1:-1], [max(1, degree - smooth.get(float(b), degree - 1))
-                                              for b in knots_inner[1:-1]])
+        inner = np.repeat(knots_inner[1:-1], repeats[1:-1])
         knots = np.concatenate([knots_inner[0] * ends, inner, knots_inner[-1] * ends])
         mids = (a + h * halfway).ravel()
         if pointwise:                                    # samples and check points in one call
@@ -69,7 +71,9 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
                 f"curve fit: {spans} spans still leave an error of {err.max():.3g} > {tolerance:.3g}"
             )
         extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
-        knots_inner = np.sort(np.concatenate([knots_inner, extra]))
+        knots_inner = np.concatenate([knots_inner, extra])
+        order = np.argsort(knots_inner, kind="stable")
+        knots_inner, repeats = knots_inner[order], np.concatenate([repeats, np.ones(len(extra), int)])[order]
 
 
 class _Remembered:

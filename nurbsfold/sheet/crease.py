@@ -93,7 +93,8 @@ class Crease:
     def curve2d(self) -> NurbsCurve:
         """The crease in the flat pattern as a 2D B-spline (fitted to the patch tolerance's ``fit``,
         1e-10 of the patch size by default)."""
-        return fit_curve(self.points2d, self.panels[0].basis, self.patch.tolerance.fit * self.patch.size)
+        return fit_curve(self.points2d, self.panels[0].basis, self.patch.tolerance.fit * self.patch.size,
+                         pointwise=True)
 
     def fold_angle(self, u) -> np.ndarray:
         """Signed fold angle ρ(u) in radians (valley > 0, mountain < 0).
