@@ -281,3 +281,23 @@ def test_a_fit_keeps_the_basis_joints_and_adds_single_knots():
     values, counts = np.unique(fit.knots, return_counts=True)
     inner = dict(zip(values[1:-1].tolist(), counts[1:-1].tolist()))
     assert inner.pop(0.4) == 4 and len(inner) > 4 and set(inner.values()) == {1}
+
+
+def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():
+    """The FOLD writer encodes a list of flat number lists in one call and puts one item a line:
+    the same text as encoding item by item, including empty items, -0.0 and nested or string
+    items (which keep the item-by-item path); non-finite numbers are still refused."""
+    import json
+
+    from nurbsfold.export.fold import fold_text
+
+    data = {"coords": [[0.1, -0.0, 1e-300], [], [2, 3]], "nested": [[[1, 2], [3]], [4]],
+            "strings": [["a], [b"], [1.5]], "mixed": [[1.0], {"k": [[2.0, 3.0]]}]}
+    expected = "{\n" + ",\n".join(
+        f" {json.dumps(k)}: " + ("[\n" + ",\n".join(
+            ("  " + json.dumps(v) if not isinstance(v, dict) else
+             '  {\n   "k": [\n    [2.0, 3.0]\n   ]\n  }') for v in value) + "\n ]")
+        for k, value in data.items()) + "\n}\n"
+    assert fold_text(data) == expected
+    with pytest.raises(ValueError):
+        fold_text({"coords": [[float("nan"), 1.0]]})

@@ -129,6 +129,12 @@ def _dumps(value, indent: int = 0) -> str:
     if isinstance(value, dict):
         items = [f"{inner}{json.dumps(k)}: {_dumps(v, indent + 1)}" for k, v in value.items()]
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(value, list) and value and all(isinstance(v, list) for v in value):
+        # lists of flat lists without strings (coordinates, indices): encoded at once, then one
+        # item a line (the same text as item by item)
+        text = _ENCODER.encode(value)
+        if '"' not in text and text.count("[") == len(value) + 1:
+            return "[\n" + inner + text[1:-1].replace("], [", "],\n" + inner + "[") + "\n" + pad + "]"
     if isinstance(value, list) and value and all(isinstance(v, (list, dict)) for v in value):
         items = [inner + _dumps(v, indent + 1) if isinstance(v, dict)
                  else inner + _ENCODER.encode(v) for v in value]
