@@ -44,6 +44,7 @@ back onto the wall, and its rulings cross it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -110,8 +111,9 @@ def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512)
     u0, u1 = panel.domain
     fine = np.linspace(u0, u1, 513)
     worst = 0.0
-    for s in (0.0, 1.0):
-        chords = np.diff(panel.points3d(fine, np.full(len(fine), s)), axis=0)
+    edges = panel.points3d(np.r_[fine, fine], np.r_[np.zeros(len(fine)), np.ones(len(fine))])
+    for edge in (edges[:len(fine)], edges[len(fine):]):          # s = 0 and s = 1, in one evaluation
+        chords = np.diff(edge, axis=0)
         length = np.linalg.norm(chords, axis=1)
         keep = length > 1e-12 * max(float(length.sum()), 1e-300)
         c = chords[keep] / length[keep, None]
@@ -125,10 +127,10 @@ def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512)
     # the chord error of the two curved edges: their exact midpoints against the chords' midpoints
     mid = (u[1:] + u[:-1]) / 2
     sag = 0.0
-    for s, j in ((0.0, 0), (1.0, rows - 1)):
+    exact = panel.points3d(np.r_[mid, mid], np.r_[np.zeros(len(mid)), np.ones(len(mid))]).reshape(2, len(mid), 3)
+    for side, j in ((0, 0), (1, rows - 1)):
         chord = vertices.reshape(columns, rows, 3)[:, j]
-        exact = panel.points3d(mid, np.full(len(mid), s))
-        sag = max(sag, float(np.linalg.norm(exact - (chord[1:] + chord[:-1]) / 2, axis=1).max()))
+        sag = max(sag, float(np.linalg.norm(exact[side] - (chord[1:] + chord[:-1]) / 2, axis=1).max()))
     return vertices, _grid_triangles(columns, rows), _grid_boundary_pairs(columns, rows), sag
 
 
@@ -163,6 +165,7 @@ def collisions(model, turn: float = 4.0, rows: int = 16) -> list[Collision]:
     size = model.size
     meshes = [panel_mesh(p, turn, rows) for p in model.panels]
     boxes = [GridBoxes(m[0], len(m[0]) // rows, rows) for m in meshes]
+    outlines = [_Outline(m[0][m[2]]) for m in meshes]
     pad = 1e-9 * size
     out = []
     for i in range(len(meshes)):
@@ -170,13 +173,13 @@ def collisions(model, turn: float = 4.0, rows: int = 16) -> list[Collision]:
             (lo_i, hi_i), (lo_j, hi_j) = boxes[i].levels[-1], boxes[j].levels[-1]
             if np.any(lo_i > hi_j + pad) or np.any(lo_j > hi_i + pad):
                 continue                                    # broad phase: boxes apart
-            point = _crossing(meshes[i], meshes[j], boxes[i], boxes[j], size)
+            point = _crossing(meshes[i], meshes[j], boxes[i], boxes[j], size, (outlines[i], outlines[j]))
             if point is not None:
                 out.append(Collision(i, j, tuple(float(x) for x in point)))
     return out
 
 
-def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float):
+def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float, outlines=None):
     """A point where the two panel meshes cross (outside the band along what they share), or None.
 
     The triangles tested are the pairs whose bounding boxes meet (found by descending the two
@@ -195,8 +198,9 @@ def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float):
     if not len(ia):
         return None
     # the band along what the panels share, on the boundary vertices of the triangles left
-    near_a = _touches(va, np.intersect1d(ba, ta[ia]), vb[bb], 1e-6 * size + 2 * sag_b)
-    near_b = _touches(vb, np.intersect1d(bb, tb[ib]), va[ba], 1e-6 * size + 2 * sag_a)
+    out_a, out_b = outlines or (_Outline(va[ba]), _Outline(vb[bb]))
+    near_a = _touches(va, np.intersect1d(ba, ta[ia]), out_b, 1e-6 * size + 2 * sag_b)
+    near_b = _touches(vb, np.intersect1d(bb, tb[ib]), out_a, 1e-6 * size + 2 * sag_a)
     keep = ~(near_a[ta[ia]].any(axis=1) & near_b[tb[ib]].any(axis=1))
     tri_a, tri_b = va[ta[ia[keep]]], vb[tb[ib[keep]]]
     if not len(tri_a):
@@ -213,18 +217,35 @@ def _planes_cut(tri_a: np.ndarray, tri_b: np.ndarray) -> np.ndarray:
     return (d.max(axis=1) > 0) & (d.min(axis=1) < 0)
 
 
-def _touches(vertices: np.ndarray, candidates: np.ndarray, segments: np.ndarray, tol: float) -> np.ndarray:
-    """Mask over ``vertices``: which of ``candidates`` lie within ``tol`` of the other panel's
-    boundary ``segments`` (k, 2, 3)."""
-    from scipy.spatial import cKDTree
+class _Outline:
+    """A panel mesh's boundary segments (k, 2, 3) with a search tree of their midpoints, built on
+    first use and kept for every pair the panel is checked against."""
 
+    def __init__(self, segments: np.ndarray):
+        self.segments = segments
+
+    @cached_property
+    def tree(self):
+        from scipy.spatial import cKDTree
+
+        return cKDTree(self.segments.mean(axis=1))
+
+    @cached_property
+    def half_length(self) -> float:
+        """Half the longest segment."""
+        return float(np.linalg.norm(self.segments[:, 1] - self.segments[:, 0], axis=1).max()) / 2
+
+
+def _touches(vertices: np.ndarray, candidates: np.ndarray, outline: _Outline, tol: float) -> np.ndarray:
+    """Mask over ``vertices``: which of ``candidates`` lie within ``tol`` of the other panel's
+    boundary segments (its :class:`_Outline`)."""
     mask = np.zeros(len(vertices), bool)
+    segments = outline.segments
     if not len(candidates) or not len(segments):
         return mask
-    mid = segments.mean(axis=1)
-    reach = float(np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1).max()) / 2 + tol
+    reach = outline.half_length + tol
     pts = vertices[candidates]
-    lists = cKDTree(mid).query_ball_point(pts, reach)
+    lists = outline.tree.query_ball_point(pts, reach)
     rows = np.repeat(np.arange(len(pts)), [len(x) for x in lists])
     if not len(rows):
         return mask

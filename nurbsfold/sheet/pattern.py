@@ -154,6 +154,11 @@ class FlatPattern:
         """
         if not self.curves:
             raise InputError("pattern: an empty pattern has no bounds")
+        if "_bounds" not in self.__dict__:          # measured once: a pattern is immutable
+            self.__dict__["_bounds"] = self._measure_bounds()
+        return self.__dict__["_bounds"]
+
+    def _measure_bounds(self) -> tuple[float, float, float, float]:
         # the sampled boxes first; only the curves that reach within 1 % of the pattern's size of
         # its sampled box (far more than sampling at 64 points a span can miss) are refined
         sampled = [_sampled_box(c.curve) for c in self.curves]
