@@ -120,3 +120,16 @@ def test_a_constructed_patch_must_say_its_kind():
     line = NurbsCurve.line([0, 0, 0], [1, 0, 0])
     with pytest.raises(InputError, match="constructed cone needs its apex"):
         DevelopablePatch.constructed(line, line.with_poles(line.poles + [0, 0, 1.0]), "cone")
+
+
+def test_a_pattern_measures_its_bounds_once(wall):
+    """A flat pattern is immutable: its bounding box (dense sampling refined by minimisation) is
+    measured on first use and kept, equal to a fresh pattern's of the same curves."""
+    from nurbsfold.sheet.pattern import FlatPattern
+
+    pattern = wall.flat_pattern()
+    first = pattern.bounds()
+    assert pattern.bounds() is first
+    assert FlatPattern(pattern.curves).bounds() == first
+    xs = np.concatenate([c.curve(np.linspace(*c.curve.domain, 101))[:, 0] for c in pattern.curves])
+    assert first[0] <= xs.min() + 1e-12 and first[2] >= xs.max() - 1e-12
