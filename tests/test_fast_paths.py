@@ -301,3 +301,28 @@ def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():
     assert fold_text(data) == expected
     with pytest.raises(ValueError):
         fold_text({"coords": [[float("nan"), 1.0]]})
+
+
+def test_folded_rulings_remembered_per_patch_are_the_computed_ones():
+    """A patch remembers its folded rulings at the last few parameter arrays for a panel's motion
+    and placement: the values (read-only) are those computed afresh; another motion is another
+    entry; the memo stays small."""
+    import dataclasses
+
+    from nurbsfold.methods.constructive import construction as C
+    from nurbsfold.sheet.panel import RigidMotion
+
+    leg = T._leg_panel(T.layout(T.TripodParameters()), 0, 30.0, T.TripodParameters())
+    u = np.linspace(*leg.domain, 33)
+    first = C._folded_rulings(leg, u)
+    trimmed = dataclasses.replace(leg, upper=0.5)                       # same patch, motion, placement
+    assert C._folded_rulings(trimmed, u.copy()) is first
+    (p,), (e,) = leg.patch.rulings(u)
+    p2, e2 = leg.patch.development.rulings(u)
+    for a, b in zip(first, (p, e, leg.placement(p2), leg.placement.rotate(e2))):
+        assert np.array_equal(a, b) and not a.flags.writeable
+    moved = dataclasses.replace(leg, motion=RigidMotion(np.eye(3), np.array([0.0, 0.0, 5.0])))
+    assert np.array_equal(C._folded_rulings(moved, u)[0], p + [0.0, 0.0, 5.0])
+    for n in range(40):
+        C._folded_rulings(leg, u[: 3 + n % 30])
+    assert len(leg.patch.__dict__["_folded_rulings"]) <= C._REMEMBERED_RULINGS

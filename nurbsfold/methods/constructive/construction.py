@@ -126,11 +126,29 @@ class Construction:
 
 
 # --------------------------------------------------------------------------- the step
+_REMEMBERED_RULINGS = 16     # parameter arrays a patch remembers its folded rulings at
+
+
 def _folded_rulings(panel: Panel, u):
-    """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern."""
+    """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern
+    (read-only arrays).  The patch remembers them for its last few parameter arrays and the
+    panel's motion and placement: the second crease a design puts on one panel (a tripod's leg
+    carries two) asks for the same samples as the first, round for round of the fit."""
+    u = np.ascontiguousarray(u, dtype=float)
+    memo = panel.patch.__dict__.setdefault("_folded_rulings", {})
+    key = (id(panel.motion), id(panel.placement), u.shape, u.tobytes())
+    if key in memo:
+        return memo[key][2]
     (p,), (e,) = panel.patch.rulings(u)
     p2, e2 = panel.patch.development.rulings(u)
-    return panel.motion(p), panel.motion.rotate(e), panel.placement(p2), panel.placement.rotate(e2)
+    out = (panel.motion(p), panel.motion.rotate(e), panel.placement(p2), panel.placement.rotate(e2))
+    for a in out:
+        a.setflags(write=False)
+    # the motion and placement are kept with the values: their ids in the key stay theirs
+    memo[key] = (panel.motion, panel.placement, out)
+    if len(memo) > _REMEMBERED_RULINGS:
+        del memo[next(iter(memo))]
+    return out
 
 
 def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2, rulings=None):
