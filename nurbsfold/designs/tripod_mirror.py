@@ -112,10 +112,11 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
         pieces.append(piece)
     pieces.append(rest)
     out = {}
+    perimeter = [_perimeter_fit(piece, arc, par.truncation) for piece in pieces]   # both sides share it
     for side, target in (("+", lay.a[k]), ("-", lay.b[k - 1])):
         offset = target - lay.g1[k]
         parts = []
-        for piece in pieces:
+        for piece, fitted in zip(pieces, perimeter):
             upper = piece.domain[1] <= u_meet
             foot = piece.domain[0] >= u_foot
             name = f"leg {k + 1}{side} " + {(True, False): "upper", (True, True): "upper foot",
@@ -125,20 +126,22 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
             flip = np.dot(patch.normals([piece.domain[0]])[0], _Z) < 0
             if flip:                           # orient every patch with its normal up at the top
                 patch = _ruled(moved, piece, name, -offset)
-            parts.append((name, patch, flip, _perimeter_bound(patch, flip, arc, par.truncation), upper))
+            bound = SplineCut(patch, fitted if flip else fitted.with_poles(1.0 - fitted.poles))
+            parts.append((name, patch, flip, bound, upper))
         out[side] = parts
     return out
 
 
-def _perimeter_bound(patch: DevelopablePatch, flipped: bool, arc: Integral, truncation: float):
-    """The v-bound of a half-leg patch along the sheet's perimeter (fitted to the arc length)."""
+def _perimeter_fit(piece: NurbsCurve, arc: Integral, truncation: float) -> NurbsCurve:
+    """s(u) / truncation on the knots of a directrix piece (s its arc length from the G1 line),
+    fitted: the v-bound along the sheet's perimeter of the half-leg patches over ``piece`` whose
+    rulings run towards the perimeter (flipped ones; the others' is 1 minus it)."""
     from ..geometry.fitting import fit_curve
 
     def v_edge(u):
-        s = arc(u) / truncation
-        return ((s if flipped else 1.0 - s))[:, None]
+        return (arc(u) / truncation)[:, None]
 
-    return SplineCut(patch, fit_curve(v_edge, patch.p, 1e-13, degree=5, pointwise=True))
+    return fit_curve(v_edge, piece, 1e-13, degree=5, pointwise=True)
 
 
 def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParameters | None = None,

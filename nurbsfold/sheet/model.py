@@ -242,8 +242,9 @@ class FoldedModel:
     @property
     def size(self) -> float:
         """Diagonal of the bounding box of the folded model (measured once)."""
-        def measure():
-            pts = np.concatenate([p.grid(33)[2].reshape(-1, 3) for p in self.panels])
+        def measure():           # the 3D points of each panel's grid(33) (its 2D ones not needed)
+            pts = np.concatenate([p.points3d(*np.meshgrid(np.linspace(*p.domain, 33), [0.0, 1.0], indexing="ij"))
+                                  .reshape(-1, 3) for p in self.panels])
             return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
 
         return self._derive("size", measure)
