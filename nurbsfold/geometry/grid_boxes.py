@@ -90,11 +90,11 @@ def meeting_cells(a: GridBoxes, b: GridBoxes) -> tuple[np.ndarray, np.ndarray]:
             ca, va = _children(ia, levels_a[k + 1][0].shape[:2], lo_a.shape[:2])
             cb, vb = _children(ib, levels_b[k + 1][0].shape[:2], lo_b.shape[:2])
             keep = va[:, :, None] & vb[:, None, :]
-            ia = np.broadcast_to(ca[:, :, None], keep.shape)[keep]
-            ib = np.broadcast_to(cb[:, None, :], keep.shape)[keep]
+            ia = np.repeat(ca[:, :, None], 4, axis=2)[keep]          # (what broadcasting to keep gives)
+            ib = np.repeat(cb[:, None, :], 4, axis=1)[keep]
         la, ha = lo_a.reshape(-1, 3)[ia], hi_a.reshape(-1, 3)[ia]
         lb, hb = lo_b.reshape(-1, 3)[ib], hi_b.reshape(-1, 3)[ib]
-        meet = np.all((la <= hb) & (lb <= ha), axis=1)
+        meet = ((la <= hb) & (lb <= ha)).all(axis=1)
         ia, ib = ia[meet], ib[meet]
         if not len(ia):
             break
@@ -107,5 +107,5 @@ def meeting_triangles(a: GridBoxes, b: GridBoxes) -> tuple[np.ndarray, np.ndarra
     ca, cb = meeting_cells(a, b)
     ta = (ca[:, None] + np.array([0, 0, a.cells, a.cells])).ravel()
     tb = (cb[:, None] + np.array([0, b.cells, 0, b.cells])).ravel()
-    meet = np.all((a.triangle_lo[ta] <= b.triangle_hi[tb]) & (b.triangle_lo[tb] <= a.triangle_hi[ta]), axis=1)
+    meet = ((a.triangle_lo[ta] <= b.triangle_hi[tb]) & (b.triangle_lo[tb] <= a.triangle_hi[ta])).all(axis=1)
     return ta[meet], tb[meet]

@@ -48,6 +48,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ..geometry.patch import _cross
+
 FLAT_FOLD = 1e-8            # rad: a fold angle this close to 0 or 180 deg has no reliable sign
 
 
@@ -212,7 +214,7 @@ def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float, outlines=None):
 def _planes_cut(tri_a: np.ndarray, tri_b: np.ndarray) -> np.ndarray:
     """Whether the plane of each triangle of ``tri_b`` has vertices of the paired triangle of
     ``tri_a`` strictly on both sides (else the two cannot cross)."""
-    normal = np.cross(tri_b[:, 1] - tri_b[:, 0], tri_b[:, 2] - tri_b[:, 0])
+    normal = _cross(tri_b[:, 1] - tri_b[:, 0], tri_b[:, 2] - tri_b[:, 0])
     d = np.einsum("ikj,ij->ik", tri_a - tri_b[:, :1], normal)
     return (d.max(axis=1) > 0) & (d.min(axis=1) < 0)
 
@@ -263,7 +265,7 @@ def _edges_cross(tri_a: np.ndarray, tri_b: np.ndarray, size: float):
     triangle of ``tri_b`` (both (k, 3, 3)), by signed volumes; touching is not crossing."""
     eps = 1e-12 * size ** 3
     p0, p1, p2 = tri_b[:, 0], tri_b[:, 1], tri_b[:, 2]
-    normal = np.cross(p1 - p0, p2 - p0)
+    normal = _cross(p1 - p0, p2 - p0)
     for k in range(3):
         a, b = tri_a[:, k], tri_a[:, (k + 1) % 3]
         da = np.einsum("ij,ij->i", a - p0, normal)
@@ -274,7 +276,7 @@ def _edges_cross(tri_a: np.ndarray, tri_b: np.ndarray, size: float):
             continue
         idx = np.flatnonzero(straddles)
         ab = b[idx] - a[idx]
-        vols = [np.einsum("ij,ij->i", ab, np.cross(q - a[idx], r - a[idx]))
+        vols = [np.einsum("ij,ij->i", ab, _cross(q - a[idx], r - a[idx]))
                 for q, r in ((p0[idx], p1[idx]), (p1[idx], p2[idx]), (p2[idx], p0[idx]))]
         vols = np.stack(vols, axis=1)
         inside = np.all(vols > eps, axis=1) | np.all(vols < -eps, axis=1)
