@@ -96,7 +96,7 @@ def _occ_shell(model):
     """The zero-thickness sheet sewn (a fresh model's faces: nothing cached)."""
     from nurbsfold import _occ
 
-    return _occ.sew(model.faces(), allow_many=True)
+    return _occ.sew(model.faces(occ=True), allow_many=True)
 
 
 def rows(args) -> list[tuple[str, float, float, str, float | None]]:

@@ -72,3 +72,31 @@ def test_curve_matches_occt_at_and_between_knots(degree, rational):
         if not np.any(np.isclose(x, inner, rtol=0, atol=1e-12)) or degree > 1:
             # (a degree-1 curve's tangent jumps at its knots: the sides may differ)
             np.testing.assert_allclose(p1, [v.X(), v.Y(), v.Z()], rtol=0, atol=1e-11 * max(1, np.abs(p1).max()))
+
+
+def test_building_and_writing_a_model_imports_no_build123d(tmp_path):
+    """Every output of a model (STEP solid and surface, DXF, SVG, FOLD, preview, report) and a
+    STEP sheet read back: OCP only.  build123d (with scikit-learn behind it) is loaded on the first
+    build123d object a user asks for, and the public API still hands those out."""
+    code = f"""
+import sys
+from nurbsfold import DevelopablePatch, _occ, mirror_fold, read_sheet, write_outputs
+from nurbsfold.geometry.nurbs import NurbsCurve
+arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, 1.5)
+wall = DevelopablePatch.cylinder(arc, [0, 0, 40.0])
+_occ.write_step(wall.to_face(occ=True), {str(tmp_path / 'wall.step')!r})
+model = mirror_fold(read_sheet({str(tmp_path / 'wall.step')!r}), [([0, 0, 80.0], [1, 1, 1])])
+write_outputs(model, {str(tmp_path / 'out')!r}, "wall", thickness=1.0)
+print(sorted(m for m in sys.modules if m.split('.')[0] in ('build123d', 'sklearn')))
+face, shell, solid = model.panels[0].face(), model.shell(), model.solid(1.0)
+print(type(face).__name__, type(shell).__name__, type(solid.shape).__name__, type(solid.parts[0]).__name__,
+      type(model.faces(occ=True)[0]).__name__, round(face.area, 6))
+"""
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(),
+                         cwd=ROOT, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    loaded, handed = run.stdout.strip().splitlines()[-2:]
+    assert loaded == "[]"
+    names = handed.split()
+    assert names[:5] == ["Face", "Shell", "Compound", "Solid", "TopoDS_Face"], handed
+    assert float(names[5]) > 0

@@ -12,6 +12,7 @@ import pytest
 import build123d as bd
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
 from OCP.gp import gp_Pln, gp_Pnt
+from OCP.TopoDS import TopoDS_Face, TopoDS_Solid
 
 from gmsh_reader import read_step_gmsh
 from nurbsfold import _occ
@@ -162,7 +163,7 @@ def test_thicken_cylinder_patch_closed_form(t):
     face = _cylinder_face()
     assert _occ.area(face) == pytest.approx(R * THETA * H, rel=1e-9)
     solid = _occ.thicken(face, t)
-    assert isinstance(solid, bd.Solid) and _occ.is_valid(solid)
+    assert isinstance(solid, TopoDS_Solid) and _occ.is_valid(solid)
     # the face normal of this patch points outwards (du x dv = radial): +t grows the radius
     expect = THETA * H * abs((R + t) ** 2 - R ** 2) / 2
     assert _occ.volume(solid) == pytest.approx(expect, rel=1e-8)
@@ -191,7 +192,7 @@ def test_thicken_creased_shell_with_bspline_face():
     d = np.cos(0.5) * tan + np.sin(0.5) * np.cross(tan, [0, 0, 1])
     flat = _polygon_face([p0, p0 + 4 * d, p0 + 4 * d + [0, 0, H], p0 + [0, 0, H]])
     shell = _occ.sew([curved, flat])
-    assert len(shell.faces()) == 2
+    assert len(_occ.faces_of(shell)) == 2
     for t in (0.3, -0.3):
         solid = _occ.thicken(shell, t)
         assert _occ.is_valid(solid)
@@ -261,22 +262,23 @@ def test_read_step_faces_errors(tmp_path):
 def test_mirror_and_transform():
     face = _cylinder_face()
     m = _occ.mirror(face, [1, 0, 0], [1, 0, 0])
-    assert isinstance(m, bd.Face) and _occ.is_valid(m)
+    assert isinstance(m, TopoDS_Face) and _occ.is_valid(m)
     assert _occ.area(m) == pytest.approx(_occ.area(face), rel=1e-12)
     # the surface point (R, 0, 0) at u=0, v=0 maps to (2 - R, 0, 0) in the plane x = 1
     from OCP.BRepAdaptor import BRepAdaptor_Surface
 
-    image = BRepAdaptor_Surface(m.wrapped).Value(0.0, 0.0)
+    image = BRepAdaptor_Surface(m).Value(0.0, 0.0)
     np.testing.assert_allclose(_occ.common._points(image), [2 - R, 0, 0], atol=1e-12)
     solid = _occ.thicken(_creased_shell(), 1.0)
     rot = np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1.0]])
     for matrix in (rot, np.diag([-1.0, 1, 1]), -rot):
         out = _occ.transform(solid, matrix, [1, 2, 3])
-        assert isinstance(out, bd.Solid) and _occ.is_valid(out)
+        assert isinstance(out, TopoDS_Solid) and _occ.is_valid(out)
         assert _occ.volume(out) == pytest.approx(_occ.volume(solid), rel=1e-12)  # positive
-        vertex = np.array(tuple(bd.Vector(solid.vertices()[0])))
+        vertex = np.array(tuple(bd.Vector(_occ.to_build123d(solid).vertices()[0])))
         image = matrix @ vertex + [1, 2, 3]
-        assert min(np.linalg.norm(np.array(tuple(bd.Vector(v))) - image) for v in out.vertices()) < 1e-9
+        assert min(np.linalg.norm(np.array(tuple(bd.Vector(v))) - image)
+                   for v in _occ.to_build123d(out).vertices()) < 1e-9
     m_solid = _occ.mirror(solid, [0, 0, 0], [0, 0, 1])
     assert _occ.is_valid(m_solid) and _occ.volume(m_solid) == pytest.approx(_occ.volume(solid))
 
@@ -287,15 +289,15 @@ def test_split_square_by_plane():
     assert len(near) == len(far) == 1
     assert _occ.area(near[0]) == pytest.approx(8.0, rel=1e-12)
     assert _occ.area(far[0]) == pytest.approx(8.0, rel=1e-12)
-    assert near[0].bounding_box().max.X == pytest.approx(2.0)
-    assert far[0].bounding_box().min.X == pytest.approx(2.0)
+    assert _occ.to_build123d(near[0]).bounding_box().max.X == pytest.approx(2.0)
+    assert _occ.to_build123d(far[0]).bounding_box().min.X == pytest.approx(2.0)
 
 
 def test_split_curved_face_by_plane():
     near, far = _occ.split_by_plane(_cylinder_face(), [0, 0, 0], [np.sin(0.6), -np.cos(0.6), 0], 10)
     assert [_occ.area(f) for f in near] == pytest.approx([R * 0.6 * H])  # angles above 0.6
     assert [_occ.area(f) for f in far] == pytest.approx([R * 0.6 * H])
-    assert near[0].bounding_box().max.X < R * np.cos(0.6) + 1e-6  # bbox gap ~1e-7
+    assert _occ.to_build123d(near[0]).bounding_box().max.X < R * np.cos(0.6) + 1e-6  # bbox gap ~1e-7
 
 
 # --------------------------------------------------------------------------- OCP guard
@@ -305,6 +307,7 @@ def test_build123d_and_cadquery_share_one_ocp():
     from cadquery.occ_impl.shapes import Face as CqFace
     from OCP.IVtkOCC import IVtkOCC_Shape  # noqa: F401  (the VTK wheel of cadquery-ocp won)
     b_face = _cylinder_face()
+    b_face = _occ.to_build123d(b_face)
     c_face = CqFace(b_face.wrapped)
     assert c_face.Area() == pytest.approx(_occ.area(b_face))
     back = bd.Face(c_face.wrapped)

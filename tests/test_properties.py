@@ -209,7 +209,7 @@ def check_tripod_a(variant, kw, resolution, guess, tmp_path):
     assert tri.equalize.converged
     m = tri.mesh_model.metrics()
     assert m.isometry <= 1e-10 and m.planarity <= 1e-10, (m.isometry, m.planarity, kw)
-    shell = mesh_shell(tri.mesh_model)
+    shell = tri.mesh_model.shell()             # build123d
     check_step(shell, tmp_path / "a.step", len(shell.faces()))
 
 

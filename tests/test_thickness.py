@@ -104,7 +104,7 @@ def test_sheet_offset_places_the_faces():
 
 @pytest.fixture(scope="module", params=["mid", "inner"])
 def cylinder_solid(request, folded_cylinder):
-    return request.param, sheet_solid(folded_cylinder, 1.0, offset=request.param)
+    return request.param, sheet_solid(folded_cylinder, 1.0, offset=request.param).handed_out()  # build123d
 
 
 def test_mitred_panels_touch_without_overlap(folded_cylinder, cylinder_solid):

@@ -29,7 +29,7 @@ def _volume(shape) -> float:
 @pytest.fixture(scope="module", params=["b", "c"])
 def thick(request):
     model = build_tripod("straight").model if request.param == "b" else build_mirror_tripod().model
-    return model, sheet_solid(model, 1.0, offset="mid")
+    return model, sheet_solid(model, 1.0, offset="mid").handed_out()  # build123d parts
 
 
 def test_every_panel_is_one_valid_solid(thick):

@@ -7,7 +7,7 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
 from OCP.BRepCheck import BRepCheck_Analyzer, BRepCheck_ListOfStatus, BRepCheck_NoError
 from OCP.BRepGProp import BRepGProp
 from OCP.GProp import GProp_GProps
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
+from OCP.TopAbs import TopAbs_COMPOUND, TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 from OCP.TopTools import TopTools_ListOfShape
@@ -33,6 +33,31 @@ def _ts(shape) -> TopoDS_Shape:
     return shape.wrapped if hasattr(shape, "wrapped") else shape
 
 
+def _cast(shape):
+    """``shape`` downcast to its own TopoDS class (``TopoDS_Face``, ``TopoDS_Solid``, ...), which
+    OCCT's algorithms need and generic results (``BRepBuilderAPI_Transform.Shape()``) do not have."""
+    shape = _ts(shape)
+    cast = {TopAbs_FACE: TopoDS.Face_s, TopAbs_SOLID: TopoDS.Solid_s, TopAbs_SHELL: TopoDS.Shell_s,
+            TopAbs_EDGE: TopoDS.Edge_s, TopAbs_WIRE: TopoDS.Wire_s,
+            TopAbs_COMPOUND: TopoDS.Compound_s}.get(shape.ShapeType())
+    return cast(shape) if cast is not None else shape
+
+
+def to_build123d(shape):
+    """``shape`` (an OCCT ``TopoDS_Shape``) as the matching build123d object (``Face``, ``Shell``,
+    ``Solid``, ``Compound``), for what the library hands to its users.
+
+    The adapter itself works on raw OCCT shapes, so that reading, building and writing models never
+    imports build123d (a second or more of start-up, most of it scikit-learn, which build123d's
+    STL reader imports); it is imported here, on the first object a user asks for.  A build123d
+    object is returned as it is."""
+    if hasattr(shape, "wrapped"):
+        return shape
+    from build123d import Shape
+
+    return Shape.cast(shape)
+
+
 def _sub_shapes(shape, kind) -> list[TopoDS_Shape]:
     """All sub-shapes of type ``kind`` (a TopAbs enum), downcast, in exploration order."""
     cast = {TopAbs_FACE: TopoDS.Face_s, TopAbs_SOLID: TopoDS.Solid_s, TopAbs_SHELL: TopoDS.Shell_s,
@@ -42,6 +67,11 @@ def _sub_shapes(shape, kind) -> list[TopoDS_Shape]:
         out.append(cast(exp.Current()))
         exp.Next()
     return out
+
+
+def faces_of(shape) -> list:
+    """The faces of ``shape`` (``TopoDS_Face``), in exploration order."""
+    return _sub_shapes(shape, TopAbs_FACE)
 
 
 def _list_of_shapes(shapes) -> TopTools_ListOfShape:

@@ -8,7 +8,6 @@ A curve goes in as anything with ``degree``, ``knots`` (full), ``poles`` and ``w
 from __future__ import annotations
 
 import numpy as np
-from build123d import Face
 from OCP.BRep import BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
 from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Curve, Geom_Surface
@@ -20,6 +19,7 @@ from OCP.ShapeFix import ShapeFix_Shape
 from OCP.TColgp import TColgp_Array1OfPnt, TColgp_Array1OfPnt2d, TColgp_Array2OfPnt
 from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal, TColStd_Array2OfReal
 from OCP.TopAbs import TopAbs_FACE
+from OCP.TopoDS import TopoDS_Face
 
 from ..errors import ExportError, GeometryError, InputError
 from .common import _TOL, _check_report, _points, _sub_shapes, is_valid
@@ -167,7 +167,7 @@ def surface_from_occ(geom_surface) -> dict:
 
 
 # ------------------------------------------------------------------------------------- faces
-def face_from_surface(geom_surface, u0=None, u1=None, v0=None, v1=None) -> Face:
+def face_from_surface(geom_surface, u0=None, u1=None, v0=None, v1=None) -> TopoDS_Face:
     """A face on ``geom_surface``: the whole surface or the parameter rectangle [u0,u1]x[v0,v1].
 
     Missing bounds default to the surface's own bounds.
@@ -177,10 +177,10 @@ def face_from_surface(geom_surface, u0=None, u1=None, v0=None, v1=None) -> Face:
     mf = BRepBuilderAPI_MakeFace(geom_surface, *bounds, _TOL)
     if not mf.IsDone():
         raise GeometryError(f"face_from_surface: OCCT could not make a face on {bounds}")
-    return Face(mf.Face())
+    return mf.Face()
 
 
-def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> Face:
+def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> TopoDS_Face:
     """A face of ``geom_surface`` bounded by a closed loop of 3D curves lying on it.
 
     Parameters
@@ -204,7 +204,7 @@ def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> 
     return _healed(mf.Face(), "face_from_wire_on_surface", check)
 
 
-def planar_face(edges: list, check: bool = True) -> Face:
+def planar_face(edges: list, check: bool = True) -> TopoDS_Face:
     """The planar face bounded by a closed loop of 3D curves (:class:`NurbsCurve`, in order, end
     to start) lying in one plane (to OCCT's tolerance, 1e-7 mm); ``check``: as
     :func:`face_from_wire_on_surface`.
@@ -237,7 +237,7 @@ def _closed_wire(edges: list, what: str):
     return wire
 
 
-def _healed(face, what: str, check: bool = True) -> Face:
+def _healed(face, what: str, check: bool = True) -> TopoDS_Face:
     # MakeFace leaves the edges without pcurves; ShapeFix_Shape (ShapeFix_Face + ShapeFix_Wire)
     # computes them and fixes the wire orientation. ShapeFix_Face alone leaves the wire reversed.
     fix = ShapeFix_Shape(face)
@@ -249,4 +249,4 @@ def _healed(face, what: str, check: bool = True) -> Face:
     fixed = faces[0]
     if check and not is_valid(fixed):
         raise ExportError(f"{what}: the face is invalid ({_check_report(fixed)})")
-    return Face(fixed)
+    return fixed

@@ -7,7 +7,6 @@ Part of the OCP boundary with :mod:`nurbsfold._occ` (which re-exports every func
 from __future__ import annotations
 
 import numpy as np
-from build123d import Face, Shape, Shell, Solid
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse, BRepAlgoAPI_Splitter
 from OCP.BRepBuilderAPI import (BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon,
@@ -17,10 +16,10 @@ from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
 from OCP.GeomAbs import GeomAbs_Arc
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
-from OCP.TopoDS import TopoDS, TopoDS_Shell
+from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shell, TopoDS_Solid
 
 from ..errors import ExportError, GeometryError, InputError
-from .common import _TOL, _check_report, _list_of_shapes, _sewing, _sub_shapes, _ts, is_valid, volume
+from .common import _TOL, _cast, _check_report, _list_of_shapes, _sewing, _sub_shapes, _ts, is_valid, volume
 from .queries import _inner_points
 
 # -------------------------------------------------------------------------------- operations
@@ -34,7 +33,7 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
         If the faces do not sew into exactly one shell (and ``allow_many`` is not set).
     """
     result = _sewing(faces, tolerance).SewedShape()
-    shells = [Shell(s) for s in _sub_shapes(result, TopAbs_SHELL)]
+    shells = _sub_shapes(result, TopAbs_SHELL)
     in_shells = sum(len(_sub_shapes(s, TopAbs_FACE)) for s in shells)
     if in_shells < len(_sub_shapes(result, TopAbs_FACE)):
         # faces that sewing left on their own (a component of one face) get a shell each
@@ -45,7 +44,7 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
             shell, builder = TopoDS_Shell(), BRep_Builder()
             builder.MakeShell(shell)
             builder.Add(shell, face)
-            shells.append(Shell(shell))
+            shells.append(shell)
     if len(shells) == 1:
         return shells[0]
     if allow_many and shells:
@@ -55,15 +54,15 @@ def sew(faces, tolerance: float = 1e-7, *, allow_many: bool = False):
 
 def instance(shape):
     """Another handle on ``shape``: the same geometry and topology (nothing is copied), its own
-    location, so that moving the instance (build123d's ``move``, ``locate``) leaves ``shape`` where
-    it is.  The library hands out instances of the shapes it caches."""
-    return Shape.cast(_ts(shape).Located(_ts(shape).Location()))
+    location, so that moving the instance (``Located``, or build123d's ``move`` once wrapped) leaves
+    ``shape`` where it is.  The library hands out instances of the shapes it caches."""
+    return _cast(_ts(shape).Located(_ts(shape).Location()))
 
 
 def _apply_trsf(shape, trsf: gp_Trsf):
-    """``shape`` transformed by ``trsf`` (a copy, geometry rewritten), same build123d type."""
+    """``shape`` transformed by ``trsf`` (a copy, geometry rewritten), of the same TopoDS class."""
     bt = BRepBuilderAPI_Transform(_ts(shape), trsf, True)
-    return Shape.cast(bt.Shape())  # the matching build123d class
+    return _cast(bt.Shape())
 
 
 def mirror(shape, origin, normal):
@@ -91,7 +90,7 @@ def transform(shape, matrix, offset):
     return _apply_trsf(shape, trsf)
 
 
-def split_by_plane(shape, origin, normal, size: float) -> tuple[list[Face], list[Face]]:
+def split_by_plane(shape, origin, normal, size: float) -> tuple[list[TopoDS_Face], list[TopoDS_Face]]:
     """Split the faces of ``shape`` by a plane; return ``(near, far)`` lists of faces.
 
     ``near`` holds the pieces on the side ``(x - origin) · normal < 0``. The tool is a square
@@ -111,11 +110,11 @@ def split_by_plane(shape, origin, normal, size: float) -> tuple[list[Face], list
     near, far = [], []
     for f in _sub_shapes(splitter.Shape(), TopAbs_FACE):
         d = (_inner_points(f) - o) @ n
-        (near if d[np.argmax(np.abs(d))] < 0 else far).append(Face(f))
+        (near if d[np.argmax(np.abs(d))] < 0 else far).append(f)
     return near, far
 
 
-def thicken(shell_or_face, thickness: float) -> Solid:
+def thicken(shell_or_face, thickness: float) -> TopoDS_Solid:
     """Offset a sheet into a solid of the given thickness.
 
     The sheet is one face of the solid; the other is its offset by ``thickness`` along the face
@@ -139,14 +138,14 @@ def thicken(shell_or_face, thickness: float) -> Solid:
         raise ExportError(f"thicken: the offset gave {len(solids)} solids, expected one")
     if not is_valid(solids[0]):
         raise ExportError(f"thicken: the offset solid is invalid ({_check_report(solids[0])})")
-    return Solid(solids[0])
+    return solids[0]
 
 
-def fuse(solids) -> Solid | None:
+def fuse(solids) -> TopoDS_Solid | None:
     """The union of ``solids`` (BRepAlgoAPI_Fuse); ``None`` unless it is one valid solid."""
     solids = list(solids)
     if len(solids) == 1:
-        return Solid(_ts(solids[0]))
+        return _cast(solids[0])
     op = BRepAlgoAPI_Fuse()
     op.SetArguments(_list_of_shapes(solids[:1]))
     op.SetTools(_list_of_shapes(solids[1:]))
@@ -156,17 +155,19 @@ def fuse(solids) -> Solid | None:
     result = _sub_shapes(op.Shape(), TopAbs_SOLID)
     if len(result) != 1 or not is_valid(result[0]):
         return None
-    return Solid(result[0])
+    return result[0]
 
 
 def compound(shapes):
-    """A build123d Compound of ``shapes``."""
-    from build123d import Compound
+    """A ``TopoDS_Compound`` of ``shapes`` (BRep_Builder)."""
+    out, builder = TopoDS_Compound(), BRep_Builder()
+    builder.MakeCompound(out)
+    for s in shapes:
+        builder.Add(out, _ts(s))
+    return out
 
-    return Compound([Shape.cast(_ts(s)) if not hasattr(s, "wrapped") else s for s in shapes])
 
-
-def solid_from_faces(faces, tolerance: float = 1e-6) -> tuple[Solid, float]:
+def solid_from_faces(faces, tolerance: float = 1e-6) -> tuple[TopoDS_Solid, float]:
     """A closed solid from faces that bound it (sewn, oriented outwards, checked), and its volume.
 
     Sewing orients the faces of the closed skin consistently; the solid is turned outwards by the
@@ -196,10 +197,10 @@ def solid_from_faces(faces, tolerance: float = 1e-6) -> tuple[Solid, float]:
     if vol <= 0 or not is_valid(solid):
         report = _check_report(solid) if vol > 0 else "no positive volume"
         raise ExportError(f"solid: the closed skin is not a valid solid ({report})")
-    return Solid(solid), vol
+    return solid, vol
 
 
-def polygon_face(points) -> Face:
+def polygon_face(points) -> TopoDS_Face:
     """The planar face bounded by the closed polygon through ``points``.
 
     Parameters
@@ -210,7 +211,7 @@ def polygon_face(points) -> Face:
 
     Returns
     -------
-    build123d.Face
+    TopoDS_Face
         A face on a plane (BRepBuilderAPI_MakePolygon + BRepBuilderAPI_MakeFace, planes only).
 
     Raises
@@ -235,10 +236,10 @@ def polygon_face(points) -> Face:
     if not maker.IsDone():
         raise GeometryError(f"polygon_face: the {len(p)} corners do not bound a planar face "
                             f"({str(maker.Error()).split('_')[-1]})")
-    return Face(maker.Face())
+    return maker.Face()
 
 
-def prism(face, vector) -> Solid:
+def prism(face, vector) -> TopoDS_Solid:
     """The solid swept by a planar ``face`` translated along ``vector`` (BRepPrimAPI_MakePrism).
 
     Raises
@@ -256,4 +257,4 @@ def prism(face, vector) -> Solid:
     if len(solids) != 1 or not is_valid(solids[0]) or volume(solids[0]) <= 0:
         report = _check_report(solids[0]) if solids else f"{len(solids)} solids"
         raise ExportError(f"prism: the swept face is not one valid solid ({report})")
-    return Solid(solids[0])
+    return solids[0]

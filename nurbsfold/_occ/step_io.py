@@ -6,7 +6,6 @@ import contextlib
 import os
 import tempfile
 
-from build123d import Face
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.Interface import Interface_Static
 from OCP.STEPControl import STEPControl_AsIs, STEPControl_Reader, STEPControl_Writer
@@ -56,8 +55,8 @@ def _failure_messages():
                 messages.append(" ".join(line.split()))
 
 
-def read_step_faces(path) -> list[Face]:
-    """All faces of a STEP file, as build123d Faces.
+def read_step_faces(path) -> list:
+    """All faces of a STEP file, as OCCT ``TopoDS_Face`` objects (in the file's order).
 
     Raises
     ------
@@ -85,7 +84,7 @@ def read_step_faces(path) -> list[Face]:
     faces = _sub_shapes(shape, TopAbs_FACE)
     if not faces:
         raise FileFormatError(f"{path}: contains no faces")
-    return [Face(f) for f in faces]
+    return faces
 
 
 def write_step(shape, path, *, check: bool = True) -> None:

@@ -258,7 +258,7 @@ def from_object(obj):
     from ..sheet.protocol import SheetModel
 
     if isinstance(obj, SheetModel) and obj.exact:
-        return BrepInput(obj.faces(), obj.panel_names, "model", declared=obj.panel_kinds, model=obj)
+        return BrepInput(obj.faces(occ=True), obj.panel_names, "model", declared=obj.panel_kinds, model=obj)
     if isinstance(obj, SheetModel):
         declared = [obj.panel_kinds[k] for k in obj.face_panel]
         return MeshInput(obj.mesh, "mesh model", crease_lines=list(obj.creases), crease_names=list(obj.crease_names),

@@ -134,7 +134,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     kinds = output_kinds(outputs)
     with atomic_bundle(out_dir) as stage:
         if "surface" in kinds:
-            shell = step("shell", model.shell)
+            shell = step("shell", lambda: model.shell(occ=True))
         if "step" in kinds:
             solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness,
                                                                 fuse=fuse, name=name, offset=offset))

@@ -40,7 +40,7 @@ def write_step_solid(model, path, thickness: float, *, fuse: bool = False, name:
     written.  A solid whose parts were checked as they were built (``SheetSolid.checked``) is not
     checked again.  With ``name``, a solid of one part per panel is written as an assembly of
     named and coloured panels (see the module text)."""
-    result = model.solid(thickness, fuse=fuse, offset=offset)
+    result = model.solid(thickness, fuse=fuse, offset=offset, occ=True)
     parts = result.parts
     if name is None or parts is None or len(parts) != len(model.panel_kinds):
         _occ.write_step(result.shape, path, check=not result.checked)
@@ -53,6 +53,6 @@ def write_step_solid(model, path, thickness: float, *, fuse: bool = False, name:
 
 def write_step_surface(model, path, shell=None):
     """Write the folded mid-surface (one sewn shell of the model's faces) to ``path``."""
-    shell = shell if shell is not None else model.shell()
+    shell = shell if shell is not None else model.shell(occ=True)
     _occ.write_step(shell, path)
     return shell

@@ -342,13 +342,15 @@ class DevelopablePatch:
 
         return develop(self)
 
-    def to_face(self):
-        """This patch as a build123d ``Face`` on an exact OCCT ``Geom_BSplineSurface``."""
+    def to_face(self, *, occ: bool = False):
+        """This patch as a build123d ``Face`` on an exact OCCT ``Geom_BSplineSurface`` (with
+        ``occ=True`` the raw ``TopoDS_Face``, without importing build123d)."""
         from .. import _occ
 
         weights = None if self.p.weights is None else np.stack([self.p.weights] * 2, axis=1)
         surface = _occ.surface_to_occ(self.poles, weights, self.p.knots, [0, 0, 1, 1], self.p.degree, 1)
-        return _occ.face_from_surface(surface)
+        face = _occ.face_from_surface(surface)
+        return face if occ else _occ.to_build123d(face)
 
     def transformed(self, matrix, offset=None, *, name: str | None = None) -> "DevelopablePatch":
         """The patch moved by an affine isometry x -> matrix @ x + offset (exact, on the poles),

@@ -73,7 +73,7 @@ def mesh_shell(mm, faces: list | None = None):
     """
     faces = faces if faces is not None else mesh_faces(mm)
     shell = _occ.sew(faces, allow_many=True)
-    got = len(shell.faces())
+    got = len(_occ.faces_of(shell))
     if got != len(faces):
         raise GeometryError(f"mesh shell: sewing {len(faces)} planar faces gave {got} faces")
     return shell

@@ -148,18 +148,25 @@ class MeshModel:
 
         return mesh_faces(self, self.polygons)
 
-    def faces(self) -> list:
-        """One planar OCCT face per polygon (:attr:`polygons`), normals along the vertex order."""
-        return list(self._faces)
+    def faces(self, *, occ: bool = False) -> list:
+        """One planar face per polygon (:attr:`polygons`), normals along the vertex order: build123d
+        Faces, or raw OCCT faces with ``occ=True``."""
+        from .. import _occ
 
-    def shell(self):
-        """The folded mesh as one sewn shell of planar faces (:func:`nurbsfold.meshes.brep.mesh_shell`)."""
+        return [f if occ else _occ.to_build123d(f) for f in map(_occ.instance, self._faces)]
+
+    def shell(self, *, occ: bool = False):
+        """The folded mesh as one sewn shell of planar faces (:func:`nurbsfold.meshes.brep.mesh_shell`;
+        a build123d Shell, or the raw OCCT shell with ``occ=True``)."""
+        from .. import _occ
         from .brep import mesh_shell
 
-        return mesh_shell(self, self._faces)
+        shell = mesh_shell(self, self._faces)
+        return shell if occ else _occ.to_build123d(shell)
 
-    def solid(self, thickness: float, *, fuse: bool = False, offset="mid"):
-        """Every polygon extruded by ``thickness`` into a prism (:func:`nurbsfold.meshes.brep.mesh_solid`).
+    def solid(self, thickness: float, *, fuse: bool = False, offset="mid", occ: bool = False):
+        """Every polygon extruded by ``thickness`` into a prism (:func:`nurbsfold.meshes.brep.mesh_solid`;
+        its shapes build123d objects, or raw OCCT shapes with ``occ=True``).
 
         Raises
         ------
@@ -171,7 +178,7 @@ class MeshModel:
 
         if fuse:
             raise InputError("fuse applies to smooth models (a mesh model's solid is one prism per face)")
-        return mesh_solid(self, thickness, self._faces, self.polygons, offset=offset)
+        return mesh_solid(self, thickness, self._faces, self.polygons, offset=offset).handed_out(occ=occ)
 
     def flat_pattern(self):
         """The flat pattern from ``vertices2d`` (:func:`nurbsfold.meshes.pattern.mesh_pattern`)."""

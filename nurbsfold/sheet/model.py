@@ -284,7 +284,7 @@ class FoldedModel:
             m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
             uu, ss = np.meshgrid(u, s, indexing="ij")
             uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
-            k = _occ.gaussian_curvature(panel.face(), uv)
+            k = _occ.gaussian_curvature(panel.face(occ=True), uv)
             m.developability = max(m.developability, float(np.abs(k).max()) * panel.patch.size ** 2)
         for crease in self.creases:
             u = np.linspace(*crease.domain, 4 * samples + 1)
@@ -396,16 +396,18 @@ class FoldedModel:
         return FlatPattern(tuple(curves))
 
     # ------------------------------------------------------------------------------ B-rep
-    def faces(self) -> list:
-        """The folded panels as build123d Faces on exact B-spline surfaces."""
-        return [panel.face() for panel in self.panels]
+    def faces(self, *, occ: bool = False) -> list:
+        """The folded panels as build123d Faces on exact B-spline surfaces (``occ=True``: the raw
+        OCCT faces, see :meth:`nurbsfold.sheet.panel.Panel.face`)."""
+        return [panel.face(occ=occ) for panel in self.panels]
 
-    def shell(self):
+    def shell(self, *, occ: bool = False):
         """The folded sheet sewn into a build123d Shell (a Compound of shells when the model has
-        separate components)."""
+        separate components; ``occ=True``: the raw OCCT shape)."""
         from .. import _occ
 
-        return _occ.instance(self._derive("shell", lambda: _occ.sew(self.faces(), allow_many=True)))
+        shell = _occ.instance(self._derive("shell", lambda: _occ.sew(self.faces(occ=True), allow_many=True)))
+        return shell if occ else _occ.to_build123d(shell)
 
     def collisions(self) -> list:
         """Where panels pass through each other, away from the creases, seams and corners they
@@ -423,19 +425,18 @@ class FoldedModel:
         return [(self.panels[c.a].name, self.panels[c.b].name) for c in self.collisions()]
 
     # ------------------------------------------------------------- the rest of the protocol
-    def solid(self, thickness: float, *, fuse: bool = False, offset="mid"):
+    def solid(self, thickness: float, *, fuse: bool = False, offset="mid", occ: bool = False):
         """Every panel thickened by ``thickness`` mm into a valid solid, as one compound, or fused
         into one solid with ``fuse=True``; ``offset`` (``inner`` / ``mid`` / ``outer`` / a fraction
         K) puts the sheet between the offsets −K·T and (1 − K)·T of the panels, mitred at the
         creases (:func:`nurbsfold.sheet.solid.sheet_solid`).  Built once per thickness, ``fuse``
-        and offset (a :class:`~nurbsfold.sheet.solid.SheetSolid` of its own for each caller)."""
-        from .. import _occ
+        and offset (a :class:`~nurbsfold.sheet.solid.SheetSolid` of its own for each caller, its
+        shapes build123d objects, or raw OCCT shapes with ``occ=True``)."""
         from .solid import sheet_solid
 
         key = ("solid", float(thickness), bool(fuse), offset if isinstance(offset, str) else float(offset))
         made = self._derive(key, lambda: sheet_solid(self, thickness, fuse=fuse, offset=offset))
-        parts = None if made.parts is None else tuple(_occ.instance(p) for p in made.parts)
-        return dataclasses.replace(made, shape=_occ.instance(made.shape), parts=parts)
+        return made.handed_out(occ=occ)
 
     def fold_data(self, *, rulings_per_panel: int | None = None):
         """The panels cut along their rulings into planar faces, the creases' edges with their

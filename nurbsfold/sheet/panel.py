@@ -278,14 +278,17 @@ class Panel:
             curve = p.with_poles(p.poles + float(bound) * (q.poles - p.poles))
         return curve if self.span is None else restricted(curve, self.domain)
 
-    def face(self):
-        """The panel as a build123d Face on the exact patch surface, moved by ``motion``.
+    def face(self, *, occ: bool = False):
+        """The panel as a build123d Face on the exact patch surface, moved by ``motion`` (with
+        ``occ=True`` the raw OCCT ``TopoDS_Face``, which is what the library's own code uses: it
+        needs no build123d).
 
         Built once per panel (a panel is immutable) and handed out as an instance of that face
         (:func:`nurbsfold._occ.instance`): moving what this returns leaves the panel's face alone."""
         from .. import _occ
 
-        return _occ.instance(self._face)
+        face = _occ.instance(self._face)
+        return face if occ else _occ.to_build123d(face)
 
     @cached_property
     def _face(self):

@@ -19,6 +19,7 @@ along the normal there (``SheetSolid.not_mitred`` says which crease and ruling).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +47,13 @@ class SheetSolid:
     parts: tuple | None = None  # the panel solids, one per panel, when they were not fused
     not_mitred: str = ""       # why some creases are not mitred ("" where all are, or there are none)
     unmitred: tuple = ()       # the names of the creases not mitred
+
+    def handed_out(self, *, occ: bool = False) -> "SheetSolid":
+        """A copy holding instances of the shapes (moving them leaves these alone), as build123d
+        objects, or as raw OCCT shapes with ``occ=True`` (what the exporters use)."""
+        hand = (lambda s: _occ.instance(s)) if occ else (lambda s: _occ.to_build123d(_occ.instance(s)))
+        parts = None if self.parts is None else tuple(hand(p) for p in self.parts)
+        return dataclasses.replace(self, shape=hand(self.shape), parts=parts)
 
 
 def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") -> SheetSolid:

@@ -158,7 +158,7 @@ def fit_strips(mm, *, degree: int = 3, curvature_samples: int = 7) -> StripFits:
         quads = np.array([[rows[i][0], rows[i + 1][0], rows[i + 1][-1], rows[i][-1]] for i in range(len(rows) - 1)])
         g = np.linspace(0.02, 0.98, curvature_samples)
         uv = np.stack(np.meshgrid(g, np.linspace(0.02, 0.98, 5), indexing="ij"), -1).reshape(-1, 2)
-        curvature = _occ.gaussian_curvature(patch.to_face(), uv)
+        curvature = _occ.gaussian_curvature(patch.to_face(occ=True), uv)
         out.strips.append(StripFit(name, patch, len(rows), patch.defect,
                                    float(np.abs(curvature).max()) * patch.size ** 2,
                                    _facet_distance(patch, quads, v3, u) / size))
