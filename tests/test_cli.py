@@ -191,3 +191,25 @@ def test_solve_progress_bar_and_throttle(capsys):
     assert SolveProgress.bar(1e-2, 1e-6, 1e-10) == "[" + "#" * 10 + "-" * 10 + "]"   # half way in log
     SolveProgress(True)("equalize", 0, 1.0)                # quiet: nothing
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("files, solid, expect", [
+    (["a.json"], None, ["wrote 1 file to out: a.json"]),
+    (["a.step", "a.json"], {"thickness_mm": 1.5, "construction": "per-panel solids", "solids": 18,
+                            "volume_mm3": 63519.3},
+     ["; 1.5 mm sheet: per-panel solids (18 parts), 63519.3 mm3", "wrote 2 files to out: a.step, a.json"]),
+    (["a.step"], {"thickness_mm": 1.0, "construction": "one solid", "solids": 1, "volume_mm3": 2.0},
+     ["; 1 mm sheet: one solid (1 part), 2 mm3", "wrote 1 file"]),
+])
+def test_summary_counts_in_words(capsys, files, solid, expect):
+    from nurbsfold.cli.common import summary
+
+    report = {"name": "a", "model": {"panels": 1, "creases": 1}, "files": files,
+              "metrics": {"isometry": 1e-15, "developability": 0.0, "g1": 0.0}}
+    if solid:
+        report["solid"] = solid
+    summary(report, "out")
+    out = capsys.readouterr().out
+    assert out.startswith("a: 1 panel, 1 crease; isometry 1.0e-15")
+    assert all(part in out for part in expect), out
+    assert ("sheet:" in out) == bool(solid)

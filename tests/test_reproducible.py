@@ -26,7 +26,6 @@ import pytest
 from gmsh_reader import read_step_gmsh
 from nurbsfold import DevelopablePatch, NurbsCurve, _occ
 from nurbsfold.cli import main
-from nurbsfold.designs.tripod import build_tripod
 from nurbsfold.export.bundle import write_outputs
 
 BYTES = (".dxf", ".svg", ".fold")
@@ -115,13 +114,11 @@ def test_tripod_c_command_twice(tmp_path, built):
     check_same(built.tripod_run("c", "basic"), second, "tripod-c-basic")
 
 
-def test_tripod_b_built_twice(tmp_path):
-    """Two independent builds of the tripod (b) through the API and the smooth bundle."""
-    def run(out):
-        write_outputs(build_tripod("plane").model, out, "tripod-b-plane", thickness=1.5, method="b")
-
-    first, second = _twice(run, tmp_path)
-    check_same(first, second, "tripod-b-plane")
+def test_tripod_b_command_twice(tmp_path, built):
+    """The session's run of ``nurbsfold tripod --method b`` and a second build from scratch."""
+    second = tmp_path / "second"
+    _ok(main(["tripod", "--method", "b", "--variant", "basic", "-o", str(second), "-q"]))
+    check_same(built.tripod_run("b", "basic"), second, "tripod-b-basic")
 
 
 def test_tripod_a_command_twice(tmp_path):

@@ -169,12 +169,13 @@ class SolveProgress:
 
 def summary(report: dict, out_dir) -> None:
     m = report["metrics"]
-    solid = (f"; solid {report['solid']['construction']}, {report['solid']['volume_mm3']:.6g} mm3"
-             if "solid" in report else "")
+    s = report.get("solid")
+    solid = (f"; {s['thickness_mm']:g} mm sheet: {s['construction']} ({counted(s['solids'], 'part')}), "
+             f"{s['volume_mm3']:.6g} mm3" if s else "")
     print(f"{report['name']}: {counted(report['model']['panels'], 'panel')}, {counted(report['model']['creases'], 'crease')}; "
           f"isometry {m['isometry']:.1e}, developability {m['developability']:.1e}, "
           f"G1 {m['g1']:.1e} rad{solid}")
-    print(f"wrote {len(report['files'])} files to {out_dir}: {', '.join(report['files'])}")
+    print(f"wrote {counted(len(report['files']), 'file')} to {out_dir}: {', '.join(report['files'])}")
 
 
 def _output_list(text: str) -> tuple:
