@@ -164,6 +164,10 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
         out.append(("nurbsfold tripod --method b --variant plane (wall)", wall([py, *cmd]), 2.0, "s", None))
         seconds, share = import_share([py, "-X", "importtime", *cmd])
         out.append((f"  its imports (wall; {share:.0%} of that run)", seconds, 2.0, "s", None))
+        # the floor of any run that writes STEP: OCP's own import (the run loads no build123d)
+        out.append(("  import OCP alone (wall; base: build123d too)",
+                    statistics.median(wall([py, "-c", "import OCP.TopoDS"]) for _ in range(3)), 2.0, "s",
+                    statistics.median(wall([py, "-c", "import build123d"]) for _ in range(3))))
     return out
 
 
