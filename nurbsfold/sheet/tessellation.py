@@ -76,8 +76,12 @@ def ruling_parameters(model, rulings_per_panel: int | None = None) -> list[np.nd
                                           or rulings_per_panel < 2):
         raise InputError(f"rulings_per_panel: expected an integer >= 2, got {rulings_per_panel!r}")
     tol = SAG * model.size
-    count = {id(p.patch): int(rulings_per_panel) if rulings_per_panel else
-             max(_adaptive_count(q, tol) for q in model.panels_of(p.patch)) for p in model.panels}
+    if rulings_per_panel:
+        count = {id(p.patch): int(rulings_per_panel) for p in model.panels}
+    else:                                   # each panel's count once, the largest per patch
+        count = {}
+        for p in model.panels:
+            count[id(p.patch)] = max(count.get(id(p.patch), 0), _adaptive_count(p, tol))
     # patches joined by a crease are parametrised by one u along it: give them one ruling count
     links = [(id(c.panels[0].patch), id(c.panels[1].patch)) for c in model.creases]
     changed = True
