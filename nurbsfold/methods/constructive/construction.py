@@ -156,17 +156,25 @@ def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2,
     ``rulings`` may give ``_folded_rulings(panel, u)`` already evaluated."""
     p3, e3, p2, e2 = rulings if rulings is not None else _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
     if isinstance(generator, Cone):
-        r3, r2 = p3 - _apex(generator), p2 - sol2d
-        e3e3 = _row_dot(e3, e3)
-        num = _row_dot(r2, r2) - _row_dot(r3, r3)
-        den = 2 * (_row_dot(r3, e3) - _row_dot(r2, e2))
-        scale = np.sqrt(e3e3) * (np.sqrt(_row_dot(r3, r3)) + np.sqrt(e3e3))
+        return _cone_terms(p3, e3, p2, e2, _apex(generator), sol2d)
     else:
         d = _direction(generator)
         num = (p1_3 - p3) @ d - (p1_2 - p2) @ sol2d
         den = e3 @ d - e2 @ sol2d
         scale = np.sqrt(_row_dot(e3, e3))
     return num, den, scale
+
+
+def _cone_terms(p3, e3, p2, e2, apex, apex_2d, scaled: bool = True):
+    """:func:`crease_terms` of a cone with the (checked) ``apex``: numerator, denominator and
+    the denominator's scale (``None`` unless ``scaled``)."""
+    r3, r2 = p3 - apex, p2 - apex_2d
+    num = _row_dot(r2, r2) - _row_dot(r3, r3)
+    den = 2 * (_row_dot(r3, e3) - _row_dot(r2, e2))
+    if not scaled:
+        return num, den, None
+    e3e3 = _row_dot(e3, e3)
+    return num, den, np.sqrt(e3e3) * (np.sqrt(_row_dot(r3, r3)) + np.sqrt(e3e3))
 
 
 def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -279,8 +287,13 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
                             f"outside [{lo[i]:.6g}, {hi[i]:.6g}])")
 
     def v_star(uq):
-        n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
+        if is_cone:          # the apex checked once, not per round of the fit
+            n, d_, _ = _cone_terms(*_folded_rulings(panel, uq), apex, sol2d, scaled=False)
+        else:
+            n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
         return (n / d_)[:, None]
+
+    apex = _apex(generator) if is_cone else None
 
     tolerance, degree, spans = fit
     t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True)
