@@ -38,7 +38,7 @@ def written(tmp_path_factory):
     for name in GALLERY:
         model = _build(name)
         folder = tmp_path_factory.mktemp(name)
-        write_outputs(model, folder, name, thickness=0.5, method="c")
+        write_outputs(model, folder, name, thickness=0.5, method="c", outputs="step,dxf,fold,json")   # what is read
         out[name] = model, folder
     return out
 

@@ -131,7 +131,7 @@ def check_tripod_b(variant, kw, tmp_path):
     check_step(tripod.model.shell(), tmp_path / "b.step", len(tripod.model.panels))
 
 
-@default(40)
+@default(20)          # each draw builds, checks and writes a STEP read back by gmsh: the slow run has 400
 @given(variant=st.sampled_from(["basic", "plane"]), kw=_b_parameters())
 def test_tripod_b(tmp_path, variant, kw):
     check_tripod_b(variant, kw, tmp_path)

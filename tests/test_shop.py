@@ -157,7 +157,7 @@ def test_tooling_rejects_bad_values():
 # ------------------------------------------------------------------------- scores, back side
 def test_scores_and_back_side_through_write_outputs(tmp_path, arc_model):
     shop = ShopOptions(tooling=Tooling(mountain="score", valley="score", back=True))
-    report = write_outputs(arc_model, tmp_path, "arc", shop=shop)
+    report = write_outputs(arc_model, tmp_path, "arc", shop=shop, outputs="dxf,json")   # what the shop reads
     assert "arc-back.dxf" in report["files"]
     assert sorted(report["files"]) == sorted(p.name for p in tmp_path.iterdir())
     front, back = ezdxf.readfile(tmp_path / "arc.dxf"), ezdxf.readfile(tmp_path / "arc-back.dxf")
@@ -320,7 +320,7 @@ def test_origami_simulator_svg(tmp_path, tripod):
 def test_shop_report_against_the_files(tmp_path, arc_model):
     shop = ShopOptions(curves="arcs", tolerance=0.001,
                        tooling=Tooling(mountain="perforate", valley="line", cut=4.0, bridge=1.5))
-    report = write_outputs(arc_model, tmp_path, "arc", shop=shop)
+    report = write_outputs(arc_model, tmp_path, "arc", shop=shop, outputs="dxf,json")
     r = json.loads((tmp_path / "arc.json").read_text())["shop"]
     assert r == json.loads(json.dumps(report["shop"]))
     msp = ezdxf.readfile(tmp_path / "arc.dxf").modelspace()

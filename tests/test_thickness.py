@@ -107,7 +107,10 @@ def cylinder_solid(request, folded_cylinder):
     return request.param, sheet_solid(folded_cylinder, 1.0, offset=request.param).handed_out()  # build123d
 
 
+@pytest.mark.parametrize("cylinder_solid", ["mid", pytest.param("inner", marks=pytest.mark.slow)], indirect=True)
 def test_mitred_panels_touch_without_overlap(folded_cylinder, cylinder_solid):
+    """OCCT's Boolean common of the two mitred panel solids (about 10 s each on this machine: the
+    inner sheet's is a slow run; the placement of both is checked by the next test)."""
     _, solid = cylinder_solid
     a, b = (folded_cylinder.panels.index(p) for p in folded_cylinder.creases[0].panels)
     sa, sb = solid.parts[a].wrapped, solid.parts[b].wrapped
