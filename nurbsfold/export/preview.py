@@ -26,6 +26,9 @@ LAYER_COLORS = {
 
 _DPI = 150
 _SIZE = (12.0, 6.0)
+#: The panes' places in the figure (fractions of it), fixed: what ``tight_layout`` finds for a
+#: tripod, without the extra drawing of the figure that finding them costs (a third of a preview).
+_LAYOUT = {"left": 0.02, "right": 0.985, "bottom": 0.065, "wspace": 0.18}
 
 
 def _check_grid(i: int, grid) -> np.ndarray:
@@ -119,7 +122,7 @@ def draw_folded(ax, panels, creases, facets=()) -> None:
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):         # few ticks: their labels do not collide
         axis.set_major_locator(MaxNLocator(nbins=4))
     ax.tick_params(labelsize="small")
-    ax.set_title("folded" if exaggeration == 1 else f"folded (z exaggerated ×{exaggeration:g})")
+    ax.set_title("folded" if exaggeration == 1 else f"folded (z exaggerated ×{exaggeration:g})", y=1.0)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_zlabel("z")
@@ -218,7 +221,8 @@ def draw_flat(ax, pattern: FlatPattern) -> None:
                     label=layer.lower() if k == 0 else None)
     ax.set_aspect("equal", adjustable="datalim")
     turned = abs(np.degrees(angle)) >= 0.05
-    ax.set_title("flat pattern (mm" + (f", turned {np.degrees(angle):.1f}° onto its axes)" if turned else ")"))
+    # y given: the title sits on the axes, without matplotlib measuring every tick label to place it
+    ax.set_title("flat pattern (mm" + (f", turned {np.degrees(angle):.1f}° onto its axes)" if turned else ")"), y=1.0)
     ax.grid(True, linewidth=0.3, alpha=0.5)
     if pattern.curves:
         ax.legend(loc="best", fontsize="small")
@@ -249,7 +253,7 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
     draw_flat(fig.add_subplot(1, 2, 2), pattern)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    fig.subplots_adjust(top=0.885 if title else 0.93, **_LAYOUT)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=_DPI, pil_kwargs={"compress_level": 1})   # zlib's fastest: as small here
     return buffer.getvalue()

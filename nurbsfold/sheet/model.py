@@ -293,7 +293,7 @@ class FoldedModel:
             l3, l2 = crease.curve3d.length(), crease.curve2d.length()
             pts = crease.points3d(u)
             centred = pts - pts.mean(axis=0)
-            normal = np.linalg.svd(centred)[2][2]
+            normal = np.linalg.svd(centred, full_matrices=False)[2][2]
             rho = crease.fold_angle(u)
             defects = fold_defects(crease)
             m.crease_gap = max(m.crease_gap, float(gap) / size)
