@@ -203,13 +203,21 @@ def pattern_rotation(pattern: FlatPattern) -> float:
     return 0.0 if abs(angle) < 1e-12 else angle
 
 
+def _drawn_points(curve) -> np.ndarray:
+    """The points a curve is drawn through: a polynomial curve of degree 1 (a ruling, a straight
+    edge) is exactly the polyline of its poles; any other curve is sampled densely."""
+    if curve.degree == 1 and curve.weights is None:
+        return np.asarray(curve.poles, dtype=float)
+    return dense_points(curve)
+
+
 def draw_flat(ax, pattern: FlatPattern) -> None:
     angle = pattern_rotation(pattern)
     c, s = np.cos(angle), np.sin(angle)
     turn = np.array([[c, -s], [s, c]])
     for layer in LAYERS:
         color, style, width = LAYER_COLORS[layer]
-        lines = [dense_points(item.curve)[:, :2] @ turn.T for item in pattern.by_layer(layer)]
+        lines = [_drawn_points(item.curve)[:, :2] @ turn.T for item in pattern.by_layer(layer)]
         if layer == "RULINGS" and lines:        # many: one collection, and the legend's best place ignores them
             from matplotlib.collections import LineCollection
 
