@@ -293,3 +293,17 @@ def test_a_flat_fold_at_the_end_of_a_crease_is_a_touch_and_reported():
     d = fold_defects(model.creases[0])
     assert d.folds_flat and not d.flat_inside and d.sound
     assert model.metrics().creases[0]["flat_folded"] and abs(d.largest_deg - 180) < 1e-6
+
+
+def test_a_fan_is_meshed_as_finely_as_its_curved_edge_asks():
+    """A cone panel reaching its apex (a fan: one edge shrunk to a point, which rounding scatters
+    by ~1e-13 in every direction) gets the columns of its curved edge: those of the cylinder over
+    the same directrix, whose two edges turn like it (not the most columns, which made a (b)
+    tripod's check take ~40 s)."""
+    from nurbsfold.sheet.collisions import panel_mesh
+
+    arc = NurbsCurve.circular_arc([700.0, -300.0, 50.0], 80.0, 0.2, 1.9)        # off the origin: rounding
+    fan = FoldedModel.from_patches([DevelopablePatch.cone(arc, [700.0, -300.0, 110.0])]).panels[0]
+    wall = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])]).panels[0]
+    columns = [len(panel_mesh(p)[0]) // 16 for p in (fan, wall)]
+    assert columns[0] == columns[1] and 16 < columns[1] < 512

@@ -114,11 +114,15 @@ def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512)
     fine = np.linspace(u0, u1, 513)
     worst = 0.0
     edges = panel.points3d(np.r_[fine, fine], np.r_[np.zeros(len(fine)), np.ones(len(fine))])
-    for edge in (edges[:len(fine)], edges[len(fine):]):          # s = 0 and s = 1, in one evaluation
-        chords = np.diff(edge, axis=0)
-        length = np.linalg.norm(chords, axis=1)
+    chords = np.diff(edges.reshape(2, len(fine), 3), axis=1)       # s = 0 and s = 1, in one evaluation
+    lengths = np.linalg.norm(chords, axis=2)
+    longest = float(lengths.sum(axis=1).max())
+    for chord, length in zip(chords, lengths):
+        if length.sum() <= 1e-9 * longest:
+            continue            # an edge shrunk to a point (a fan's centre, a cone's apex): its
+            #                     rounding has no direction to turn (it asked for the most columns)
         keep = length > 1e-12 * max(float(length.sum()), 1e-300)
-        c = chords[keep] / length[keep, None]
+        c = chord[keep] / length[keep, None]
         if len(c) > 1:
             cos = np.clip(np.einsum("ij,ij->i", c[1:], c[:-1]), -1.0, 1.0)
             worst = max(worst, float(np.arccos(cos).max()))
