@@ -50,7 +50,7 @@ from .goals import Anchor, EqualLength, Goal, Layout, Length, Planarize, Rod
 from .newton import newton
 from .problem import Problem, layout_of
 from .relax import relax
-from .sparse_solve import NormalSolver
+from .sparse_solve import NormalSolver, serial_blas
 
 __all__ = ["solve", "SolveResult", "flatten", "equalize"]
 
@@ -197,15 +197,16 @@ def solve(mesh_or_coordinates, goals, method: str = "newton", *, tol: float = 1e
     if not 0 <= damping < 1:
         raise InputError(f"damping: expected a number in [0, 1), got {damping}")
     x0, layout, size, mesh = layout_of(mesh_or_coordinates)
-    p = Problem(x0, layout, goals, fix, size, None if mesh is None else mesh.hinges)
     t0, state, interrupted = time.perf_counter(), {}, False
     try:
-        if method == "newton":
-            x, it, hist, ok, linear = newton(p, tol, int(max_iter), decay_iterations, progress, t0, state)
-        else:
-            x, it, hist, ok = relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol,
-                                     state)
-            linear = ""
+        with serial_blas():                    # vector-sized BLAS calls: threads only cost (see there)
+            p = Problem(x0, layout, goals, fix, size, None if mesh is None else mesh.hinges)
+            if method == "newton":
+                x, it, hist, ok, linear = newton(p, tol, int(max_iter), decay_iterations, progress, t0, state)
+            else:
+                x, it, hist, ok = relax(p, tol, int(max_iter), decay_iterations, progress, t0, damping, speed_tol,
+                                         state)
+                linear = ""
     except KeyboardInterrupt:                  # Ctrl-C: the last accepted (relax: best) state is kept
         if "x" not in state:
             raise

@@ -37,10 +37,39 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite", "pcg"]
+__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite", "pcg", "serial_blas"]
 
 #: the backends tried, in order (a module-level switch: tests force a fallback by editing it)
 BACKENDS = ("cholmod", "cholespy", "superlu")
+
+
+def serial_blas():
+    """A context in which numpy's BLAS runs on one thread (``threadpoolctl``; without it, a
+    context that changes nothing).  A solve's BLAS calls are dot products and norms of vectors
+    and products of small dense blocks, too short to gain from threads: OpenBLAS's threads then
+    spin between calls, and on a machine whose cores are busy they also wait for a core.
+    Measured on the tripod at 10k vertices (2 cores, loaded): 2.1-2.6 s of CPU for the newton
+    solve with two threads, 1.2-1.3 s with one, and less wall time too.  CHOLMOD's own BLAS
+    (cvxopt's) is single-threaded either way.
+
+    >>> with serial_blas():
+    ...     float(np.ones(100_000) @ np.ones(100_000))
+    100000.0
+    """
+    global _THREADS
+    if _THREADS is None:                  # finding the loaded libraries takes milliseconds: once
+        try:
+            from threadpoolctl import ThreadpoolController
+            _THREADS = ThreadpoolController().select(user_api="blas")
+        except ImportError:                               # pragma: no cover - pinned, but optional
+            _THREADS = False
+    if _THREADS is False or not _THREADS.lib_controllers:
+        from contextlib import nullcontext
+        return nullcontext()
+    return _THREADS.limit(limits=1)
+
+
+_THREADS = None
 
 
 class NotPositiveDefinite(ArithmeticError):
