@@ -22,6 +22,7 @@ from ...errors import InputError
 from ...meshes.fold_mesh import FoldMesh
 from .frames import Frame, Layout
 from .goals import Goal, Hinge
+from .sparse_solve import group
 
 __all__ = ["Problem", "layout_of"]
 
@@ -259,12 +260,12 @@ class _Stack:
             rows, cols = np.concatenate(rows), np.concatenate(cols)
         if c is None or (not self.fast and (c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)))):
             which, to, coef = p.spread(cols)
-            key, where = np.unique(rows[which].astype(np.int64) * nf + to, return_inverse=True)
+            key, _, order, first = group(rows[which].astype(np.int64) * nf + to, m * nf)
             indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
             # the entries' map as a sparse matrix (entry of J <- goal's entries, with the
             # weights of the coordinates followed): one product a Jacobian, twice as fast as a
             # gather and a bincount
-            spread = sp.csr_matrix((coef, (where, which)), shape=(len(key), len(vals)))
+            spread = sp.csr_matrix((coef[order], which[order], first), shape=(len(key), len(vals)))
             c = self.map = (m, rows, cols, spread, key % max(nf, 1), indptr)
         data = c[3] @ vals
         J = sp.csr_matrix((data, c[4], c[5]), shape=(m, nf), copy=False)     # shares the fixed

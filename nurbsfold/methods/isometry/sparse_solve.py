@@ -37,7 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite", "pcg", "serial_blas"]
+__all__ = ["NormalSolver", "BACKENDS", "NotPositiveDefinite", "pcg", "serial_blas", "group"]
 
 #: the backends tried, in order (a module-level switch: tests force a fallback by editing it)
 BACKENDS = ("cholmod", "cholespy", "superlu")
@@ -70,6 +70,39 @@ def serial_blas():
 
 
 _THREADS = None
+
+
+def group(key, bound: int):
+    """The distinct values of the integers ``key`` (each in ``[0, bound)``) and how the entries
+    map onto them: ``(values, inverse, order, start)`` with ``values`` sorted,
+    ``values[inverse] == key``, ``order`` the entries listed by value (stably) and
+    ``order[start[i]:start[i + 1]]`` the entries of ``values[i]`` — ``np.unique`` with its inverse
+    and the grouping that builds a map from the entries to the values as a CSR matrix at once.
+    Sorted as one array of value and entry packed into 63 bits where they fit (numpy sorts
+    plain integers several times faster than it argsorts them), else by a stable argsort.
+
+    >>> values, inverse, order, start = group(np.array([5, 2, 5, 7]), 8)
+    >>> values.tolist(), inverse.tolist(), order.tolist(), start.tolist()
+    ([2, 5, 7], [1, 0, 1, 2], [1, 0, 2, 3], [0, 1, 3, 4])
+    """
+    key = np.asarray(key, np.int64).ravel()
+    n = len(key)
+    if not n:
+        return key, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(1, np.int64)
+    bits = max(int(n - 1).bit_length(), 1)
+    if int(max(bound, 1) - 1).bit_length() + bits <= 63:
+        packed = np.sort((key << bits) | np.arange(n, dtype=np.int64))
+        order, sorted_key = packed & ((1 << bits) - 1), packed >> bits
+    else:
+        order = np.argsort(key, kind="stable")
+        sorted_key = key[order]
+    new = np.empty(n, bool)
+    new[0] = True
+    np.not_equal(sorted_key[1:], sorted_key[:-1], out=new[1:])
+    inverse = np.empty(n, np.int64)
+    inverse[order] = np.cumsum(new) - 1
+    start = np.append(np.flatnonzero(new), n)
+    return sorted_key[new], inverse, order, start
 
 
 class NotPositiveDefinite(ArithmeticError):
@@ -135,24 +168,20 @@ class NormalSolver:
     """
 
     def __init__(self, J, pos, *, damping=None, leaf: int = 96, backends=None):
-        J = _canonical(J)
-        self.patterns = [(J.indptr.copy(), J.indices.copy())]
-        if damping is not None:
-            D = _canonical(damping)
-            self.patterns.append((D.indptr.copy(), D.indices.copy()))
-            J = sp.vstack([J, D], format="csr")
+        given = [_canonical(J)] + ([] if damping is None else [_canonical(damping)])
+        self.patterns = [(M.indptr, M.indices) for M in given]        # compared by identity first
         n = J.shape[1]
         self.n, self.backends = n, list(BACKENDS if backends is None else backends)
-        self._pos, self._leaf, self._J = np.asarray(pos, float), leaf, J
+        self._pos, self._leaf, self._given = np.asarray(pos, float), leaf, given
         # the pattern of JᵀJ (+ DᵀD) and the identity, upper triangle by rows (CSR) = lower by
         # columns (CSC): the union of the pairs of columns of each row of J and D (where no entry
         # cancels), found with the row groups of the Gram products, which then know their places
         self._grams = [_Gram(indptr, indices, n) for indptr, indices in self.patterns]
         pairs = [g.pairs for g in self._grams] + [np.arange(n, dtype=np.int64) * (n + 1)]
-        self.key, place = np.unique(np.concatenate(pairs), return_inverse=True)      # sorted
+        self.key, place, order, first = group(np.concatenate(pairs), n * n)          # sorted
         start = np.cumsum([0] + [len(q) for q in pairs])
         for k, g in enumerate(self._grams):
-            g.place(place.ravel()[start[k]:start[k + 1]], len(self.key))
+            g.place(place, order, first, start[k], start[k + 1])
         self.cols = self.key // max(n, 1)                               # CSR of the upper triangle
         self.rows = self.key % max(n, 1)                                # = CSC of the lower one
         self.indptr = np.searchsorted(self.cols, np.arange(n + 1)).astype(np.int64)
@@ -169,9 +198,10 @@ class NormalSolver:
             raise ValueError("a damping matrix is given if and only if the solver was made with one")
         data = []
         for M, (indptr, indices) in zip(given, self.patterns):
-            M = _canonical(M)
-            if not (np.array_equal(M.indptr, indptr) and np.array_equal(M.indices, indices)):
-                raise ValueError("the Jacobian's sparsity pattern changed")
+            if not (sp.issparse(M) and M.format == "csr" and M.indptr is indptr and M.indices is indices):
+                M = _canonical(M)                             # not a matrix of the same pattern arrays
+                if not (np.array_equal(M.indptr, indptr) and np.array_equal(M.indices, indices)):
+                    raise ValueError("the Jacobian's sparsity pattern changed")
             data.append(M)
         self.data = self._gram(data[0])
         if len(data) > 1 and damping is not self._damping:      # the same damping matrix: kept
@@ -240,7 +270,7 @@ class NormalSolver:
 
     def _factor_superlu(self, lam):
         if self._perm is None:
-            self._perm = _nested_dissection(self._J, self._pos, self._leaf)
+            self._perm = _nested_dissection(sp.vstack(self._given, format="csr"), self._pos, self._leaf)
         low = sp.csc_matrix((self._shifted(lam), self.rows, self.indptr), shape=(self.n, self.n))
         full = (low + sp.tril(low, -1, format="csc").T).tocsc()[self._perm][:, self._perm].tocsc()
         self._lu = spla.splu(full, permc_spec="NATURAL", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
@@ -275,11 +305,16 @@ class _Gram:
         self.pairs = np.concatenate(pairs) if pairs else np.zeros(0, np.int64)
         self.sum = None
 
-    def place(self, where, size: int):
-        """Where the :attr:`pairs` go in a pattern of ``size`` entries: the groups' products are
-        summed there by a sparse matrix of ones (one product, twice as fast as a bincount)."""
-        self.size = size
-        self.sum = sp.csr_matrix((np.ones(len(where)), (where, np.arange(len(where)))), shape=(size, len(where)))
+    def place(self, inverse, order, first, lo: int, hi: int):
+        """Where the :attr:`pairs` go in a pattern: they are the entries ``lo:hi`` of the pairs
+        that :func:`group` mapped onto the pattern (``inverse``, ``order``, ``first``); the
+        groups' products are summed there by a sparse matrix of ones (one product, twice as fast
+        as a bincount), made from that grouping at once."""
+        self.size = size = len(first) - 1
+        mine = order[(order >= lo) & (order < hi)]                 # by place, then by pair
+        indptr = np.zeros(size + 1, np.int64)
+        np.cumsum(np.bincount(inverse[mine], minlength=size), out=indptr[1:])
+        self.sum = sp.csr_matrix((np.ones(len(mine)), mine - lo, indptr), shape=(size, hi - lo))
 
     def __call__(self, data) -> np.ndarray:
         if not self.batches:
