@@ -495,13 +495,16 @@ class Planarize(Goal):
         return det / (pn * qn)
 
     def jacobian_values(self, x):
+        return self.linearised(x)[1]
+
+    def linearised(self, x):
         u, v, w, det, ph, pn, qh, qn = self._parts(x)
         N = (pn * qn)[:, None]
         db, dc, dd = np.cross(v, w), np.cross(w, u), np.cross(u, v)
         dN = {"a": -ph * qn[:, None], "b": -qh * pn[:, None], "c": ph * qn[:, None], "d": qh * pn[:, None]}
         D = {"a": -(db + dc + dd), "b": db, "c": dc, "d": dd}
-        r = (det / (pn * qn))[:, None]
-        return np.concatenate([D[k] / N - r * dN[k] / N for k in "abcd"], 1).ravel()
+        r = det / (pn * qn)
+        return r, np.concatenate([D[k] / N - r[:, None] * dN[k] / N for k in "abcd"], 1).ravel()
 
 
     def _entries(self):
@@ -567,11 +570,15 @@ class Rod(Goal):
         return (t1 - t0).ravel() - self._rest
 
     def jacobian_values(self, x):
+        return self.linearised(x)[1]
+
+    def linearised(self, x):
         t0, n0, t1, n1 = self._tangents(x)
         eye = np.eye(t0.shape[1])
         P0 = (eye - t0[:, :, None] * t0[:, None, :]) / n0[:, None, None]
         P1 = (eye - t1[:, :, None] * t1[:, None, :]) / n1[:, None, None]
-        return np.concatenate([P0, -P0 - P1, P1], axis=2).ravel()      # (k, d, 3d): prev, cur, next
+        r = (t1 - t0).ravel() - self._rest
+        return r, np.concatenate([P0, -P0 - P1, P1], axis=2).ravel()      # (k, d, 3d): prev, cur, next
 
 
     def _entries(self):

@@ -106,7 +106,9 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
     for it in range(max_iter + 1):
         state.update(x=x, it=it)                  # an accepted state: x is replaced, never changed
         w = p.weights(it, horizon)
-        r, worst = p.weigh(known if known is not None else p.normalised(x), w)
+        if known is None:                         # the goals at x: residuals and Jacobian values
+            known = p.linearised(x)
+        r, worst = p.weigh(known[0], w)
         history.append((worst, time.perf_counter() - t0))
         if progress is not None:
             progress(it, worst)
@@ -118,7 +120,7 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
         if was_decaying and not p.decaying(w):
             mu = 1e-3               # the goals just settled: the damping raised on the way is not theirs
         was_decaying = p.decaying(w)
-        J = p.jacobian(x, w)
+        J = p.jacobian(x, w, known[1])
         if D is None and FOLD_DAMPING > 0:        # the fold angles' metric of the start: a scaling
             D = p.fold_jacobian(x, FOLD_DAMPING)  # of the step need not follow the iterate
         g, cost = J.T @ r, float(r @ r)
@@ -129,7 +131,7 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
             dy = steps.solve(J, D, g, lam, eta)
             step = _line_search(p, x, w, r, J @ dy, dy, cost, 1 if p.decaying(w) else 3)
             if step is not None:
-                alpha, actual, pred, x, known, capped = step    # known: the goals' residuals at x
+                alpha, actual, pred, x, known, capped = step    # known: the goals at x
                 if alpha < capped:                          # the model overshot: trust it less
                     mu *= 2
                 elif actual > 0.75 * pred:
@@ -166,7 +168,8 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     """The Levenberg–Marquardt step ``dy``, shortened to the strain limit, or a fraction
     ``α = 1, 1/2, 1/4`` of that, accepted when the cost falls by a fair part of what the linear
     model predicts for it (no refactorisation for the shorter steps).  Returns
-    ``(α, actual, predicted, x, the goals' normalised residuals at x, α_cap)`` or ``None``.  The solver uses one try while
+    ``(α, actual, predicted, x, the goals at x (:meth:`~.problem.Problem.linearised`), α_cap)``
+    or ``None``.  The solver uses one try while
     decaying goals act: there a larger damping, not a shorter step, spreads the correction
     (shorter Gauss–Newton steps kink a mesh's outline)."""
     dx = p.step(dy)
@@ -174,8 +177,8 @@ def _line_search(p: Problem, x, w, r, Jdy, dy, cost, tries: int = 3):
     alpha = cap
     for _ in range(tries):
         x_try = p.settle(x + alpha * dx)
-        parts = p.normalised(x_try)
-        r_try = p.weigh(parts, w)[0]
+        parts = p.linearised(x_try)            # the Jacobian's values too: the next step's, if accepted
+        r_try = p.weigh(parts[0], w)[0]
         actual, pred = cost - float(r_try @ r_try), cost - float(np.sum((r + alpha * Jdy) ** 2))
         if actual > 0 and (pred <= 0 or actual > 1e-4 * pred):
             if alpha == 1.0 and after is not None:

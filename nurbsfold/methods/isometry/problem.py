@@ -162,6 +162,22 @@ class Problem:
         the newton solve keeps them for the next iteration, whose weights may differ)."""
         return [np.asarray(g.residuals(x), float) / s for g, s in zip(self.rows, self.scale)]
 
+    def linearised(self, x):
+        """:meth:`normalised` residuals at ``x`` and, computed with them in one pass, the rows'
+        Jacobian values for :meth:`jacobian` (``None`` where a goal gives a sparse matrix): the
+        newton line search evaluates the goals at a trial point once, and an accepted point's
+        Jacobian is then only stacked."""
+        if self._jac is None:
+            self._jac = _Stack(self, self.rows)
+        if not self._jac.fast:
+            return self.normalised(x), None
+        parts, values = [], []
+        for g, s in zip(self.rows, self.scale):
+            r, v = g.linearised(x)
+            parts.append(np.asarray(r, float) / s)
+            values.append(v)
+        return parts, values
+
     def weigh(self, parts, weights):
         """:meth:`residuals` from the goals' :meth:`normalised` residuals."""
         out, worst = [], 0.0
@@ -171,11 +187,12 @@ class Problem:
                 worst = max(worst, float(np.max(np.abs(r) if unit is None else np.abs(r) * unit, initial=0.0)))
         return (np.concatenate(out) if out else np.zeros(0)), worst
 
-    def jacobian(self, x, weights):
-        """The stacked weighted Jacobian over the free coordinates, CSR (see :class:`_Stack`)."""
+    def jacobian(self, x, weights, values=None):
+        """The stacked weighted Jacobian over the free coordinates, CSR (see :class:`_Stack`;
+        ``values``: the rows' Jacobian values at ``x`` from :meth:`linearised`)."""
         if self._jac is None:
             self._jac = _Stack(self, self.rows)
-        return self._jac(x, weights, self.scale)
+        return self._jac(x, weights, self.scale, values)
 
     def fold_jacobian(self, x, weight: float = 1.0):
         """The Jacobian of the mesh's fold angles over the free coordinates, CSR, times
@@ -236,13 +253,13 @@ class _Stack:
         self.fast = all(type(g).jacobian is Goal.jacobian and type(g).jacobian_values is not Goal.jacobian_values
                         for g in goals)
 
-    def __call__(self, x, weights, scales):
+    def __call__(self, x, weights, scales, values=None):
         p = self.p
         rows, cols, vals, m = [], [], [], 0
-        for g, w, s in zip(self.goals, weights, scales):
+        for k, (g, w, s) in enumerate(zip(self.goals, weights, scales)):
             if self.fast:
                 r, c, shape = g.pattern(x)
-                v = np.asarray(g.jacobian_values(x), float).ravel()
+                v = np.asarray(g.jacobian_values(x) if values is None else values[k], float).ravel()
                 r, c = (None, None) if self.map is not None else (np.ravel(r), np.ravel(c))
             else:
                 J = g.jacobian(x).tocoo()
