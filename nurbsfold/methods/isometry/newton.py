@@ -3,15 +3,17 @@ Levenberg–Marquardt on the stacked weighted residuals of a :class:`~.problem.P
 
 - **Steps.**  ``(JᵀJ + λ(I + c HᵀH)) dy = -Jᵀr`` with the damping ``λ = μ|r|`` (Fan–Yuan: it
   vanishes with the residual, so the convergence stays quadratic where the solution is not
-  isolated — rigid motions, the planar twin's free placement) and, on a mesh, the fold angles'
-  Jacobian ``H`` in it (``c`` = :data:`FOLD_DAMPING`): a Levenberg–Marquardt scaling that makes a
-  step turning fold angles dear, not one moving or bending panels as a whole.  A mesh along
-  rulings is a mechanism to first order (a vertex moved off its faces changes no length at
-  first order), so the plain Gauss–Newton step of a small residual folds facets far along those
-  modes: measured on the tripod, the solve then converged to an isometric but pleated mesh
-  (facets folding 16° at 1k vertices, 45° and 384 pleats at 10k) after a creep of many steps
-  the fold-angle limit cut to 6 % (46 steps at 2.4k vertices, 400 strips); with the fold angles
-  in the damping 11, 11 and 12 steps, no pleat, facets within 1.2°.  One sparse Cholesky
+  isolated — rigid motions, the planar twin's free placement) and, on a mesh, how far the step
+  bends the sheet in it (``c`` = :data:`FOLD_DAMPING`; ``H``: the turn of the folded hinges'
+  angles and, where the sheet is flat, the kink of the step measured on the planar twin, see
+  :mod:`~.damping`; a mesh without its twin: the fold angles' Jacobian): a Levenberg–Marquardt
+  scaling that makes a step folding or kinking facets dear, not one moving or bending panels as
+  a whole.  A mesh along rulings is a mechanism to first order (a vertex moved off its faces
+  changes no length at first order), so the plain Gauss–Newton step of a small residual folds
+  facets far along those modes: measured on the tripod, the solve then converged to an
+  isometric but pleated mesh (facets folding 16° at 1k vertices, 45° and 384 pleats at 10k)
+  after a creep of many steps the fold-angle limit cut to 6 % (46 steps at 2.4k vertices, 400
+  strips); with the fold angles in the damping 11, 11 and 12 steps, no pleat, facets within 1.2°.  One sparse Cholesky
   factorisation per Jacobian (:mod:`~.sparse_solve`: one symbolic analysis per goal set, the
   pattern being fixed), its solve refined by conjugate gradients to ``η = min(0.1, √r_max)``
   relative (a tiny damping leaves the factor of a nearly singular matrix a few digits short).
@@ -47,8 +49,8 @@ __all__ = ["newton", "FOLD_LIMIT"]
 
 #: the largest change of a fold angle (between the two faces at an edge) in one step, radians
 FOLD_LIMIT = 0.3
-#: the weight of the fold angles in the damping: the step solves ``(JᵀJ + λ(I + c HᵀH)) dy = -Jᵀr``
-#: with ``H`` the fold angles' Jacobian (per unit of the size)
+#: the weight of the bending in the damping: the step solves ``(JᵀJ + λ(I + c HᵀH)) dy = -Jᵀr``
+#: with ``H`` the mesh's bending per unit of the size (:meth:`~.problem.Problem.fold_jacobian`)
 FOLD_DAMPING = 1e-3
 #: conjugate-gradient steps tried on a re-solve before a new factorisation is made instead
 CG_STEPS = 12
@@ -121,7 +123,7 @@ def newton(p: Problem, tol, max_iter, horizon, progress, t0, state):
             mu = 1e-3               # the goals just settled: the damping raised on the way is not theirs
         was_decaying = p.decaying(w)
         J = p.jacobian(x, w, known[1])
-        if D is None and FOLD_DAMPING > 0:        # the fold angles' metric of the start: a scaling
+        if D is None and FOLD_DAMPING > 0:        # the bending's metric of the start: a scaling
             D = p.fold_jacobian(x, FOLD_DAMPING)  # of the step need not follow the iterate
         g, cost = J.T @ r, float(r @ r)
         floor = 1e-12 * max(float(J.data @ J.data) / max(J.shape[1], 1), 1e-300)   # of the diagonal's mean

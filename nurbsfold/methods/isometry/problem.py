@@ -21,6 +21,7 @@ import scipy.sparse as sp
 from ...errors import InputError
 from ...meshes.fold_mesh import FoldMesh
 from .frames import Frame, Layout
+from .damping import TwinBending
 from .goals import Goal, Hinge
 from .sparse_solve import group
 
@@ -107,11 +108,16 @@ class Problem:
                     q.bind(layout, x0)
         self._report = [getattr(q, "report", None) for q in self.rows]
         self._jac = self._fold = None
-        # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit
-        self.hinge = None
+        # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit, and
+        # the scaling of its step (the bending measured on the planar twin where there is one)
+        self.hinge = self.bending = None
         if hinges is not None and len(hinges) and first.dim == 3:
             self.hinge = Hinge(hinges)
             self.hinge.bind(layout, x0)
+            twin = layout.frames.get("2d")
+            if twin is not None and twin.count == first.count and first is layout.frames.get("3d"):
+                self.bending = TwinBending(hinges)
+                self.bending.bind(layout, x0)
         self.fold_angles = None        # (x, the fold angles at x), kept by the newton line search
 
     def settle(self, x):
@@ -201,7 +207,7 @@ class Problem:
         if self.hinge is None:
             return None
         if self._fold is None:
-            self._fold = _Stack(self, [self.hinge])
+            self._fold = _Stack(self, [self.hinge if self.bending is None else self.bending])
         return self._fold(x, [weight], [1.0])
 
     def report(self, x, weights):
