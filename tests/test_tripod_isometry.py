@@ -38,6 +38,9 @@ def test_default_resolution_reaches_the_bounds(tripod):
     assert tripod.equalize.converged and tripod.equalize.method == "newton"
     assert tripod.resolution == DEFAULT_RESOLUTION
     assert m.isometry <= 1e-10 and m.planarity <= 1e-10
+    # no facet folding against its neighbours (the basic tripod had 6 pleats of 0.07-0.12° while
+    # the damping measured every hinge by its fold angle's turn)
+    assert m.pleats == 0
     # independent of the goals' own residuals: every face congruent in 3D and 2D
     mesh = mm.mesh
     gap = np.abs(_face_sides(mesh.vertices3d, mesh.faces) - _face_sides(mesh.vertices2d, mesh.faces))
