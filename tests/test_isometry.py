@@ -481,3 +481,31 @@ def test_a_degenerate_solved_mesh_is_a_geometry_error():
     with pytest.raises(GeometryError, match=r"newton solve: the solved mesh is degenerate after \d+ iterations "
                                             r"\(residual .*\): .*vertices 1 and 2 coincide"):
         solve(m, [Anchor([2], targets=[[1.0, 0, 0]]), Length([[0, 3]], target=2.0), Anchor([0, 1])])
+
+
+def test_relax_length_projection_in_closed_form_is_the_generic_one():
+    """relax moves a plain Length's edge ends by half the defect along the edge without its
+    Jacobian; the generic projection ``-r g / |g|²`` of the same rows (a subclass takes that
+    path) gives the same sums per coordinate, also with a locked vertex and a zero-length edge."""
+    from nurbsfold.methods.isometry.problem import Problem
+    from nurbsfold.methods.isometry.relax import _Projections
+
+    class Generic(Length):
+        pass
+
+    rng = np.random.default_rng(3)
+    pts = rng.normal(size=(6, 3))
+    pts[5] = pts[4]                                          # edge (4, 5) of zero length
+    edges = [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2], [4, 5], [1, 4]]
+    x0, layout, size, _ = _layout(pts)
+    target = rng.uniform(0.5, 1.5, len(edges))
+    moves = []
+    for cls in (Length, Generic):
+        goal = cls(edges, target=target)
+        p = Problem(x0, layout, [goal, Anchor([3])], None, size)
+        proj = _Projections(goal, p, p.x)
+        assert (proj.edges is not None) == (cls is Length)
+        moves.append(proj.moves(p.x))
+    for a, b in zip(*moves):
+        np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-15)
+    assert np.abs(moves[0][1]).max() > 0.1                   # the moves are not all zero

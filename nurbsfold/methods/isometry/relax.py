@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from .goals import Length
 from .problem import Problem
 
 __all__ = ["relax"]
@@ -21,6 +22,13 @@ class _Projections:
     def __init__(self, goal, p: Problem, x):
         self.goal, self.nf, self.p = goal, len(p.free), p
         self.fast = goal.jacobian_values(x) is not None
+        # a plain Length (its own residuals and entries): the projection in closed form, the
+        # sweep's dearest goal without its Jacobian (measured: Kangaroo's sweeps per second)
+        self.edges = None
+        if type(goal) is Length:                  # its ends' coordinates, and the moves' buffer
+            cols = goal.cols(goal.edges)          # (edge, end, coordinate): the pattern's order
+            self.edges = ((np.ascontiguousarray(cols[:, 0]), np.ascontiguousarray(cols[:, 1])),
+                          np.empty(cols.shape))
         if self.fast:
             rows, cols, _ = goal.pattern(x)
             self._bind(rows, cols)
@@ -40,6 +48,15 @@ class _Projections:
 
     def moves(self, x):
         """``(residuals, Σ moves, Σ counts)``, the sums per free coordinate."""
+        if self.edges is not None:                # an edge's projection: each end by half its
+            ends, move = self.edges               # defect along the edge (Kangaroo's own move)
+            d = x.take(ends[0]) - x.take(ends[1])
+            n = np.sqrt(np.einsum("ij,ij->i", d, d))
+            r = n - self.goal.target
+            np.multiply(d, (-0.5 * r / np.where(n > 0, n, 1.0))[:, None], out=move[:, 0])
+            np.negative(move[:, 0], out=move[:, 1])
+            move = move.reshape(-1) if self.keep is None else move.reshape(-1)[self.keep]
+            return r, np.bincount(self.c, move if self.coef is None else move * self.coef, minlength=self.nf), self.count
         if self.fast:
             r, vals = self.goal.linearised(x)
         else:                                               # a goal of one's own: its sparse Jacobian
