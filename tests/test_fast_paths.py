@@ -208,3 +208,121 @@ def test_with_poles_still_checks_the_poles():
         arc.with_poles(np.where(np.arange(15).reshape(5, 3) == 4, np.nan, arc.poles))
     with pytest.raises(InputError, match="2-dimensional"):
         arc.with_poles(arc.poles.ravel())
+
+
+def test_a_pointwise_fit_asks_half_as_often_for_the_same_curve():
+    """``fit_curve(pointwise=True)`` asks for each round's samples and check points in one call:
+    the same knots and poles bit for bit as two calls a round, in about half the calls."""
+    from nurbsfold.geometry.fitting import fit_curve
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.5)
+    calls = {False: 0, True: 0}
+
+    def points(pointwise):
+        def f(u):
+            calls[pointwise] += 1
+            return np.stack([np.sin(3 * u) / (1.5 + np.cos(u)), np.exp(-u) * u], axis=1)
+        return f
+
+    two, one = (fit_curve(points(flag), arc, 1e-12, degree=5, pointwise=flag) for flag in (False, True))
+    assert np.array_equal(two.knots, one.knots) and np.array_equal(two.poles, one.poles)
+    assert len(two.knots) > 2 * 6 + 4                                  # it refined: several rounds
+    assert calls[True] <= calls[False] // 2 + 1
+
+
+def test_a_made_curve_equals_the_checked_one_and_still_refuses_non_finite_poles():
+    """``NurbsCurve.made`` (the library's own fits) skips the checks but makes the checked
+    constructor's curve: read-only copies, equal weights dropped; a singular fit's NaN poles are
+    still refused."""
+    from nurbsfold import InputError
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 3.0, 0.0, 2.0)
+    knots, poles, weights = (np.array(a) for a in (arc.knots, arc.poles, arc.weights))
+    made, checked = NurbsCurve.made(2, knots, poles, weights), NurbsCurve(2, knots, poles, weights)
+    u = np.linspace(0, 2, 7)
+    assert np.array_equal(made(u), checked(u)) and np.array_equal(made.weights, checked.weights)
+    assert knots.flags.writeable and not made.knots.flags.writeable and not made.poles.flags.writeable
+    assert NurbsCurve.made(2, knots, poles, np.full(len(poles), 2.0)).weights is None
+    with pytest.raises(InputError, match="non-finite"):
+        NurbsCurve.made(2, knots, np.where(poles > 1, np.nan, poles))
+
+
+@pytest.mark.parametrize("variant", ["basic", "plane"])
+def test_leg_reach_in_closed_form_equals_the_crease_on_a_built_leg(variant):
+    """The legs' widths come from v*(u) across each directrix in closed form; on a built leg of
+    the nominal width (the previous computation: the constructive crease's v* on its patch and
+    development) the same offsets to 1e-12 of a G1 width, on every crease."""
+    from nurbsfold.geometry.integral import Integral
+
+    par = T.TripodParameters()
+    lay = T.layout(par)
+    apices = [T._apex(lay, k, par.tilt, par, variant) for k in range(3)]
+    legs = [T._leg_panel(lay, k, par.radius, par) for k in range(3)]
+    lo, hi = -0.5 * T._WIDTH_MARGIN, 0.5 * T._WIDTH_MARGIN
+    for k in range(3):
+        flat = T._flat_apex(lay, k, apices[k])
+        for j, (leg, tangent, hint) in zip((k, (k + 1) % 3), T._crease_inputs(lay, legs, apices, k)):
+            u = np.linspace(*leg.domain, 257)
+            v, _ = T._crease_v(leg, T.Cone(apices[k]), tangent, hint, u)
+            directrix = T.leg_directrix(lay, j, par.radius, par)
+            closed = T._crease_offsets(lay, j, directrix, Integral(directrix), apices[k], flat)
+            np.testing.assert_allclose(closed, lo + v * (hi - lo), rtol=0, atol=1e-12)
+
+
+def test_a_fit_keeps_the_basis_joints_and_adds_single_knots():
+    """The fit's knots: a breakpoint of the basis keeps the multiplicity that lets the fit be as
+    rough there as the basis (a C1 joint of a cubic: degree − 1 for a quintic fit), every knot a
+    refinement adds is single."""
+    from nurbsfold.geometry.fitting import fit_curve
+
+    basis = NurbsCurve(3, [0, 0, 0, 0, 0.4, 0.4, 1, 1, 1, 1], np.random.default_rng(2).normal(size=(6, 2)))
+    fit = fit_curve(lambda u: np.stack([np.sin(5 * u), np.abs(u - 0.4) ** 2.5], axis=1), basis, 1e-10,
+                    degree=5, pointwise=True)
+    values, counts = np.unique(fit.knots, return_counts=True)
+    inner = dict(zip(values[1:-1].tolist(), counts[1:-1].tolist()))
+    assert inner.pop(0.4) == 4 and len(inner) > 4 and set(inner.values()) == {1}
+
+
+def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():
+    """The FOLD writer encodes a list of flat number lists in one call and puts one item a line:
+    the same text as encoding item by item, including empty items, -0.0 and nested or string
+    items (which keep the item-by-item path); non-finite numbers are still refused."""
+    import json
+
+    from nurbsfold.export.fold import fold_text
+
+    data = {"coords": [[0.1, -0.0, 1e-300], [], [2, 3]], "nested": [[[1, 2], [3]], [4]],
+            "strings": [["a], [b"], [1.5]], "mixed": [[1.0], {"k": [[2.0, 3.0]]}]}
+    expected = "{\n" + ",\n".join(
+        f" {json.dumps(k)}: " + ("[\n" + ",\n".join(
+            ("  " + json.dumps(v) if not isinstance(v, dict) else
+             '  {\n   "k": [\n    [2.0, 3.0]\n   ]\n  }') for v in value) + "\n ]")
+        for k, value in data.items()) + "\n}\n"
+    assert fold_text(data) == expected
+    with pytest.raises(ValueError):
+        fold_text({"coords": [[float("nan"), 1.0]]})
+
+
+def test_folded_rulings_remembered_per_patch_are_the_computed_ones():
+    """A patch remembers its folded rulings at the last few parameter arrays for a panel's motion
+    and placement: the values (read-only) are those computed afresh; another motion is another
+    entry; the memo stays small."""
+    import dataclasses
+
+    from nurbsfold.methods.constructive import construction as C
+    from nurbsfold.sheet.panel import RigidMotion
+
+    leg = T._leg_panel(T.layout(T.TripodParameters()), 0, 30.0, T.TripodParameters())
+    u = np.linspace(*leg.domain, 33)
+    first = C._folded_rulings(leg, u)
+    trimmed = dataclasses.replace(leg, upper=0.5)                       # same patch, motion, placement
+    assert C._folded_rulings(trimmed, u.copy()) is first
+    (p,), (e,) = leg.patch.rulings(u)
+    p2, e2 = leg.patch.development.rulings(u)
+    for a, b in zip(first, (p, e, leg.placement(p2), leg.placement.rotate(e2))):
+        assert np.array_equal(a, b) and not a.flags.writeable
+    moved = dataclasses.replace(leg, motion=RigidMotion(np.eye(3), np.array([0.0, 0.0, 5.0])))
+    assert np.array_equal(C._folded_rulings(moved, u)[0], p + [0.0, 0.0, 5.0])
+    for n in range(40):
+        C._folded_rulings(leg, u[: 3 + n % 30])
+    assert len(leg.patch.__dict__["_folded_rulings"]) <= C._REMEMBERED_RULINGS

@@ -131,7 +131,7 @@ def check_tripod_b(variant, kw, tmp_path):
     check_step(tripod.model.shell(), tmp_path / "b.step", len(tripod.model.panels))
 
 
-@default(40)
+@default(20)          # each draw builds, checks and writes a STEP read back by gmsh: the slow run has 400
 @given(variant=st.sampled_from(["basic", "plane"]), kw=_b_parameters())
 def test_tripod_b(tmp_path, variant, kw):
     check_tripod_b(variant, kw, tmp_path)
@@ -209,7 +209,7 @@ def check_tripod_a(variant, kw, resolution, guess, tmp_path):
     assert tri.equalize.converged
     m = tri.mesh_model.metrics()
     assert m.isometry <= 1e-10 and m.planarity <= 1e-10, (m.isometry, m.planarity, kw)
-    shell = mesh_shell(tri.mesh_model)
+    shell = tri.mesh_model.shell()             # build123d
     check_step(shell, tmp_path / "a.step", len(shell.faces()))
 
 

@@ -47,7 +47,7 @@ from ..sheet.model import FoldedModel, Seam
 from ..geometry.integral import Integral
 from ..geometry.nurbs import NurbsCurve, split_curve
 from ..sheet.panel import IDENTITY, Panel, SplineCut, rigid_fit
-from ..geometry.patch import DevelopablePatch
+from ..geometry.patch import DevelopablePatch, nearly_planar
 from .tripod import layout, leg_directrix, place_flat
 from .tripod_parameters import MirrorTripodParameters
 
@@ -74,8 +74,13 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _ruled(p: NurbsCurve, q: NurbsCurve, name: str) -> DevelopablePatch:
-    return DevelopablePatch(p, q, name=name)
+def _ruled(p: NurbsCurve, q: NurbsCurve, name: str, direction) -> DevelopablePatch:
+    """A half-leg patch: a piece of the directrix and its translate by ``direction`` (q − p), a
+    cylinder by construction; a piece whose poles are (nearly) in one plane — the straight foot —
+    is left to the checked constructor to call a plane."""
+    if nearly_planar(p, q):
+        return DevelopablePatch(p, q, name=name)
+    return DevelopablePatch.constructed(p, q, "cylinder", direction=direction, name=name)
 
 
 def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
@@ -107,33 +112,36 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
         pieces.append(piece)
     pieces.append(rest)
     out = {}
+    perimeter = [_perimeter_fit(piece, arc, par.truncation) for piece in pieces]   # both sides share it
     for side, target in (("+", lay.a[k]), ("-", lay.b[k - 1])):
         offset = target - lay.g1[k]
         parts = []
-        for piece in pieces:
+        for piece, fitted in zip(pieces, perimeter):
             upper = piece.domain[1] <= u_meet
             foot = piece.domain[0] >= u_foot
             name = f"leg {k + 1}{side} " + {(True, False): "upper", (True, True): "upper foot",
                                             (False, False): "tip", (False, True): "foot"}[upper, foot]
             moved = piece.with_poles(piece.poles + offset)
-            patch = _ruled(piece, moved, name)
+            patch = _ruled(piece, moved, name, offset)
             flip = np.dot(patch.normals([piece.domain[0]])[0], _Z) < 0
             if flip:                           # orient every patch with its normal up at the top
-                patch = _ruled(moved, piece, name)
-            parts.append((name, patch, flip, _perimeter_bound(patch, flip, arc, par.truncation), upper))
+                patch = _ruled(moved, piece, name, -offset)
+            bound = SplineCut(patch, fitted if flip else fitted.with_poles(1.0 - fitted.poles))
+            parts.append((name, patch, flip, bound, upper))
         out[side] = parts
     return out
 
 
-def _perimeter_bound(patch: DevelopablePatch, flipped: bool, arc: Integral, truncation: float):
-    """The v-bound of a half-leg patch along the sheet's perimeter (fitted to the arc length)."""
+def _perimeter_fit(piece: NurbsCurve, arc: Integral, truncation: float) -> NurbsCurve:
+    """s(u) / truncation on the knots of a directrix piece (s its arc length from the G1 line),
+    fitted: the v-bound along the sheet's perimeter of the half-leg patches over ``piece`` whose
+    rulings run towards the perimeter (flipped ones; the others' is 1 minus it)."""
     from ..geometry.fitting import fit_curve
 
     def v_edge(u):
-        s = arc(u) / truncation
-        return ((s if flipped else 1.0 - s))[:, None]
+        return (arc(u) / truncation)[:, None]
 
-    return SplineCut(patch, fit_curve(v_edge, patch.p, 1e-13, degree=5))
+    return fit_curve(v_edge, piece, 1e-13, degree=5, pointwise=True)
 
 
 def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParameters | None = None,
@@ -185,14 +193,16 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     panels, seams = [], []
     # flat top: the central triangle and one trapezoid per edge
     m = lay.g1
-    centre = DevelopablePatch(NurbsCurve.line(m[0], m[1]), NurbsCurve.line(m[2], m[2]), name="top centre")
+    # the top's patches lie in the plane z = height by construction
+    centre = DevelopablePatch.constructed(NurbsCurve.line(m[0], m[1]), NurbsCurve.line(m[2], m[2]), "plane",
+                                          name="top centre")
     panels.append(Panel(centre, placement=place_flat(centre), name="top centre"))
     trapezoids = []
     for k in range(3):
         j = (k + 1) % 3
         # from the perimeter inwards, so that the normal is up (+z)
-        trap = DevelopablePatch(NurbsCurve.line(lay.a[k], lay.b[k]), NurbsCurve.line(m[k], m[j]),
-                                name=f"top {k + 1}")
+        trap = DevelopablePatch.constructed(NurbsCurve.line(lay.a[k], lay.b[k]), NurbsCurve.line(m[k], m[j]),
+                                            "plane", name=f"top {k + 1}")
         trapezoids.append(trap)
         panels.append(Panel(trap, placement=place_flat(trap), name=f"top {k + 1}"))
     seams += [_seam(centre, "lower", trapezoids[0], "upper"),
@@ -206,9 +216,10 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
                 lower, upper = (bound, 1.0) if flip else (0.0, bound)
                 panels.append(Panel(patch, lower, upper, IDENTITY, None, name))
     # place the legs in the pattern: each half-leg's first ruling on its trapezoid's end ruling
-    placed = []
+    placed, ends = [], []
     for panel in panels:
-        placed.append(_place_leg(panel, placed) if panel.placement is None else panel)
+        placed.append(_place_leg(panel, placed, ends) if panel.placement is None else panel)
+        ends.append(_end_rulings(placed[-1]))
     panels = placed
     sheet = FoldedModel(panels, [], seams + _leg_seams(legs, trapezoids), name="tripod-c-sheet")
     planes = [_plane(lay, k, legs, panels, par) for k in range(3)]
@@ -229,16 +240,22 @@ def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParamete
     return MirrorTripod(model, sheet, variant, par, time.perf_counter() - t0)
 
 
-def _place_leg(panel: Panel, panels) -> Panel:
+def _end_rulings(panel: Panel) -> list:
+    """The panel's two end rulings: (u, u), (0, 1) and their 3D points, at its start and end."""
+    return [(uu, ss, panel.patch.points(np.array(uu), np.array(ss)))
+            for uu, ss in (((panel.domain[0],) * 2, (0.0, 1.0)), ((panel.domain[1],) * 2, (0.0, 1.0)))]
+
+
+def _place_leg(panel: Panel, panels, ends) -> Panel:
     """Place a half-leg patch in the pattern: its development's first ruling onto the ruling where
-    it meets the flat top (upper parts) or the upper part's last ruling (tip parts)."""
+    it meets the flat top (upper parts) or the upper part's last ruling (tip parts); ``ends``
+    holds :func:`_end_rulings` of each of the placed ``panels``."""
     patch = panel.patch
     u0 = patch.domain[0]
     x3 = patch.points([u0, u0], [0.0, 1.0])
     # find the placed panel whose edge holds these two 3D points: a trapezoid or an upper part
-    for other in panels:
-        for uu, ss in (((other.domain[0],) * 2, (0.0, 1.0)), ((other.domain[1],) * 2, (0.0, 1.0))):
-            y3 = other.patch.points(np.array(uu), np.array(ss))
+    for other, rulings in zip(panels, ends):
+        for uu, ss, y3 in rulings:
             for order in ((0, 1), (1, 0)):
                 if np.abs(y3[list(order)] - x3).max() <= 1e-7 * patch.size:
                     dst = other.placement(other.patch.development.points(np.array(uu), np.array(ss)))[list(order)]

@@ -7,10 +7,10 @@ from typing import Callable
 import numpy as np
 
 from ..errors import GeometryError
-from .nurbs import NurbsCurve
+from .nurbs import NurbsCurve, make_lsq_spline
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
-              degree: int = 3, max_spans: int = 4096, spans: int = 0) -> NurbsCurve:
+              degree: int = 3, max_spans: int = 4096, spans: int = 0, pointwise: bool = False) -> NurbsCurve:
     """A B-spline interpolating ``points(u)``, refined until the error between samples is below
     ``tolerance`` (absolute).
 
@@ -19,6 +19,11 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  ``spans`` adds
     that many uniform spans to start from (``tolerance=np.inf`` then fixes the fit there, for
     convergence studies).  Spans whose error is too large are halved until the fit holds.
+
+    ``pointwise=True`` declares that ``points`` gives each parameter's value whatever else it is
+    asked for in the same call (a closed form, not an iteration seeded by earlier calls): each
+    round then asks for its samples and its check points in one call instead of two (the same
+    values, half the calls: a call's fixed cost dominates the small rounds of a rebuild).
     """
     if isinstance(basis, NurbsCurve):
         bp, counts = np.unique(basis.knots, return_counts=True)
@@ -26,6 +31,9 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     else:
         bp, smooth = np.asarray(basis, dtype=float), {}
     knots_inner = np.unique(np.r_[bp, np.linspace(bp[0], bp[-1], spans + 1)]) if spans else bp
+    # each breakpoint's multiplicity as a knot of the fit (the ends' entries unused); the
+    # midpoints a refinement adds are single knots
+    repeats = np.array([max(1, degree - smooth.get(float(b), degree - 1)) for b in knots_inner])
     # (np.concatenate, not np.r_: this loop runs in every constructive step)
     at_samples = np.linspace(0.0, 1.0, degree + 2)[None, :-1]
     halfway = ((2 * np.arange(degree + 1) + 1) / (2 * degree + 2))[None, :]
@@ -36,15 +44,24 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
         # degree+2 samples per span, so the least-squares fit is well posed
         a, h = knots_inner[:-1, None], np.diff(knots_inner)[:, None]
         u = np.concatenate([(a + h * at_samples).ravel(), knots_inner[-1:]])
-        inner = np.repeat(knots_inner[1:-1], [max(1, degree - smooth.get(float(b), degree - 1))
-                                              for b in knots_inner[1:-1]])
+        inner = np.repeat(knots_inner[1:-1], repeats[1:-1])
         knots = np.concatenate([knots_inner[0] * ends, inner, knots_inner[-1] * ends])
-        samples = points(u)
-        curve = NurbsCurve.interpolate(u, samples, degree, knots)
-        # the error between samples (halfway) and at the samples inside each span (evaluated once)
         mids = (a + h * halfway).ravel()
-        between = np.linalg.norm(curve(mids) - points(mids), axis=1).reshape(spans, -1).max(axis=1)
-        on = np.linalg.norm(curve(u[:-1]) - samples[:-1], axis=1).reshape(spans, -1)[:, 1:]
+        if pointwise:                                    # samples and check points in one call
+            values = points(np.concatenate([u, mids]))
+            samples, at_mids = values[:len(u)], values[len(u):]
+        else:
+            samples = points(u)
+            at_mids = None
+        spline = make_lsq_spline(u, samples.reshape(len(u), -1), knots, k=degree)
+        curve = NurbsCurve.made(degree, spline.t, spline.c)
+        # the error between samples (halfway) and at the samples inside each span (the fit
+        # evaluated once at both)
+        fitted = curve(np.concatenate([mids, u[:-1]]))
+        if at_mids is None:
+            at_mids = points(mids)
+        between = np.linalg.norm(fitted[:len(mids)] - at_mids, axis=1).reshape(spans, -1).max(axis=1)
+        on = np.linalg.norm(fitted[len(mids):] - samples[:-1], axis=1).reshape(spans, -1)[:, 1:]
         err = np.maximum(between, on.max(axis=1)) if degree else between
         bad = err > tolerance
         if not bad.any():
@@ -54,7 +71,9 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
                 f"curve fit: {spans} spans still leave an error of {err.max():.3g} > {tolerance:.3g}"
             )
         extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
-        knots_inner = np.sort(np.concatenate([knots_inner, extra]))
+        knots_inner = np.concatenate([knots_inner, extra])
+        order = np.argsort(knots_inner, kind="stable")
+        knots_inner, repeats = knots_inner[order], np.concatenate([repeats, np.ones(len(extra), int)])[order]
 
 
 class _Remembered:

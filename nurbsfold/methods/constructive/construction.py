@@ -33,8 +33,7 @@ from ...sheet.crease import Crease
 from ...geometry.fitting import fit_curve
 from ...errors import GeometryError, InputError
 from ...sheet.panel import IDENTITY, RigidMotion, Panel, SplineCut, rigid_fit
-from ...geometry.patch import DevelopablePatch
-from ...tolerances import DEFAULT
+from ...geometry.patch import DevelopablePatch, nearly_planar
 from .conditions import Cone, Cylinder, _apex, _crease_points, _direction, _on_tangent_plane, solutions_2d
 
 _SAMPLES = 129          # rulings on which v* is checked (errors name the first bad one)
@@ -127,11 +126,29 @@ class Construction:
 
 
 # --------------------------------------------------------------------------- the step
+_REMEMBERED_RULINGS = 16     # parameter arrays a patch remembers its folded rulings at
+
+
 def _folded_rulings(panel: Panel, u):
-    """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern."""
+    """Base points and rulings of the panel's patch at ``u``, folded (3D) and in the pattern
+    (read-only arrays).  The patch remembers them for its last few parameter arrays and the
+    panel's motion and placement: the second crease a design puts on one panel (a tripod's leg
+    carries two) asks for the same samples as the first, round for round of the fit."""
+    u = np.ascontiguousarray(u, dtype=float)
+    memo = panel.patch.__dict__.setdefault("_folded_rulings", {})
+    key = (id(panel.motion), id(panel.placement), u.shape, u.tobytes())
+    if key in memo:
+        return memo[key][2]
     (p,), (e,) = panel.patch.rulings(u)
     p2, e2 = panel.patch.development.rulings(u)
-    return panel.motion(p), panel.motion.rotate(e), panel.placement(p2), panel.placement.rotate(e2)
+    out = (panel.motion(p), panel.motion.rotate(e), panel.placement(p2), panel.placement.rotate(e2))
+    for a in out:
+        a.setflags(write=False)
+    # the motion and placement are kept with the values: their ids in the key stay theirs
+    memo[key] = (panel.motion, panel.placement, out)
+    if len(memo) > _REMEMBERED_RULINGS:
+        del memo[next(iter(memo))]
+    return out
 
 
 def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2, rulings=None):
@@ -139,17 +156,25 @@ def crease_terms(panel: Panel, u, generator: Cone | Cylinder, sol2d, p1_3, p1_2,
     ``rulings`` may give ``_folded_rulings(panel, u)`` already evaluated."""
     p3, e3, p2, e2 = rulings if rulings is not None else _folded_rulings(panel, np.atleast_1d(np.asarray(u, float)))
     if isinstance(generator, Cone):
-        r3, r2 = p3 - _apex(generator), p2 - sol2d
-        e3e3 = _row_dot(e3, e3)
-        num = _row_dot(r2, r2) - _row_dot(r3, r3)
-        den = 2 * (_row_dot(r3, e3) - _row_dot(r2, e2))
-        scale = np.sqrt(e3e3) * (np.sqrt(_row_dot(r3, r3)) + np.sqrt(e3e3))
+        return _cone_terms(p3, e3, p2, e2, _apex(generator), sol2d)
     else:
         d = _direction(generator)
         num = (p1_3 - p3) @ d - (p1_2 - p2) @ sol2d
         den = e3 @ d - e2 @ sol2d
         scale = np.sqrt(_row_dot(e3, e3))
     return num, den, scale
+
+
+def _cone_terms(p3, e3, p2, e2, apex, apex_2d, scaled: bool = True):
+    """:func:`crease_terms` of a cone with the (checked) ``apex``: numerator, denominator and
+    the denominator's scale (``None`` unless ``scaled``)."""
+    r3, r2 = p3 - apex, p2 - apex_2d
+    num = _row_dot(r2, r2) - _row_dot(r3, r3)
+    den = 2 * (_row_dot(r3, e3) - _row_dot(r2, e2))
+    if not scaled:
+        return num, den, None
+    e3e3 = _row_dot(e3, e3)
+    return num, den, np.sqrt(e3e3) * (np.sqrt(_row_dot(r3, r3)) + np.sqrt(e3e3))
 
 
 def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -262,11 +287,16 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
                             f"outside [{lo[i]:.6g}, {hi[i]:.6g}])")
 
     def v_star(uq):
-        n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
+        if is_cone:          # the apex checked once, not per round of the fit
+            n, d_, _ = _cone_terms(*_folded_rulings(panel, uq), apex, sol2d, scaled=False)
+        else:
+            n, d_, _ = crease_terms(panel, uq, generator, sol2d, p1_3, p1_2)
         return (n / d_)[:, None]
 
+    apex = _apex(generator) if is_cone else None
+
     tolerance, degree, spans = fit
-    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans)
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True)
     fit_error = float(np.abs(t(u)[:, 0] - v).max())
     cut = SplineCut(panel.patch, t)
     _, _, p2, e2 = rulings
@@ -322,12 +352,8 @@ def _generated_patch(first, second, crease_side: str, generator, name: str) -> D
     direction): a cone or cylinder by construction (developable, of that kind — a cone whose poles
     lie in one plane is left to the checked constructor to call a plane), checked only for
     regularity (the rulings must not cross: the apex or direction off the crease's tangents)."""
-    poles = np.vstack([first.poles, second.poles])
-    centred = poles - poles.mean(axis=0)
-    size = float(np.linalg.norm(poles.max(axis=0) - poles.min(axis=0)))
-    off_plane = np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][2]).max()
     try:
-        if off_plane <= 1e3 * DEFAULT.kind * size:       # (nearly) planar: the classification decides
+        if nearly_planar(first, second):                  # the classification decides
             return DevelopablePatch(first, second, name=name)
         if isinstance(generator, Cone):
             patch = DevelopablePatch.constructed(first, second, "cone", apex=_apex(generator), name=name)
