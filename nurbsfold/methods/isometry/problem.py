@@ -21,7 +21,9 @@ import scipy.sparse as sp
 from ...errors import InputError
 from ...meshes.fold_mesh import FoldMesh
 from .frames import Frame, Layout
+from .damping import TwinBending
 from .goals import Goal, Hinge
+from .sparse_solve import group
 
 __all__ = ["Problem", "layout_of"]
 
@@ -106,11 +108,16 @@ class Problem:
                     q.bind(layout, x0)
         self._report = [getattr(q, "report", None) for q in self.rows]
         self._jac = self._fold = None
-        # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit
-        self.hinge = None
+        # the mesh's hinges in the first (3D) frame: the newton step's fold-angle limit, and
+        # the scaling of its step (the bending measured on the planar twin where there is one)
+        self.hinge = self.bending = None
         if hinges is not None and len(hinges) and first.dim == 3:
             self.hinge = Hinge(hinges)
             self.hinge.bind(layout, x0)
+            twin = layout.frames.get("2d")
+            if twin is not None and twin.count == first.count and first is layout.frames.get("3d"):
+                self.bending = TwinBending(hinges)
+                self.bending.bind(layout, x0)
         self.fold_angles = None        # (x, the fold angles at x), kept by the newton line search
 
     def settle(self, x):
@@ -161,6 +168,22 @@ class Problem:
         the newton solve keeps them for the next iteration, whose weights may differ)."""
         return [np.asarray(g.residuals(x), float) / s for g, s in zip(self.rows, self.scale)]
 
+    def linearised(self, x):
+        """:meth:`normalised` residuals at ``x`` and, computed with them in one pass, the rows'
+        Jacobian values for :meth:`jacobian` (``None`` where a goal gives a sparse matrix): the
+        newton line search evaluates the goals at a trial point once, and an accepted point's
+        Jacobian is then only stacked."""
+        if self._jac is None:
+            self._jac = _Stack(self, self.rows)
+        if not self._jac.fast:
+            return self.normalised(x), None
+        parts, values = [], []
+        for g, s in zip(self.rows, self.scale):
+            r, v = g.linearised(x)
+            parts.append(np.asarray(r, float) / s)
+            values.append(v)
+        return parts, values
+
     def weigh(self, parts, weights):
         """:meth:`residuals` from the goals' :meth:`normalised` residuals."""
         out, worst = [], 0.0
@@ -170,11 +193,12 @@ class Problem:
                 worst = max(worst, float(np.max(np.abs(r) if unit is None else np.abs(r) * unit, initial=0.0)))
         return (np.concatenate(out) if out else np.zeros(0)), worst
 
-    def jacobian(self, x, weights):
-        """The stacked weighted Jacobian over the free coordinates, CSR (see :class:`_Stack`)."""
+    def jacobian(self, x, weights, values=None):
+        """The stacked weighted Jacobian over the free coordinates, CSR (see :class:`_Stack`;
+        ``values``: the rows' Jacobian values at ``x`` from :meth:`linearised`)."""
         if self._jac is None:
             self._jac = _Stack(self, self.rows)
-        return self._jac(x, weights, self.scale)
+        return self._jac(x, weights, self.scale, values)
 
     def fold_jacobian(self, x, weight: float = 1.0):
         """The Jacobian of the mesh's fold angles over the free coordinates, CSR, times
@@ -183,7 +207,7 @@ class Problem:
         if self.hinge is None:
             return None
         if self._fold is None:
-            self._fold = _Stack(self, [self.hinge])
+            self._fold = _Stack(self, [self.hinge if self.bending is None else self.bending])
         return self._fold(x, [weight], [1.0])
 
     def report(self, x, weights):
@@ -235,13 +259,13 @@ class _Stack:
         self.fast = all(type(g).jacobian is Goal.jacobian and type(g).jacobian_values is not Goal.jacobian_values
                         for g in goals)
 
-    def __call__(self, x, weights, scales):
+    def __call__(self, x, weights, scales, values=None):
         p = self.p
         rows, cols, vals, m = [], [], [], 0
-        for g, w, s in zip(self.goals, weights, scales):
+        for k, (g, w, s) in enumerate(zip(self.goals, weights, scales)):
             if self.fast:
                 r, c, shape = g.pattern(x)
-                v = np.asarray(g.jacobian_values(x), float).ravel()
+                v = np.asarray(g.jacobian_values(x) if values is None else values[k], float).ravel()
                 r, c = (None, None) if self.map is not None else (np.ravel(r), np.ravel(c))
             else:
                 J = g.jacobian(x).tocoo()
@@ -259,12 +283,12 @@ class _Stack:
             rows, cols = np.concatenate(rows), np.concatenate(cols)
         if c is None or (not self.fast and (c[0] != m or not (np.array_equal(c[1], rows) and np.array_equal(c[2], cols)))):
             which, to, coef = p.spread(cols)
-            key, where = np.unique(rows[which].astype(np.int64) * nf + to, return_inverse=True)
+            key, _, order, first = group(rows[which].astype(np.int64) * nf + to, m * nf)
             indptr = np.searchsorted(key // max(nf, 1), np.arange(m + 1))
             # the entries' map as a sparse matrix (entry of J <- goal's entries, with the
             # weights of the coordinates followed): one product a Jacobian, twice as fast as a
             # gather and a bincount
-            spread = sp.csr_matrix((coef, (where, which)), shape=(len(key), len(vals)))
+            spread = sp.csr_matrix((coef[order], which[order], first), shape=(len(key), len(vals)))
             c = self.map = (m, rows, cols, spread, key % max(nf, 1), indptr)
         data = c[3] @ vals
         J = sp.csr_matrix((data, c[4], c[5]), shape=(m, nf), copy=False)     # shares the fixed
