@@ -76,6 +76,37 @@ def test_cylinder_offset_crease_is_its_closed_form(folded_cylinder, d):
     assert abs(shift["panel_a"]["mean_mm"] - expected.mean()) < 1e-9
     assert shift["panel_a"]["max_mm"] > 0.1 * abs(d)          # it does move
 
+def test_seeded_meeting_finds_the_same_roots_in_fewer_steps(folded_cylinder):
+    """A Meeting started from the roots and slopes another one found (shared Meetings) lands on
+    the closed form as a fresh meet does, with fewer evaluations of the other panel."""
+    from nurbsfold.sheet import offset
+
+    a, b = folded_cylinder.creases[0].panels
+    d, u = 0.5, np.linspace(*a.domain, 41)
+    known = offset.Meetings()
+    offset.Meeting(a, b, d, known=known)(np.linspace(*a.domain, 9))        # another fit's samples
+    calls = {"fresh": 0, "seeded": 0}
+    rulings = offset.offset_rulings
+
+    def counted(key):
+        def wrapped(panel, *args, **kw):
+            calls[key] += panel is b
+            return rulings(panel, *args, **kw)
+        return wrapped
+
+    try:
+        offset.offset_rulings = counted("fresh")
+        fresh = meet(a, b, d, u)
+        offset.offset_rulings = counted("seeded")
+        seeded = offset.Meeting(a, b, d, known=known).meet(u)
+    finally:
+        offset.offset_rulings = rulings
+    t = np.arctan2(seeded.points[:, 1], seeded.points[:, 0])
+    assert np.abs(seeded.points[:, 2] - _cylinder_crease_height(t, d)).max() < 1e-9
+    assert np.abs(seeded.u_other - fresh.u_other).max() < 1e-13 * (a.domain[1] - a.domain[0])
+    assert calls["seeded"] < calls["fresh"], calls
+
+
 @pytest.mark.parametrize("d", [-0.7, 0.3])
 def test_plane_fold_shift_is_d_tan_half_angle(folded_plane, d):
     crease = folded_plane.creases[0]

@@ -27,7 +27,7 @@ from .. import _occ
 from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curve, fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
-from .offset import Meeting, crease_sides, meet, normals, offset_rulings, secant
+from .offset import Meeting, Meetings, crease_sides, normals, offset_rulings, secant
 
 _FIT = 1e-9
 _DEGREE = 5
@@ -112,7 +112,7 @@ def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
 
 
 def mitre(crease, inner: float, outer: float, domains: dict | None = None, reach=None,
-          lead=None) -> tuple[MitreSide, MitreSide]:
+          lead=None, *, known=None) -> tuple[MitreSide, MitreSide]:
     """The mitre of ``crease`` between the offsets ``inner`` and ``outer``: the part of it that
     bounds each of the crease's two panels (:class:`MitreSide`, panels in the crease's order),
     between the panels' end rulings, or those of ``domains`` (``id(panel)`` -> (u0, u1): a panel
@@ -120,31 +120,36 @@ def mitre(crease, inner: float, outer: float, domains: dict | None = None, reach
     Where the mitre reaches past an end ruling of a panel, the panel goes on as ``reach``
     continues it (:class:`~nurbsfold.sheet.continuation.Continuation`); ``lead``: the panel of the
     crease whose rulings parametrise the mitre (default: its first, see
-    :meth:`~nurbsfold.sheet.continuation.Continuation.leads`)."""
+    :meth:`~nurbsfold.sheet.continuation.Continuation.leads`); ``known``: the
+    :class:`~nurbsfold.sheet.offset.Meetings` whose roots start its fits."""
     domains = domains or {}
+    known = Meetings() if known is None else known
     (pa, _), (pb, _) = crease_sides(crease)
     if lead is pb:
-        side_b, side_a = _mitre(pb, pa, crease, inner, outer, domains, reach)
+        side_b, side_a = _mitre(pb, pa, crease, inner, outer, domains, reach, known)
         return side_a, side_b
-    return _mitre(pa, pb, crease, inner, outer, domains, reach)
+    return _mitre(pa, pb, crease, inner, outer, domains, reach, known)
 
 
-def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, MitreSide]:
+def _mitre(pa, pb, crease, inner, outer, domains, reach, known) -> tuple[MitreSide, MitreSide]:
     size = max(pa.patch.size, pb.patch.size)
     tol = _FIT * size
     what = f"crease {crease.name!r}"
     ua, ub = domains.get(id(pa), pa.domain), np.array(domains.get(id(pb), pb.domain))
     # b's end rulings in a's parameter, on the inner and outer offsets
-    ends = {d: _snapped(meet(pb, pa, d, ub, what=what, reach=reach).u_other, ua) for d in (inner, outer)}
+    ends = {d: _snapped(Meeting(pb, pa, d, what=what, reach=reach, known=known).meet(ub).u_other, ua)
+            for d in (inner, outer)}
     lo = min(ua[0], *(e[0] for e in ends.values()))
     hi = max(ua[1], *(e[1] for e in ends.values()))
     # the offset creases are as smooth as both panels: a's kinks and b's, mapped onto the other's rulings
-    kinks_a, kinks_b = _mapped_kinks(pb, pa, inner, outer, what, reach), _mapped_kinks(pa, pb, inner, outer, what, reach)
+    kinks_a = _mapped_kinks(pb, pa, inner, outer, what, reach, known)
+    kinks_b = _mapped_kinks(pa, pb, inner, outer, what, reach, known)
     ends_u = np.concatenate([list(ua)] + list(ends.values()))
     kinks_a = (np.r_[kinks_a[0], ends_u], np.r_[kinks_a[1], np.zeros(len(ends_u), int)])
     own = offset_kinks(pa)
     basis = fit_basis(lo, hi, np.r_[own[0], kinks_a[0]], np.r_[own[1], kinks_a[1]])
-    curves = fit_curves([Meeting(pa, pb, d, what=what, reach=reach) for d in (inner, outer)], basis, tol, degree=_DEGREE)
+    curves = fit_curves([Meeting(pa, pb, d, what=what, reach=reach, known=known) for d in (inner, outer)], basis, tol,
+                        degree=_DEGREE)
     surface, (g_in, g_out) = _ruled_surface(*curves)
 
     def on_mitre(u, w):
@@ -172,12 +177,32 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
         span = (float(ends[d][0]), float(ends[d][1]))
         if not span[0] < span[1]:
             raise ExportError(f"{what}: its offset at {d:g} runs backwards along panel {pb.name!r}")
+        span = _on_knots(span, g)
         pieces.append(restricted(g, span) if span != g.domain else g)
     side_b = _side(surface, pieces, edges, what, pb, pa, kinks_b)
     return side_a, side_b
 
 
-def _mapped_kinks(panel, other, inner, outer, what, reach) -> tuple[np.ndarray, np.ndarray]:
+def _on_knots(span, curve: NurbsCurve) -> tuple[float, float]:
+    """``span`` with each end that lies within 1e-9 of ``curve``'s domain from one of its
+    breakpoints put on it: the same root found twice (a panel's end ruling met as a kink and as
+    an end) differs in its last bits, and :func:`fit_basis` kept one of the two as a knot, so
+    that a piece cut at the other would hold a span of 1e-16 (which OCCT refuses).
+
+    >>> c = NurbsCurve(1, [0, 0, 0.5, 1, 1], np.zeros((3, 3)))
+    >>> _on_knots((0.5 + 2e-16, 1.0), c)
+    (0.5, 1.0)
+    """
+    bp = np.unique(curve.knots)
+    near = 1e-9 * (curve.domain[1] - curve.domain[0])
+    out = []
+    for end in span:
+        i = int(np.argmin(np.abs(bp - end)))
+        out.append(float(bp[i]) if abs(bp[i] - end) <= near else float(end))
+    return out[0], out[1]
+
+
+def _mapped_kinks(panel, other, inner, outer, what, reach, known) -> tuple[np.ndarray, np.ndarray]:
     """``panel``'s kinks (:func:`offset_kinks`) where its rulings there meet ``other``'s offsets
     at ``inner`` and ``outer``: u of ``other`` and smoothness (none where a ruling there does not
     meet the other's offset: the fit then refines on its own)."""
@@ -185,7 +210,7 @@ def _mapped_kinks(panel, other, inner, outer, what, reach) -> tuple[np.ndarray, 
     out_u, out_s = [], []
     for d in (inner, outer):
         try:
-            out_u.append(meet(panel, other, d, u, what=what, reach=reach).u_other)
+            out_u.append(Meeting(panel, other, d, what=what, reach=reach, known=known).meet(u).u_other)
             out_s.append(smooth)
         except GeometryError:
             continue

@@ -146,16 +146,18 @@ class OffsetCrease:
     u_other: np.ndarray
     v_other: np.ndarray
     points: np.ndarray
+    slope: np.ndarray | None = None     # d(residual)/du_other at the roots (a later start's step)
 
 
-def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=None) -> OffsetCrease:
+def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=None, slope=None) -> OffsetCrease:
     """Where the offset by ``d`` of ``panel``'s rulings at ``u`` cut ``other``'s offset by ``d``.
 
     A ruling line L(v) = a + v·r of the one meets the ruled surface b(w) + t·f(w) of the other
     where det[a − b(w), r, f(w)] = 0 (the line and the other's ruling at w are coplanar): a
     scalar root in w, found by the secant method from ``hint`` (default: the same u, where the
-    designed crease joins the two panels) and iterated until it stops changing; v and t then
-    solve the 3 × 2 linear system a + v·r = b + t·f.  Past their end rulings the panels go on as
+    designed crease joins the two panels) and iterated until it stops changing (with ``slope``,
+    the residual's derivative near the hint, its first step is Newton's: one evaluation fewer);
+    v and t then solve the 3 × 2 linear system a + v·r = b + t·f.  Past their end rulings the panels go on as
     ``reach`` continues them (:mod:`nurbsfold.sheet.continuation`; default: free ends).
 
     Raises
@@ -175,7 +177,13 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=No
 
     span = float(np.subtract(*other.patch.domain[::-1]))
     w0 = u.copy() if hint is None else np.asarray(hint, float).copy()
-    w1 = secant(residual, w0, w0 + 1e-7 * span, 1e-15 * span, 1e-15 * size)
+    g0, start = None, w0 + 1e-7 * span
+    if slope is not None:
+        g0 = residual(w0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = w0 - g0 / slope
+        start = np.where(np.isfinite(newton) & (newton != w0), newton, start)
+    w1, slopes = secant(residual, w0, start, 1e-15 * span, 1e-15 * size, g0=g0, slopes=True)
     b, f = offset_rulings(other, w1, d, reach)
     system = np.stack([r, -f], axis=2)                               # (n, 3, 2)
     rhs = (b - a)[..., None]
@@ -188,36 +196,68 @@ def meet(panel, other, d: float, u, hint=None, *, what: str = "crease", reach=No
         raise GeometryError(f"{what}: the offsets by {d:g} of panels {panel.name!r} and {other.name!r} do not meet "
                             f"on the ruling u={u[i]:.6g} (left {gap[i]:.3g} apart): the panels are tangent or "
                             "folded flat there")
-    return OffsetCrease(u, vt[:, 0], w1, vt[:, 1], (pa + pb) / 2)
+    return OffsetCrease(u, vt[:, 0], w1, vt[:, 1], (pa + pb) / 2, slopes)
 
 
 class Meeting:
     """:func:`meet` of ``panel``'s offset rulings with ``other``'s offset by ``d``, as a function of
     u alone (points, for a fit): each call starts its roots from the neighbour's rulings found
-    on the nearest rulings before (interpolated), a step or two from the root instead of four."""
+    on the nearest rulings before, and the residual's slope there (both interpolated), a step
+    or two from the root instead of four.  ``known``: a :class:`Meetings` whose roots of the
+    same panels and offset, found by others, seed the first call."""
 
-    def __init__(self, panel, other, d: float, *, what: str = "crease", reach=None):
+    def __init__(self, panel, other, d: float, *, what: str = "crease", reach=None, known=None):
         self.panel, self.other, self.d, self.what, self.reach = panel, other, d, what, reach
-        self.u, self.w = np.zeros(0), np.zeros(0)
+        self._roots = (known if known is not None else Meetings()).roots(panel, other, d)
 
     def __call__(self, u) -> np.ndarray:
+        return self.meet(u).points
+
+    def meet(self, u) -> OffsetCrease:
+        """The :class:`OffsetCrease` at ``u`` (its roots remembered for the next calls)."""
         u = np.atleast_1d(np.asarray(u, float))
-        hint = np.interp(u, self.u, self.w) if len(self.u) > 1 else None
-        found = meet(self.panel, self.other, self.d, u, hint, what=self.what, reach=self.reach)
-        merged, order = np.r_[self.u, u], None
+        known_u, known_w, known_s = self._roots
+        hint = slope = None
+        if len(known_u) > 1:
+            hint, slope = np.interp(u, known_u, known_w), np.interp(u, known_u, known_s)
+        found = meet(self.panel, self.other, self.d, u, hint, what=self.what, reach=self.reach, slope=slope)
+        merged = np.r_[known_u, u]
         order = np.argsort(merged, kind="stable")
-        self.u, self.w = merged[order], np.r_[self.w, found.u_other][order]
-        return found.points
+        self._roots[:] = merged[order], np.r_[known_w, found.u_other][order], np.r_[known_s, found.slope][order]
+        return found
 
 
-def secant(g, x0: np.ndarray, x1: np.ndarray, step: float, small: float = 0.0) -> np.ndarray:
+class Meetings:
+    """The roots :class:`Meeting` found, per two panels and offset (shared by the Meetings of one
+    thick sheet: a fit's first samples start next to the roots another fit found)."""
+
+    def __init__(self):
+        self._by = {}
+
+    def roots(self, panel, other, d: float) -> list:
+        """The (u, u_other, slope) arrays known for ``panel`` meeting ``other`` at ``d``, sorted by
+        u (a list that the Meetings update in place)."""
+        return self._by.setdefault((id(panel), id(other), float(d)), [np.zeros(0)] * 3)
+
+
+def secant(g, x0: np.ndarray, x1: np.ndarray, step: float, small: float = 0.0, *, g0=None, slopes: bool = False):
     """Roots of the vectorised scalar function ``g`` by the secant method from ``x0``, ``x1``: each
     entry iterated until its step falls below ``step`` or |g| below ``small`` (then it is left
     alone: once at rounding the secant's quotient is noise), ``g`` evaluated only where entries
-    still move, the iterate with the smallest |g| kept."""
+    still move, the iterate with the smallest |g| kept (``g0``: g(x0), when known).  With
+    ``slopes``, also the last secant quotients taken over steps well above ``step`` (g's slope
+    near the roots, nan where there was none).
+
+    >>> secant(lambda x, idx=None: x ** 2 - 2, np.array([1.0]), np.array([2.0]), 1e-15).round(15).tolist()
+    [1.414213562373095]
+    """
     x0, x1 = np.array(x0, float), np.array(x1, float)
-    g0, g1 = g(x0), g(x1)
-    best, g_best = x1.copy(), np.abs(g1)
+    g0, g1 = (g(x0) if g0 is None else np.array(g0, float)), g(x1)
+    better = np.abs(g0) < np.abs(g1)
+    best, g_best = np.where(better, x0, x1), np.where(better, np.abs(g0), np.abs(g1))
+    wide = 1e4 * step
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(np.abs(x1 - x0) > wide, (g1 - g0) / (x1 - x0), np.nan)
     live = np.ones(len(x1), bool)
     for _ in range(_ITERATIONS):
         dg = g1 - g0
@@ -225,13 +265,15 @@ def secant(g, x0: np.ndarray, x1: np.ndarray, step: float, small: float = 0.0) -
         if not live.any():
             break
         idx = np.flatnonzero(live)
+        dx = x1[idx] - x0[idx]
+        slope[idx] = np.where(np.abs(dx) > wide, dg[idx] / dx, slope[idx])
         delta = g1[idx] * (x1[idx] - x0[idx]) / dg[idx]
         x0[idx], g0[idx] = x1[idx], g1[idx]
         x1[idx] = x1[idx] - delta
         g1[idx] = g(x1[idx], idx)
         better = np.abs(g1) < g_best
         best, g_best = np.where(better, x1, best), np.where(better, np.abs(g1), g_best)
-    return best
+    return (best, slope) if slopes else best
 
 
 def crease_sides(crease):

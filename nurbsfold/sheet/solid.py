@@ -29,7 +29,7 @@ from ..geometry.fitting import fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis
 from .continuation import Continuation, own_rulings
 from .mitre import MitreSide, fit_basis, mitre, offset_kinks
-from .offset import Meeting, SheetOffset, check_creases
+from .offset import Meeting, Meetings, SheetOffset, check_creases
 
 _FIT = 1e-9
 
@@ -58,19 +58,19 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     and (1 − K)·T, mitred at the creases."""
     sheet = offset if isinstance(offset, SheetOffset) else SheetOffset(thickness, offset)
     check_creases(model)
-    reach = Continuation(model)
+    reach, known = Continuation(model), Meetings()        # the roots found, shared by every fit
     creases, refused = list(model.creases), {}
     while True:
         # a crease whose panels' offsets do not meet (tangent or folded flat on some ruling) is not
         # mitred: its two panels get side faces along the normal there, and the report says which
         # crease and ruling (``not_mitred``); the other creases are mitred as before
         try:
-            domains = solid_domains(model, sheet, creases, reach)
+            domains = solid_domains(model, sheet, creases, reach, known=known)
             mitres: dict[tuple[int, str], MitreSide] = {}
             leads = reach.leads(creases)
             for crease in creases:
                 try:
-                    sides = mitre(crease, sheet.inner, sheet.outer, domains, reach, leads[id(crease)])
+                    sides = mitre(crease, sheet.inner, sheet.outer, domains, reach, leads[id(crease)], known=known)
                 except GeometryError as exc:
                     raise _Refused(crease) from exc
                 for panel, side, m in zip(crease.panels, crease.sides, sides):
@@ -82,7 +82,7 @@ def sheet_solid(model, thickness: float, *, fuse: bool = False, offset="mid") ->
     not_mitred = "; ".join(refused.values())
     how = "per-panel solids" + (f", not mitred ({not_mitred})" if not_mitred else "")
     built = [panel_solid(panel, sheet, {s: mitres.get((id(panel), s)) for s in ("lower", "upper")},
-                         domain=domains.get(id(panel)), reach=reach)
+                         domain=domains.get(id(panel)), reach=reach, known=known)
              for panel in model.panels]
     parts = [part for part, _ in built]
     fused = _occ.fuse(parts) if fuse else None
@@ -103,7 +103,7 @@ class _Refused(Exception):
         self.crease = crease
 
 
-def solid_domains(model, sheet: SheetOffset, creases=None, reach=None, samples: int = 129) -> dict:
+def solid_domains(model, sheet: SheetOffset, creases=None, reach=None, samples: int = 129, *, known=None) -> dict:
     """The u intervals of the panels whose edges' offsets cross (``id(panel)`` -> (u0, u1)).
 
     Where a panel narrows to a point between a crease and another edge (the tip of a leg), the
@@ -111,8 +111,9 @@ def solid_domains(model, sheet: SheetOffset, creases=None, reach=None, samples: 
     solid ends at the ruling where they meet (a secant root of v_upper − v_lower = 0 on the worse
     face), the rest of the tip being mitred away by its neighbours' solids.  ``creases``: the
     creases mitred (default: all of ``model``'s); ``reach``: how the panels go on past their end
-    rulings (:class:`~nurbsfold.sheet.continuation.Continuation`)."""
-    from .offset import meet, secant
+    rulings (:class:`~nurbsfold.sheet.continuation.Continuation`); ``known``: the
+    :class:`~nurbsfold.sheet.offset.Meetings` to share the roots found with."""
+    from .offset import secant
 
     other = {}
     for crease in model.creases if creases is None else creases:
@@ -130,7 +131,8 @@ def solid_domains(model, sheet: SheetOffset, creases=None, reach=None, samples: 
                 if neighbour is None:
                     return panel.v(u, np.full(len(u), s))
                 try:
-                    return meet(panel, neighbour[0], d, u, what=f"crease {neighbour[1].name!r}", reach=reach).v
+                    return Meeting(panel, neighbour[0], d, what=f"crease {neighbour[1].name!r}", reach=reach,
+                                   known=known).meet(u).v
                 except GeometryError as exc:
                     raise _Refused(neighbour[1]) from exc
 
@@ -165,7 +167,7 @@ def _ruled_face(a: NurbsCurve, b: NurbsCurve):
     return _occ.face_from_surface(surface)
 
 
-def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=None) -> dict:
+def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=None, known=None) -> dict:
     """The edges of ``panel``'s solid along its two sides, each on the sheet's inner and outer
     offsets, as the panel's u grows: ``{"lower": (inner, outer), "upper": (inner, outer)}``.
 
@@ -180,7 +182,8 @@ def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
     u0, u1 = domain if domain is not None else panel.domain
     levels = (sheet.inner, sheet.outer)
     kinks = [offset_kinks(panel)] + [m.kinks for m in mitres.values() if m is not None]
-    crossing = {(side, d): Meeting(panel, m.other, d, what=f"panel {panel.name!r} {side} crease", reach=reach)
+    crossing = {(side, d): Meeting(panel, m.other, d, what=f"panel {panel.name!r} {side} crease", reach=reach,
+                                   known=known)
                 for side, m in mitres.items() if m is not None and not m.lead for d in levels}
     basis = fit_basis(u0, u1, np.concatenate([k[0] for k in kinks]), np.concatenate([k[1] for k in kinks]))
 
@@ -202,7 +205,7 @@ def panel_edges(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
     return {"lower": (lower_in, lower_out), "upper": (upper_in, upper_out)}
 
 
-def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None, reach=None):
+def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None, reach=None, known=None):
     """The solid of ``panel`` between the offsets ``sheet.inner`` and ``sheet.outer`` (a
     :class:`SheetOffset`, or a thickness in mm: the sheet on the normal side of the panel), bounded
     at its creases by their mitres (``mitres``: ``"lower"`` / ``"upper"`` -> :class:`MitreSide`),
@@ -218,7 +221,7 @@ def panel_solid(panel, sheet, mitres: dict | None = None, *, domain=None, reach=
         sheet = SheetOffset(sheet, "inner")
     mitres = mitres or {}
     size = panel.patch.size
-    edges = panel_edges(panel, sheet, mitres, domain=domain, reach=reach)
+    edges = panel_edges(panel, sheet, mitres, domain=domain, reach=reach, known=known)
     faces = []
     for k in (0, 1):
         lower, upper = _pinched(edges["lower"][k], edges["upper"][k], 10 * _FIT * size)
