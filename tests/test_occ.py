@@ -145,6 +145,39 @@ def test_face_from_curved_loop_on_cylinder():
         _occ.face_from_wire_on_surface(surf, loop[:3])  # open loop
 
 
+def test_face_on_surface_takes_iso_lines_as_given():
+    """Edges along the surface's lines v = const, run with its u, get those lines as their
+    pcurves (no projection): the same face, area to 1e-12 of the projected one, valid."""
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom2d import Geom2d_Line
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    from nurbsfold.geometry.nurbs import restricted
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], R, 0, THETA)
+    surf = _occ.surface_to_occ(*_ruled(arc, [0, 0, H]))
+    a0, a1, z0, z1 = 0.2, 1.0, 0.5, 2.5
+    lo = restricted(arc, (a0, a1)).transformed(np.eye(3), [0, 0, z0])         # the line v = z0 / H
+    hi = restricted(arc, (a0, a1)).transformed(np.eye(3), [0, 0, z1]).reversed()
+    loop = [lo, NurbsCurve.line(lo([a1])[0], hi([a0])[0]), hi, NurbsCurve.line(hi([a1])[0], lo([a0])[0])]
+    lines = [((0.0, z0 / H), (1.0, 0.0)), None, ((a0 + a1, z1 / H), (-1.0, 0.0)), None]
+    given = _occ.face_from_wire_on_surface(surf, loop, lines=lines)
+    projected = _occ.face_from_wire_on_surface(surf, loop)
+    assert _occ.is_valid(given) and _occ.area(given) == pytest.approx(_occ.area(projected), rel=1e-12)
+    face = getattr(given, "wrapped", given)
+    kinds = []
+    exp = TopExp_Explorer(face, TopAbs_EDGE)
+    while exp.More():
+        edge = TopoDS.Edge_s(exp.Current())
+        kinds.append(isinstance(BRep_Tool.CurveOnSurface_s(edge, TopoDS.Face_s(face), 0.0, 0.0), Geom2d_Line))
+        exp.Next()
+    assert sorted(kinds) == [False, False, True, True]
+    with pytest.raises(ExportError, match="line of the surface"):
+        _occ.face_from_wire_on_surface(surf, loop, lines=[((0.0, z1 / H), (1.0, 0.0)), None, None, None])
+
+
 def test_curvature_bounds_and_classifier():
     cyl = _cylinder_face()
     u0, u1, v0, v1 = _occ.uv_bounds(cyl)

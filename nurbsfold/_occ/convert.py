@@ -19,7 +19,7 @@ from OCP.gp import gp_Pnt, gp_Pnt2d
 from OCP.ShapeFix import ShapeFix_Shape
 from OCP.TColgp import TColgp_Array1OfPnt, TColgp_Array1OfPnt2d, TColgp_Array2OfPnt
 from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal, TColStd_Array2OfReal
-from OCP.TopAbs import TopAbs_FACE
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
 from ..errors import ExportError, GeometryError, InputError
 from .common import _TOL, _check_report, _points, _sub_shapes, is_valid
@@ -180,7 +180,7 @@ def face_from_surface(geom_surface, u0=None, u1=None, v0=None, v1=None) -> Face:
     return Face(mf.Face())
 
 
-def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> Face:
+def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True, lines=None) -> Face:
     """A face of ``geom_surface`` bounded by a closed loop of 3D curves lying on it.
 
     Parameters
@@ -191,6 +191,12 @@ def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> 
         3D :class:`NurbsCurve` objects forming one closed loop, in order, end to start.
     check:
         Check the face with BRepCheck (``False`` for a face of a solid that is checked whole).
+    lines:
+        Per edge, ``None`` or its curve in the surface's parameters when that is a line,
+        ``((u, v), (du, dv))``: the edge's parameter t at (u + t·du, v + t·dv) (an iso-line of the
+        surface run with its own parameter).  Those edges get that curve as their pcurve; the
+        others are projected onto the surface (ShapeFix), which for a long B-spline edge on a
+        surface of many spans is the costly part of the face.
 
     Raises
     ------
@@ -201,7 +207,36 @@ def face_from_wire_on_surface(geom_surface, edges: list, check: bool = True) -> 
     mf = BRepBuilderAPI_MakeFace(geom_surface, wire, True)
     if not mf.IsDone():
         raise ExportError("face_from_wire_on_surface: OCCT could not build the face on the surface")
-    return _healed(mf.Face(), "face_from_wire_on_surface", check)
+    face = mf.Face()
+    if lines is not None and any(line is not None for line in lines):
+        _put_lines(face, geom_surface, [c for c, line in zip(edges, lines) if line is not None],
+                   [line for line in lines if line is not None])
+    return _healed(face, "face_from_wire_on_surface", check)
+
+
+def _put_lines(face, geom_surface, curves, lines) -> None:
+    """Give the edges of ``face`` that run along ``curves`` the 2D ``lines`` as pcurves (matched
+    by their 3D curve's middle point, which the line's image on the surface must reach)."""
+    from OCP.BRep import BRep_Builder
+    from OCP.Geom2d import Geom2d_Line
+    from OCP.gp import gp_Dir2d
+
+    builder = BRep_Builder()
+    mids = [c(np.array([0.5 * sum(c.domain)]))[0] for c in curves]
+    for edge in _sub_shapes(face, TopAbs_EDGE):
+        curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+        first, last = BRep_Tool.Range_s(edge)
+        mid = np.array(_points(curve.Value(0.5 * (first + last))))
+        for target, ((u, v), (du, dv)) in zip(mids, lines):
+            if np.linalg.norm(mid - target) > 1e3 * _TOL:
+                continue
+            t = 0.5 * (first + last)
+            on = np.array(_points(geom_surface.Value(u + t * du, v + t * dv)))
+            if np.linalg.norm(on - mid) > 1e3 * _TOL:
+                raise ExportError("face_from_wire_on_surface: an edge given as a line of the surface leaves it")
+            builder.UpdateEdge(edge, Geom2d_Line(gp_Pnt2d(u, v), gp_Dir2d(du, dv)), face, _TOL)
+            builder.Range(edge, face, first, last)
+            break
 
 
 def planar_face(edges: list, check: bool = True) -> Face:

@@ -238,9 +238,15 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
 def _side(surface, crease_edges, end_edges, what, panel, other, kinks) -> MitreSide:
     inner, outer = crease_edges
     start, end = end_edges
-    loop = [c for c in (inner, end, outer.reversed(), start.reversed()) if _length(c) > 1e-12]
+    # the crease edges are the mitre's lines w = 0 and w = 1, run with its u (the outer reversed):
+    # given as such, OCCT need not project them (most of the face's time)
+    u0, u1 = outer.domain
+    loop = [(c, line) for c, line in ((inner, ((0.0, 0.0), (1.0, 0.0))), (end, None),
+                                      (outer.reversed(), ((u0 + u1, 1.0), (-1.0, 0.0))), (start.reversed(), None))
+            if _length(c) > 1e-12]
     try:
-        face = _occ.face_from_wire_on_surface(surface, loop, check=False)
+        face = _occ.face_from_wire_on_surface(surface, [c for c, _ in loop], check=False,
+                                              lines=[line for _, line in loop])
     except ExportError as exc:
         raise ExportError(f"{what}: the mitre of panel {panel.name!r}: {exc}") from None
     return MitreSide(inner, outer, start, end, face, other, kinks)
