@@ -255,3 +255,24 @@ def test_cli_bad_offset_one_line_exit_2(tmp_path):
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "--offset" in proc.stderr and "middle" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_plane_cut_of_a_mitre_holds_its_corner_in_one_knot():
+    """A plane cutting a mitre across a C0 line of it (where a panel goes on past its end
+    ruling): the cut has a corner there, and its fit a knot at it, exact to rounding in 2 spans.
+    The mitre joins two polylines kinked at u = 1; the plane x = 1.2 cuts it in
+    (1.2, max(0, 0.2 − w/2), w), cornered at w = 0.4."""
+    from nurbsfold.sheet.mitre import _plane_cut, curve_kinks
+
+    g_in = NurbsCurve(1, [0, 0, 1, 2, 2], np.array([[0, 0, 0], [1, 0, 0], [2, 1, 0]], float))
+    g_out = NurbsCurve(1, [0, 0, 1, 2, 2], np.array([[0.5, 0, 1], [1.5, 0, 1], [2.5, 1, 1]], float))
+
+    def on_mitre(u, w):
+        return (1 - w)[:, None] * g_in(u) + w[:, None] * g_out(u)
+
+    cut = _plane_cut(on_mitre, np.array([1.2, 0, 0]), np.array([1.0, 0, 0]), (1.2, 0.7), 1e-9, "test",
+                     curve_kinks(g_in))
+    w = np.linspace(0, 1, 1001)
+    exact = np.stack([np.full_like(w, 1.2), np.maximum(0, 0.2 - w / 2), w], axis=1)
+    assert np.abs(cut(w) - exact).max() < 1e-12
+    assert np.unique(cut.knots).tolist() == pytest.approx([0.0, 0.4, 1.0], abs=1e-12)

@@ -171,7 +171,7 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach, known) -> tuple[MitreSi
         n = np.cross(ruling[0], normals(pb, ub[k:k + 1])[0])
         n /= np.linalg.norm(n)
         guess = (ends[inner][k], ends[outer][k])
-        edges.append(_plane_cut(on_mitre, base[0], n, guess, tol, what))
+        edges.append(_plane_cut(on_mitre, base[0], n, guess, tol, what, curve_kinks(g_in)))
     pieces = []
     for g, d in ((g_in, inner), (g_out, outer)):
         span = (float(ends[d][0]), float(ends[d][1]))
@@ -217,10 +217,16 @@ def _mapped_kinks(panel, other, inner, outer, what, reach, known) -> tuple[np.nd
     return (np.concatenate(out_u), np.concatenate(out_s)) if out_u else (np.zeros(0), np.zeros(0, int))
 
 
-def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
-    """The curve w -> M(u(w), w), w in [0, 1], where the plane (origin, normal) cuts the mitre."""
+def _plane_cut(on_mitre, origin, normal, guess, tol, what, kinks=((), ())) -> NurbsCurve:
+    """The curve w -> M(u(w), w), w in [0, 1], where the plane (origin, normal) cuts the mitre;
+    ``kinks``: the mitre's breakpoints in u and its smoothness there (:func:`curve_kinks`).
 
-    def points(w):
+    The cut is as smooth as the mitre where it crosses them (a C0 line of the mitre, where a
+    panel goes on past its end ruling, puts a corner in it): its fit gets a knot there, found as
+    the root of u(w) = the breakpoint, rather than halving its spans until they hold the corner
+    (54 spans for a plane cut of the (c) tripod, where 2 to 4 do)."""
+
+    def roots(w):
         u0 = (1 - w) * guess[0] + w * guess[1]
 
         def g(u, idx=slice(None)):
@@ -230,9 +236,32 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
         g1 = g(u1)
         if np.abs(g1).max() > 1e-9 * (1 + np.abs(origin).max()):
             raise ExportError(f"{what}: an end plane of its panel does not cut its mitre")
-        return on_mitre(u1, w)
+        return u1
 
-    return fit_curve(points, np.array([0.0, 1.0]), tol, degree=5)
+    def points(w):
+        return on_mitre(roots(w), w)
+
+    return fit_curve(points, _crossings(roots, *kinks), tol, degree=_DEGREE)
+
+
+def _crossings(roots, u, smooth, samples: int = 17):
+    """The basis of a fit over w in [0, 1] with a knot where ``roots(w)`` (monotone) crosses
+    one of the breakpoints ``u`` (as smooth there as ``smooth`` says), or [0, 1] without any."""
+    w = np.linspace(0.0, 1.0, samples)
+    at = roots(w)
+    steps = np.diff(at)
+    if not (np.all(steps > 0) or np.all(steps < 0)):
+        return np.array([0.0, 1.0])
+    order = np.argsort(at)
+    lo, hi = at[order[0]], at[order[-1]]
+    u, smooth = np.asarray(u, float), np.asarray(smooth, int)
+    inside = (u > lo + 1e-9 * (hi - lo)) & (u < hi - 1e-9 * (hi - lo))
+    if not inside.any():
+        return np.array([0.0, 1.0])
+    target = u[inside]
+    start = np.interp(target, at[order], w[order])
+    cross = secant(lambda x, idx=slice(None): roots(x) - target[idx], start, start + 1e-7, 1e-15)
+    return fit_basis(0.0, 1.0, np.clip(cross, 0.0, 1.0), smooth[inside])
 
 
 def _side(surface, crease_edges, end_edges, what, panel, other, kinks) -> MitreSide:
