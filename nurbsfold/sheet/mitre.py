@@ -222,9 +222,9 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what, kinks=((), ())) -> Nu
     ``kinks``: the mitre's breakpoints in u and its smoothness there (:func:`curve_kinks`).
 
     The cut is as smooth as the mitre where it crosses them (a C0 line of the mitre, where a
-    panel goes on past its end ruling, puts a corner in it): its fit gets a knot there, found as
-    the root of u(w) = the breakpoint, rather than halving its spans until they hold the corner
-    (54 spans for a plane cut of the (c) tripod, where 2 to 4 do)."""
+    panel goes on past its end ruling, puts a corner in it): its fit gets a knot where the plane
+    cuts the mitre's line there (:func:`_crossings`), rather than halving its spans until they
+    hold the corner (54 spans for a plane cut of the (c) tripod, where 2 to 6 do)."""
 
     def roots(w):
         u0 = (1 - w) * guess[0] + w * guess[1]
@@ -241,27 +241,24 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what, kinks=((), ())) -> Nu
     def points(w):
         return on_mitre(roots(w), w)
 
-    return fit_curve(points, _crossings(roots, *kinks), tol, degree=_DEGREE)
+    return fit_curve(points, _crossings(on_mitre, origin, normal, *kinks), tol, degree=_DEGREE)
 
 
-def _crossings(roots, u, smooth, samples: int = 17):
-    """The basis of a fit over w in [0, 1] with a knot where ``roots(w)`` (monotone) crosses
-    one of the breakpoints ``u`` (as smooth there as ``smooth`` says), or [0, 1] without any."""
-    w = np.linspace(0.0, 1.0, samples)
-    at = roots(w)
-    steps = np.diff(at)
-    if not (np.all(steps > 0) or np.all(steps < 0)):
-        return np.array([0.0, 1.0])
-    order = np.argsort(at)
-    lo, hi = at[order[0]], at[order[-1]]
+def _crossings(on_mitre, origin, normal, u, smooth):
+    """The basis of a fit over w in [0, 1] with a knot where the plane (origin, normal) cuts the
+    mitre's lines u = const at the breakpoints ``u`` (as smooth there as ``smooth`` says), or
+    [0, 1] without any.  The mitre is linear along w, M(u, w) = (1 − w)·M(u, 0) + w·M(u, 1): the
+    plane meets its line at u where w = (origin − M(u, 0))·n / ((M(u, 1) − M(u, 0))·n)."""
     u, smooth = np.asarray(u, float), np.asarray(smooth, int)
-    inside = (u > lo + 1e-9 * (hi - lo)) & (u < hi - 1e-9 * (hi - lo))
+    if not len(u):
+        return np.array([0.0, 1.0])
+    a, b = on_mitre(u, np.zeros(len(u))), on_mitre(u, np.ones(len(u)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = ((origin - a) @ normal) / ((b - a) @ normal)
+    inside = np.isfinite(w) & (w > 1e-9) & (w < 1 - 1e-9)
     if not inside.any():
         return np.array([0.0, 1.0])
-    target = u[inside]
-    start = np.interp(target, at[order], w[order])
-    cross = secant(lambda x, idx=slice(None): roots(x) - target[idx], start, start + 1e-7, 1e-15)
-    return fit_basis(0.0, 1.0, np.clip(cross, 0.0, 1.0), smooth[inside])
+    return fit_basis(0.0, 1.0, w[inside], smooth[inside])
 
 
 def _side(surface, crease_edges, end_edges, what, panel, other, kinks) -> MitreSide:
