@@ -96,7 +96,7 @@ def _occ_shell(model):
     """The zero-thickness sheet sewn (a fresh model's faces: nothing cached)."""
     from nurbsfold import _occ
 
-    return _occ.sew(model.faces(), allow_many=True)
+    return _occ.sew(model.faces(occ=True), allow_many=True)
 
 
 def rows(args) -> list[tuple[str, float, float, str, float | None]]:
@@ -164,6 +164,10 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
         out.append(("nurbsfold tripod --method b --variant plane (wall)", wall([py, *cmd]), 2.0, "s", None))
         seconds, share = import_share([py, "-X", "importtime", *cmd])
         out.append((f"  its imports (wall; {share:.0%} of that run)", seconds, 2.0, "s", None))
+        # the floor of any run that writes STEP: OCP's own import (the run loads no build123d)
+        out.append(("  import OCP alone (wall; base: build123d too)",
+                    statistics.median(wall([py, "-c", "import OCP.TopoDS"]) for _ in range(3)), 2.0, "s",
+                    statistics.median(wall([py, "-c", "import build123d"]) for _ in range(3))))
     return out
 
 
