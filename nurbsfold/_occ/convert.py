@@ -66,8 +66,8 @@ def curve_to_occ(c):
     arr_t, pnt_t, curve_t = ((TColgp_Array1OfPnt, gp_Pnt, Geom_BSplineCurve) if c.dim == 3
                              else (TColgp_Array1OfPnt2d, gp_Pnt2d, Geom2d_BSplineCurve))
     poles = arr_t(1, len(c.poles))
-    for i, p in enumerate(c.poles, start=1):
-        poles.SetValue(i, pnt_t(*map(float, p)))
+    for i, p in enumerate(c.poles.tolist(), start=1):
+        poles.SetValue(i, pnt_t(*p))
     knots, mults = _full_to_occ(c.knots)
     if c.weights is None:
         return curve_t(poles, knots, mults, c.degree)
@@ -126,15 +126,20 @@ def surface_to_occ(poles, weights, knots_u, knots_v, degree_u: int, degree_v: in
     for name, kn, n, d in (("knots_u", knots_u, nu, degree_u), ("knots_v", knots_v, nv, degree_v)):
         if len(kn) != n + d + 1:
             raise InputError(f"{name}: expected {n + d + 1} knots, got {len(kn)}")
-    net, w = TColgp_Array2OfPnt(1, nu, 1, nv), TColStd_Array2OfReal(1, nu, 1, nv)
-    for i in range(nu):
-        for j in range(nv):
-            net.SetValue(i + 1, j + 1, gp_Pnt(*poles[i, j]))
-            w.SetValue(i + 1, j + 1, 1.0 if weights is None else float(weights[i, j]))
+    # (the poles as Python floats once, and no weight net for a polynomial surface: a thick
+    # tripod builds 63 surfaces of up to 2 x 1,000 poles, and these loops were a tenth of it)
+    net, rows = TColgp_Array2OfPnt(1, nu, 1, nv), poles.tolist()
+    for i, row in enumerate(rows, start=1):
+        for j, (x, y, z) in enumerate(row, start=1):
+            net.SetValue(i, j, gp_Pnt(x, y, z))
     ku, mu = _full_to_occ(knots_u)
     kv, mv = _full_to_occ(knots_v)
     if weights is None:
         return Geom_BSplineSurface(net, ku, kv, mu, mv, int(degree_u), int(degree_v))
+    w = TColStd_Array2OfReal(1, nu, 1, nv)
+    for i, row in enumerate(weights.tolist(), start=1):
+        for j, x in enumerate(row, start=1):
+            w.SetValue(i, j, x)
     return Geom_BSplineSurface(net, w, ku, kv, mu, mv, int(degree_u), int(degree_v))
 
 
