@@ -76,6 +76,37 @@ def test_cylinder_offset_crease_is_its_closed_form(folded_cylinder, d):
     assert abs(shift["panel_a"]["mean_mm"] - expected.mean()) < 1e-9
     assert shift["panel_a"]["max_mm"] > 0.1 * abs(d)          # it does move
 
+def test_seeded_meeting_finds_the_same_roots_in_fewer_steps(folded_cylinder):
+    """A Meeting started from the roots and slopes another one found (shared Meetings) lands on
+    the closed form as a fresh meet does, with fewer evaluations of the other panel."""
+    from nurbsfold.sheet import offset
+
+    a, b = folded_cylinder.creases[0].panels
+    d, u = 0.5, np.linspace(*a.domain, 41)
+    known = offset.Meetings()
+    offset.Meeting(a, b, d, known=known)(np.linspace(*a.domain, 9))        # another fit's samples
+    calls = {"fresh": 0, "seeded": 0}
+    rulings = offset.offset_rulings
+
+    def counted(key):
+        def wrapped(panel, *args, **kw):
+            calls[key] += panel is b
+            return rulings(panel, *args, **kw)
+        return wrapped
+
+    try:
+        offset.offset_rulings = counted("fresh")
+        fresh = meet(a, b, d, u)
+        offset.offset_rulings = counted("seeded")
+        seeded = offset.Meeting(a, b, d, known=known).meet(u)
+    finally:
+        offset.offset_rulings = rulings
+    t = np.arctan2(seeded.points[:, 1], seeded.points[:, 0])
+    assert np.abs(seeded.points[:, 2] - _cylinder_crease_height(t, d)).max() < 1e-9
+    assert np.abs(seeded.u_other - fresh.u_other).max() < 1e-13 * (a.domain[1] - a.domain[0])
+    assert calls["seeded"] < calls["fresh"], calls
+
+
 @pytest.mark.parametrize("d", [-0.7, 0.3])
 def test_plane_fold_shift_is_d_tan_half_angle(folded_plane, d):
     crease = folded_plane.creases[0]
@@ -227,3 +258,24 @@ def test_cli_bad_offset_one_line_exit_2(tmp_path):
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "--offset" in proc.stderr and "middle" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_plane_cut_of_a_mitre_holds_its_corner_in_one_knot():
+    """A plane cutting a mitre across a C0 line of it (where a panel goes on past its end
+    ruling): the cut has a corner there, and its fit a knot at it, exact to rounding in 2 spans.
+    The mitre joins two polylines kinked at u = 1; the plane x = 1.2 cuts it in
+    (1.2, max(0, 0.2 − w/2), w), cornered at w = 0.4."""
+    from nurbsfold.sheet.mitre import _plane_cut, curve_kinks
+
+    g_in = NurbsCurve(1, [0, 0, 1, 2, 2], np.array([[0, 0, 0], [1, 0, 0], [2, 1, 0]], float))
+    g_out = NurbsCurve(1, [0, 0, 1, 2, 2], np.array([[0.5, 0, 1], [1.5, 0, 1], [2.5, 1, 1]], float))
+
+    def on_mitre(u, w):
+        return (1 - w)[:, None] * g_in(u) + w[:, None] * g_out(u)
+
+    cut = _plane_cut(on_mitre, np.array([1.2, 0, 0]), np.array([1.0, 0, 0]), (1.2, 0.7), 1e-9, "test",
+                     curve_kinks(g_in))
+    w = np.linspace(0, 1, 1001)
+    exact = np.stack([np.full_like(w, 1.2), np.maximum(0, 0.2 - w / 2), w], axis=1)
+    assert np.abs(cut(w) - exact).max() < 1e-12
+    assert np.unique(cut.knots).tolist() == pytest.approx([0.0, 0.4, 1.0], abs=1e-12)

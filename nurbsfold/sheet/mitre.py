@@ -27,7 +27,7 @@ from .. import _occ
 from ..errors import ExportError, GeometryError
 from ..geometry.fitting import fit_curve, fit_curves
 from ..geometry.nurbs import NurbsCurve, common_basis, restricted
-from .offset import Meeting, crease_sides, meet, normals, offset_rulings, secant
+from .offset import Meeting, Meetings, crease_sides, normals, offset_rulings, secant
 
 _FIT = 1e-9
 _DEGREE = 5
@@ -112,7 +112,7 @@ def _ruled_surface(a: NurbsCurve, b: NurbsCurve):
 
 
 def mitre(crease, inner: float, outer: float, domains: dict | None = None, reach=None,
-          lead=None) -> tuple[MitreSide, MitreSide]:
+          lead=None, *, known=None) -> tuple[MitreSide, MitreSide]:
     """The mitre of ``crease`` between the offsets ``inner`` and ``outer``: the part of it that
     bounds each of the crease's two panels (:class:`MitreSide`, panels in the crease's order),
     between the panels' end rulings, or those of ``domains`` (``id(panel)`` -> (u0, u1): a panel
@@ -120,31 +120,36 @@ def mitre(crease, inner: float, outer: float, domains: dict | None = None, reach
     Where the mitre reaches past an end ruling of a panel, the panel goes on as ``reach``
     continues it (:class:`~nurbsfold.sheet.continuation.Continuation`); ``lead``: the panel of the
     crease whose rulings parametrise the mitre (default: its first, see
-    :meth:`~nurbsfold.sheet.continuation.Continuation.leads`)."""
+    :meth:`~nurbsfold.sheet.continuation.Continuation.leads`); ``known``: the
+    :class:`~nurbsfold.sheet.offset.Meetings` whose roots start its fits."""
     domains = domains or {}
+    known = Meetings() if known is None else known
     (pa, _), (pb, _) = crease_sides(crease)
     if lead is pb:
-        side_b, side_a = _mitre(pb, pa, crease, inner, outer, domains, reach)
+        side_b, side_a = _mitre(pb, pa, crease, inner, outer, domains, reach, known)
         return side_a, side_b
-    return _mitre(pa, pb, crease, inner, outer, domains, reach)
+    return _mitre(pa, pb, crease, inner, outer, domains, reach, known)
 
 
-def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, MitreSide]:
+def _mitre(pa, pb, crease, inner, outer, domains, reach, known) -> tuple[MitreSide, MitreSide]:
     size = max(pa.patch.size, pb.patch.size)
     tol = _FIT * size
     what = f"crease {crease.name!r}"
     ua, ub = domains.get(id(pa), pa.domain), np.array(domains.get(id(pb), pb.domain))
     # b's end rulings in a's parameter, on the inner and outer offsets
-    ends = {d: _snapped(meet(pb, pa, d, ub, what=what, reach=reach).u_other, ua) for d in (inner, outer)}
+    ends = {d: _snapped(Meeting(pb, pa, d, what=what, reach=reach, known=known).meet(ub).u_other, ua)
+            for d in (inner, outer)}
     lo = min(ua[0], *(e[0] for e in ends.values()))
     hi = max(ua[1], *(e[1] for e in ends.values()))
     # the offset creases are as smooth as both panels: a's kinks and b's, mapped onto the other's rulings
-    kinks_a, kinks_b = _mapped_kinks(pb, pa, inner, outer, what, reach), _mapped_kinks(pa, pb, inner, outer, what, reach)
+    kinks_a = _mapped_kinks(pb, pa, inner, outer, what, reach, known)
+    kinks_b = _mapped_kinks(pa, pb, inner, outer, what, reach, known)
     ends_u = np.concatenate([list(ua)] + list(ends.values()))
     kinks_a = (np.r_[kinks_a[0], ends_u], np.r_[kinks_a[1], np.zeros(len(ends_u), int)])
     own = offset_kinks(pa)
     basis = fit_basis(lo, hi, np.r_[own[0], kinks_a[0]], np.r_[own[1], kinks_a[1]])
-    curves = fit_curves([Meeting(pa, pb, d, what=what, reach=reach) for d in (inner, outer)], basis, tol, degree=_DEGREE)
+    curves = fit_curves([Meeting(pa, pb, d, what=what, reach=reach, known=known) for d in (inner, outer)], basis, tol,
+                        degree=_DEGREE)
     surface, (g_in, g_out) = _ruled_surface(*curves)
 
     def on_mitre(u, w):
@@ -166,18 +171,38 @@ def _mitre(pa, pb, crease, inner, outer, domains, reach) -> tuple[MitreSide, Mit
         n = np.cross(ruling[0], normals(pb, ub[k:k + 1])[0])
         n /= np.linalg.norm(n)
         guess = (ends[inner][k], ends[outer][k])
-        edges.append(_plane_cut(on_mitre, base[0], n, guess, tol, what))
+        edges.append(_plane_cut(on_mitre, base[0], n, guess, tol, what, curve_kinks(g_in)))
     pieces = []
     for g, d in ((g_in, inner), (g_out, outer)):
         span = (float(ends[d][0]), float(ends[d][1]))
         if not span[0] < span[1]:
             raise ExportError(f"{what}: its offset at {d:g} runs backwards along panel {pb.name!r}")
+        span = _on_knots(span, g)
         pieces.append(restricted(g, span) if span != g.domain else g)
     side_b = _side(surface, pieces, edges, what, pb, pa, kinks_b)
     return side_a, side_b
 
 
-def _mapped_kinks(panel, other, inner, outer, what, reach) -> tuple[np.ndarray, np.ndarray]:
+def _on_knots(span, curve: NurbsCurve) -> tuple[float, float]:
+    """``span`` with each end that lies within 1e-9 of ``curve``'s domain from one of its
+    breakpoints put on it: the same root found twice (a panel's end ruling met as a kink and as
+    an end) differs in its last bits, and :func:`fit_basis` kept one of the two as a knot, so
+    that a piece cut at the other would hold a span of 1e-16 (which OCCT refuses).
+
+    >>> c = NurbsCurve(1, [0, 0, 0.5, 1, 1], np.zeros((3, 3)))
+    >>> _on_knots((0.5 + 2e-16, 1.0), c)
+    (0.5, 1.0)
+    """
+    bp = np.unique(curve.knots)
+    near = 1e-9 * (curve.domain[1] - curve.domain[0])
+    out = []
+    for end in span:
+        i = int(np.argmin(np.abs(bp - end)))
+        out.append(float(bp[i]) if abs(bp[i] - end) <= near else float(end))
+    return out[0], out[1]
+
+
+def _mapped_kinks(panel, other, inner, outer, what, reach, known) -> tuple[np.ndarray, np.ndarray]:
     """``panel``'s kinks (:func:`offset_kinks`) where its rulings there meet ``other``'s offsets
     at ``inner`` and ``outer``: u of ``other`` and smoothness (none where a ruling there does not
     meet the other's offset: the fit then refines on its own)."""
@@ -185,17 +210,23 @@ def _mapped_kinks(panel, other, inner, outer, what, reach) -> tuple[np.ndarray, 
     out_u, out_s = [], []
     for d in (inner, outer):
         try:
-            out_u.append(meet(panel, other, d, u, what=what, reach=reach).u_other)
+            out_u.append(Meeting(panel, other, d, what=what, reach=reach, known=known).meet(u).u_other)
             out_s.append(smooth)
         except GeometryError:
             continue
     return (np.concatenate(out_u), np.concatenate(out_s)) if out_u else (np.zeros(0), np.zeros(0, int))
 
 
-def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
-    """The curve w -> M(u(w), w), w in [0, 1], where the plane (origin, normal) cuts the mitre."""
+def _plane_cut(on_mitre, origin, normal, guess, tol, what, kinks=((), ())) -> NurbsCurve:
+    """The curve w -> M(u(w), w), w in [0, 1], where the plane (origin, normal) cuts the mitre;
+    ``kinks``: the mitre's breakpoints in u and its smoothness there (:func:`curve_kinks`).
 
-    def points(w):
+    The cut is as smooth as the mitre where it crosses them (a C0 line of the mitre, where a
+    panel goes on past its end ruling, puts a corner in it): its fit gets a knot where the plane
+    cuts the mitre's line there (:func:`_crossings`), rather than halving its spans until they
+    hold the corner (54 spans for a plane cut of the (c) tripod, where 2 to 6 do)."""
+
+    def roots(w):
         u0 = (1 - w) * guess[0] + w * guess[1]
 
         def g(u, idx=slice(None)):
@@ -205,17 +236,43 @@ def _plane_cut(on_mitre, origin, normal, guess, tol, what) -> NurbsCurve:
         g1 = g(u1)
         if np.abs(g1).max() > 1e-9 * (1 + np.abs(origin).max()):
             raise ExportError(f"{what}: an end plane of its panel does not cut its mitre")
-        return on_mitre(u1, w)
+        return u1
 
-    return fit_curve(points, np.array([0.0, 1.0]), tol, degree=5)
+    def points(w):
+        return on_mitre(roots(w), w)
+
+    return fit_curve(points, _crossings(on_mitre, origin, normal, *kinks), tol, degree=_DEGREE)
+
+
+def _crossings(on_mitre, origin, normal, u, smooth):
+    """The basis of a fit over w in [0, 1] with a knot where the plane (origin, normal) cuts the
+    mitre's lines u = const at the breakpoints ``u`` (as smooth there as ``smooth`` says), or
+    [0, 1] without any.  The mitre is linear along w, M(u, w) = (1 − w)·M(u, 0) + w·M(u, 1): the
+    plane meets its line at u where w = (origin − M(u, 0))·n / ((M(u, 1) − M(u, 0))·n)."""
+    u, smooth = np.asarray(u, float), np.asarray(smooth, int)
+    if not len(u):
+        return np.array([0.0, 1.0])
+    a, b = on_mitre(u, np.zeros(len(u))), on_mitre(u, np.ones(len(u)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = ((origin - a) @ normal) / ((b - a) @ normal)
+    inside = np.isfinite(w) & (w > 1e-9) & (w < 1 - 1e-9)
+    if not inside.any():
+        return np.array([0.0, 1.0])
+    return fit_basis(0.0, 1.0, w[inside], smooth[inside])
 
 
 def _side(surface, crease_edges, end_edges, what, panel, other, kinks) -> MitreSide:
     inner, outer = crease_edges
     start, end = end_edges
-    loop = [c for c in (inner, end, outer.reversed(), start.reversed()) if _length(c) > 1e-12]
+    # the crease edges are the mitre's lines w = 0 and w = 1, run with its u (the outer reversed):
+    # given as such, OCCT need not project them (most of the face's time)
+    u0, u1 = outer.domain
+    loop = [(c, line) for c, line in ((inner, ((0.0, 0.0), (1.0, 0.0))), (end, None),
+                                      (outer.reversed(), ((u0 + u1, 1.0), (-1.0, 0.0))), (start.reversed(), None))
+            if _length(c) > 1e-12]
     try:
-        face = _occ.face_from_wire_on_surface(surface, loop, check=False)
+        face = _occ.face_from_wire_on_surface(surface, [c for c, _ in loop], check=False,
+                                              lines=[line for _, line in loop])
     except ExportError as exc:
         raise ExportError(f"{what}: the mitre of panel {panel.name!r}: {exc}") from None
     return MitreSide(inner, outer, start, end, face, other, kinks)
