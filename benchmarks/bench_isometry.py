@@ -140,21 +140,28 @@ def compare_kangaroo(guessed, solved: FoldMesh, budget: float) -> dict:
     out = {}
     sweeps, worst, cpu = kangaroo_lengths(start, edges, lengths, size, TOL, budget)
     out["kangaroo"] = {"iterations": sweeps, "residual": worst, "cpu": cpu}
-    stop = {"it": 0, "res": np.nan}
+    # relax's clock starts at its first sweep, as the re-implementation's does (it has no set-up to
+    # speak of); relax's own set-up (mesh topology, the goals' index maps) is reported beside it
+    stop = {"it": 0, "res": np.nan, "sweeps_from": None}
     c0 = time.process_time()
 
     def watch(it, residual):
+        now = time.process_time()
+        if stop["sweeps_from"] is None:
+            stop["sweeps_from"] = now
         stop["it"], stop["res"] = it, residual
-        if time.process_time() - c0 > budget:
+        if now - stop["sweeps_from"] > budget:
             raise TimeoutError
 
     try:
         res = solve(FoldMesh(start, solved.faces, solved.vertices2d), [Length(edges, target=lengths)], "relax",
                     tol=TOL, check=False, max_iter=10 ** 7, progress=watch)
-        stop = {"it": res.iterations, "res": float(res.history[-1, 0])}
+        stop.update(it=res.iterations, res=float(res.history[-1, 0]))
     except TimeoutError:
         pass
-    out["relax"] = {"iterations": stop["it"], "residual": stop["res"], "cpu": time.process_time() - c0}
+    setup = (stop["sweeps_from"] or time.process_time()) - c0
+    out["relax"] = {"iterations": stop["it"], "residual": stop["res"], "cpu": time.process_time() - c0,
+                    "setup": setup}
     return out
 
 
@@ -208,7 +215,8 @@ def main(argv=None) -> dict:
         kang = compare_kangaroo(guessed, solved, args.kangaroo)
         print(f"{'':9s} {'':7s} same edge-length goals, {args.kangaroo:.0f} s CPU each: Kangaroo's solver (numpy) "
               f"{kang['kangaroo']['residual']:.1e} in {kang['kangaroo']['iterations']} sweeps, relax "
-              f"{kang['relax']['residual']:.1e} in {kang['relax']['iterations']} sweeps (target: relax <= Kangaroo)")
+              f"{kang['relax']['residual']:.1e} in {kang['relax']['iterations']} sweeps after "
+              f"{kang['relax']['setup']:.2f} s of set-up (target: relax <= Kangaroo)")
         if n not in args.far_sizes:
             out[mesh.n_vertices] = {"newton": newton, "relax": relax, "prep": prep, "kangaroo": kang}
             continue
