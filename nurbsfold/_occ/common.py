@@ -33,13 +33,16 @@ def _ts(shape) -> TopoDS_Shape:
     return shape.wrapped if hasattr(shape, "wrapped") else shape
 
 
+#: The downcast of a generic ``TopoDS_Shape`` to its own class, by shape type.
+_DOWNCAST = {TopAbs_FACE: TopoDS.Face_s, TopAbs_SOLID: TopoDS.Solid_s, TopAbs_SHELL: TopoDS.Shell_s,
+             TopAbs_EDGE: TopoDS.Edge_s, TopAbs_WIRE: TopoDS.Wire_s, TopAbs_COMPOUND: TopoDS.Compound_s}
+
+
 def _cast(shape):
     """``shape`` downcast to its own TopoDS class (``TopoDS_Face``, ``TopoDS_Solid``, ...), which
     OCCT's algorithms need and generic results (``BRepBuilderAPI_Transform.Shape()``) do not have."""
     shape = _ts(shape)
-    cast = {TopAbs_FACE: TopoDS.Face_s, TopAbs_SOLID: TopoDS.Solid_s, TopAbs_SHELL: TopoDS.Shell_s,
-            TopAbs_EDGE: TopoDS.Edge_s, TopAbs_WIRE: TopoDS.Wire_s,
-            TopAbs_COMPOUND: TopoDS.Compound_s}.get(shape.ShapeType())
+    cast = _DOWNCAST.get(shape.ShapeType())
     return cast(shape) if cast is not None else shape
 
 
@@ -60,8 +63,7 @@ def to_build123d(shape):
 
 def _sub_shapes(shape, kind) -> list[TopoDS_Shape]:
     """All sub-shapes of type ``kind`` (a TopAbs enum), downcast, in exploration order."""
-    cast = {TopAbs_FACE: TopoDS.Face_s, TopAbs_SOLID: TopoDS.Solid_s, TopAbs_SHELL: TopoDS.Shell_s,
-            TopAbs_EDGE: TopoDS.Edge_s, TopAbs_WIRE: TopoDS.Wire_s}[kind]
+    cast = _DOWNCAST[kind]
     out, exp = [], TopExp_Explorer(_ts(shape), kind)
     while exp.More():
         out.append(cast(exp.Current()))

@@ -51,7 +51,7 @@ class SheetSolid:
     def handed_out(self, *, occ: bool = False) -> "SheetSolid":
         """A copy holding instances of the shapes (moving them leaves these alone), as build123d
         objects, or as raw OCCT shapes with ``occ=True`` (what the exporters use)."""
-        hand = (lambda s: _occ.instance(s)) if occ else (lambda s: _occ.to_build123d(_occ.instance(s)))
+        hand = _occ.instance if occ else (lambda s: _occ.to_build123d(_occ.instance(s)))
         parts = None if self.parts is None else tuple(hand(p) for p in self.parts)
         return dataclasses.replace(self, shape=hand(self.shape), parts=parts)
 
