@@ -4,6 +4,7 @@ are imported on a curve's first evaluation, which still gives OCCT's values)."""
 
 from __future__ import annotations
 
+import ast
 import os
 import subprocess
 import sys
@@ -77,7 +78,7 @@ def test_curve_matches_occt_at_and_between_knots(degree, rational):
 def test_building_and_writing_a_model_imports_no_build123d(tmp_path):
     """Every output of a model (STEP solid and surface, DXF, SVG, FOLD, preview, report) and a
     STEP sheet read back: OCP only.  build123d (with scikit-learn behind it) is loaded on the first
-    build123d object a user asks for, and the public API still hands those out."""
+    build123d object a user asks for (:func:`test_public_api_hands_out_build123d_objects`)."""
     code = f"""
 import sys
 from nurbsfold import DevelopablePatch, _occ, mirror_fold, read_sheet, write_outputs
@@ -87,16 +88,21 @@ wall = DevelopablePatch.cylinder(arc, [0, 0, 40.0])
 _occ.write_step(wall.to_face(occ=True), {str(tmp_path / 'wall.step')!r})
 model = mirror_fold(read_sheet({str(tmp_path / 'wall.step')!r}), [([0, 0, 80.0], [1, 1, 1])])
 write_outputs(model, {str(tmp_path / 'out')!r}, "wall", thickness=1.0)
-print(sorted(m for m in sys.modules if m.split('.')[0] in ('build123d', 'sklearn')))
-face, shell, solid = model.panels[0].face(), model.shell(), model.solid(1.0)
-print(type(face).__name__, type(shell).__name__, type(solid.shape).__name__, type(solid.parts[0]).__name__,
-      type(model.faces(occ=True)[0]).__name__, round(face.area, 6))
+print(sorted(m for m in sys.modules if m.split('.')[0] in ('build123d', 'sklearn', 'OCP')))
 """
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(),
                          cwd=ROOT, timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
-    loaded, handed = run.stdout.strip().splitlines()[-2:]
-    assert loaded == "[]"
-    names = handed.split()
-    assert names[:5] == ["Face", "Shell", "Compound", "Solid", "TopoDS_Face"], handed
-    assert float(names[5]) > 0
+    loaded = ast.literal_eval(run.stdout.strip().splitlines()[-1])
+    assert "OCP" in loaded                                      # the listing is what it claims
+    assert [m for m in loaded if m.split(".")[0] != "OCP"] == []
+    assert {p.name for p in (tmp_path / "out").iterdir()} >= {"wall.step", "wall-surface.step", "wall.dxf"}
+
+
+def test_public_api_hands_out_build123d_objects(wall):
+    """The public API still gives build123d objects where a user asks for them (in this process,
+    where the tests have loaded build123d anyway), and the raw OCCT shapes with ``occ=True``."""
+    face, shell, solid = wall.panels[0].face(), wall.shell(), wall.solid(1.0)
+    names = [type(x).__name__ for x in (face, shell, solid.shape, solid.parts[0], wall.faces(occ=True)[0])]
+    assert names == ["Face", "Shell", "Compound", "Solid", "TopoDS_Face"]
+    assert face.area == pytest.approx(_occ.area(wall.panels[0].face(occ=True)), rel=1e-12) and face.area > 0
