@@ -3,8 +3,8 @@
 Three sheets (a circular cylinder, a circular cone and a "general" developable: the tangent
 developable of a helix-like cubic, which loses its regression data through STEP and is developed
 by the ODE path) are written to STEP, read back with ``read_sheet`` as another CAD tool would hand
-them over, folded by one and by two mirror planes, and the whole bundle is written.  Each output
-is then checked with a reader that is not nurbsfold's own: gmsh for STEP, ezdxf for DXF, the
+them over, folded by one and by two mirror planes, and every file a CAD/CAM program or a cutter reads is
+written (the previews, SVG and PNG, are checked on other models).  Each output is then checked with a reader that is not nurbsfold's own: gmsh for STEP, ezdxf for DXF, the
 json+numpy reader of ``fold_reader`` for FOLD, and an area of the flat pattern computed here.
 """
 
@@ -83,7 +83,8 @@ def folded(sheets, tmp_path_factory):
         sheet, planes = sheets[name]
         model = mirror_fold(sheet, planes[:k])
         folder = tmp_path_factory.mktemp(f"{name}{k}")
-        report = write_outputs(model, folder, name, thickness=1.0, method="mirror")
+        report = write_outputs(model, folder, name, thickness=1.0, method="mirror",
+                               outputs="step,surface,dxf,fold,json")
         out[name, k] = model, planes[:k], folder, report
     return out
 

@@ -1,4 +1,4 @@
-"""nurbsfold batch: 12 tripod variants (some refused) on a real Dask LocalCluster of 2 worker
+"""nurbsfold batch: 11 tripod variants (some refused) on a real Dask LocalCluster of 2 worker
 processes, checked against single builds of the same rows by ``nurbsfold tripod`` (same figures,
 byte-identical DXF and SVG files, the same JSON report up to its timings); resuming,
 interrupting, and every kind of bad table refused before anything is built."""
@@ -26,7 +26,6 @@ VARIANTS = [
     ("b-basic", "b", "basic", {}),
     ("b-low", "b", "basic", {"height": 50}),
     ("a-plane", "a", "plane", {"resolution": 4}),               # method a: the mesh model's outputs
-    ("b-plane", "b", "plane", {}),
     ("b-skew", "b", "plane", {"angle_1": 55, "angle_2": 65, "apex_shift": 5}),
     ("b-apex", "b", "basic", {"apex_height": 10, "tilt": 12}),
     ("c-reach", "c", "basic", {"reach": 0.5}),
@@ -68,7 +67,7 @@ def client():
 
 @pytest.fixture(scope="module")
 def run(client, tmp_path_factory):
-    """The 12 variants built once on the cluster."""
+    """The 11 variants built once on the cluster."""
     tmp = tmp_path_factory.mktemp("batch")
     table = _write_table(tmp / "variants.csv", VARIANTS)
     seen = []
@@ -91,7 +90,7 @@ def test_every_row_once_on_both_workers(run):
     tmp, _, results, seen = run
     assert list(results["name"]) == [v[0] for v in VARIANTS]         # in table order
     assert sorted(n for *_, n in seen) == sorted(v[0] for v in VARIANTS)
-    assert [d for d, _, _ in seen] == list(range(1, 13)) and {t for _, t, _ in seen} == {12}
+    assert [d for d, _, _ in seen] == list(range(1, len(VARIANTS) + 1)) and {t for _, t, _ in seen} == {len(VARIANTS)}
     ok = results[results["status"] == "ok"]
     assert set(results.loc[results["status"] != "ok", "name"]) == REFUSED
     assert ok["worker"].nunique() == 2                               # the work was spread

@@ -29,6 +29,8 @@ from nurbsfold.cli import main
 from nurbsfold.export.bundle import write_outputs
 
 BYTES = (".dxf", ".svg", ".fold")
+#: what a second run writes: every file compared (the PNG preview is not: matplotlib's own)
+COMPARED = "step,surface,dxf,svg,fold,json"
 STEPS = (".step", "-surface.step")
 _FILE_NAME = re.compile(r"FILE_NAME\(.*?\);\s*", re.DOTALL)
 # OCCT names every product 'Open CASCADE STEP translator 7.9 N' (and numbers the assembly usages)
@@ -70,6 +72,7 @@ def _same_report(a: Path, b: Path) -> None:
     ra, rb = (json.loads(p.read_text()) for p in (a, b))
     for r in (ra, rb):
         r.pop("timings_s")
+        r["files"] = [f for f in r["files"] if not f.endswith(".png")]
         solve = r.get("solve", {})           # method (a): solver histories are (residual, seconds)
         solve.pop("build_time_s", None)
         for step in ("flatten", "equalize"):
@@ -110,21 +113,21 @@ def test_mirror_command_twice_in_two_processes(tmp_path):
 def test_tripod_c_command_twice(tmp_path, built):
     """The session's run of ``nurbsfold tripod --method c`` and a second run from scratch."""
     second = tmp_path / "second"
-    _ok(main(["tripod", "--method", "c", "--variant", "basic", "-o", str(second), "-q"]))
+    _ok(main(["tripod", "--method", "c", "--variant", "basic", "-o", str(second), "-q", "--outputs", COMPARED]))
     check_same(built.tripod_run("c", "basic"), second, "tripod-c-basic")
 
 
 def test_tripod_b_command_twice(tmp_path, built):
     """The session's run of ``nurbsfold tripod --method b`` and a second build from scratch."""
     second = tmp_path / "second"
-    _ok(main(["tripod", "--method", "b", "--variant", "basic", "-o", str(second), "-q"]))
+    _ok(main(["tripod", "--method", "b", "--variant", "basic", "-o", str(second), "-q", "--outputs", COMPARED]))
     check_same(built.tripod_run("b", "basic"), second, "tripod-b-basic")
 
 
 def test_tripod_a_command_twice(tmp_path):
     """Method (a) end to end: the guess, both solves and the mesh bundle."""
     first, second = _twice(lambda out: _ok(main(["tripod", "--method", "a", "--variant", "plane", "--resolution",
-                                                  "4", "-o", str(out), "-q"])), tmp_path)
+                                                  "4", "-o", str(out), "-q", "--outputs", COMPARED])), tmp_path)
     check_same(first, second, "tripod-a-plane")
 
 

@@ -13,9 +13,9 @@ exact to rounding at the knots, ~1e-13 in between, no quadrature per evaluated r
 - cone: polar coordinates around the apex, radius |X − A|, angle = arc length of unit(X − A);
 - tangent developable: the edge of regression becomes the planar curve with the same curvature.
 
-The general path (any developable 1×n patch) integrates the developed directrix from its
-geodesic curvature κg = det[m', m'', n] / |m'|³ along the mid curve m = p + e/2 with an
-explicit 8th-order Runge–Kutta integrator (DOP853) on the *analytic* B-spline derivatives.
+The general path (any developable 1×n patch, ``"ode"``) develops the mid curve m = p + e/2 from
+its geodesic curvature κg = det[m', m'', n] / |m'|³ on the *analytic* B-spline derivatives: the
+ODE of its developed direction and position separates into three such tabulated integrals.
 """
 
 from __future__ import annotations
@@ -23,9 +23,7 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from ..errors import GeometryError
 from .fitting import fit_curve
 from .strain import interior_samples, ruled_strain
 from .integral import Integral
@@ -250,57 +248,47 @@ def _develop_tangent(patch) -> Development:
     return Development(patch, "tangent", rulings, derivatives)
 
 
-# ------------------------------------------------------------------------------- ODE path
-def develop_general(patch, rtol: float = 1e-13) -> Development:
-    """Develop any developable 1×n patch by integrating the developed mid curve (DOP853).
+# ------------------------------------------------------------------------------- general path
+def develop_general(patch) -> Development:
+    """Develop any developable 1×n patch from its developed mid curve m = p + e/2.
 
-    State (θ, x, y) of the developed mid curve m = p + e/2: θ' = det[m', m'', n] / |m'|²,
-    (x, y)' = |m'| (cos θ, sin θ), with n = unit(m' × e).  The rulings are placed by their angle
-    to m' in the tangent plane.  Each knot span is integrated on its own (the curve is only
-    piecewise smooth), with dense output for evaluation at any u.
+    The development's ODE separates: the mid curve's developed direction θ has θ' = det[m', m'',
+    n] / |m'|² (its geodesic curvature times its speed, n = unit(m' × e)), which depends on u
+    alone, and then (x, y)' = |m'| (cos θ, sin θ).  So θ, x and y are three integrals along u,
+    each tabulated once as a piecewise polynomial (:class:`~.integral.Integral`: Gauss–Legendre
+    pieces per knot span, refined where an 8-point rule disagrees; exact to rounding at the
+    knots, ~1e-13 rad and ~1e-13 of the patch size in between), evaluated for all rulings at once.  The rulings
+    are placed by their angle to m' in the tangent plane.
     """
-    scale = patch.size
 
-    def mid_derivatives(t):
-        ps, es = patch.rulings(t, 2)
+    def mid(t, order):
+        ps, es = patch.rulings(t, order)
         return [a + 0.5 * b for a, b in zip(ps, es)], es[0]
 
-    def rhs(t, y):
-        (_, m1, m2), e = mid_derivatives(np.array([t]))
-        n = _unit(np.cross(m1, e))
-        sq = float(_dot(m1, m1)[0])
-        speed = np.sqrt(sq)
-        dtheta = float(np.linalg.det(np.stack([m1[0], m2[0], n[0]]))) / sq
-        return [dtheta, speed * np.cos(y[0]), speed * np.sin(y[0])]
+    def turning(t):
+        (_, m1, m2), e = mid(t, 2)
+        return _dot(np.cross(m1, m2), _unit(np.cross(m1, e))) / _dot(m1, m1)
 
-    bp = patch.p.breakpoints
-    pieces, state = [], np.zeros(3)
-    for a, b in zip(bp[:-1], bp[1:]):
-        # max_step: DOP853's dense output between long steps is accurate in value but not in
-        # derivative (strain ~2e-10 on a cubic cylinder); 32 steps per span costs ~nothing more.
-        sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
-                        atol=rtol * np.array([1.0, scale, scale]), dense_output=True,
-                        max_step=(b - a) / 32)
-        if not sol.success:  # pragma: no cover - DOP853 on smooth data does not fail
-            raise GeometryError(f"development of {patch.name!r}: integration failed on [{a}, {b}]")
-        pieces.append(sol.sol)
-        state = sol.y[:, -1]
+    theta = Integral(patch.p, turning, scale=1.0)          # radians (zero on a geodesic mid curve)
+
+    def velocity(t, trig):
+        (_, m1), _ = mid(t, 1)
+        return np.linalg.norm(m1, axis=1) * trig(theta(t))
+
+    x_of = Integral(patch.p, lambda t: velocity(t, np.cos), scale=patch.size)
+    y_of = Integral(patch.p, lambda t: velocity(t, np.sin), scale=patch.size)
 
     def rulings(u):
-        idx = np.clip(np.searchsorted(bp, u, side="right") - 1, 0, len(pieces) - 1)
-        st = np.empty((len(u), 3))
-        for k in np.unique(idx):
-            sel = idx == k
-            st[sel] = pieces[k](u[sel]).T
-        (_, m1, _), e = mid_derivatives(u)
+        (_, m1), e = mid(u, 1)
         n = _unit(np.cross(m1, e))
         t3 = _unit(m1)
         a = _dot(e, t3)
         b = _dot(e, np.cross(n, t3))
-        tangent = np.stack([np.cos(st[:, 0]), np.sin(st[:, 0])], axis=1)
+        th = theta(u)
+        tangent = np.stack([np.cos(th), np.sin(th)], axis=1)
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         e2 = a[:, None] * tangent + b[:, None] * normal
-        return st[:, 1:] - 0.5 * e2, e2
+        return np.stack([x_of(u), y_of(u)], axis=1) - 0.5 * e2, e2
 
     return Development(patch, "ode", rulings)
 

@@ -59,8 +59,9 @@ class Integral:
 
     ``f(u) -> (m,)`` defaults to the curve's speed |C'(u)| (arc length).  The integrals over
     2 pieces per knot span are tabulated on first use (16-point Gauss–Legendre each; a piece
-    where the 8-point rule differs by more than 1e-13 of the whole integral is halved, until
-    they agree), and with them, per piece, the antiderivative of the degree-15 polynomial
+    where the 8-point rule differs by more than 1e-13 of the whole integral of |f| — or of
+    ``scale``, the size the integral is measured against, if that is larger: an integrand that
+    is zero up to rounding has no size of its own — is halved, until they agree), and with them, per piece, the antiderivative of the degree-15 polynomial
     through f at the 16 nodes (a Legendre series of degree 16; where the 8- and 16-point rules
     agree, f is that polynomial to ~1e-13 of the whole integral).  The integral is then a
     piecewise polynomial built once: a query costs no evaluation of f, and the values at the
@@ -79,9 +80,10 @@ class Integral:
     True
     """
 
-    def __init__(self, curve, f=None):
+    def __init__(self, curve, f=None, scale: float = 0.0):
         self.curve = curve
         self.f = f if f is not None else (lambda t: np.linalg.norm(curve.derivatives(t, 1)[1], axis=1))
+        self.scale = float(scale)
         self._table = None
 
     def _nodes(self, a, b):
@@ -104,7 +106,7 @@ class Integral:
         fine = np.r_[np.linspace(bp[:-1], bp[1:], _PIECES_PER_SPAN + 1, axis=1)[:, :-1].ravel(), bp[-1:]]
         a, b = fine[:-1], fine[1:]
         value, error, fx = self._pieces(a, b)
-        scale = float(np.abs(value).sum())
+        scale = max(float(np.abs(value).sum()), self.scale)
         done_a, done_b, done_v, done_f = [], [], [], []
         for _ in range(_REFINE_LEVELS):
             bad = error > _REFINE_TOL * scale
