@@ -283,6 +283,30 @@ def test_a_fit_keeps_the_basis_joints_and_adds_single_knots():
     assert inner.pop(0.4) == 4 and len(inner) > 4 and set(inner.values()) == {1}
 
 
+def test_a_fit_started_from_halved_spans_is_the_refined_fit():
+    """``halvings`` starts the fit where the refinement would arrive when every span of its
+    coarser rounds is too coarse: the same knots and poles bit for bit; started finer than the
+    refinement would go, still a fit within the tolerance (then with more knots)."""
+    from nurbsfold.geometry.fitting import fit_curve
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 1.0, 0.0, 3.0)          # two spans
+    calls = []
+
+    def f(u):
+        calls.append(len(u))
+        return np.stack([np.sin(3 * u), np.cos(2 * u)], axis=1)
+
+    ref = fit_curve(f, arc, 1e-8, degree=5, pointwise=True)
+    rounds = len(calls)
+    calls.clear()
+    same = fit_curve(f, arc, 1e-8, degree=5, pointwise=True, halvings=3)
+    assert np.array_equal(same.knots, ref.knots) and np.array_equal(same.poles, ref.poles)
+    assert len(calls) == rounds - 3
+    finer = fit_curve(f, arc, 1e-8, degree=5, pointwise=True, halvings=5)
+    u = np.linspace(0.0, 3.0, 2001)
+    assert len(finer.knots) > len(ref.knots) and np.abs(finer(u) - f(u)).max() <= 1e-8
+
+
 def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():
     """The FOLD writer encodes a list of flat number lists in one call and puts one item a line:
     the same text as encoding item by item, including empty items, -0.0 and nested or string

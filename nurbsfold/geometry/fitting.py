@@ -10,7 +10,8 @@ from ..errors import GeometryError
 from .nurbs import NurbsCurve, make_lsq_spline
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
-              degree: int = 3, max_spans: int = 4096, spans: int = 0, pointwise: bool = False) -> NurbsCurve:
+              degree: int = 3, max_spans: int = 4096, spans: int = 0, pointwise: bool = False,
+              halvings: int = 0) -> NurbsCurve:
     """A B-spline interpolating ``points(u)``, refined until the error between samples is below
     ``tolerance`` (absolute).
 
@@ -19,6 +20,9 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     the directrix gives a C0 joint of the fit) — or just an array of breakpoints.  ``spans`` adds
     that many uniform spans to start from (``tolerance=np.inf`` then fixes the fit there, for
     convergence studies).  Spans whose error is too large are halved until the fit holds.
+    ``halvings`` starts with every span halved that many times (the knots the first rounds of
+    refinement would reach where every span of them is too coarse, as for a design that knows its
+    fits need them; the same knots, without those rounds' fits).
 
     ``pointwise=True`` declares that ``points`` gives each parameter's value whatever else it is
     asked for in the same call (a closed form, not an iteration seeded by earlier calls): each
@@ -38,6 +42,8 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
     at_samples = np.linspace(0.0, 1.0, degree + 2)[None, :-1]
     halfway = ((2 * np.arange(degree + 1) + 1) / (2 * degree + 2))[None, :]
     ends = np.ones(degree + 1)
+    for _ in range(halvings):
+        knots_inner, repeats = _halved(knots_inner, repeats, np.ones(len(knots_inner) - 1, bool))
     points = _Remembered(points)             # a refined span's neighbours keep their samples
     while True:
         spans = len(knots_inner) - 1
@@ -70,10 +76,15 @@ def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: floa
             raise GeometryError(
                 f"curve fit: {spans} spans still leave an error of {err.max():.3g} > {tolerance:.3g}"
             )
-        extra = (knots_inner[:-1][bad] + knots_inner[1:][bad]) / 2
-        knots_inner = np.concatenate([knots_inner, extra])
-        order = np.argsort(knots_inner, kind="stable")
-        knots_inner, repeats = knots_inner[order], np.concatenate([repeats, np.ones(len(extra), int)])[order]
+        knots_inner, repeats = _halved(knots_inner, repeats, bad)
+
+
+def _halved(knots_inner: np.ndarray, repeats: np.ndarray, which: np.ndarray):
+    """The breakpoints with the midpoints of the spans ``which`` added (single knots)."""
+    extra = (knots_inner[:-1][which] + knots_inner[1:][which]) / 2
+    knots_inner = np.concatenate([knots_inner, extra])
+    order = np.argsort(knots_inner, kind="stable")
+    return knots_inner[order], np.concatenate([repeats, np.ones(len(extra), int)])[order]
 
 
 class _Remembered:

@@ -188,7 +188,7 @@ def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
               choose=None, tolerance: float = 1e-12, degree: int = 5, spans: int = 0,
-              name: str = "") -> Construction:
+              halvings: int = 0, name: str = "") -> Construction:
     """One constructive step on ``panel`` (see the module docstring).
 
     Parameters
@@ -211,6 +211,10 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     spans:
         Start the fit of t(u) from this many uniform spans (with ``tolerance=np.inf``: exactly
         these spans, for convergence studies).
+    halvings:
+        Start the fit of t(u) with every span of the input's directrix halved this many times
+        (a design that knows its creases need that many spans skips the fits of the coarser
+        rounds; the error check still refines where they do not suffice).
 
     Raises
     ------
@@ -252,7 +256,7 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     errors = []
     for k in order:
         try:
-            return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans), name,
+            return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans, halvings), name,
                           check_overlap=choose is None, uv=uv)
         except GeometryError as exc:
             errors.append(exc)
@@ -295,8 +299,9 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
 
     apex = _apex(generator) if is_cone else None
 
-    tolerance, degree, spans = fit
-    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True)
+    tolerance, degree, spans, halvings = fit
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True,
+                  halvings=halvings)
     fit_error = float(np.abs(t(u)[:, 0] - v).max())
     cut = SplineCut(panel.patch, t)
     _, _, p2, e2 = rulings
