@@ -144,9 +144,9 @@ def test_straight_closure_in_closed_form_equals_the_one_from_leg_patches():
 def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     """The shortcuts of a rebuild against what they replace, compared exactly: a patch's two
     boundary curves evaluated as one 6D curve, row-wise cross and dot products, the per-span
-    samples in one linspace, least-squares fits by scipy's compiled steps, the Legendre series
-    of an Integral by Clenshaw's recursion in reused buffers, derivative splines derived on first
-    need."""
+    samples in one linspace, least-squares fits by scipy's compiled steps, derivative splines
+    derived on first need; and, to rounding, the Legendre series of an Integral evaluated in
+    powers of x (its pieces' series decay with the order: the 8- and 16-point rules agree)."""
     from nurbsfold import DevelopablePatch
     from nurbsfold.geometry.nurbs import spans_samples
     from nurbsfold.geometry.patch import _cross
@@ -183,13 +183,15 @@ def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     assert np.array_equal(ours.t, theirs.t) and np.array_equal(ours.c, theirs.c)
     with pytest.raises(ValueError):                  # bad input still gets scipy's own checks
         make_lsq_spline(x[::-1], y, knots, 5)
-    from nurbsfold.geometry.integral import _legendre_series_at
+    from nurbsfold.geometry.integral import _POWERS, _series_at
 
     for orders in (2, 3, 17):
-        series = rng.normal(size=(orders, 40))
-        idx, t = np.sort(rng.integers(0, 40, 1000)), rng.uniform(-1, 1, 1000)
-        assert np.array_equal(_legendre_series_at(series, idx, t),
-                              np.polynomial.legendre.legval(t, series[:, idx], tensor=False))
+        series = rng.normal(size=(orders, 40)) * 0.2 ** np.arange(orders)[:, None]
+        idx, t = np.sort(rng.integers(0, 40, 1000)), np.r_[-1.0, 1.0, rng.uniform(-1, 1, 998)]
+        powers = np.ascontiguousarray((_POWERS[:orders, :orders] @ series).T)
+        expected = np.polynomial.legendre.legval(t, series[:, idx], tensor=False)
+        scale = np.abs(series[:, idx]).sum(axis=0)
+        assert np.all(np.abs(_series_at(powers, idx, t) - expected) <= 4e-16 * orders * scale)
     fresh, used = (NurbsCurve(arc.degree, arc.knots, arc.poles, arc.weights) for _ in range(2))
     used.derivatives(u[:3], 0)                       # then extended to order 3 on first need
     assert all(np.array_equal(x, y) for x, y in zip(used.derivatives(u, 3), fresh.derivatives(u, 3)))

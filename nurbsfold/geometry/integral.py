@@ -33,25 +33,29 @@ def _antiderivative_matrix() -> np.ndarray:
 _ANTIDERIVATIVE = _antiderivative_matrix()
 
 
-def _legendre_series_at(series: np.ndarray, idx: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``legval(x, series[:, idx], tensor=False)``: each query's piece's Legendre series (a column
-    of ``series``, at least 2 orders) at its ``x``, by numpy's Clenshaw recursion step for step
-    (the same values), gathering one order at a time into reused buffers instead of all orders
-    of every query at once."""
-    orders = len(series)
-    c0, c1 = series[orders - 2].take(idx), series[orders - 1].take(idx)
-    ci, spare = np.empty_like(x), np.empty_like(x)
-    nd = orders
-    for i in range(3, orders + 1):
-        nd -= 1
-        series[orders - i].take(idx, out=ci)
-        np.multiply(c1, (nd - 1) / nd, out=spare)
-        np.subtract(ci, spare, out=spare)                    # the next c0 = c[-i] - c1 (nd-1)/nd
-        np.multiply(c1, x, out=c1)
-        np.multiply(c1, (2 * nd - 1) / nd, out=c1)
-        np.add(c0, c1, out=c1)                               # the next c1 = c0 + c1 x (2nd-1)/nd
-        c0, spare = spare, c0
-    return c0 + c1 * x
+def _power_matrix(orders: int) -> np.ndarray:
+    """(orders, orders): Legendre coefficients -> coefficients of the powers of x (column j: P_j
+    in powers of x)."""
+    out = np.zeros((orders, orders))
+    for j in range(orders):
+        out[: j + 1, j] = np.polynomial.legendre.leg2poly(np.eye(orders)[j])[: j + 1]
+    return out
+
+
+_POWERS = _power_matrix(len(_ANTIDERIVATIVE))
+
+
+def _series_at(powers: np.ndarray, idx: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Each query's piece's polynomial (a row of ``powers``: coefficients of 1, x, x², ...) at
+    its ``x`` in [-1, 1]: the powers of all queries (running products) and their weighted sum in a
+    few numpy calls, whatever the number of orders (a recursion over the orders costs a few calls an order, more
+    than the arithmetic for the few dozen queries a constructive step asks at a time).  On
+    [-1, 1] the large power coefficients of the high Legendre orders multiply the series' tiny
+    high-order terms: the rounding stays at that of the series' leading terms."""
+    xk = np.empty((len(x), powers.shape[1]))
+    xk[:, 0] = 1.0
+    np.cumprod(np.broadcast_to(x[:, None], (len(x), powers.shape[1] - 1)), axis=1, out=xk[:, 1:])
+    return np.einsum("ij,ij->i", powers[idx], xk)
 
 
 class Integral:
@@ -135,6 +139,7 @@ class Integral:
         keep = np.flatnonzero(np.abs(series).max(axis=1) > 1e-17 * max(scale, 1e-300))
         series = series[: max(int(keep[-1]) + 1 if len(keep) else 1, 2)]
         self._table = (fine, np.r_[0.0, np.cumsum(value[order])], series)
+        self._powers = np.ascontiguousarray((_POWERS[: len(series), : len(series)] @ series).T)
 
     def __call__(self, u) -> np.ndarray:
         """∫ f from the start of the domain to each ``u`` (the tabulated piecewise polynomial)."""
@@ -145,7 +150,7 @@ class Integral:
         idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)
         a, b = fine[idx], fine[idx + 1]
         x = (2 * u - a - b) / (b - a)
-        inside = _legendre_series_at(series, idx, x)
+        inside = _series_at(self._powers, idx, x)
         # at a piece's start (a knot among them) the tabulated sum itself, not the series' rounding
         return cumulative[idx] + np.where(u == a, 0.0, inside)
 
