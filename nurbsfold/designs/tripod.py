@@ -205,10 +205,10 @@ def _flat_apices(lay: _Layout, apices: np.ndarray, rows=(0, 1, 2)) -> np.ndarray
 
 
 def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
-               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN), directrix=None) -> Panel:
+               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN), directrix=None, arc=None) -> Panel:
     """Leg k, the cylinder over its directrix (``leg_directrix``, unless given); ``extent`` is the
     span of its rulings across the directrix, in units of the G1 line's width (counter-clockwise
-    positive)."""
+    positive); ``arc`` the directrix's arc length (an Integral) where it was measured already."""
     if directrix is None:
         directrix = leg_directrix(lay, k, radius, par)
     along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
@@ -216,7 +216,9 @@ def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
     p = directrix.with_poles(directrix.poles + extent[0] * width * along)
     q = directrix.with_poles(directrix.poles + extent[1] * width * along)
     # a cylinder by construction: the directrix and its translate across the leg
-    patch = DevelopablePatch.constructed(p, q, "cylinder", direction=along, name=f"leg {k + 1}")
+    # (the directrix lies in the bisector's vertical plane, perpendicular to the rulings: it is
+    # the cylinder's orthogonal section, its arc length the development's unrolled length)
+    patch = DevelopablePatch.constructed(p, q, "cylinder", direction=along, name=f"leg {k + 1}", unrolled=arc)
     u0 = patch.domain[0]
     dev = patch.development.points([u0, u0], [0.0, 1.0])
     placement, _ = rigid_fit(dev, np.array([p.poles[0][:2], q.poles[0][:2]]))
@@ -233,17 +235,25 @@ def _fitted_legs(lay, par, radii, apices) -> list[Panel]:
     directrices = [leg_directrix(lay, k, radii[k], par) for k in range(3)]
     arcs = [Integral(d) for d in directrices]
     reach = [[-0.5, 0.5] for _ in range(3)]     # the G1 line, where both creases start
+    sampled = [_sampled(d, a) for d, a in zip(directrices, arcs)]     # each leg's two creases share them
     for k in range(3):
         flat = _flat_apex(lay, k, apices[k])
         for j in (k, (k + 1) % 3):
-            offset = _crease_offsets(lay, j, directrices[j], arcs[j], apices[k], flat)
+            offset = _crease_offsets(lay, j, directrices[j], arcs[j], apices[k], flat, sampled=sampled[j])
             if np.all(np.isfinite(offset)) and np.abs(offset).max() < _EXTENT_LIMIT:
                 reach[j] += [offset.min(), offset.max()]
     return [_leg_panel(lay, k, radii[k], par, (min(reach[k]) - _EXTENT_MARGIN, max(reach[k]) + _EXTENT_MARGIN),
-                       directrices[k]) for k in range(3)]
+                       directrices[k], arcs[k]) for k in range(3)]
 
 
-def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int = 257) -> np.ndarray:
+def _sampled(directrix: NurbsCurve, arc, samples: int = 257):
+    """The directrix's points G(u) and arc lengths s(u) at ``samples`` uniform parameters."""
+    u = np.linspace(*directrix.domain, samples)
+    return directrix(u), arc(u)
+
+
+def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int = 257,
+                    sampled=None) -> np.ndarray:
     """Where the crease of the cone with ``apex`` (and 2D apex ``flat``) crosses the rulings of
     leg j at ``samples`` rulings, in G1 widths across its directrix (counter-clockwise positive).
 
@@ -251,12 +261,13 @@ def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int
     at u is G(u) + w·L in 3D and Q(u) + w·L' in the pattern, G the directrix's point, Q = g1 +
     s(u)·b (s its arc length), and the crease lies where |X − A| = |X̃ − A'|, linear in w — the
     constructive crease v*(u) on a leg as wide as the G1 line per unit of v, without building
-    the leg (:func:`_crease_v` on a built leg is the reference the tests compare with)."""
-    u = np.linspace(*directrix.domain, samples)
+    the leg (:func:`_crease_v` on a built leg is the reference the tests compare with).
+    ``sampled``: :func:`_sampled` of the directrix, where evaluated already."""
+    points, lengths = sampled if sampled is not None else _sampled(directrix, arc, samples)
     bis = lay.outward[j]
     along = np.cross(_Z, bis)
-    g = directrix(u) - apex
-    q = lay.g1[j][:2] + arc(u)[:, None] * bis[:2] - flat
+    g = points - apex
+    q = lay.g1[j][:2] + lengths[:, None] * bis[:2] - flat
     with np.errstate(divide="ignore", invalid="ignore"):
         w = (np.einsum("ij,ij->i", q, q) - np.einsum("ij,ij->i", g, g)) / (2 * (g @ along - q @ along[:2]))
     return w / np.linalg.norm(lay.a[j] - lay.b[j - 1])

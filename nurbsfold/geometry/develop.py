@@ -151,7 +151,9 @@ def _develop_cylinder(patch) -> Development:
         return np.linalg.norm(dp - np.outer(dp @ d, d), axis=1)
 
     h0 = float(patch.p(patch.domain[0])[0] @ d)
-    unrolled = Integral(section, speed)
+    # the section's arc length: the one its construction measured (a directrix perpendicular to
+    # the rulings is its own orthogonal section), else tabulated here
+    unrolled = Integral(section, speed) if patch._unrolled is None else patch._unrolled
     # the heights p·d and e·d along the rulings: one scalar NURBS each, on the patch's basis
     # (p and q share degree, knots and weights, so e = q − p has the poles Q − P)
     heights = patch.p.with_poles(np.stack([patch.p.poles @ d, (patch.q.poles - patch.p.poles) @ d], axis=1))

@@ -133,11 +133,13 @@ class DevelopablePatch:
         self.name = name
         self.tolerance = tolerance
         self._regression = regression
+        self._unrolled = None
 
     @classmethod
     def constructed(cls, p: NurbsCurve, q: NurbsCurve, kind: str, *, apex=None, direction=None,
                     name: str = "", tolerance: Tolerance = DEFAULT,
-                    regression: tuple[NurbsCurve, float, float] | None = None) -> "DevelopablePatch":
+                    regression: tuple[NurbsCurve, float, float] | None = None,
+                    unrolled=None) -> "DevelopablePatch":
         """A patch that one of the library's own constructions made developable of a known
         ``kind`` — a curve and its translate (``"cylinder"``, unit ``direction`` along the
         rulings), a curve and its apex (``"cone"``, ``apex``), coplanar curves (``"plane"``), a
@@ -145,6 +147,12 @@ class DevelopablePatch:
         developability, regularity, the kind's classification) are skipped: valid by
         construction.  :attr:`defect` is measured on first use.  The caller vouches for the
         kind; :class:`DevelopablePatch` (the checked constructor) gives the same patch.
+
+        ``unrolled`` (a cylinder whose directrix p lies in a plane perpendicular to its rulings:
+        p is its orthogonal section) is the arc length of p from the start of its domain as an
+        :class:`~nurbsfold.geometry.integral.Integral` the construction measured already (of p or
+        a translate of it): the development unrolls the section by it instead of tabulating its
+        own.
 
         >>> import numpy as np
         >>> from nurbsfold.geometry.nurbs import NurbsCurve
@@ -159,6 +167,7 @@ class DevelopablePatch:
         """
         patch = cls.__new__(cls)
         patch._setup(p, q, tolerance, name, regression)
+        patch._unrolled = unrolled if kind == "cylinder" else None
         patch.kind = PatchKind(kind)
         patch.apex = None if apex is None else _vector3("apex", apex)
         patch.direction = None if direction is None else _unit(_vector3("direction", direction))
@@ -376,7 +385,8 @@ class DevelopablePatch:
             self.p.transformed(m, offset), self.q.transformed(m, offset), self.kind,
             apex=None if self.apex is None else m @ self.apex + shift,
             direction=None if self.direction is None else m @ self.direction,
-            tolerance=self.tolerance, name=self.name if name is None else name, regression=reg)
+            tolerance=self.tolerance, name=self.name if name is None else name, regression=reg,
+            unrolled=self._unrolled)        # arc lengths are kept by isometries
         if "defect" in self.__dict__:
             moved.__dict__["defect"] = self.defect
         return moved
