@@ -309,6 +309,29 @@ def test_a_fit_started_from_halved_spans_is_the_refined_fit():
     assert len(finer.knots) > len(ref.knots) and np.abs(finer(u) - f(u)).max() <= 1e-8
 
 
+def test_a_constructed_crease_knows_its_side_as_a_fresh_one_measures_it():
+    """A constructive step tells its crease which side of the 2D tangent the input lies on (from
+    its samples of the 2D crease): the side a fresh crease of the same panels measures, on both
+    sides of the input, for cones and cylinders, and on a tripod's legs."""
+    from nurbsfold import Cylinder, DevelopablePatch, FoldedModel, construct
+    from nurbsfold.sheet.crease import Crease
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    panel = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])]).panels[0]
+    steps = [construct(panel, T.Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)], choose=1),
+             construct(panel, T.Cone([0, 0, -70.0]), through=[(0.2, 0.5), (1.8, 0.55)], choose=0),
+             construct(panel, Cylinder([0, 0.3, 1.0], 50.0), tangent=((1.0, 0.5), [-np.sin(1.0), np.cos(1.0), 0.2]),
+                       choose=1)]
+    par = T.TripodParameters()
+    lay = T.layout(par)
+    apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
+    legs = T._fitted_legs(lay, par, np.full(3, par.radius), apices)
+    for leg, tangent, hint in T._crease_inputs(lay, legs, apices, 0):
+        steps.append(construct(leg, T.Cone(apices[0]), tangent=tangent, choose=hint))
+    sides = [s.crease._a_side for s in steps]
+    assert sides == [Crease(s.crease.panels, s.crease.sides)._a_side for s in steps] and {1.0, -1.0} <= set(sides)
+
+
 def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():
     """The FOLD writer encodes a list of flat number lists in one call and puts one item a line:
     the same text as encoding item by item, including empty items, -0.0 and nested or string

@@ -121,6 +121,12 @@ class Crease:
         both = self.points3d(np.r_[hi, lo])            # one evaluation for both sides
         return both[:len(u)] - both[len(u):]
 
+    def oriented(self, a_side: float) -> "Crease":
+        """This crease, told which side of its 2D tangent panel a lies on (+1 left, −1 right, as
+        :attr:`_a_side` measures it) by the construction that made it, which knows already."""
+        self.__dict__["_a_side"] = float(a_side)
+        return self
+
     @cached_property
     def _a_side(self) -> float:
         """+1 if panel a lies to the left of the crease's 2D tangent (as u grows), else −1."""

@@ -345,8 +345,12 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
     if check_overlap and _overlaps(trimmed, gen_panel):
         raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
+    # the input lies on the crease's side away from the generated surface: along -e~ where it
+    # keeps what is below the crease (+e~ else), seen from the 2D crease's chords
+    inward = (-1.0 if keep_below else 1.0) * e2[:-1]
+    a_side = np.sign(np.sum(step[:, 0] * inward[:, 1] - step[:, 1] * inward[:, 0]))
     crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
-                    name=f"crease {panel.name} | {gen_name}")
+                    name=f"crease {panel.name} | {gen_name}").oriented(a_side)
     _check_fold(crease, u, gen_name, "apex" if is_cone else "direction")
     made = GeneratedCone(_apex(generator), sol2d) if is_cone else GeneratedCylinder(_direction(generator), sol2d)
     return Construction(trimmed, gen_panel, crease, made, fit_error)
