@@ -68,44 +68,91 @@ def _merged(a: np.ndarray, empty: float, reduce) -> np.ndarray:
     return reduce(pairs[:, 0::2], pairs[:, 1::2])
 
 
-def _children(index: np.ndarray, shape: tuple[int, int], below: tuple[int, int]):
-    """The (up to four) blocks of the level below of each block ``index`` (flat over ``shape``):
-    (k, 4) flat indices over ``below`` and which of them exist."""
-    i, j = np.divmod(index, shape[1])
+class _Stacked:
+    """The box hierarchies of several meshes, level by level in one flat array of boxes each
+    (levels above a mesh's top repeat its one top box): per mesh and level, the offset of its
+    boxes and the grid shape they have."""
+
+    def __init__(self, boxes: list[GridBoxes]):
+        depth = max(len(b.levels) for b in boxes)
+        self.depth = depth
+        self.offset = np.zeros((len(boxes), depth), int)
+        self.rows = np.zeros((len(boxes), depth), int)
+        self.columns = np.zeros((len(boxes), depth), int)
+        self.lo, self.hi = [], []
+        for k in range(depth):
+            start = 0
+            los, his = [], []
+            for m, b in enumerate(boxes):
+                lo, hi = b.levels[min(k, len(b.levels) - 1)]
+                self.offset[m, k], (self.rows[m, k], self.columns[m, k]) = start, lo.shape[:2]
+                start += lo.shape[0] * lo.shape[1]
+                los.append(lo.reshape(-1, 3))
+                his.append(hi.reshape(-1, 3))
+            self.lo.append(np.concatenate(los))
+            self.hi.append(np.concatenate(his))
+
+
+def _children(index: np.ndarray, columns: np.ndarray, rows_below: np.ndarray, columns_below: np.ndarray):
+    """The (up to four) blocks of the level below of each block ``index`` (flat over its level's
+    grid of ``columns`` columns): (k, 4) flat indices over the grid below and which of them exist."""
+    i, j = np.divmod(index, columns)
     ci = 2 * i[:, None] + np.array([0, 0, 1, 1])
     cj = 2 * j[:, None] + np.array([0, 1, 0, 1])
-    valid = (ci < below[0]) & (cj < below[1])
-    return ci * below[1] + cj, valid
+    valid = (ci < rows_below[:, None]) & (cj < columns_below[:, None])
+    return ci * columns_below[:, None] + cj, valid
 
 
-def meeting_cells(a: GridBoxes, b: GridBoxes) -> tuple[np.ndarray, np.ndarray]:
-    """The pairs of cells (flat indices) of ``a`` and ``b`` whose boxes meet (closed boxes)."""
-    depth = max(len(a.levels), len(b.levels))
-    levels_a = a.levels + [a.levels[-1]] * (depth - len(a.levels))
-    levels_b = b.levels + [b.levels[-1]] * (depth - len(b.levels))
-    ia = ib = np.zeros(1, int)
-    for k in range(depth - 1, -1, -1):
-        (lo_a, hi_a), (lo_b, hi_b) = levels_a[k], levels_b[k]
-        if k < depth - 1:
-            ca, va = _children(ia, levels_a[k + 1][0].shape[:2], lo_a.shape[:2])
-            cb, vb = _children(ib, levels_b[k + 1][0].shape[:2], lo_b.shape[:2])
+def meeting_cells_of(boxes: list[GridBoxes], pairs: np.ndarray):
+    """For the pairs (a, b) of meshes (indices into ``boxes``, shape (k, 2)): the pairs of cells
+    of a and b whose boxes meet (closed boxes), as (pair, cell of a, cell of b), grouped by pair
+    in the order of ``pairs`` — every pair's hierarchies descended together, level by level, in
+    one pass for all pairs."""
+    st = _Stacked(boxes)
+    pairs = np.asarray(pairs, int).reshape(-1, 2)
+    pair = np.arange(len(pairs))
+    ia = ib = np.zeros(len(pairs), int)
+    for k in range(st.depth - 1, -1, -1):
+        ma, mb = pairs[pair, 0], pairs[pair, 1]
+        if k < st.depth - 1:
+            ca, va = _children(ia, st.columns[ma, k + 1], st.rows[ma, k], st.columns[ma, k])
+            cb, vb = _children(ib, st.columns[mb, k + 1], st.rows[mb, k], st.columns[mb, k])
             keep = va[:, :, None] & vb[:, None, :]
             ia = np.repeat(ca[:, :, None], 4, axis=2)[keep]          # (what broadcasting to keep gives)
             ib = np.repeat(cb[:, None, :], 4, axis=1)[keep]
-        la, ha = lo_a.reshape(-1, 3)[ia], hi_a.reshape(-1, 3)[ia]
-        lb, hb = lo_b.reshape(-1, 3)[ib], hi_b.reshape(-1, 3)[ib]
-        meet = ((la <= hb) & (lb <= ha)).all(axis=1)
-        ia, ib = ia[meet], ib[meet]
+            pair = np.repeat(pair, 16)[keep.ravel()]
+            ma, mb = pairs[pair, 0], pairs[pair, 1]
+        at_a, at_b = st.offset[ma, k] + ia, st.offset[mb, k] + ib
+        meet = ((st.lo[k][at_a] <= st.hi[k][at_b]) & (st.lo[k][at_b] <= st.hi[k][at_a])).all(axis=1)
+        pair, ia, ib = pair[meet], ia[meet], ib[meet]
         if not len(ia):
             break
-    return ia, ib
+    return pair, ia, ib
+
+
+def meeting_triangles_of(boxes: list[GridBoxes], pairs: np.ndarray):
+    """For the pairs (a, b) of meshes (indices into ``boxes``): the pairs of triangles of a and b
+    whose boxes meet (closed boxes), as (pair, triangle of a, triangle of b), grouped by pair in
+    the order of ``pairs`` and in the order of their cells within a pair."""
+    pair, ca, cb = meeting_cells_of(boxes, pairs)
+    pairs = np.asarray(pairs, int).reshape(-1, 2)
+    cells = np.array([b.cells for b in boxes])
+    na, nb = cells[pairs[pair, 0]][:, None], cells[pairs[pair, 1]][:, None]
+    zero = np.zeros_like(na)
+    ta = (ca[:, None] + np.hstack([zero, zero, na, na])).ravel()
+    tb = (cb[:, None] + np.hstack([zero, nb, zero, nb])).ravel()
+    pair = np.repeat(pair, 4)
+    # the triangles' own boxes, of all meshes in one array each
+    start = np.r_[0, np.cumsum(2 * cells)[:-1]]
+    lo = np.concatenate([b.triangle_lo for b in boxes])
+    hi = np.concatenate([b.triangle_hi for b in boxes])
+    at_a, at_b = start[pairs[pair, 0]] + ta, start[pairs[pair, 1]] + tb
+    meet = ((lo[at_a] <= hi[at_b]) & (lo[at_b] <= hi[at_a])).all(axis=1)
+    return pair[meet], ta[meet], tb[meet]
 
 
 def meeting_triangles(a: GridBoxes, b: GridBoxes) -> tuple[np.ndarray, np.ndarray]:
     """The pairs of triangles (indices) of ``a`` and ``b`` whose boxes meet (closed boxes), in
-    the order of their cells."""
-    ca, cb = meeting_cells(a, b)
-    ta = (ca[:, None] + np.array([0, 0, a.cells, a.cells])).ravel()
-    tb = (cb[:, None] + np.array([0, b.cells, 0, b.cells])).ravel()
-    meet = ((a.triangle_lo[ta] <= b.triangle_hi[tb]) & (b.triangle_lo[tb] <= a.triangle_hi[ta])).all(axis=1)
-    return ta[meet], tb[meet]
+    the order of their cells (:func:`meeting_triangles_of` for the one pair)."""
+    _, ta, tb = meeting_triangles_of([a, b], [(0, 1)])
+    return ta, tb

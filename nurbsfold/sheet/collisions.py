@@ -165,46 +165,49 @@ class Collision:
 
 def collisions(model, turn: float = 4.0, rows: int = 16) -> list[Collision]:
     """The pairs of panels of ``model`` that pass through each other away from what they share
-    (one :class:`Collision` per pair, sorted), by the two phases described in the module."""
-    from ..geometry.grid_boxes import GridBoxes
+    (one :class:`Collision` per pair, sorted), by the two phases described in the module: the
+    broad phase and the triangle pairs whose boxes meet for all pairs of panels at once, then,
+    pair by pair, what is left of the narrow phase."""
+    from ..geometry.grid_boxes import GridBoxes, meeting_triangles_of
 
     size = model.size
     meshes = [panel_mesh(p, turn, rows) for p in model.panels]
     boxes = [GridBoxes(m[0], len(m[0]) // rows, rows) for m in meshes]
     outlines = [_Outline(m[0][m[2]]) for m in meshes]
     pad = 1e-9 * size
+    # broad phase: the pairs of panels whose boxes meet
+    lo, hi = (np.array([b.levels[-1][k].reshape(3) for b in boxes]) for k in (0, 1))
+    apart = ((lo[:, None] > hi[None] + pad) | (lo[None] > hi[:, None] + pad)).any(axis=2)
+    i, j = np.nonzero(np.triu(~apart, 1))
+    pairs = np.stack([i, j], axis=1)
+    pair, ta, tb = meeting_triangles_of(boxes, pairs)
+    # the triangles of all meshes, as vertex indices into all their vertices
+    first = np.r_[0, np.cumsum([len(m[0]) for m in meshes])[:-1]]
+    vertices = np.concatenate([m[0] for m in meshes])
+    triangles = np.concatenate([m[1] + f for m, f in zip(meshes, first)])
+    start = np.r_[0, np.cumsum([len(m[1]) for m in meshes])[:-1]]
+    tri_a = vertices[triangles[start[pairs[pair, 0]] + ta]]
+    tri_b = vertices[triangles[start[pairs[pair, 1]] + tb]]
+    keep = np.flatnonzero(_planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a))
     out = []
-    for i in range(len(meshes)):
-        for j in range(i + 1, len(meshes)):
-            (lo_i, hi_i), (lo_j, hi_j) = boxes[i].levels[-1], boxes[j].levels[-1]
-            if np.any(lo_i > hi_j + pad) or np.any(lo_j > hi_i + pad):
-                continue                                    # broad phase: boxes apart
-            point = _crossing(meshes[i], meshes[j], boxes[i], boxes[j], size, (outlines[i], outlines[j]))
-            if point is not None:
-                out.append(Collision(i, j, tuple(float(x) for x in point)))
+    # the triangle pairs left, grouped by pair of panels (in the order of the pairs)
+    groups = np.split(keep, np.flatnonzero(np.diff(pair[keep])) + 1) if len(keep) else []
+    for g in groups:
+        a, b = pairs[pair[g[0]]]
+        point = _crossing(meshes[a], meshes[b], ta[g], tb[g], size, (outlines[a], outlines[b]))
+        if point is not None:
+            out.append(Collision(int(a), int(b), tuple(float(x) for x in point)))
     return out
 
 
-def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float, outlines=None):
-    """A point where the two panel meshes cross (outside the band along what they share), or None.
-
-    The triangles tested are the pairs whose bounding boxes meet (found by descending the two
-    meshes' box hierarchies together) and whose planes cut each other, less the pairs of which
-    both triangles touch the shared boundary."""
-    from ..geometry.grid_boxes import meeting_triangles
-
+def _crossing(mesh_a, mesh_b, ia, ib, size: float, outlines):
+    """A point where the two panel meshes cross (outside the band along what they share), or None,
+    of the pairs of triangles ``ia``, ``ib`` whose boxes meet and whose planes cut each other,
+    less the pairs of which both triangles touch the shared boundary."""
     va, ta, ba, sag_a = mesh_a
     vb, tb, bb, sag_b = mesh_b
-    ia, ib = meeting_triangles(boxes_a, boxes_b)
-    if not len(ia):
-        return None
-    tri_a, tri_b = va[ta[ia]], vb[tb[ib]]
-    keep = _planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a)
-    ia, ib = ia[keep], ib[keep]
-    if not len(ia):
-        return None
     # the band along what the panels share, on the boundary vertices of the triangles left
-    out_a, out_b = outlines or (_Outline(va[ba]), _Outline(vb[bb]))
+    out_a, out_b = outlines
     near_a = _touches(va, np.intersect1d(ba, ta[ia]), out_b, 1e-6 * size + 2 * sag_b)
     near_b = _touches(vb, np.intersect1d(bb, tb[ib]), out_a, 1e-6 * size + 2 * sag_a)
     keep = ~(near_a[ta[ia]].any(axis=1) & near_b[tb[ib]].any(axis=1))
