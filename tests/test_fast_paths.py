@@ -143,7 +143,8 @@ def test_straight_closure_in_closed_form_equals_the_one_from_leg_patches():
 
 def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     """The shortcuts of a rebuild against what they replace, compared exactly: a patch's two
-    boundary curves evaluated as one 6D curve, row-wise cross and dot products, the per-span
+    boundary curves evaluated as one 6D curve, a panel's points and its bounds from one
+    evaluation of the rulings, row-wise cross and dot products, the per-span
     samples in one linspace, least-squares fits by scipy's compiled steps, derivative splines
     derived on first need; and, to rounding, the Legendre series of an Integral evaluated in
     powers of x (its pieces' series decay with the order: the 8- and 16-point rules agree)."""
@@ -192,6 +193,13 @@ def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
         expected = np.polynomial.legendre.legval(t, series[:, idx], tensor=False)
         scale = np.abs(series[:, idx]).sum(axis=0)
         assert np.all(np.abs(_series_at(powers, idx, t) - expected) <= 4e-16 * orders * scale)
+    from nurbsfold import FoldedModel, mirror_fold
+
+    folded = mirror_fold(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 30.0])]),
+                         [([0, 0, 20.0], [0.1, 0.3, 1.0])])      # panels bounded by a plane's cut
+    for panel in folded.panels:                                  # the rulings once for bounds and points
+        uu, ss = np.meshgrid(np.linspace(*panel.domain, 31), np.linspace(0, 1, 4), indexing="ij")
+        assert np.array_equal(panel.points3d(uu, ss), panel.motion(panel.patch.points(uu, panel.v(uu, ss))))
     fresh, used = (NurbsCurve(arc.degree, arc.knots, arc.poles, arc.weights) for _ in range(2))
     used.derivatives(u[:3], 0)                       # then extended to order 3 on first need
     assert all(np.array_equal(x, y) for x, y in zip(used.derivatives(u, 3), fresh.derivatives(u, 3)))

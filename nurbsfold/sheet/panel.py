@@ -96,6 +96,10 @@ class PlaneCut:
     def terms(self, u):
         """α(u), β(u) with v*(u) = α / β: α = n·(o − M p), β = n·(R e)."""
         (p,), (e,) = self.patch.rulings(u)
+        return self.terms_of(p, e)
+
+    def terms_of(self, p, e):
+        """:meth:`terms` of the rulings p(u), e(u) evaluated already."""
         n = self.normal
         alpha = np.dot(self.origin, n) - self.motion(p) @ n
         beta = (e @ self.motion.matrix.T) @ n
@@ -180,6 +184,14 @@ def bound_values(bound: Bound, u: np.ndarray) -> np.ndarray:
     return np.full(np.shape(u), float(bound))
 
 
+def _bound_on(bound: Bound, u: np.ndarray, p: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """:func:`bound_values` with the patch's rulings p(u), e(u) at ``u`` given."""
+    if isinstance(bound, PlaneCut):
+        alpha, beta = bound.terms_of(p, e)
+        return alpha / beta
+    return bound_values(bound, u)
+
+
 class Side(StrEnum):
     """Which v-bound of a panel: ``lower`` (v at s = 0) or ``upper`` (s = 1).  A member equals,
     prints and serialises as its value (``Side.UPPER == "upper"``; its repr is ``'upper'``)."""
@@ -247,8 +259,14 @@ class Panel:
         return lo + s * (hi - lo)
 
     def points3d(self, u, s) -> np.ndarray:
-        """Folded 3D points at panel coordinates (u, s)."""
-        return self.motion(self.patch.points(u, self.v(u, s)))
+        """Folded 3D points at panel coordinates (u, s): the rulings evaluated once, for the
+        bounds (a plane's cut is a function of them) and for the points (the arithmetic of
+        ``patch.points(u, v(u, s))``)."""
+        u, s = np.broadcast_arrays(np.asarray(u, float), np.asarray(s, float))
+        (p,), (e,) = self.patch.rulings(u.ravel())
+        lo, hi = (_bound_on(b, u.ravel(), p, e).reshape(u.shape) for b in (self.lower, self.upper))
+        v = lo + s * (hi - lo)
+        return self.motion((p + v.reshape(-1, 1) * e).reshape(u.shape + (3,)))
 
     def points2d(self, u, s) -> np.ndarray:
         """Flat-pattern points at panel coordinates (u, s)."""
