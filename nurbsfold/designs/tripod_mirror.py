@@ -70,14 +70,23 @@ class MirrorTripod:
     build_time: float
 
 
+#: The perimeter's fits start with each directrix piece halved this often: at their 1e-13 every
+#: piece needs at least these 8 spans (every span of the coarser rounds was refined, measured), so
+#: their fits are skipped.
+_PERIMETER_HALVINGS = 3
+
+
 def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _ruled(p: NurbsCurve, q: NurbsCurve, name: str, direction) -> DevelopablePatch:
+def _ruled(p: NurbsCurve, q: NurbsCurve, name: str, direction, foot: bool = False) -> DevelopablePatch:
     """A half-leg patch: a piece of the directrix and its translate by ``direction`` (q − p), a
-    cylinder by construction; a piece whose poles are (nearly) in one plane — the straight foot —
-    is left to the checked constructor to call a plane."""
+    cylinder by construction; the straight foot (a line and its translate) a plane by
+    construction; another piece whose poles are (nearly) in one plane is left to the checked
+    constructor to call a plane."""
+    if foot:
+        return DevelopablePatch.constructed(p, q, "plane", name=name)
     if nearly_planar(p, q):
         return DevelopablePatch(p, q, name=name)
     return DevelopablePatch.constructed(p, q, "cylinder", direction=direction, name=name)
@@ -122,10 +131,10 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
             name = f"leg {k + 1}{side} " + {(True, False): "upper", (True, True): "upper foot",
                                             (False, False): "tip", (False, True): "foot"}[upper, foot]
             moved = piece.with_poles(piece.poles + offset)
-            patch = _ruled(piece, moved, name, offset)
+            patch = _ruled(piece, moved, name, offset, foot)
             flip = np.dot(patch.normals([piece.domain[0]])[0], _Z) < 0
             if flip:                           # orient every patch with its normal up at the top
-                patch = _ruled(moved, piece, name, -offset)
+                patch = _ruled(moved, piece, name, -offset, foot)
             bound = SplineCut(patch, fitted if flip else fitted.with_poles(1.0 - fitted.poles))
             parts.append((name, patch, flip, bound, upper))
         out[side] = parts
@@ -141,7 +150,7 @@ def _perimeter_fit(piece: NurbsCurve, arc: Integral, truncation: float) -> Nurbs
     def v_edge(u):
         return (arc(u) / truncation)[:, None]
 
-    return fit_curve(v_edge, piece, 1e-13, degree=5, pointwise=True)
+    return fit_curve(v_edge, piece, 1e-13, degree=5, pointwise=True, halvings=_PERIMETER_HALVINGS)
 
 
 def build_mirror_tripod(variant: str = "basic", parameters: MirrorTripodParameters | None = None,
