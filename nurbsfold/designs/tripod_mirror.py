@@ -80,16 +80,17 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-def _ruled(p: NurbsCurve, q: NurbsCurve, name: str, direction, foot: bool = False) -> DevelopablePatch:
+def _ruled(p: NurbsCurve, q: NurbsCurve, name: str, direction, foot: bool = False, unrolled=None) -> DevelopablePatch:
     """A half-leg patch: a piece of the directrix and its translate by ``direction`` (q − p), a
-    cylinder by construction; the straight foot (a line and its translate) a plane by
-    construction; another piece whose poles are (nearly) in one plane is left to the checked
-    constructor to call a plane."""
+    cylinder by construction (``unrolled``: the piece's arc length, the directrix being its
+    orthogonal section); the straight foot (a line and its translate) a plane by construction;
+    another piece whose poles are (nearly) in one plane is left to the checked constructor to call
+    a plane."""
     if foot:
         return DevelopablePatch.constructed(p, q, "plane", name=name)
     if nearly_planar(p, q):
         return DevelopablePatch(p, q, name=name)
-    return DevelopablePatch.constructed(p, q, "cylinder", direction=direction, name=name)
+    return DevelopablePatch.constructed(p, q, "cylinder", direction=direction, name=name, unrolled=unrolled)
 
 
 def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
@@ -122,19 +123,22 @@ def _half_legs(lay, k: int, par: MirrorTripodParameters, variant: str):
     pieces.append(rest)
     out = {}
     perimeter = [_perimeter_fit(piece, arc, par.truncation) for piece in pieces]   # both sides share it
+    # each piece's arc length from its start (the G1 line's offset is perpendicular to the
+    # directrix's plane: the directrix is the half-legs' orthogonal section)
+    lengths = [arc.since(piece.domain[0]) for piece in pieces]
     for side, target in (("+", lay.a[k]), ("-", lay.b[k - 1])):
         offset = target - lay.g1[k]
         parts = []
-        for piece, fitted in zip(pieces, perimeter):
+        for piece, fitted, length in zip(pieces, perimeter, lengths):
             upper = piece.domain[1] <= u_meet
             foot = piece.domain[0] >= u_foot
             name = f"leg {k + 1}{side} " + {(True, False): "upper", (True, True): "upper foot",
                                             (False, False): "tip", (False, True): "foot"}[upper, foot]
             moved = piece.with_poles(piece.poles + offset)
-            patch = _ruled(piece, moved, name, offset, foot)
+            patch = _ruled(piece, moved, name, offset, foot, length)
             flip = np.dot(patch.normals([piece.domain[0]])[0], _Z) < 0
             if flip:                           # orient every patch with its normal up at the top
-                patch = _ruled(moved, piece, name, -offset, foot)
+                patch = _ruled(moved, piece, name, -offset, foot, length)
             bound = SplineCut(patch, fitted if flip else fitted.with_poles(1.0 - fitted.poles))
             parts.append((name, patch, flip, bound, upper))
         out[side] = parts

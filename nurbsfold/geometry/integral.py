@@ -154,6 +154,13 @@ class Integral:
         # at a piece's start (a knot among them) the tabulated sum itself, not the series' rounding
         return cumulative[idx] + np.where(u == a, 0.0, inside)
 
+    def since(self, start: float):
+        """The same integral from ``start`` on: u -> ∫ f from ``start`` to u (the tabulated one,
+        less its value at ``start``), e.g. the arc length of a piece of the curve from the
+        piece's own start."""
+        at = float(self([start])[0])
+        return lambda u: self(u) - at
+
     def quadrature(self, u) -> np.ndarray:
         """The same integral by the 16-point rule on the partial piece up to each ``u``
         (16 evaluations of f per query)."""

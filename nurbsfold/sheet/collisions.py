@@ -129,11 +129,12 @@ def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512)
     columns = int(np.clip(np.ceil(np.degrees(worst) * 512 / max(turn, 1e-9)) + 1, 16, max_columns))
     u = np.linspace(u0, u1, columns)
     uu, ss = np.meshgrid(u, np.linspace(0.0, 1.0, rows), indexing="ij")
-    vertices = panel.points3d(uu.ravel(), ss.ravel())
-    # the chord error of the two curved edges: their exact midpoints against the chords' midpoints
+    # the grid's vertices and, for the chord error of the two curved edges, their exact midpoints
+    # (against the chords' midpoints), in one evaluation
     mid = (u[1:] + u[:-1]) / 2
+    both = panel.points3d(np.r_[uu.ravel(), mid, mid], np.r_[ss.ravel(), np.zeros(len(mid)), np.ones(len(mid))])
+    vertices, exact = both[:uu.size], both[uu.size:].reshape(2, len(mid), 3)
     sag = 0.0
-    exact = panel.points3d(np.r_[mid, mid], np.r_[np.zeros(len(mid)), np.ones(len(mid))]).reshape(2, len(mid), 3)
     for side, j in ((0, 0), (1, rows - 1)):
         chord = vertices.reshape(columns, rows, 3)[:, j]
         sag = max(sag, float(np.linalg.norm(exact[side] - (chord[1:] + chord[:-1]) / 2, axis=1).max()))
