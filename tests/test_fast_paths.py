@@ -340,6 +340,26 @@ def test_a_constructed_crease_knows_its_side_as_a_fresh_one_measures_it():
     assert sides == [Crease(s.crease.panels, s.crease.sides)._a_side for s in steps] and {1.0, -1.0} <= set(sides)
 
 
+def test_a_top_patch_placed_in_closed_form_as_by_the_rigid_fit_of_its_corners():
+    """The top's patches (the tripod's fan, the mirror tripod's centre and trapezoids) are placed
+    by the inverse of their development's frame: the rigid fit of their developed corners onto
+    their own (x, y) gives the same motion to rounding, and every corner lands on its (x, y)."""
+    from nurbsfold.designs.tripod_mirror import build_mirror_tripod
+    from nurbsfold.sheet.panel import rigid_fit
+
+    tops = [p for p in T.build_tripod("plane").model.panels if p.name.startswith("top")]
+    tops += [p for p in build_mirror_tripod().sheet.panels if p.name.startswith("top")]
+    assert len(tops) == 10
+    for panel in tops:
+        u = np.array(panel.patch.domain)
+        corners = np.r_[u, u[:1]], [0.0, 0.0, 1.0]
+        fit, residual = rigid_fit(panel.patch.development.points(*corners), panel.patch.points(*corners)[:, :2])
+        np.testing.assert_allclose(panel.placement.matrix, fit.matrix, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(panel.placement.offset, fit.offset, rtol=0, atol=1e-14 * panel.patch.size)
+        np.testing.assert_allclose(panel.points2d(*corners), panel.patch.points(*corners)[:, :2],
+                                   rtol=0, atol=1e-14 * panel.patch.size)
+
+
 def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():
     """The FOLD writer encodes a list of flat number lists in one call and puts one item a line:
     the same text as encoding item by item, including empty items, -0.0 and nested or string

@@ -36,7 +36,7 @@ from ..errors import GeometryError, InputError, NurbsfoldError
 from ..methods.constructive.construction import Cone, construct, crease_terms, solutions_2d
 from ..sheet.model import FoldedModel, Seam
 from ..geometry.nurbs import NurbsCurve, fit_rational
-from ..sheet.panel import IDENTITY, Panel, rigid_fit
+from ..sheet.panel import IDENTITY, Panel, RigidMotion, rigid_fit
 from ..geometry.patch import DevelopablePatch
 from .tripod_parameters import TripodParameters
 
@@ -552,7 +552,14 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
 
 
 def place_flat(patch: DevelopablePatch):
-    """Placement of a patch lying in the top plane: its development onto its own (x, y)."""
+    """Placement of a patch lying in the top plane: its development onto its own (x, y).  The
+    development projects onto the patch's plane along a frame (a, b) from an origin o; with the
+    normal up (+z: a, b horizontal) its inverse on (x, y) is the rotation [a b] (the columns a, b
+    in x, y) and the offset o's (x, y), in closed form; else the rigid fit of its corners."""
+    dev = patch.development
+    frame = dev.frame[:, :2]
+    if np.abs(dev.frame[:, 2]).max() <= 1e-14 and np.linalg.det(frame) > 0:
+        return RigidMotion(frame.T.copy(), dev.origin[:2].copy())
     u = np.array(patch.domain)
     src = patch.development.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])
     dst = patch.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])[:, :2]

@@ -139,6 +139,7 @@ def _develop_plane(patch) -> Development:
 
     dev = Development(patch, "plane", rulings, derivatives)
     dev._plane_frame = proj
+    dev.origin, dev.frame = origin, frame      # X̃ = (X − origin) · frameᵀ
     return dev
 
 
@@ -172,11 +173,19 @@ def _develop_cylinder(patch) -> Development:
 
 def _develop_cone(patch) -> Development:
     apex = patch.apex
+    # a cone from a curve to its apex (one boundary all at the apex, as a construction makes it):
+    # m − A = (c − A)/2 for the other boundary c, so unit(m − A) is unit(c − A), from c alone
+    at_apex = [bool(np.all(b.poles == apex)) for b in (patch.p, patch.q)]
+    towards = patch.q if at_apex[0] else patch.p if at_apex[1] else None
 
     def w_and_speed(t):  # unit(m − A) and its derivative, m = p + e/2 (never the apex itself)
-        (p, dp), (e, de) = patch.rulings(t, 1)
-        r = p + 0.5 * e - apex
-        dp = dp + 0.5 * de
+        if towards is not None:
+            r, dp = towards.derivatives(t, 1)
+            r = r - apex
+        else:
+            (p, dp), (e, de) = patch.rulings(t, 1)
+            r = p + 0.5 * e - apex
+            dp = dp + 0.5 * de
         rn = np.linalg.norm(r, axis=1)
         w = r / rn[:, None]
         dw = (dp - w * _dot(dp, w)[:, None]) / rn[:, None]
