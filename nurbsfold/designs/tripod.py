@@ -46,9 +46,10 @@ _WIDTH_MARGIN = 1.6      # first leg patch width relative to its G1 line (then f
 _EXTENT_MARGIN = 0.1     # the fitted leg reaches this far (in G1 widths) past its creases
 _EXTENT_LIMIT = 50.0     # creases farther out (in G1 widths) are left to construct() to refuse
 #: The creases' fits t(u) start with each span of the leg's directrix (arc, line) halved this
-#: often: at the fit's 1e-12 a crease needs at least these 16 spans (every span of the coarser
-#: rounds was refined, on every variant and proportion measured), so their fits are skipped.
-_FIT_HALVINGS = 3
+#: often: at the fit's 1e-12 a crease needs at least these 16 spans, 32 in the straight variant
+#: (whose creases end in the corners of its triangle) — every span of the coarser rounds was
+#: refined, on every variant and proportion measured — so their fits are skipped.
+_FIT_HALVINGS = {"basic": 3, "plane": 3, "straight": 4}
 
 
 @dataclass
@@ -501,7 +502,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
     for k in range(3):
         for j, (leg_index, (leg, tangent, hint)) in enumerate(
                 zip((k, (k + 1) % 3), _crease_inputs(lay, legs, apices, k))):
-            c = construct(leg, Cone(apices[k]), tangent=tangent, choose=hint, halvings=_FIT_HALVINGS,
+            c = construct(leg, Cone(apices[k]), tangent=tangent, choose=hint, halvings=_FIT_HALVINGS[variant],
                           name=f"cone {k + 1}{'ab'[j]}")
             legs[leg_index] = c.input
             leg_creases[leg_index].append(c)
