@@ -116,6 +116,11 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
+def _z_cross(v: np.ndarray) -> np.ndarray:
+    """ẑ × v of one vector (what ``np.cross(_Z, v)`` computes)."""
+    return np.array([-v[1], v[0], 0.0])
+
+
 def _cross_z(v: np.ndarray) -> np.ndarray:
     """Row-wise v × ẑ of (n, 3) arrays (what ``np.cross(v, _Z)`` computes)."""
     return np.stack([v[:, 1], -v[:, 0], np.zeros(len(v))], axis=1)
@@ -212,7 +217,7 @@ def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
     positive); ``arc`` the directrix's arc length (an Integral) where it was measured already."""
     if directrix is None:
         directrix = leg_directrix(lay, k, radius, par)
-    along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
+    along = _z_cross(lay.outward[k])              # ruling direction, counter-clockwise
     width = np.linalg.norm(lay.a[k] - lay.b[k - 1])
     p = directrix.with_poles(directrix.poles + extent[0] * width * along)
     q = directrix.with_poles(directrix.poles + extent[1] * width * along)
@@ -266,7 +271,7 @@ def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int
     ``sampled``: :func:`_sampled` of the directrix, where evaluated already."""
     points, lengths = sampled if sampled is not None else _sampled(directrix, arc, samples)
     bis = lay.outward[j]
-    along = np.cross(_Z, bis)
+    along = _z_cross(bis)
     g = points - apex
     q = lay.g1[j][:2] + lengths[:, None] * bis[:2] - flat
     with np.errstate(divide="ignore", invalid="ignore"):

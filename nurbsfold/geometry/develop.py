@@ -30,6 +30,7 @@ from .fitting import fit_curve
 from .strain import interior_samples, ruled_strain
 from .integral import Integral
 from .nurbs import NurbsCurve
+from .patch import _cross
 
 RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -122,7 +123,7 @@ def _develop_plane(patch) -> Development:
     if np.linalg.norm(a) < 1e-300:
         a = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
     a = a / np.linalg.norm(a)
-    b = np.cross(n, a)
+    b = _cross(n[None], a[None])[0]
     origin = p0[0]
     frame = np.stack([a, b])
 
@@ -193,7 +194,7 @@ def _develop_cone(patch) -> Development:
 
     u_mid = np.linspace(*patch.domain, 7)[1:-1]
     w, dw = w_and_speed(u_mid)
-    orient = _dot(np.cross(w, dw), patch.normals(u_mid))
+    orient = _dot(_cross(w, dw), patch.normals(u_mid))
     sign = 1.0 if orient[np.argmax(np.abs(orient))] > 0 else -1.0
 
     angle = Integral(patch.p, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))

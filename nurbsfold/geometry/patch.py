@@ -453,7 +453,7 @@ class DevelopablePatch:
         back on itself: its normal reverses."""
         u = self._samples()
         (_, dp), (e, de) = self.rulings(u, 1)
-        c0, c1 = np.cross(dp, e), np.cross(dp + de, e)
+        c0, c1 = _cross(dp, e), _cross(dp + de, e)
         scale = np.maximum(np.linalg.norm(dp, axis=1), np.linalg.norm(dp + de, axis=1)) * np.linalg.norm(e, axis=1)
         tiny = 1e-9 * scale.max()
         n0, n1 = np.linalg.norm(c0, axis=1), np.linalg.norm(c1, axis=1)

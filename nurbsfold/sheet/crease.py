@@ -14,6 +14,7 @@ import numpy as np
 
 from ..geometry.fitting import fit_curve
 from ..geometry.nurbs import NurbsCurve
+from ..geometry.patch import _cross
 from .panel import Panel, Side, as_side
 
 
@@ -107,7 +108,7 @@ class Crease:
         u = np.atleast_1d(np.asarray(u, float))
         a, b = self.panels
         na, nb = a.normals(u), b.normals(u)
-        cross = np.cross(na, nb)
+        cross = _cross(na, nb)
         rho = np.arctan2(np.linalg.norm(cross, axis=1), np.einsum("ij,ij->i", na, nb))
         sign = -np.sign(np.einsum("ij,ij->i", cross, self._tangent(u)))
         # folded flat (ρ = π) the normals are opposite and the side has no sign: keep π, not 0
