@@ -150,7 +150,7 @@ def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     powers of x (its pieces' series decay with the order: the 8- and 16-point rules agree)."""
     from nurbsfold import DevelopablePatch
     from nurbsfold.geometry.nurbs import spans_samples
-    from nurbsfold.geometry.patch import _cross
+    from nurbsfold.geometry.rows import cross as _cross
     from nurbsfold.methods.constructive.construction import _row_dot
 
     arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.5)                 # rational, 2 spans

@@ -30,7 +30,7 @@ from .fitting import fit_curve
 from .strain import interior_samples, ruled_strain
 from .integral import Integral
 from .nurbs import NurbsCurve
-from .patch import _cross
+from .rows import cross as _cross
 
 RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 

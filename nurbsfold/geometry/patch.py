@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import InputError, NotDevelopableError
 from .nurbs import NurbsCurve, common_basis
+from .rows import cross as _cross
 from ..tolerances import DEFAULT, Tolerance
 
 KINDS = ("plane", "cylinder", "cone", "tangent", "general")
@@ -35,13 +36,6 @@ _SHORTEST_RULING = 1e-6      # relative to the patch size: e = q - p keeps ~10 d
 
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of (m, 3) arrays: ``np.cross``'s arithmetic without its axis
-    handling (the same values)."""
-    a0, a1, a2, b0, b1, b2 = a[:, 0], a[:, 1], a[:, 2], b[:, 0], b[:, 1], b[:, 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
 def _vector3(name: str, value) -> np.ndarray:

@@ -48,7 +48,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..geometry.patch import _cross
+from ..geometry.rows import cross as _cross
 
 FLAT_FOLD = 1e-8            # rad: a fold angle this close to 0 or 180 deg has no reliable sign
 

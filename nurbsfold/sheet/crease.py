@@ -14,7 +14,7 @@ import numpy as np
 
 from ..geometry.fitting import fit_curve
 from ..geometry.nurbs import NurbsCurve
-from ..geometry.patch import _cross
+from ..geometry.rows import cross as _cross
 from .panel import Panel, Side, as_side
 
 
