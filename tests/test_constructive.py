@@ -231,11 +231,18 @@ def test_generated_rulings_cross():
     ruling tangent to the crease makes the denominator vanish on every ruling (or puts v* at the
     input's apex).  A planar fan whose edge turns back as seen from its apex folds back on itself:
     the patch itself refuses it now (a generated patch doing so is a GeometryError of the
-    construction); the check passes a fan whose edge does not."""
+    construction); the check, on the pattern's rulings, passes a fan whose edge does not and
+    refuses the rulings from the turning edge to its apex."""
     edge = NurbsCurve(3, [0, 0, 0, 0, 0.5, 1, 1, 1, 1],
                       np.array([[10, 0, 0], [10, 6, 0], [12, 8, 0], [14, 3, 0], [16, 1, 0]], float))
     u = np.linspace(0, 1, 101)
     with pytest.raises(InputError, match=r"singular near ruling u=0\.\d.*folds back on itself"):
         DevelopablePatch.cone(edge, [0, 0, 0], 0.8, name="fan")
     good = Panel(DevelopablePatch.cone(NurbsCurve.line([10, 0, 0], [0, 10, 0]), [0, 0, 0], 0.8))
-    _check_rulings_do_not_cross(good, "lower", u, "good")
+    n = len(u)
+    ends = good.points2d(np.r_[u, u], np.r_[np.zeros(n), np.ones(n)])
+    _check_rulings_do_not_cross(ends[:n], ends[n:], "lower", u, "good")
+    # the check on the pattern's rulings itself: the turning edge's rulings to its apex cross
+    crease, apex = edge(u)[:, :2], np.zeros((n, 2))
+    with pytest.raises(GeometryError, match=r"fan: generated rulings cross near u=0\.\d"):
+        _check_rulings_do_not_cross(crease, apex, "lower", u, "fan")

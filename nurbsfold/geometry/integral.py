@@ -145,6 +145,8 @@ class Integral:
         """∫ f from the start of the domain to each ``u`` (the tabulated piecewise polynomial)."""
         u = np.atleast_1d(np.asarray(u, dtype=float))
         if self._table is None:
+            if np.all(u == self.curve.domain[0]):
+                return np.zeros(len(u))       # from the start to the start: nothing to tabulate
             self._tabulate()
         fine, cumulative, series = self._table
         idx = np.clip(np.searchsorted(fine, u, side="right") - 1, 0, len(fine) - 2)

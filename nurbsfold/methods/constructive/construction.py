@@ -327,22 +327,33 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     # by a proper motion is the one consistent with the sheet's side (the other needs a mirror).
     # A development keeps the patch's orientation (X_u × X_v becomes +z), so it is the one whose
     # rulings leave the 2D crease to the left of its direction of travel (v = 0 on the crease)
-    # or to the right (v = 1 on it); its placement's residual confirms it, else both are tried.
+    # or to the right (v = 1 on it).  Where they leave it to one side all along, that decides,
+    # and the first ruling places the development (its two ends onto the 2D crease's first point
+    # and the apex A', or that point's translate by L·d'); else both are tried and the placement
+    # whose residual on the crease is smaller kept.
     step = np.diff(g2, axis=0)
     turn = step[:, 0] * toward[:-1, 1] - step[:, 1] * toward[:-1, 0]
     options = ((gamma3, far, "lower"), (far, gamma3, "upper"))
     if np.median(turn) < 0:
         options = options[::-1]
-    tried = []
-    for first, second, side in options:
-        patch = _generated_patch(first, second, side, generator, gen_name)
-        motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
-        tried.append((residual, side, patch, motion))
-        if residual <= 1e-6 * panel.patch.size:
-            break
-    _, crease_side, generated, placement = min(tried, key=lambda o: o[0])
+    far2 = np.broadcast_to(sol2d, g2.shape) if is_cone else g2 + generator.length * sol2d
+    tiny = 1e-9 * np.abs(turn).max()
+    if np.all(turn > tiny) or np.all(turn < -tiny):
+        first, second, crease_side = options[0]
+        generated = _generated_patch(first, second, crease_side, generator, gen_name)
+        placement = _first_ruling_placement(generated, crease_side, u[0], g2[0], far2[0])
+    else:
+        tried = []
+        for first, second, side in options:
+            patch = _generated_patch(first, second, side, generator, gen_name)
+            motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
+            tried.append((residual, side, patch, motion))
+            if residual <= 1e-6 * panel.patch.size:
+                break
+        _, crease_side, generated, placement = min(tried, key=lambda o: o[0])
     gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
-    _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
+    # the generated rulings in the pattern, from the 2D crease to A' (or along d')
+    _check_rulings_do_not_cross(*((g2, far2) if crease_side == "lower" else (far2, g2)), crease_side, u, gen_name)
     if check_overlap and _overlaps(trimmed, gen_panel):
         raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
     # the input lies on the crease's side away from the generated surface: along -e~ where it
@@ -389,12 +400,20 @@ def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u:
     return rigid_fit(src, dst)
 
 
-def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
+def _first_ruling_placement(generated: DevelopablePatch, crease_side: str, u0: float, crease_2d,
+                            far_2d) -> RigidMotion:
+    """The proper 2D rigid motion putting the generated patch's first ruling (at ``u0``) onto
+    the pattern's: its crease end onto ``crease_2d``, its far end onto ``far_2d`` (the apex A',
+    or the crease point's translate along d')."""
+    s = 0.0 if crease_side == "lower" else 1.0
+    src = generated.development.points([u0, u0], [s, 1.0 - s])
+    return rigid_fit(src, np.array([crease_2d, far_2d]))[0]
+
+
+def _check_rulings_do_not_cross(a: np.ndarray, b: np.ndarray, crease_side: str, u: np.ndarray, name: str):
     """Generated rulings must not cross: the 2D crease seen from the apex turns one way only
-    (cone), or advances one way across the direction (cylinder)."""
-    n = len(u)
-    ends = panel.points2d(np.r_[u, u], np.r_[np.zeros(n), np.ones(n)])
-    a, b = ends[:n], ends[n:]
+    (cone), or advances one way across the direction (cylinder); ``a`` and ``b`` are the
+    rulings' ends in the pattern at s = 0 and s = 1, at ``u``."""
     ruling = b - a
     step = np.diff(a if crease_side == "lower" else b, axis=0)
     turn = ruling[:-1, 0] * step[:, 1] - ruling[:-1, 1] * step[:, 0]
