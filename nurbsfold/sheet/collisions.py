@@ -44,7 +44,7 @@ back onto the wall, and its rulings cross it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -141,17 +141,26 @@ def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512)
     return vertices, _grid_triangles(columns, rows), _grid_boundary_pairs(columns, rows), sag
 
 
+@lru_cache(maxsize=64)
 def _grid_triangles(nu: int, ns: int) -> np.ndarray:
+    """The triangles of a (nu × ns) grid, two a cell (the same for every mesh of that grid:
+    made once, read-only)."""
     i, j = np.meshgrid(np.arange(nu - 1), np.arange(ns - 1), indexing="ij")
     a = (i * ns + j).ravel()
     b, c, d = a + ns, a + ns + 1, a + 1
-    return np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+    out = np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+    out.setflags(write=False)
+    return out
 
 
+@lru_cache(maxsize=64)
 def _grid_boundary_pairs(nu: int, ns: int) -> np.ndarray:
+    """The boundary segments of a (nu × ns) grid as vertex pairs (made once, read-only)."""
     idx = np.arange(nu * ns).reshape(nu, ns)
     loop = np.concatenate([idx[:, 0], idx[-1, 1:], idx[-2::-1, -1], idx[0, -2:0:-1], idx[:1, 0]])
-    return np.stack([loop[:-1], loop[1:]], axis=1)
+    out = np.stack([loop[:-1], loop[1:]], axis=1)
+    out.setflags(write=False)
+    return out
 
 
 # ---------------------------------------------------------------------------------- collisions
