@@ -45,6 +45,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from itertools import chain
 
 import numpy as np
 
@@ -265,10 +266,11 @@ def _touches(vertices: np.ndarray, candidates: np.ndarray, outline: _Outline, to
     reach = outline.half_length + tol
     pts = vertices[candidates]
     lists = outline.tree.query_ball_point(pts, reach)
-    rows = np.repeat(np.arange(len(pts)), [len(x) for x in lists])
+    counts = np.fromiter(map(len, lists), int, len(lists))
+    rows = np.repeat(np.arange(len(pts)), counts)
     if not len(rows):
         return mask
-    cols = np.concatenate([np.asarray(x, int) for x in lists])
+    cols = np.fromiter(chain.from_iterable(lists), int, len(rows))     # the lists joined, in order
     a, b = segments[cols, 0], segments[cols, 1]
     d = b - a
     t = np.clip(np.einsum("ij,ij->i", pts[rows] - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
