@@ -174,7 +174,7 @@ class NurbsCurve:
             if np.any(weights <= 0):
                 i = int(np.argmin(weights))
                 raise InputError(f"weights: must be positive, weight {i} is {weights[i]}")
-            if np.allclose(weights, weights[0], rtol=0, atol=0):
+            if np.all(weights == weights[0]):       # equal weights: a polynomial curve
                 poles, weights = poles, None
         for arr in (knots, poles) + ((weights,) if weights is not None else ()):
             arr.setflags(write=False)
