@@ -552,7 +552,7 @@ def split_curve(curve: NurbsCurve, u: float) -> tuple[NurbsCurve, NurbsCurve]:
     w = np.ones(len(curve.poles)) if curve.weights is None else curve.weights
     pw = np.hstack([curve.poles * w[:, None], w[:, None]])
     knots = curve.knots.copy()
-    while np.sum(np.isclose(knots, u, rtol=0, atol=0)) < k:
+    while np.count_nonzero(knots == u) < k:
         span = int(np.searchsorted(knots, u, side="right") - 1)
         new = np.empty((len(pw) + 1, pw.shape[1]))
         for i in range(len(new)):
