@@ -36,7 +36,7 @@ from ..errors import GeometryError, InputError, NurbsfoldError
 from ..methods.constructive.construction import Cone, construct, crease_terms, solutions_2d
 from ..sheet.model import FoldedModel, Seam
 from ..geometry.nurbs import NurbsCurve, fit_rational
-from ..sheet.panel import IDENTITY, Panel, rigid_fit
+from ..sheet.panel import IDENTITY, Panel, RigidMotion, rigid_fit
 from ..geometry.patch import DevelopablePatch
 from .tripod_parameters import TripodParameters
 
@@ -45,6 +45,11 @@ _Z = np.array([0.0, 0.0, 1.0])
 _WIDTH_MARGIN = 1.6      # first leg patch width relative to its G1 line (then fitted to the creases)
 _EXTENT_MARGIN = 0.1     # the fitted leg reaches this far (in G1 widths) past its creases
 _EXTENT_LIMIT = 50.0     # creases farther out (in G1 widths) are left to construct() to refuse
+#: The creases' fits t(u) start with each span of the leg's directrix (arc, line) halved this
+#: often: at the fit's 1e-12 a crease needs at least these 16 spans, 32 in the straight variant
+#: (whose creases end in the corners of its triangle) — every span of the coarser rounds was
+#: refined, on every variant and proportion measured — so their fits are skipped.
+_FIT_HALVINGS = {"basic": 3, "plane": 3, "straight": 4}
 
 
 @dataclass
@@ -109,6 +114,11 @@ def layout(par: TripodParameters) -> _Layout:
 
 def _unit(v):
     return v / np.linalg.norm(v)
+
+
+def _z_cross(v: np.ndarray) -> np.ndarray:
+    """ẑ × v of one vector (what ``np.cross(_Z, v)`` computes)."""
+    return np.array([-v[1], v[0], 0.0])
 
 
 def _cross_z(v: np.ndarray) -> np.ndarray:
@@ -201,18 +211,20 @@ def _flat_apices(lay: _Layout, apices: np.ndarray, rows=(0, 1, 2)) -> np.ndarray
 
 
 def _leg_panel(lay: _Layout, k: int, radius: float, par: TripodParameters,
-               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN), directrix=None) -> Panel:
+               extent=(-0.5 * _WIDTH_MARGIN, 0.5 * _WIDTH_MARGIN), directrix=None, arc=None) -> Panel:
     """Leg k, the cylinder over its directrix (``leg_directrix``, unless given); ``extent`` is the
     span of its rulings across the directrix, in units of the G1 line's width (counter-clockwise
-    positive)."""
+    positive); ``arc`` the directrix's arc length (an Integral) where it was measured already."""
     if directrix is None:
         directrix = leg_directrix(lay, k, radius, par)
-    along = np.cross(_Z, lay.outward[k])         # ruling direction, counter-clockwise
+    along = _z_cross(lay.outward[k])              # ruling direction, counter-clockwise
     width = np.linalg.norm(lay.a[k] - lay.b[k - 1])
     p = directrix.with_poles(directrix.poles + extent[0] * width * along)
     q = directrix.with_poles(directrix.poles + extent[1] * width * along)
     # a cylinder by construction: the directrix and its translate across the leg
-    patch = DevelopablePatch.constructed(p, q, "cylinder", direction=along, name=f"leg {k + 1}")
+    # (the directrix lies in the bisector's vertical plane, perpendicular to the rulings: it is
+    # the cylinder's orthogonal section, its arc length the development's unrolled length)
+    patch = DevelopablePatch.constructed(p, q, "cylinder", direction=along, name=f"leg {k + 1}", unrolled=arc)
     u0 = patch.domain[0]
     dev = patch.development.points([u0, u0], [0.0, 1.0])
     placement, _ = rigid_fit(dev, np.array([p.poles[0][:2], q.poles[0][:2]]))
@@ -229,17 +241,25 @@ def _fitted_legs(lay, par, radii, apices) -> list[Panel]:
     directrices = [leg_directrix(lay, k, radii[k], par) for k in range(3)]
     arcs = [Integral(d) for d in directrices]
     reach = [[-0.5, 0.5] for _ in range(3)]     # the G1 line, where both creases start
+    sampled = [_sampled(d, a) for d, a in zip(directrices, arcs)]     # each leg's two creases share them
     for k in range(3):
         flat = _flat_apex(lay, k, apices[k])
         for j in (k, (k + 1) % 3):
-            offset = _crease_offsets(lay, j, directrices[j], arcs[j], apices[k], flat)
+            offset = _crease_offsets(lay, j, directrices[j], arcs[j], apices[k], flat, sampled=sampled[j])
             if np.all(np.isfinite(offset)) and np.abs(offset).max() < _EXTENT_LIMIT:
                 reach[j] += [offset.min(), offset.max()]
     return [_leg_panel(lay, k, radii[k], par, (min(reach[k]) - _EXTENT_MARGIN, max(reach[k]) + _EXTENT_MARGIN),
-                       directrices[k]) for k in range(3)]
+                       directrices[k], arcs[k]) for k in range(3)]
 
 
-def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int = 257) -> np.ndarray:
+def _sampled(directrix: NurbsCurve, arc, samples: int = 257):
+    """The directrix's points G(u) and arc lengths s(u) at ``samples`` uniform parameters."""
+    u = np.linspace(*directrix.domain, samples)
+    return directrix(u), arc(u)
+
+
+def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int = 257,
+                    sampled=None) -> np.ndarray:
     """Where the crease of the cone with ``apex`` (and 2D apex ``flat``) crosses the rulings of
     leg j at ``samples`` rulings, in G1 widths across its directrix (counter-clockwise positive).
 
@@ -247,12 +267,13 @@ def _crease_offsets(lay, j, directrix: NurbsCurve, arc, apex, flat, samples: int
     at u is G(u) + w·L in 3D and Q(u) + w·L' in the pattern, G the directrix's point, Q = g1 +
     s(u)·b (s its arc length), and the crease lies where |X − A| = |X̃ − A'|, linear in w — the
     constructive crease v*(u) on a leg as wide as the G1 line per unit of v, without building
-    the leg (:func:`_crease_v` on a built leg is the reference the tests compare with)."""
-    u = np.linspace(*directrix.domain, samples)
+    the leg (:func:`_crease_v` on a built leg is the reference the tests compare with).
+    ``sampled``: :func:`_sampled` of the directrix, where evaluated already."""
+    points, lengths = sampled if sampled is not None else _sampled(directrix, arc, samples)
     bis = lay.outward[j]
-    along = np.cross(_Z, bis)
-    g = directrix(u) - apex
-    q = lay.g1[j][:2] + arc(u)[:, None] * bis[:2] - flat
+    along = _z_cross(bis)
+    g = points - apex
+    q = lay.g1[j][:2] + lengths[:, None] * bis[:2] - flat
     with np.errstate(divide="ignore", invalid="ignore"):
         w = (np.einsum("ij,ij->i", q, q) - np.einsum("ij,ij->i", g, g)) / (2 * (g @ along - q @ along[:2]))
     return w / np.linalg.norm(lay.a[j] - lay.b[j - 1])
@@ -486,7 +507,7 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
     for k in range(3):
         for j, (leg_index, (leg, tangent, hint)) in enumerate(
                 zip((k, (k + 1) % 3), _crease_inputs(lay, legs, apices, k))):
-            c = construct(leg, Cone(apices[k]), tangent=tangent, choose=hint,
+            c = construct(leg, Cone(apices[k]), tangent=tangent, choose=hint, halvings=_FIT_HALVINGS[variant],
                           name=f"cone {k + 1}{'ab'[j]}")
             legs[leg_index] = c.input
             leg_creases[leg_index].append(c)
@@ -537,7 +558,14 @@ def build_tripod(variant: str = "straight", parameters: TripodParameters | None 
 
 
 def place_flat(patch: DevelopablePatch):
-    """Placement of a patch lying in the top plane: its development onto its own (x, y)."""
+    """Placement of a patch lying in the top plane: its development onto its own (x, y).  The
+    development projects onto the patch's plane along a frame (a, b) from an origin o; with the
+    normal up (+z: a, b horizontal) its inverse on (x, y) is the rotation [a b] (the columns a, b
+    in x, y) and the offset o's (x, y), in closed form; else the rigid fit of its corners."""
+    dev = patch.development
+    frame = dev.frame[:, :2]
+    if np.abs(dev.frame[:, 2]).max() <= 1e-14 and np.linalg.det(frame) > 0:
+        return RigidMotion(frame.T.copy(), dev.origin[:2].copy())
     u = np.array(patch.domain)
     src = patch.development.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])
     dst = patch.points(np.r_[u, u[:1]], [0.0, 0.0, 1.0])[:, :2]

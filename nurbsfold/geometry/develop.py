@@ -28,6 +28,7 @@ from .fitting import fit_curve
 from .strain import interior_samples, ruled_strain
 from .integral import Integral
 from .nurbs import NurbsCurve
+from .rows import cross as _cross
 
 RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -120,7 +121,7 @@ def _develop_plane(patch) -> Development:
     if np.linalg.norm(a) < 1e-300:
         a = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
     a = a / np.linalg.norm(a)
-    b = np.cross(n, a)
+    b = _cross(n[None], a[None])[0]
     origin = p0[0]
     frame = np.stack([a, b])
 
@@ -137,6 +138,7 @@ def _develop_plane(patch) -> Development:
 
     dev = Development(patch, "plane", rulings, derivatives)
     dev._plane_frame = proj
+    dev.origin, dev.frame = origin, frame      # X̃ = (X − origin) · frameᵀ
     return dev
 
 
@@ -149,7 +151,9 @@ def _develop_cylinder(patch) -> Development:
         return np.linalg.norm(dp - np.outer(dp @ d, d), axis=1)
 
     h0 = float(patch.p(patch.domain[0])[0] @ d)
-    unrolled = Integral(section, speed)
+    # the section's arc length: the one its construction measured (a directrix perpendicular to
+    # the rulings is its own orthogonal section), else tabulated here
+    unrolled = Integral(section, speed) if patch._unrolled is None else patch._unrolled
     # the heights p·d and e·d along the rulings: one scalar NURBS each, on the patch's basis
     # (p and q share degree, knots and weights, so e = q − p has the poles Q − P)
     heights = patch.p.with_poles(np.stack([patch.p.poles @ d, (patch.q.poles - patch.p.poles) @ d], axis=1))
@@ -168,11 +172,19 @@ def _develop_cylinder(patch) -> Development:
 
 def _develop_cone(patch) -> Development:
     apex = patch.apex
+    # a cone from a curve to its apex (one boundary all at the apex, as a construction makes it):
+    # m − A = (c − A)/2 for the other boundary c, so unit(m − A) is unit(c − A), from c alone
+    at_apex = [bool(np.all(b.poles == apex)) for b in (patch.p, patch.q)]
+    towards = patch.q if at_apex[0] else patch.p if at_apex[1] else None
 
     def w_and_speed(t):  # unit(m − A) and its derivative, m = p + e/2 (never the apex itself)
-        (p, dp), (e, de) = patch.rulings(t, 1)
-        r = p + 0.5 * e - apex
-        dp = dp + 0.5 * de
+        if towards is not None:
+            r, dp = towards.derivatives(t, 1)
+            r = r - apex
+        else:
+            (p, dp), (e, de) = patch.rulings(t, 1)
+            r = p + 0.5 * e - apex
+            dp = dp + 0.5 * de
         rn = np.linalg.norm(r, axis=1)
         w = r / rn[:, None]
         dw = (dp - w * _dot(dp, w)[:, None]) / rn[:, None]
@@ -180,7 +192,7 @@ def _develop_cone(patch) -> Development:
 
     u_mid = np.linspace(*patch.domain, 7)[1:-1]
     w, dw = w_and_speed(u_mid)
-    orient = _dot(np.cross(w, dw), patch.normals(u_mid))
+    orient = _dot(_cross(w, dw), patch.normals(u_mid))
     sign = 1.0 if orient[np.argmax(np.abs(orient))] > 0 else -1.0
 
     angle = Integral(patch.p, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))

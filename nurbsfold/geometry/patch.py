@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import InputError, NotDevelopableError
 from .nurbs import NurbsCurve, common_basis
+from .rows import cross as _cross
 from ..tolerances import DEFAULT, Tolerance
 
 KINDS = ("plane", "cylinder", "cone", "tangent", "general")
@@ -35,13 +36,6 @@ _SHORTEST_RULING = 1e-6      # relative to the patch size: e = q - p keeps ~10 d
 
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of (m, 3) arrays: ``np.cross``'s arithmetic without its axis
-    handling (the same values)."""
-    a0, a1, a2, b0, b1, b2 = a[:, 0], a[:, 1], a[:, 2], b[:, 0], b[:, 1], b[:, 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
 def _vector3(name: str, value) -> np.ndarray:
@@ -133,11 +127,13 @@ class DevelopablePatch:
         self.name = name
         self.tolerance = tolerance
         self._regression = regression
+        self._unrolled = None
 
     @classmethod
     def constructed(cls, p: NurbsCurve, q: NurbsCurve, kind: str, *, apex=None, direction=None,
                     name: str = "", tolerance: Tolerance = DEFAULT,
-                    regression: tuple[NurbsCurve, float, float] | None = None) -> "DevelopablePatch":
+                    regression: tuple[NurbsCurve, float, float] | None = None,
+                    unrolled=None) -> "DevelopablePatch":
         """A patch that one of the library's own constructions made developable of a known
         ``kind`` — a curve and its translate (``"cylinder"``, unit ``direction`` along the
         rulings), a curve and its apex (``"cone"``, ``apex``), coplanar curves (``"plane"``), a
@@ -145,6 +141,12 @@ class DevelopablePatch:
         developability, regularity, the kind's classification) are skipped: valid by
         construction.  :attr:`defect` is measured on first use.  The caller vouches for the
         kind; :class:`DevelopablePatch` (the checked constructor) gives the same patch.
+
+        ``unrolled`` (a cylinder whose directrix p lies in a plane perpendicular to its rulings:
+        p is its orthogonal section) is the arc length of p from the start of its domain as an
+        :class:`~nurbsfold.geometry.integral.Integral` the construction measured already (of p or
+        a translate of it): the development unrolls the section by it instead of tabulating its
+        own.
 
         >>> import numpy as np
         >>> from nurbsfold.geometry.nurbs import NurbsCurve
@@ -159,6 +161,7 @@ class DevelopablePatch:
         """
         patch = cls.__new__(cls)
         patch._setup(p, q, tolerance, name, regression)
+        patch._unrolled = unrolled if kind == "cylinder" else None
         patch.kind = PatchKind(kind)
         patch.apex = None if apex is None else _vector3("apex", apex)
         patch.direction = None if direction is None else _unit(_vector3("direction", direction))
@@ -376,7 +379,8 @@ class DevelopablePatch:
             self.p.transformed(m, offset), self.q.transformed(m, offset), self.kind,
             apex=None if self.apex is None else m @ self.apex + shift,
             direction=None if self.direction is None else m @ self.direction,
-            tolerance=self.tolerance, name=self.name if name is None else name, regression=reg)
+            tolerance=self.tolerance, name=self.name if name is None else name, regression=reg,
+            unrolled=self._unrolled)        # arc lengths are kept by isometries
         if "defect" in self.__dict__:
             moved.__dict__["defect"] = self.defect
         return moved
@@ -443,7 +447,7 @@ class DevelopablePatch:
         back on itself: its normal reverses."""
         u = self._samples()
         (_, dp), (e, de) = self.rulings(u, 1)
-        c0, c1 = np.cross(dp, e), np.cross(dp + de, e)
+        c0, c1 = _cross(dp, e), _cross(dp + de, e)
         scale = np.maximum(np.linalg.norm(dp, axis=1), np.linalg.norm(dp + de, axis=1)) * np.linalg.norm(e, axis=1)
         tiny = 1e-9 * scale.max()
         n0, n1 = np.linalg.norm(c0, axis=1), np.linalg.norm(c1, axis=1)

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..geometry.fitting import fit_curve
 from ..geometry.nurbs import NurbsCurve
+from ..geometry.rows import cross as _cross
 from .panel import Panel, Side, as_side
 
 
@@ -107,7 +108,7 @@ class Crease:
         u = np.atleast_1d(np.asarray(u, float))
         a, b = self.panels
         na, nb = a.normals(u), b.normals(u)
-        cross = np.cross(na, nb)
+        cross = _cross(na, nb)
         rho = np.arctan2(np.linalg.norm(cross, axis=1), np.einsum("ij,ij->i", na, nb))
         sign = -np.sign(np.einsum("ij,ij->i", cross, self._tangent(u)))
         # folded flat (ρ = π) the normals are opposite and the side has no sign: keep π, not 0
@@ -120,6 +121,12 @@ class Crease:
         lo, hi = np.clip(u - h, u0, u1), np.clip(u + h, u0, u1)
         both = self.points3d(np.r_[hi, lo])            # one evaluation for both sides
         return both[:len(u)] - both[len(u):]
+
+    def oriented(self, a_side: float) -> "Crease":
+        """This crease, told which side of its 2D tangent panel a lies on (+1 left, −1 right, as
+        :attr:`_a_side` measures it) by the construction that made it, which knows already."""
+        self.__dict__["_a_side"] = float(a_side)
+        return self
 
     @cached_property
     def _a_side(self) -> float:
