@@ -140,16 +140,21 @@ def test_api_doc_signatures_are_stable():
 
 
 # -------------------------------------------------------------------------- (e) light import
-def _modules_after(code: str) -> set[str]:
-    probe = code + "\nimport sys\nprint(' '.join(sorted({m.split('.')[0] for m in sys.modules})))"
+def _modules_after(*steps: str) -> list[set[str]]:
+    """The top-level modules loaded after each of ``steps``, run one after the other in one fresh
+    interpreter."""
+    show = "\nprint(' '.join(sorted({m.split('.')[0] for m in sys.modules})))\n"
+    probe = "import sys\n" + "".join(step + show for step in steps)
     out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True,
                          cwd=ROOT).stdout
-    return set(out.split())
+    return [set(line.split()) for line in out.splitlines()[-len(steps):]]
 
 
 def test_import_does_not_load_occ():
-    loaded = _modules_after("import nurbsfold")
-    assert not loaded & {"OCP", "build123d", "matplotlib", "ezdxf"}, sorted(loaded)
-    # the lazy names still load OCCT when they need it
-    assert "OCP" in _modules_after("import nurbsfold\nnurbsfold.read_sheet")
-    assert "OCP" not in _modules_after("from nurbsfold import construct, mirror_fold, solve, FoldMesh")
+    bare, light, lazy = _modules_after("import nurbsfold",
+                                       "from nurbsfold import construct, mirror_fold, solve, FoldMesh",
+                                       "nurbsfold.read_sheet")
+    assert not bare & {"OCP", "build123d", "matplotlib", "ezdxf"}, sorted(bare)
+    assert "nurbsfold" in bare                         # the listing is what it claims
+    # the lazy names still load OCCT when they need it, and only then
+    assert "OCP" not in light and "OCP" in lazy
