@@ -5,8 +5,6 @@ independently (gmsh: solids, surface areas; ezdxf: the outline's area; FOLD: 2D/
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import ezdxf
 import numpy as np
@@ -94,13 +92,16 @@ def test_flat_pattern_is_the_sheet_development(tripod):
 
 
 @pytest.mark.parametrize("variant, reason", [("straight", "planar preliminary surface")])
-def test_impossible_variants_refused(tmp_path, variant, reason):
+def test_impossible_variants_refused(tmp_path, capsys, variant, reason):
+    """The API raises; the CLI says it in one line, exit 2, no files (in-process: a real process's
+    refusal is ``test_cli.test_missing_and_broken_input``)."""
     with pytest.raises(GeometryError, match=reason):
         build_mirror_tripod(variant)
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "nurbsfold", "tripod", "--method", "c", "--variant",
-                           variant, "-o", str(out)], capture_output=True, text=True)
-    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and reason in proc.stderr
+    capsys.readouterr()
+    code = main(["tripod", "--method", "c", "--variant", variant, "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and reason in err and "Traceback" not in err
     assert not out.exists()
 
 
