@@ -529,3 +529,22 @@ def test_every_vertex_anchored_is_refused_by_both_solvers(tmp_path):
     for method in ("newton", "relax"):
         api_refuses(lambda: isometry_on_mesh(mesh, anchors=range(5), method=method), GeometryError,
                     f"{method} solve stalled", "after 0 iterations", "[locked: 3d vertex")
+
+
+# ------------------------------------------------------------------------ --outputs on every command
+@pytest.mark.parametrize("command", ["mirror", "construct", "isometry"])
+def test_outputs_option_writes_those_files_only(steps, objs, tmp_path, capsys, command):
+    """``--outputs`` as on ``nurbsfold tripod``: only the kinds named are written, the report lists
+    them, the progress counts their steps, and what is written reads back (ezdxf)."""
+    out = tmp_path / "o"
+    argv = {"mirror": ["mirror", str(steps["cyl"]), "--plane", "0,0,20,0,0.2,1"],
+            "construct": ["construct", str(steps["cyl"]), "--apex", _text(APEX), "--through", "0.2,0.5",
+                          "--through", "1.8,0.55"],
+            "isometry": ["isometry", str(objs / "folded.obj"), "--flat", str(objs / "flat.obj"), "--anchor", "0"]}[command]
+    assert main([*argv, "-o", str(out), "--outputs", "json,dxf"]) == 0
+    name = {"isometry": "folded"}.get(command, "cyl")
+    written = sorted(p.name for p in out.iterdir())
+    assert written == [f"{name}.dxf", f"{name}.json"]
+    assert json.loads((out / f"{name}.json").read_text())["files"] == [f"{name}.dxf", f"{name}.json"]
+    assert len(ezdxf.readfile(out / f"{name}.dxf").modelspace()) > 0
+    assert "[3/3] metrics" in capsys.readouterr().err

@@ -103,7 +103,7 @@ def test_mirror_command_twice_in_two_processes(tmp_path):
 
     def run(out):
         subprocess.run([sys.executable, "-m", "nurbsfold", "mirror", str(sheet), "--plane", "0,0,20,0,0.2,1",
-                        "-o", str(out), "-q"], check=True, capture_output=True,
+                        "-o", str(out), "-q", "--outputs", COMPARED], check=True, capture_output=True,
                        env={**os.environ, "PYTHONHASHSEED": next(seeds)})
 
     first, second = _twice(run, tmp_path)

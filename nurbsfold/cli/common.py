@@ -242,6 +242,7 @@ def add_outputs(p) -> None:
     add_offset(p)
     p.add_argument("-o", "--output", default="out", metavar="DIR", help="output folder (default: out)")
     p.add_argument("--name", default=None, help="name of the output files (default: the input's stem)")
+    add_output_kinds(p)
     p.add_argument("-q", "--quiet", action="store_true", help="no progress display")
 
 def add_offset(p) -> None:

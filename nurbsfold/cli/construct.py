@@ -66,7 +66,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """``nurbsfold construct``: one constructive step on a STEP face, all outputs."""
-    from ..export.bundle import STEPS, write_outputs
+    from ..export.bundle import output_steps, write_outputs
     from ..sheet.io import read_patches
     from ..methods.constructive.construction import Cone, Cylinder
     from ..methods.constructive.sheet_step import construct_on_sheet
@@ -95,7 +95,7 @@ def run(args) -> int:
     step = construct_on_sheet(patches, generator, face=args.face, choose=args.choose, name=name,
                               fractions=args.fractions, **inputs)
     t_build = time.perf_counter() - t0 - t_read
-    progress = Progress(STEPS, args.quiet)
+    progress = Progress(output_steps(args.outputs), args.quiet)
     info = step.as_dict()
     report = write_outputs(
         step.model, args.output, name, thickness=args.thickness, offset=args.offset, neutral=args.neutral,
@@ -103,7 +103,7 @@ def run(args) -> int:
         parameters={"input": str(args.input), "face": args.face, "choose": args.choose,
                     "apex": args.apex, "direction": args.direction, "length_mm": args.length,
                     "through": args.through, "fractions": args.fractions, "tangent": args.tangent},
-        timings={"read": t_read, "construct": t_build}, progress=progress,
+        outputs=args.outputs, timings={"read": t_read, "construct": t_build}, progress=progress,
         extra_report={"construction": info}, shop=shop_options(args))
     progress.done()
     summary(report, args.output)

@@ -42,7 +42,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """``nurbsfold isometry``: method (a) on an OBJ mesh, all outputs."""
-    from ..export.bundle import STEPS, write_outputs
+    from ..export.bundle import output_steps, write_outputs
     from ..methods.isometry.on_mesh import DEFAULT_CREASE_ANGLE, isometry_on_mesh, read_meshes
 
     name = output_name(args)
@@ -55,13 +55,13 @@ def run(args) -> int:
                               crease_angle=crease_angle, name=name, progress=SolveProgress(args.quiet, args.tol or (1e-10 if args.solver == "relax" else 1e-12)))
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
-    progress = Progress(STEPS, args.quiet)
+    progress = Progress(output_steps(args.outputs), args.quiet)
     report = write_outputs(
         result.mesh_model, args.output, name, thickness=args.thickness, offset=args.offset, neutral=args.neutral,
         method="a (isometry enforcement)",
         parameters={"input": str(args.input), "flat": args.flat, "anchors": anchors, "solver": args.solver,
                     "tol": args.tol, "max_iter": args.max_iter, "crease_angle_deg": crease_angle},
-        timings={"read": t_read, "solve": result.build_time}, progress=progress,
+        outputs=args.outputs, timings={"read": t_read, "solve": result.build_time}, progress=progress,
         extra_report={"solve": result.as_dict()})
     progress.done()
     m, mesh_info = report["metrics"], report["mesh"]

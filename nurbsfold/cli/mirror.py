@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .common import Progress, add_offset, plane, summary, thickness
+from .common import Progress, add_offset, add_output_kinds, plane, summary, thickness
 from .shop import add_shop_options, shop_options
 
 def register(subparsers) -> None:
@@ -16,7 +16,7 @@ def register(subparsers) -> None:
         description="Read developable faces (degree 1 in one direction) from a STEP file, reflect "
                     "the sheet in each plane in turn (the side the normal points to is reflected), "
                     "and write NAME.step (solid), NAME-surface.step, NAME.dxf, NAME.svg, NAME.fold, "
-                    "NAME.png and NAME.json into the output folder.")
+                    "NAME.png and NAME.json into the output folder (or the kinds --outputs names).")
     mirror.add_argument("input", help="STEP file with the developable faces of the sheet")
     mirror.add_argument("--plane", action="append", required=True, metavar="OX,OY,OZ,NX,NY,NZ",
                         help="mirror plane: a point and a normal in mm (repeat for several folds)")
@@ -30,13 +30,14 @@ def register(subparsers) -> None:
     mirror.add_argument("--flat-folds", choices=("refuse", "keep"), default="refuse",
                         help="a crease whose fold angle reaches 180 deg or changes sign along it: "
                              "refuse it (default) or keep it and report it in the metrics")
+    add_output_kinds(mirror)
     mirror.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     add_shop_options(mirror)
     mirror.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..export.bundle import STEPS, write_outputs
+    from ..export.bundle import output_steps, write_outputs
     from ..sheet.io import read_sheet
     from ..methods.mirror.reflection import mirror_fold
 
@@ -47,14 +48,14 @@ def run(args) -> int:
     t_read = time.perf_counter() - t0
     model = mirror_fold(sheet, planes, name=Path(args.input).stem, flat_folds=args.flat_folds)
     t_fold = time.perf_counter() - t0 - t_read
-    progress = Progress(STEPS, args.quiet)
+    progress = Progress(output_steps(args.outputs), args.quiet)
     report = write_outputs(
         model, args.output, Path(args.input).stem, thickness=args.thickness, offset=args.offset,
         neutral=args.neutral,
         fuse=args.fuse,
         method="c (mirror)",
         parameters={"input": str(args.input), "planes": [list(o) + list(n) for o, n in planes]},
-        timings={"read": t_read, "fold": t_fold}, progress=progress, shop=shop)
+        outputs=args.outputs, timings={"read": t_read, "fold": t_fold}, progress=progress, shop=shop)
     progress.done()
     summary(report, args.output)
     return 0
