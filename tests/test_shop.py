@@ -17,7 +17,7 @@ import ezdxf
 import numpy as np
 import pytest
 import shapely
-from shapely.geometry import LinearRing, LineString, MultiLineString, Point, Polygon
+from shapely.geometry import LinearRing, LineString, Point, Polygon
 
 from origami_reader import read_crease_pattern
 from nurbsfold import DevelopablePatch, NurbsCurve
@@ -50,6 +50,22 @@ def arc_model():
 @pytest.fixture(scope="module")
 def tripod(built):
     return built.tripod("straight").model
+
+
+def _distances(points: np.ndarray, lines) -> np.ndarray:
+    """Each point's distance to the nearest of the polylines ``lines`` (what ``shapely.distance``
+    to their MultiLineString gives), by nearest-segment queries in an STRtree of the lines'
+    segments instead of GEOS's loop over every segment for every point."""
+    segments = np.concatenate([np.stack([q[:-1], q[1:]], axis=1) for q in lines])
+    tree = shapely.STRtree(shapely.linestrings(segments))
+    return tree.query_nearest(shapely.points(points), return_distance=True, all_matches=False)[1]
+
+
+def _hausdorff(a: np.ndarray, b: np.ndarray) -> float:
+    """The Hausdorff distance of two polylines as shapely's ``hausdorff_distance`` measures it
+    (GEOS's discrete one: each one's vertices to the other polyline, both ways; 15 s for two
+    20001-point lines by GEOS's all-pairs loop)."""
+    return float(max(_distances(a, [b]).max(), _distances(b, [a]).max()))
 
 
 def _dense(curve: NurbsCurve, n: int = 20001) -> np.ndarray:
@@ -127,11 +143,12 @@ def test_perforation_dashes_read_back_by_ezdxf(tmp_path, arc_model, cut, bridge)
     total = 0
     for crease in creases:
         line = LineString(crease)
-        mine = [d for d in dashes if line.distance(Point(d[len(d) // 2])) < 1e-6]
+        near = _distances(np.array([d[len(d) // 2] for d in dashes]), [crease]) < 1e-6
+        mine = [d for d, on in zip(dashes, near) if on]
         assert mine
         total += len(mine)
-        for d in mine:                                   # on the exact crease
-            assert max(line.distance(Point(p)) for p in d[:: max(1, len(d) // 20)]) < 1e-6
+        samples = np.concatenate([d[:: max(1, len(d) // 20)] for d in mine])
+        assert _distances(samples, [crease]).max() < 1e-6          # on the exact crease
         s = np.sort(np.array([_along(crease, d[[0, -1]]) for d in mine]), axis=1)
         s = s[np.argsort(s[:, 0])]
         length = line.length
@@ -168,7 +185,7 @@ def test_scores_and_back_side_through_write_outputs(tmp_path, arc_model):
     mountain, valley = pattern.by_layer("MOUNTAIN")[0].curve, pattern.by_layer("VALLEY")[0].curve
     scores = list(front.modelspace().query("*[layer=='SCORE']"))
     assert len(scores) == 1
-    assert LineString(_dense(mountain)).hausdorff_distance(LineString(_flatten(scores[0]))) < 1e-6
+    assert _hausdorff(_dense(mountain), _flatten(scores[0])) < 1e-6
     back_scores = list(back.modelspace().query("*[layer=='SCORE']"))
     assert len(back_scores) == 1 and not back.modelspace().query("*[layer=='RULINGS']")
     # turned over about the vertical axis through the outline's box, the back registers with the front
@@ -176,8 +193,8 @@ def test_scores_and_back_side_through_write_outputs(tmp_path, arc_model):
     outline_back = np.concatenate([_flatten(e) for e in back.modelspace().query("*[layer=='OUTLINE']")])
     x0, x1 = outline_front[:, 0].min(), outline_front[:, 0].max()
     flip = lambda p: np.c_[x0 + x1 - p[:, 0], p[:, 1]]          # noqa: E731
-    assert MultiLineString([outline_front]).hausdorff_distance(LineString(flip(outline_back))) < 1e-6
-    assert LineString(_dense(valley)).hausdorff_distance(LineString(flip(_flatten(back_scores[0])))) < 1e-6
+    assert _hausdorff(outline_front, flip(outline_back)) < 1e-6
+    assert _hausdorff(_dense(valley), flip(_flatten(back_scores[0]))) < 1e-6
     shop_r = report["shop"]
     assert shop_r["crease_length_mm"]["score"] == pytest.approx(
         LineString(_dense(mountain)).length + LineString(_dense(valley)).length, rel=1e-9)
@@ -212,9 +229,9 @@ def test_cutter_curves_within_tolerance(tmp_path, arc_model, mode, version, tole
     outline = list(msp.query("*[layer=='OUTLINE']"))
     assert len(outline) == 1 and outline[0].is_closed                  # one closed loop
     for layer in ("OUTLINE", "MOUNTAIN", "VALLEY"):
-        written = MultiLineString([_flatten(e, 1e-6) for e in msp.query(f"*[layer=='{layer}']")])
+        written = [_flatten(e, 1e-6) for e in msp.query(f"*[layer=='{layer}']")]
         for item in pattern.by_layer(layer):
-            d = shapely.distance(shapely.points(_dense(item.curve, 3000)), written)
+            d = _distances(_dense(item.curve, 3000), written)
             assert d.max() <= tolerance, (layer, item.name, d.max())
     if mode == "arcs":
         for e in msp.query("*[layer=='MOUNTAIN' | layer=='VALLEY']"):
@@ -352,8 +369,8 @@ def test_cli_shop_options(tmp_path):
     out = tmp_path / "out"
     argv = ["mirror", str(step), "-o", str(out), "-q", "--plane", "0,0,90,0,0.8,1", "--plane", "0,0,30,0,-0.5,-1",
             "--profile", "laser", "--curves", "arcs", "--dxf-version", "R12", "--mountain", "perforate",
-            "--valley", "score", "--back-side", "--cut", "5", "--bridge", "2"]
-    assert main(argv) == 0
+            "--valley", "score", "--back-side", "--cut", "5", "--bridge", "2", "--outputs", "dxf,json"]
+    assert main(argv) == 0                      # (the files a shop reads: the solid is checked elsewhere)
     report = json.loads((out / "wave.json").read_text())
     assert (out / "wave-back.dxf").exists() and "wave-back.dxf" in report["files"]
     s = report["shop"]
