@@ -8,6 +8,7 @@ file is left half-written (see :func:`nurbsfold.export.bundle.write_outputs`).
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import sys
 import warnings
@@ -19,6 +20,9 @@ from .common import Parser
 #: The commands in the order of ``nurbsfold --help``: each module has ``register(subparsers)``
 #: and ``run(args)``.
 COMMANDS = (mirror, tripod, construct, isometry, analyze, advise, compare, batch)
+#: Commands that run for as long as their table or their cluster does (the others build, read or
+#: write one model and end).
+LONG_RUNNING = ("batch",)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,8 +38,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit code.
+
+    A command of one model runs without Python's cyclic garbage collector (re-enabled when it
+    returns): its objects are freed by reference counting as they go, and the collector's full
+    passes over the hundreds of thousands of objects that OCCT's, scipy's and matplotlib's imports
+    leave alive would only re-check them.  The few cycles of a run (a preview figure) are freed
+    when the process ends.  :data:`LONG_RUNNING` commands keep the collector."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    collector = gc.isenabled()
+    if args.command not in LONG_RUNNING:
+        gc.disable()
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", SolveWarning)
@@ -55,6 +69,9 @@ def main(argv=None) -> int:
     except BrokenPipeError:            # the reader went away (``nurbsfold analyze F | head``)
         sys.stderr = open(os.devnull, "w")
         return 0
+    finally:
+        if collector:
+            gc.enable()
 
 
 if __name__ == "__main__":  # pragma: no cover

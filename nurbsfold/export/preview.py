@@ -2,12 +2,12 @@
 
 Rendered with matplotlib's object API (:class:`matplotlib.figure.Figure` on a
 :class:`~matplotlib.backends.backend_agg.FigureCanvasAgg`), so no global backend or pyplot
-state is touched.  The image is rendered into memory and written atomically.
+state is touched.  The image is rendered into memory, encoded by :mod:`nurbsfold.export.png`
+and written atomically.
 """
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
@@ -249,8 +249,12 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
     bytes
         The PNG file content.
     """
+    import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    from .. import __version__
+    from .png import png_bytes
 
     panels = [_check_grid(i, g) for i, g in enumerate(panels_3d)]
     polygons = _check_facets(facets)
@@ -262,9 +266,10 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
     if title:
         fig.suptitle(title)
     fig.subplots_adjust(top=0.885 if title else 0.93, **_LAYOUT)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=_DPI, pil_kwargs={"compress_level": 1})   # zlib's fastest: as small here
-    return buffer.getvalue()
+    canvas = fig.canvas
+    canvas.draw()
+    return png_bytes(np.asarray(canvas.buffer_rgba()), dpi=_DPI,
+                     text={"Software": f"nurbsfold {__version__}, matplotlib {matplotlib.__version__}"})
 
 
 def write_preview(path, pattern: FlatPattern, panels_3d, creases_3d, title: str = "", *,
