@@ -196,6 +196,14 @@ def add_output_kinds(parser) -> None:
                              "(default all; the metrics are measured in any case)")
 
 
+def add_jobs(parser) -> None:
+    """``--jobs N``: how many processes write the outputs (see ``write_outputs(jobs=...)``)."""
+    parser.add_argument("--jobs", type=int, choices=(1, 2), default="auto",
+                        help="processes writing the outputs: 2 writes the STEP files and the metrics "
+                             "in a second process while the first writes the rest; 1 writes them in "
+                             "turn (default: 2 where the system can fork and has two CPUs)")
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with usage errors as one line and exit code 2, like every other error; a value
     that starts with a minus and a digit (``--plane -5,0,0,1,0,0``) is a value, not an option."""

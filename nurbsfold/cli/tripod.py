@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import (Progress, SolveProgress, add_offset, add_output_kinds, add_solver_options, count, distance,
+from .common import (Progress, SolveProgress, add_jobs, add_offset, add_output_kinds, add_solver_options, count, distance,
                      overrides, summary, thickness, unconverged)
 from .shop import add_shop_options, shop_options
 
@@ -39,6 +39,7 @@ def register(subparsers) -> None:
     tripod.add_argument("--guess", type=distance, default=None, metavar="MM",
                         help="method a: how far the guessed creases are off, in mm (default 2)")
     add_output_kinds(tripod)
+    add_jobs(tripod)
     add_shop_options(tripod)
     tripod.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     tripod.set_defaults(func=run)
@@ -67,7 +68,7 @@ def run(args) -> int:
     if solve_progress:
         progress.before = solve_progress.finish    # keep the solver's last line on a terminal
     built = build_variant(variant, args.output, outputs=args.outputs, progress=progress,
-                          solve_progress=solve_progress, shop=shop_options(args))
+                          solve_progress=solve_progress, shop=shop_options(args), jobs=args.jobs)
     progress.done()
     if variant.method != "a":
         summary(built.report, args.output)

@@ -8,6 +8,7 @@ One pipeline for every model: :func:`write_outputs` asks the model only what the
 
 from __future__ import annotations
 
+import contextlib
 import json
 import platform
 import time
@@ -20,12 +21,12 @@ from ..errors import InputError
 from ..atomic import atomic_bundle, atomic_write
 from .dxf import write_dxf
 from .fold import write_fold
+from .halves import ForkedHalf, resolve_jobs
 from .origami_svg import write_origami_svg
 from .preview import write_preview
 from .shop import ShopOptions, shop_report
 from ..sheet.offset import SheetOffset, crease_shifts
 from ..sheet.thickness import check_thickness
-from .step import write_step_solid, write_step_surface
 from .kinds import OUTPUT_KINDS, OUTPUTS, output_kinds, output_steps  # noqa: F401 (re-exported)
 from .svg import write_svg
 
@@ -66,7 +67,7 @@ def timed_steps(timings: dict, progress=None):
 def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bool = False, method: str = "",
                   parameters: dict | None = None, timings: dict | None = None,
                   progress=None, extra_report: dict | None = None, outputs=None,
-                  shop: ShopOptions | None = None, offset="mid", neutral=None) -> dict:
+                  shop: ShopOptions | None = None, offset="mid", neutral=None, jobs=1) -> dict:
     """Write every output of ``model`` into ``out_dir`` as ``name.*``; return the JSON report.
 
     ``model`` is any :class:`~nurbsfold.sheet.protocol.SheetModel`: a
@@ -93,6 +94,13 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     version and crease tooling of the DXF and SVG; with a back-side tooling it also writes
     ``name-back.dxf``.  The report's ``shop`` entry measures the pattern for a quote
     (:func:`~nurbsfold.export.shop.shop_report`).
+
+    ``jobs`` 2 (or ``"auto"``) writes the OpenCascade half — the shell, both STEP files and the
+    metrics — in a forked second process while this one writes the rest
+    (:mod:`nurbsfold.export.halves`; where no fork is possible, or this process has loaded
+    OpenCascade already, it runs as ``jobs`` 1 does).  The files and the report are the same;
+    ``timings_s`` gives each step's wall time in its own process, and the model's faces, shell and
+    solid are then cached in the child only.
 
     Examples
     --------
@@ -128,57 +136,125 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     clash = sorted(set(extra) & _REPORT_KEYS)
     if clash:
         raise InputError(f"extra_report: the keys {clash} are the report's own")
+    jobs = resolve_jobs(jobs)
     timings = dict(timings or {})
     report = report_header(name, method, parameters)
     step = timed_steps(timings, progress)
     kinds = output_kinds(outputs)
     with atomic_bundle(out_dir) as stage:
-        if "surface" in kinds:
-            shell = step("shell", lambda: model.shell(occ=True))
-        if "step" in kinds:
-            solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", thickness,
-                                                                fuse=fuse, name=name, offset=offset))
-            report["solid"] = solid_report(solid, thickness, sheet, model)
-        if "surface" in kinds:
-            step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
-        if sheet.reference and getattr(model, "exact", False):
-            from ..sheet.reference import ReferencePattern
+        occt = _OcctHalf(model, stage, name, kinds, sheet, fuse=fuse, offset=offset)
+        with (ForkedHalf(occt.all, progress) if jobs == 2 else contextlib.nullcontext()) as half:
+            if half is None:
+                report.update(occt.files(step))
+            else:
+                step = _polling(step, half)
+            if sheet.reference and getattr(model, "exact", False):
+                from ..sheet.reference import ReferencePattern
 
-            reference = ReferencePattern(model, sheet.reference)
-            pattern = step("flat pattern", lambda: model.flat_pattern(reference=reference))
-            report["pattern_reference"] = reference.report()
-        else:
-            pattern = step("flat pattern", model.flat_pattern)
-        options = shop or ShopOptions()
-        tooled = options.tooled(pattern)
-        files = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
-        if "dxf" in kinds:
-            step("dxf", lambda: _write_dxfs(tooled, options, stage, name))
-            if tooled.back is not None:
-                files.insert(files.index(f"{name}.dxf") + 1, f"{name}{BACK_SIDE}")
-        if "svg" in kinds:
-            step("svg", lambda: _write_svg(pattern, tooled, options, stage / f"{name}.svg"))
-        if "fold" in kinds:
-            step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
+                reference = ReferencePattern(model, sheet.reference)
+                pattern = step("flat pattern", lambda: model.flat_pattern(reference=reference))
+                report["pattern_reference"] = reference.report()
+            else:
+                pattern = step("flat pattern", model.flat_pattern)
+            options = shop or ShopOptions()
+            tooled = options.tooled(pattern)
+            files = [f"{name}{OUTPUT_KINDS[k]}" for k in kinds]
+            if "dxf" in kinds:
+                step("dxf", lambda: _write_dxfs(tooled, options, stage, name))
+                if tooled.back is not None:
+                    files.insert(files.index(f"{name}.dxf") + 1, f"{name}{BACK_SIDE}")
+            if "svg" in kinds:
+                step("svg", lambda: _write_svg(pattern, tooled, options, stage / f"{name}.svg"))
+            if "fold" in kinds:
+                step("fold", lambda: write_fold(model, stage / f"{name}.fold"))
 
-        def png():
-            picture = model.preview()
-            write_preview(stage / f"{name}.png", pattern, picture.panels, picture.creases,
-                          title=f"{name} ({method})" if method else name, facets=picture.facets)
+            def png():
+                picture = model.preview()
+                write_preview(stage / f"{name}.png", pattern, picture.panels, picture.creases,
+                              title=f"{name} ({method})" if method else name, facets=picture.facets)
 
-        if "png" in kinds:
-            step("png", png)
-        metrics = step("metrics", model.metrics)
-        report["metrics"] = metrics.as_dict()
+            if "png" in kinds:
+                step("png", png)
+            if half is None:
+                report.update(occt.measure(step))
+            else:
+                entries, child_timings = half.result()
+                report.update(entries)
+                timings.update(child_timings)
         report["flat_size_mm"] = flat_size(pattern)
         report.update(model.summary())
         report["shop"] = shop_report(pattern, tooled, options)
-        report["timings_s"] = timings
+        report["timings_s"] = _in_order(timings)
         report["files"] = files
         report.update(extra)
         if "json" in kinds:
             write_report(report, stage / f"{name}.json")
     return report
+
+
+def write_step_solid(model, path, thickness: float, **options):
+    """:func:`nurbsfold.export.step.write_step_solid`, OpenCascade loaded on the first call (in
+    the process that writes the STEP files)."""
+    from . import step
+
+    return step.write_step_solid(model, path, thickness, **options)
+
+
+def write_step_surface(model, path, shell=None):
+    """:func:`nurbsfold.export.step.write_step_surface`, OpenCascade loaded on the first call."""
+    from . import step
+
+    return step.write_step_surface(model, path, shell)
+
+
+class _OcctHalf:
+    """The outputs made with OpenCascade: the shell, the STEP files (:meth:`files`) and the
+    metrics (:meth:`measure`); :meth:`all` both, for a forked child (:mod:`nurbsfold.export.halves`).
+    Each takes a ``step(label, fn)`` and returns the report's entries."""
+
+    def __init__(self, model, stage: Path, name: str, kinds, sheet: SheetOffset, *, fuse: bool, offset):
+        self.model, self.stage, self.name, self.kinds, self.sheet = model, stage, name, kinds, sheet
+        self.fuse, self.offset = fuse, offset
+
+    def files(self, step) -> dict:
+        model, stage, name, kinds, sheet = self.model, self.stage, self.name, self.kinds, self.sheet
+        out = {}
+        if "surface" in kinds:
+            shell = step("shell", lambda: model.shell(occ=True))
+        if "step" in kinds:
+            solid = step("step solid", lambda: write_step_solid(model, stage / f"{name}.step", sheet.thickness,
+                                                                fuse=self.fuse, name=name, offset=self.offset))
+            out["solid"] = solid_report(solid, sheet.thickness, sheet, model)
+        if "surface" in kinds:
+            step("step surface", lambda: write_step_surface(model, stage / f"{name}-surface.step", shell))
+        return out
+
+    def measure(self, step) -> dict:
+        return {"metrics": step("metrics", self.model.metrics).as_dict()}
+
+    def all(self, step) -> dict:
+        return {**self.files(step), **self.measure(step)}
+
+
+#: The steps of :func:`write_outputs` in the order the sequential run takes them (the report's
+#: ``timings_s`` keeps it whichever process ran a step).
+STEP_ORDER = ("shell", "step solid", "step surface", "flat pattern", "dxf", "svg", "fold", "png", "metrics")
+
+
+def _in_order(timings: dict) -> dict:
+    """``timings`` with the steps of :data:`STEP_ORDER` after the caller's own entries, in that order."""
+    own = {k: v for k, v in timings.items() if k not in STEP_ORDER}
+    return {**own, **{k: timings[k] for k in STEP_ORDER if k in timings}}
+
+
+def _polling(step, half):
+    """``step`` that passes on the other half's progress after each of its own steps."""
+    def polled(label, fn):
+        out = step(label, fn)
+        half.poll()
+        return out
+
+    return polled
 
 
 def write_mesh_outputs(model, out_dir, name: str, *, method: str = "a", **options) -> dict:

@@ -19,9 +19,7 @@ import contextlib
 import io
 from pathlib import Path
 
-import ezdxf
 import numpy as np
-from ezdxf.entities import Spline
 
 from ..atomic import atomic_write
 from ..errors import InputError
@@ -70,6 +68,8 @@ def _add_curve(msp, curve: NurbsCurve, layer: str) -> None:
         else:
             msp.add_lwpolyline([tuple(p) for p in poles], format="xy", dxfattribs=attribs)
         return
+    from ezdxf.entities import Spline
+
     spline = msp.add_spline(dxfattribs=attribs)
     spline.dxf.degree = curve.degree
     spline.control_points = [(float(x), float(y), 0.0) for x, y in poles]
@@ -118,6 +118,8 @@ def build_dxf(pattern: FlatPattern, *, rulings: bool = True, profile="default", 
     ezdxf.document.Drawing
         The drawing with the pattern layers and entities.
     """
+    import ezdxf           # loaded by the first drawing: the options and their checks need it not
+
     check_options(curves, tolerance, version)
     profile = load_profile(profile)
     r12 = version == "R12"
@@ -166,6 +168,8 @@ def build_dxf(pattern: FlatPattern, *, rulings: bool = True, profile="default", 
 def _fixed_metadata(on: bool):
     """While active (and ``on``), ezdxf writes fixed metadata: dates 2000-01-01, constant GUIDs
     and marker strings instead of time stamps, so the same drawing gives the same bytes."""
+    import ezdxf
+
     previous = ezdxf.options.write_fixed_meta_data_for_testing
     ezdxf.options.write_fixed_meta_data_for_testing = bool(on) or previous
     try:

@@ -108,20 +108,21 @@ class BuiltVariant:
 
 
 def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
-                  solve_progress=None, shop=None) -> BuiltVariant:
+                  solve_progress=None, shop=None, jobs=1) -> BuiltVariant:
     """Build ``variant`` and write its outputs (the kinds ``outputs``, default all) into
     ``out_dir`` as ``tripod-METHOD-VARIANT.*``.
 
     ``progress(step)`` is called before each export step; ``solve_progress(step, iteration,
     residual)`` during method a's solves; ``shop`` (:class:`~nurbsfold.export.shop.ShopOptions`)
-    sets the DXF and SVG for a cutter (default: today's files).  Raises what the build or the export raises (a
+    sets the DXF and SVG for a cutter (default: today's files); ``jobs`` the processes that write
+    (:func:`~nurbsfold.export.bundle.write_outputs`).  Raises what the build or the export raises (a
     :class:`~nurbsfold.errors.NurbsfoldError` for a refused variant).
     """
     variant.check()
     params = variant.parameters()
     name, method = variant.name, METHOD_LABELS[variant.method]
     if variant.method == "a":
-        return _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop)
+        return _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop, jobs)
     if variant.method == "b":
         from ..designs.tripod import build_tripod
 
@@ -137,11 +138,11 @@ def build_variant(variant: Variant, out_dir, *, outputs=None, progress=None,
     report = write_outputs(design.model, out_dir, name, thickness=variant.thickness, offset=variant.offset,
                            neutral=variant.neutral, fuse=variant.fuse,
                            method=method, parameters=parameters, timings={"build": design.build_time},
-                           progress=progress, outputs=outputs, shop=shop)
+                           progress=progress, outputs=outputs, shop=shop, jobs=jobs)
     return BuiltVariant(report, design)
 
 
-def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop) -> BuiltVariant:
+def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress, shop, jobs) -> BuiltVariant:
     from ..designs.tripod_isometry import DEFAULT_GUESS, DEFAULT_RESOLUTION, build_isometry_tripod, solve_report
     from ..methods.isometry.strip_fit import fit_strips
 
@@ -160,5 +161,6 @@ def _build_isometry(variant, params, out_dir, outputs, progress, solve_progress,
                     "guess_mm": guess, "solver": variant.solver, "tol": variant.tol or 1e-12,
                     "max_iter": variant.max_iter},
         timings={"build": tri.build_time, "nurbs fit": time.perf_counter() - t0}, progress=progress,
-        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs, shop=shop)
+        extra_report={"solve": solve_report(tri), "nurbs_fit": fit.as_dict()}, outputs=outputs, shop=shop,
+        jobs=jobs)
     return BuiltVariant(report, tri, fit)
