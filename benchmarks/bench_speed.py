@@ -16,6 +16,9 @@ per-step wall times ``write_outputs`` reports).  Baselines:
 - ``nurbsfold --help``: the same help with the designs imported first (the previous start, whose
   parser read its defaults from them and so loaded scipy.optimize); ``import nurbsfold``: the bare
   interpreter (``python -c pass``);
+- all seven outputs in a fresh process (imports included, from after the build): the same in
+  one process (``jobs=1``) instead of two; the whole ``nurbsfold tripod`` run: the same with
+  ``--jobs 1``;
 - the thick sheet's mitred solids (``sheet_solid``, T = 1 mm, mid): the zero-thickness sheet's
   faces built and sewn (what OCCT does for the surface STEP), on a fresh model each time.
 """
@@ -51,12 +54,16 @@ def cpu_median(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
+def _env() -> dict:
+    """The environment of a subprocess: this checkout first on the path."""
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+
+
 def _run(cmd: list[str]) -> tuple[float, str]:
     """Wall seconds of ``cmd`` (in a scratch folder, this checkout first on the path) and its stderr."""
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run = subprocess.run(cmd, cwd=tmp, env=env, check=True, capture_output=True, text=True)
+        run = subprocess.run(cmd, cwd=tmp, env=_env(), check=True, capture_output=True, text=True)
         return time.perf_counter() - t0, run.stderr
 
 
@@ -149,6 +156,12 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
         out.append(("  all but the STEP solid (wall)", sum(timings.values()) - timings.get("step solid", 0.0),
                     1.5, "s", None))
         out.append(("  its preview PNG (wall)", timings.get("png", 0.0), 0.2, "s", None))
+        if args.process:
+            # a fresh process, the model built: write_outputs with its imports (OCP, ezdxf,
+            # matplotlib), in two processes and (base) in one
+            py = sys.executable
+            out.append(("  all seven, fresh process, --jobs 2 (wall; base: 1)",
+                        _written([py, "-c", _WRITE, "2"]), 1.5, "s", _written([py, "-c", _WRITE, "1"])))
     rate = crease_rate(args.rulings, args.repeat)
     out.append(("per-ruling crease v* (base: quadrature)", rate, 1e6, "rulings/s",
                 crease_rate(args.rulings, args.repeat, quadrature=True)))
@@ -161,9 +174,11 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
                 statistics.median(wall([py, "-c", "pass"]) for _ in range(3))))
     if args.process:
         cmd = ["-m", "nurbsfold", "tripod", "--method", "b", "--variant", "plane", "-o", "out", "-q"]
-        out.append(("nurbsfold tripod --method b --variant plane (wall)", wall([py, *cmd]), 2.0, "s", None))
-        seconds, share = import_share([py, "-X", "importtime", *cmd])
-        out.append((f"  its imports (wall; {share:.0%} of that run)", seconds, 2.0, "s", None))
+        out.append(("nurbsfold tripod --method b --variant plane (wall; base: --jobs 1)", wall([py, *cmd]), 2.0,
+                    "s", wall([py, *cmd, "--jobs", "1"])))
+        # (in one process: a forked child's imports would be listed too, at the same time)
+        seconds, share = import_share([py, "-X", "importtime", *cmd, "--jobs", "1"])
+        out.append((f"  its imports, --jobs 1 (wall; {share:.0%} of that run)", seconds, 2.0, "s", None))
         # the floor of any run that writes STEP: OCP's own import (the run loads no build123d)
         out.append(("  import OCP alone (wall; base: build123d too)",
                     statistics.median(wall([py, "-c", "import OCP.TopoDS"]) for _ in range(3)), 2.0, "s",
@@ -174,6 +189,23 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
 # the previous start: the parser built with the designs (and so scipy.optimize) imported
 _HELP_WITH_DESIGNS = ("import nurbsfold.designs.tripod, nurbsfold.designs.tripod_mirror\n"
                       "from nurbsfold.cli import main\nmain(['--help'])")
+
+
+# write_outputs of the (b) plane tripod in a fresh process, timed from after the build
+_WRITE = ("import sys, tempfile, time\n"
+          "from nurbsfold.designs.tripod import build_tripod\n"
+          "from nurbsfold.export.bundle import write_outputs\n"
+          "model = build_tripod('plane').model\n"
+          "with tempfile.TemporaryDirectory() as tmp:\n"
+          "    t0 = time.perf_counter()\n"
+          "    write_outputs(model, tmp, 'tripod-b-plane', method='b', jobs=int(sys.argv[1]))\n"
+          "    print(time.perf_counter() - t0)")
+
+
+def _written(cmd: list[str]) -> float:
+    """The wall seconds that a :data:`_WRITE` process prints."""
+    run = subprocess.run(cmd, env=_env(), check=True, capture_output=True, text=True)
+    return float(run.stdout.split()[-1])
 
 
 def import_share(cmd: list[str]) -> tuple[float, float]:

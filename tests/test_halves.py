@@ -79,7 +79,8 @@ from nurbsfold import DevelopablePatch, FoldedModel, NurbsCurve, mirror_fold, wr
 arc = NurbsCurve.circular_arc([0, 0, 0], 50.0, 0.0, np.pi / 2)
 sheet = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 40.0])])
 wall = mirror_fold(sheet, [([0, 0, 80.0], [1, 1, 1])])
-assert "OCP" not in sys.modules
+# built with scipy's compiled B-splines alone (geometry.bspline_kernels), OpenCascade not loaded
+assert "OCP" not in sys.modules and "scipy.interpolate" not in sys.modules
 seen = []
 write_outputs(wall, sys.argv[1], "wall", jobs=2, progress=seen.append)
 print(sorted(seen), "OCP" in sys.modules)
@@ -110,3 +111,14 @@ def test_two_processes_write_what_one_does(tmp_path):
             assert strip(x) == strip(y)
         else:
             assert x == y, name
+
+
+def test_cli_jobs_option(capsys):
+    from nurbsfold.cli import main
+    from nurbsfold.cli.common import jobs
+
+    assert [jobs("1"), jobs("2"), jobs("auto")] == [1, 2, "auto"]
+    with pytest.raises(SystemExit) as exit_:
+        main(["tripod", "--jobs", "3"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exit_.value.code == 2 and len(err) == 1 and "--jobs: must be 1, 2 or auto, got '3'" in err[0]

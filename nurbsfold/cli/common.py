@@ -196,12 +196,21 @@ def add_output_kinds(parser) -> None:
                              "(default all; the metrics are measured in any case)")
 
 
+def jobs(text: str):
+    """An argparse type: 1, 2 or ``auto``, the processes that write the outputs."""
+    if text.strip() in ("1", "2"):
+        return int(text)
+    if text.strip() == "auto":
+        return "auto"
+    raise argparse.ArgumentTypeError(f"must be 1, 2 or auto, got {text!r}")
+
+
 def add_jobs(parser) -> None:
-    """``--jobs N``: how many processes write the outputs (see ``write_outputs(jobs=...)``)."""
-    parser.add_argument("--jobs", type=int, choices=(1, 2), default="auto",
+    """``--jobs 1|2|auto``: how many processes write the outputs (``write_outputs(jobs=...)``)."""
+    parser.add_argument("--jobs", type=jobs, default="auto", metavar="1|2|auto",
                         help="processes writing the outputs: 2 writes the STEP files and the metrics "
                              "in a second process while the first writes the rest; 1 writes them in "
-                             "turn (default: 2 where the system can fork and has two CPUs)")
+                             "turn (default auto: 2 where the system can fork and has two CPUs)")
 
 
 class Parser(argparse.ArgumentParser):

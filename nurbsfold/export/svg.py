@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from math import comb, factorial
 from pathlib import Path
-from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
@@ -88,8 +87,15 @@ def _all_derivatives(curve: NurbsCurve, u, order: int) -> list[np.ndarray]:
     return out
 
 
+def _title(title: str) -> str:
+    """A ``<title>`` element, its text escaped (xml.sax.saxutils loads urllib: on first use)."""
+    from xml.sax.saxutils import escape
+
+    return f"<title>{escape(title)}</title>" if title else ""
+
+
 def _curve_element(curve: NurbsCurve, tolerance: float, title: str) -> str:
-    inner = f"<title>{escape(title)}</title>" if title else ""
+    inner = _title(title)
     if not curve.is_rational and curve.degree <= 3:
         cmd = {1: "L", 2: "Q", 3: "C"}[curve.degree]
         segs = bezier_segments(curve)
@@ -112,7 +118,7 @@ def _path_element(path, title: str) -> str:
         d.append(f"A {_fmt(r)} {_fmt(r)} 0 {int(abs(sweep) > np.pi)} {int(sweep < 0)} {_xy(b)}")
     if path.closed:
         d.append("Z")
-    inner = f"<title>{escape(title)}</title>" if title else ""
+    inner = _title(title)
     return f'<path d="{" ".join(d)}">{inner}</path>'
 
 
@@ -166,6 +172,8 @@ def svg_text(pattern: FlatPattern, *, rulings: bool = True, tolerance: float = 0
         f'width="{_fmt(w)}mm" height="{_fmt(h)}mm" '
         f'viewBox="{_fmt(x0)} {_fmt(y0)} {_fmt(w)} {_fmt(h)}">',
     ]
+    from xml.sax.saxutils import quoteattr
+
     layers = [*LAYERS, *(layer for layer in TOOLING_LAYERS if pattern.by_layer(layer))]
     for layer in layers:
         if layer == "RULINGS" and not rulings:

@@ -23,7 +23,6 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..errors import GeometryError
 from .fitting import fit_curve
@@ -272,6 +271,8 @@ def develop_general(patch, rtol: float = 1e-13) -> Development:
         speed = np.sqrt(sq)
         dtheta = float(np.linalg.det(np.stack([m1[0], m2[0], n[0]]))) / sq
         return [dtheta, speed * np.cos(y[0]), speed * np.sin(y[0])]
+
+    from scipy.integrate import solve_ivp      # loaded by the first general patch developed
 
     bp = patch.p.breakpoints
     pieces, state = [], np.zeros(3)

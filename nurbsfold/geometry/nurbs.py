@@ -4,8 +4,9 @@ A :class:`NurbsCurve` is a (rational) B-spline curve in any dimension: a degree,
 (clamped, length ``n + degree + 1``), ``n`` poles and optional positive weights.  Evaluation runs on
 homogeneous coordinates through :class:`scipy.interpolate.BSpline` (vectorised over parameters)
 and applies the quotient rule for derivatives, so derivatives are *analytic*, never differenced.
-scipy's interpolation package is imported on a curve's first evaluation or fit, not with this
-module: ``import nurbsfold`` and ``nurbsfold --help`` stay light.
+scipy's compiled B-spline routines are loaded on a curve's first evaluation or fit, not with this
+module, and without the rest of ``scipy.interpolate`` (:mod:`nurbsfold.geometry.bspline_kernels`):
+``import nurbsfold`` and ``nurbsfold --help`` stay light, and so does a run's start.
 
 The same container serves 3D directrices and creases, 2D curves of the flat pattern and scalar
 functions (dimension 1).  Conversion to and from OCCT lives in :mod:`nurbsfold._occ`.
@@ -39,7 +40,9 @@ def make_lsq_spline(u, y, knots, k):
     global _lsq_steps
     if _lsq_steps is None:
         try:               # scipy's private entry points (scipy is pinned); else its public function
-            from scipy.interpolate import _dierckx as _lsq_steps
+            from .bspline_kernels import dierckx
+
+            _lsq_steps = dierckx()
             _lsq_steps.data_matrix, _lsq_steps.qr_reduce, _lsq_steps.fpback
         except (ImportError, AttributeError):    # pragma: no cover - another scipy
             _lsq_steps = False
@@ -77,8 +80,10 @@ def _evaluate(t, c, k, u):
     global _evaluate_spline
     if _evaluate_spline is None:
         try:                   # scipy's private entry point (scipy is pinned); else its public class
-            from scipy.interpolate._dierckx import evaluate_spline as _evaluate_spline
-        except ImportError:    # pragma: no cover - another scipy
+            from .bspline_kernels import dierckx
+
+            _evaluate_spline = dierckx().evaluate_spline
+        except (ImportError, AttributeError):    # pragma: no cover - another scipy
             from scipy.interpolate import BSpline
 
             def _evaluate_spline(t, c, k, u, nu, extrapolate):
