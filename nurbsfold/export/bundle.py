@@ -96,11 +96,12 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     (:func:`~nurbsfold.export.shop.shop_report`).
 
     ``jobs`` 2 (or ``"auto"``) writes the OpenCascade half — the shell, both STEP files and the
-    metrics — in a forked second process while this one writes the rest
+    developability (the figure of the metrics that OCCT measures) — in a forked second process
+    while this one writes and measures the rest
     (:mod:`nurbsfold.export.halves`; where no fork is possible, or this process has loaded
     OpenCascade already, it runs as ``jobs`` 1 does).  The files and the report are the same;
-    ``timings_s`` gives each step's wall time in its own process, and the model's faces, shell and
-    solid are then cached in the child only.
+    ``timings_s`` gives each step's wall time in its own process (the metrics: both parts), and
+    the model's faces, shell and solid are then cached in the child only.
 
     Examples
     --------
@@ -143,7 +144,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     kinds = output_kinds(outputs)
     with atomic_bundle(out_dir) as stage:
         occt = _OcctHalf(model, stage, name, kinds, sheet, fuse=fuse, offset=offset)
-        with (ForkedHalf(occt.all, progress) if jobs == 2 else contextlib.nullcontext()) as half:
+        with (ForkedHalf(occt.child, progress) if jobs == 2 else contextlib.nullcontext()) as half:
             if half is None:
                 report.update(occt.files(step))
             else:
@@ -175,12 +176,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
 
             if "png" in kinds:
                 step("png", png)
-            if half is None:
-                report.update(occt.measure(step))
-            else:
-                entries, child_timings = half.result()
-                report.update(entries)
-                timings.update(child_timings)
+            report.update(occt.measure(step) if half is None else occt.joined(half, step, timings))
         report["flat_size_mm"] = flat_size(pattern)
         report.update(model.summary())
         report["shop"] = shop_report(pattern, tooled, options)
@@ -209,8 +205,10 @@ def write_step_surface(model, path, shell=None):
 
 class _OcctHalf:
     """The outputs made with OpenCascade: the shell, the STEP files (:meth:`files`) and the
-    metrics (:meth:`measure`); :meth:`all` both, for a forked child (:mod:`nurbsfold.export.halves`).
-    Each takes a ``step(label, fn)`` and returns the report's entries."""
+    metrics (:meth:`measure`), whose developability OCCT measures on a smooth model's faces.
+    In two processes (:mod:`nurbsfold.export.halves`) the forked child makes the files and that
+    figure (:meth:`child`), the parent measures the rest and joins them (:meth:`joined`).  Each
+    takes a ``step(label, fn)`` and returns entries of the report."""
 
     def __init__(self, model, stage: Path, name: str, kinds, sheet: SheetOffset, *, fuse: bool, offset):
         self.model, self.stage, self.name, self.kinds, self.sheet = model, stage, name, kinds, sheet
@@ -232,8 +230,27 @@ class _OcctHalf:
     def measure(self, step) -> dict:
         return {"metrics": step("metrics", self.model.metrics).as_dict()}
 
-    def all(self, step) -> dict:
-        return {**self.files(step), **self.measure(step)}
+    def child(self, step) -> dict:
+        out = self.files(step)
+        if getattr(self.model, "exact", False):
+            t0 = time.perf_counter()
+            out[_DEVELOPABILITY] = (self.model.developability(), time.perf_counter() - t0)
+        return out
+
+    def joined(self, half, step, timings: dict) -> dict:
+        """The parent's metrics with the child's developability, the child's entries and times
+        (``timings['metrics']``: both parts)."""
+        model, exact = self.model, getattr(self.model, "exact", False)
+        metrics = step("metrics", lambda: model.metrics(developability=False) if exact else model.metrics())
+        entries, child_timings = half.result()
+        timings.update(child_timings)
+        if exact:
+            metrics.developability, seconds = entries.pop(_DEVELOPABILITY)
+            timings["metrics"] += seconds
+        return {**entries, "metrics": metrics.as_dict()}
+
+
+_DEVELOPABILITY = "developability (measured by the child)"
 
 
 #: The steps of :func:`write_outputs` in the order the sequential run takes them (the report's

@@ -1,10 +1,11 @@
 """A model's outputs in two processes: the OpenCascade half (the sewn shell, the STEP solid and
-surface, the metrics, which measure the curvature of OCCT's faces) in a forked child, the rest
-(the flat pattern, DXF, SVG, FOLD and preview) in the calling process at the same time.
+surface, and the developability, which OCCT measures on the faces) in a forked child, the rest
+(the flat pattern, DXF, SVG, FOLD, preview and the other metrics) in the calling process at the
+same time.
 
 The halves share nothing but the model, which the child inherits from the fork, and the staging
 folder both write into; the child sends back what the report needs (its steps' names as they
-start, their wall times, the ``solid`` and ``metrics`` entries, or the error it raised) through a
+start, their wall times, what the report takes from them, or the error it raised) through a
 pipe.  A fork is safe here only while the calling process has not loaded OpenCascade (whose
 thread pool would not survive it), so :func:`can_fork` also asks that; the child loads it
 itself.  A child's caches (the model's faces, shell and solid) stay in the child.

@@ -269,24 +269,36 @@ class FoldedModel:
         return any(q is not panel and q.patch is panel.patch and q.domain[other] == u for q in self.panels)
 
     # ---------------------------------------------------------------------------- metrics
-    def metrics(self, samples: int = 48) -> Metrics:
+    def metrics(self, samples: int = 48, *, developability: bool = True) -> Metrics:
         """Measure the model (see :class:`Metrics`), once per ``samples``: the caller gets its own
-        copy of the measurement."""
-        return copy.deepcopy(self._derive(("metrics", samples), lambda: self._measure(samples)))
+        copy of the measurement.  ``developability=False`` leaves out the one figure that
+        OpenCascade measures (on the panels' B-rep faces: :meth:`developability`), 0 in its place,
+        so that it can be measured in another process."""
+        key = ("metrics", samples) if developability else ("metrics without OCCT", samples)
+        return copy.deepcopy(self._derive(key, lambda: self._measure(samples, developability)))
 
-    def _measure(self, samples: int) -> Metrics:
+    def developability(self, samples: int = 48) -> float:
+        """The largest |K|·size² over the panels (``Metrics.developability``): OCCT's Gaussian
+        curvature of every panel's B-rep face at the interior samples the other figures use."""
         from .. import _occ
 
+        out = 0.0
+        for panel in self.panels:
+            u, _ = interior_samples(panel.basis.breakpoints, samples)
+            uu, ss = np.meshgrid(u, _OFF_THE_EDGES, indexing="ij")
+            uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
+            k = _occ.gaussian_curvature(panel.face(occ=True), uv)
+            out = max(out, float(np.abs(k).max()) * panel.patch.size ** 2)
+        return out
+
+    def _measure(self, samples: int, developability: bool = True) -> Metrics:
         size = self.size
         m = Metrics.smooth()
         for panel in self.panels:
             u, du = interior_samples(panel.basis.breakpoints, samples)
-            s = np.linspace(0.02, 0.98, 5)   # off the edges: a cone's apex has no curvature
-            m.isometry = max(m.isometry, _panel_strain(panel, u, s, du))
-            uu, ss = np.meshgrid(u, s, indexing="ij")
-            uv = np.stack([uu.ravel(), panel.v(uu, ss).ravel()], axis=1)
-            k = _occ.gaussian_curvature(panel.face(occ=True), uv)
-            m.developability = max(m.developability, float(np.abs(k).max()) * panel.patch.size ** 2)
+            m.isometry = max(m.isometry, _panel_strain(panel, u, _OFF_THE_EDGES, du))
+        if developability:
+            m.developability = self.developability(samples)
         for crease in self.creases:
             u = np.linspace(*crease.domain, 4 * samples + 1)
             gap = np.linalg.norm(crease.points2d(u, 0) - crease.points2d(u, 1), axis=1).max()
@@ -471,6 +483,11 @@ class FoldedModel:
 
 
 # ------------------------------------------------------------------------------- helpers
+#: The sheet parameters s of the samples across each ruling: off the edges, where a cone's apex
+#: has no curvature.
+_OFF_THE_EDGES = np.linspace(0.02, 0.98, 5)
+
+
 def _panel_strain(panel: Panel, u: np.ndarray, s: np.ndarray, du: np.ndarray) -> float:
     """Strain between a panel's surface and its development (:func:`nurbsfold.geometry.strain.ruled_strain`
     at the points (u, v(u, s)) of the panel), plus the non-rigidity of its motion and placement
