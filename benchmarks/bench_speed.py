@@ -61,10 +61,23 @@ def _env() -> dict:
 
 def _run(cmd: list[str]) -> tuple[float, str]:
     """Wall seconds of ``cmd`` (in a scratch folder, this checkout first on the path) and its stderr."""
+    seconds, _, stderr = _timed(cmd)
+    return seconds, stderr
+
+
+def _timed(cmd: list[str]) -> tuple[float, float, str]:
+    """Wall and CPU seconds (user + system, of the process and any child it waited for) of
+    ``cmd``, and its stderr."""
+    import resource
+
+    def cpu():
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
+        c0, t0 = cpu(), time.perf_counter()
         run = subprocess.run(cmd, cwd=tmp, env=_env(), check=True, capture_output=True, text=True)
-        return time.perf_counter() - t0, run.stderr
+        return time.perf_counter() - t0, cpu() - c0, run.stderr
 
 
 def wall(cmd: list[str]) -> float:
@@ -174,8 +187,9 @@ def rows(args) -> list[tuple[str, float, float, str, float | None]]:
                 statistics.median(wall([py, "-c", "pass"]) for _ in range(3))))
     if args.process:
         cmd = ["-m", "nurbsfold", "tripod", "--method", "b", "--variant", "plane", "-o", "out", "-q"]
-        out.append(("nurbsfold tripod --method b --variant plane (wall; base: --jobs 1)", wall([py, *cmd]), 2.0,
-                    "s", wall([py, *cmd, "--jobs", "1"])))
+        (two, two_cpu, _), (one, one_cpu, _) = _timed([py, *cmd]), _timed([py, *cmd, "--jobs", "1"])
+        out.append(("nurbsfold tripod --method b --variant plane (wall; base: --jobs 1)", two, 2.0, "s", one))
+        out.append(("  its CPU, user + system (base: --jobs 1)", two_cpu, 2.0, "s", one_cpu))
         # (in one process: a forked child's imports would be listed too, at the same time)
         seconds, share = import_share([py, "-X", "importtime", *cmd, "--jobs", "1"])
         out.append((f"  its imports, --jobs 1 (wall; {share:.0%} of that run)", seconds, 2.0, "s", None))

@@ -8,11 +8,12 @@ file is left half-written (see :func:`nurbsfold.export.bundle.write_outputs`).
 from __future__ import annotations
 
 import argparse
-import gc
+import contextlib
 import os
 import sys
 import warnings
 
+from ..collector import paused
 from ..errors import NurbsfoldError, SolveWarning
 from . import advise, analyze, batch, compare, construct, isometry, mirror, tripod
 from .common import Parser
@@ -40,18 +41,13 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit code.
 
-    A command of one model runs without Python's cyclic garbage collector (re-enabled when it
-    returns): its objects are freed by reference counting as they go, and the collector's full
-    passes over the hundreds of thousands of objects that OCCT's, scipy's and matplotlib's imports
-    leave alive would only re-check them.  The few cycles of a run (a preview figure) are freed
-    when the process ends.  :data:`LONG_RUNNING` commands keep the collector."""
+    A command of one model runs with Python's cyclic garbage collector paused
+    (:func:`nurbsfold.collector.paused`); :data:`LONG_RUNNING` commands keep it."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    collector = gc.isenabled()
-    if args.command not in LONG_RUNNING:
-        gc.disable()
     try:
-        with warnings.catch_warnings(record=True) as caught:
+        with warnings.catch_warnings(record=True) as caught, \
+                (contextlib.nullcontext() if args.command in LONG_RUNNING else paused()):
             warnings.simplefilter("always", SolveWarning)
             code = args.func(args)
         for w in caught:                 # one line each, after the summary (the files are written)
@@ -69,9 +65,6 @@ def main(argv=None) -> int:
     except BrokenPipeError:            # the reader went away (``nurbsfold analyze F | head``)
         sys.stderr = open(os.devnull, "w")
         return 0
-    finally:
-        if collector:
-            gc.enable()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,6 +19,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..atomic import atomic_bundle, atomic_write
+from ..collector import paused
 from .dxf import write_dxf
 from .fold import write_fold
 from .halves import ForkedHalf, resolve_jobs
@@ -101,7 +102,8 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     (:mod:`nurbsfold.export.halves`; where no fork is possible, or this process has loaded
     OpenCascade already, it runs as ``jobs`` 1 does).  The files and the report are the same;
     ``timings_s`` gives each step's wall time in its own process (the metrics: both parts), and
-    the model's faces, shell and solid are then cached in the child only.
+    the model's faces, shell and solid are then cached in the child only.  The cyclic garbage
+    collector is paused while the files are written (:func:`nurbsfold.collector.paused`).
 
     Examples
     --------
@@ -142,7 +144,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     report = report_header(name, method, parameters)
     step = timed_steps(timings, progress)
     kinds = output_kinds(outputs)
-    with atomic_bundle(out_dir) as stage:
+    with paused(), atomic_bundle(out_dir) as stage:
         occt = _OcctHalf(model, stage, name, kinds, sheet, fuse=fuse, offset=offset)
         with (ForkedHalf(occt.child, progress) if jobs == 2 else contextlib.nullcontext()) as half:
             if half is None:

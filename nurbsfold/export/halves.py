@@ -54,7 +54,13 @@ class ForkedHalf:
         self.reader, writer = Pipe(duplex=False)
         for stream in (sys.stdout, sys.stderr):       # nothing buffered is written twice
             stream.flush()
-        self.pid = os.fork()
+        try:
+            self.pid = os.fork()
+        except OSError as exc:
+            self.reader.close()
+            writer.close()
+            raise ExportError(f"cannot start the process that writes the STEP files ({exc.strerror or exc}); "
+                              "write in one process (jobs=1, --jobs 1)") from exc
         if self.pid == 0:                               # the child: run, report, leave
             self.reader.close()
             os._exit(_child(work, writer))
