@@ -267,25 +267,21 @@ def test_preview_png(tmp_path, pattern):
     assert [p.name for p in tmp_path.iterdir()] == ["preview.png"]
 
 
-def test_png_writer_against_pil():
+def test_png_encoding_keeps_the_pixels():
     import io
 
     from PIL import Image
 
-    from nurbsfold.export.png import png_bytes
+    from nurbsfold.export.preview import png_bytes
 
     rng = np.random.default_rng(5)
     pixels = rng.integers(0, 256, size=(7, 11, 4), dtype=np.uint8)     # not opaque: RGBA kept
-    with Image.open(io.BytesIO(png_bytes(pixels, dpi=96))) as im:
-        im.load()
-        assert im.mode == "RGBA" and round(im.info["dpi"][0]) == 96
-        assert np.array_equal(np.asarray(im), pixels)
+    with Image.open(io.BytesIO(png_bytes(pixels))) as im:
+        assert im.mode == "RGBA" and np.array_equal(np.asarray(im), pixels)
     pixels[..., 3] = 255                                                # opaque: written as RGB
     with Image.open(io.BytesIO(png_bytes(pixels))) as im:
         assert im.mode == "RGB" and np.array_equal(np.asarray(im), pixels[..., :3])
-    for bad in (pixels[..., :2], pixels.astype(float), pixels[:0]):
-        with pytest.raises(InputError, match="pixels"):
-            png_bytes(bad)
+        assert round(im.info["dpi"][0]) == 150 and im.info["Software"].startswith("nurbsfold")
 
 
 def test_preview_rejects_bad_grid(tmp_path, pattern):

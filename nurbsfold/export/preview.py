@@ -2,12 +2,13 @@
 
 Rendered with matplotlib's object API (:class:`matplotlib.figure.Figure` on a
 :class:`~matplotlib.backends.backend_agg.FigureCanvasAgg`), so no global backend or pyplot
-state is touched.  The image is rendered into memory, encoded by :mod:`nurbsfold.export.png`
-and written atomically.
+state is touched.  The image is rendered into memory, encoded by PIL (8-bit RGB where every
+pixel is opaque, zlib at its fastest level: as small here) and written atomically.
 """
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -249,12 +250,8 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
     bytes
         The PNG file content.
     """
-    import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-
-    from .. import __version__
-    from .png import png_bytes
 
     panels = [_check_grid(i, g) for i, g in enumerate(panels_3d)]
     polygons = _check_facets(facets)
@@ -268,8 +265,25 @@ def render_preview(pattern: FlatPattern, panels_3d, creases_3d, title: str = "",
     fig.subplots_adjust(top=0.885 if title else 0.93, **_LAYOUT)
     canvas = fig.canvas
     canvas.draw()
-    return png_bytes(np.asarray(canvas.buffer_rgba()), dpi=_DPI,
-                     text={"Software": f"nurbsfold {__version__}, matplotlib {matplotlib.__version__}"})
+    return png_bytes(np.asarray(canvas.buffer_rgba()))
+
+
+def png_bytes(pixels: np.ndarray) -> bytes:
+    """The PNG file of an RGBA image (height, width, 4) of 8-bit values, by PIL: RGB where every
+    pixel is opaque (a quarter less to encode), zlib at its fastest level, the preview's
+    resolution and creator in its metadata."""
+    from PIL import Image
+    from PIL.PngImagePlugin import PngInfo
+
+    from .. import __version__
+
+    if bool((pixels[..., 3] == 255).all()):
+        pixels = np.ascontiguousarray(pixels[..., :3])
+    info = PngInfo()
+    info.add_text("Software", f"nurbsfold {__version__}")
+    buffer = io.BytesIO()
+    Image.fromarray(pixels).save(buffer, format="png", compress_level=1, dpi=(_DPI, _DPI), pnginfo=info)
+    return buffer.getvalue()
 
 
 def write_preview(path, pattern: FlatPattern, panels_3d, creases_3d, title: str = "", *,
