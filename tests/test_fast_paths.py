@@ -143,13 +143,14 @@ def test_straight_closure_in_closed_form_equals_the_one_from_leg_patches():
 
 def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     """The shortcuts of a rebuild against what they replace, compared exactly: a patch's two
-    boundary curves evaluated as one 6D curve, row-wise cross and dot products, the per-span
-    samples in one linspace, least-squares fits by scipy's compiled steps, the Legendre series
-    of an Integral by Clenshaw's recursion in reused buffers, derivative splines derived on first
-    need."""
+    boundary curves evaluated as one 6D curve, a panel's points and its bounds from one
+    evaluation of the rulings, row-wise cross and dot products, the per-span
+    samples in one linspace, least-squares fits by scipy's compiled steps, derivative splines
+    derived on first need; and, to rounding, the Legendre series of an Integral evaluated in
+    powers of x (its pieces' series decay with the order: the 8- and 16-point rules agree)."""
     from nurbsfold import DevelopablePatch
     from nurbsfold.geometry.nurbs import spans_samples
-    from nurbsfold.geometry.patch import _cross
+    from nurbsfold.geometry.rows import cross as _cross
     from nurbsfold.methods.constructive.construction import _row_dot
 
     arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.5)                 # rational, 2 spans
@@ -183,13 +184,22 @@ def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
     assert np.array_equal(ours.t, theirs.t) and np.array_equal(ours.c, theirs.c)
     with pytest.raises(ValueError):                  # bad input still gets scipy's own checks
         make_lsq_spline(x[::-1], y, knots, 5)
-    from nurbsfold.geometry.integral import _legendre_series_at
+    from nurbsfold.geometry.integral import _POWERS, _series_at
 
     for orders in (2, 3, 17):
-        series = rng.normal(size=(orders, 40))
-        idx, t = np.sort(rng.integers(0, 40, 1000)), rng.uniform(-1, 1, 1000)
-        assert np.array_equal(_legendre_series_at(series, idx, t),
-                              np.polynomial.legendre.legval(t, series[:, idx], tensor=False))
+        series = rng.normal(size=(orders, 40)) * 0.2 ** np.arange(orders)[:, None]
+        idx, t = np.sort(rng.integers(0, 40, 1000)), np.r_[-1.0, 1.0, rng.uniform(-1, 1, 998)]
+        powers = np.ascontiguousarray((_POWERS[:orders, :orders] @ series).T)
+        expected = np.polynomial.legendre.legval(t, series[:, idx], tensor=False)
+        scale = np.abs(series[:, idx]).sum(axis=0)
+        assert np.all(np.abs(_series_at(powers, idx, t) - expected) <= 4e-16 * orders * scale)
+    from nurbsfold import FoldedModel, mirror_fold
+
+    folded = mirror_fold(FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 30.0])]),
+                         [([0, 0, 20.0], [0.1, 0.3, 1.0])])      # panels bounded by a plane's cut
+    for panel in folded.panels:                                  # the rulings once for bounds and points
+        uu, ss = np.meshgrid(np.linspace(*panel.domain, 31), np.linspace(0, 1, 4), indexing="ij")
+        assert np.array_equal(panel.points3d(uu, ss), panel.motion(panel.patch.points(uu, panel.v(uu, ss))))
     fresh, used = (NurbsCurve(arc.degree, arc.knots, arc.poles, arc.weights) for _ in range(2))
     used.derivatives(u[:3], 0)                       # then extended to order 3 on first need
     assert all(np.array_equal(x, y) for x, y in zip(used.derivatives(u, 3), fresh.derivatives(u, 3)))
@@ -281,6 +291,73 @@ def test_a_fit_keeps_the_basis_joints_and_adds_single_knots():
     values, counts = np.unique(fit.knots, return_counts=True)
     inner = dict(zip(values[1:-1].tolist(), counts[1:-1].tolist()))
     assert inner.pop(0.4) == 4 and len(inner) > 4 and set(inner.values()) == {1}
+
+
+def test_a_fit_started_from_halved_spans_is_the_refined_fit():
+    """``halvings`` starts the fit where the refinement would arrive when every span of its
+    coarser rounds is too coarse: the same knots and poles bit for bit; started finer than the
+    refinement would go, still a fit within the tolerance (then with more knots)."""
+    from nurbsfold.geometry.fitting import fit_curve
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 1.0, 0.0, 3.0)          # two spans
+    calls = []
+
+    def f(u):
+        calls.append(len(u))
+        return np.stack([np.sin(3 * u), np.cos(2 * u)], axis=1)
+
+    ref = fit_curve(f, arc, 1e-8, degree=5, pointwise=True)
+    rounds = len(calls)
+    calls.clear()
+    same = fit_curve(f, arc, 1e-8, degree=5, pointwise=True, halvings=3)
+    assert np.array_equal(same.knots, ref.knots) and np.array_equal(same.poles, ref.poles)
+    assert len(calls) == rounds - 3
+    finer = fit_curve(f, arc, 1e-8, degree=5, pointwise=True, halvings=5)
+    u = np.linspace(0.0, 3.0, 2001)
+    assert len(finer.knots) > len(ref.knots) and np.abs(finer(u) - f(u)).max() <= 1e-8
+
+
+def test_a_constructed_crease_knows_its_side_as_a_fresh_one_measures_it():
+    """A constructive step tells its crease which side of the 2D tangent the input lies on (from
+    its samples of the 2D crease): the side a fresh crease of the same panels measures, on both
+    sides of the input, for cones and cylinders, and on a tripod's legs."""
+    from nurbsfold import Cylinder, DevelopablePatch, FoldedModel, construct
+    from nurbsfold.sheet.crease import Crease
+
+    arc = NurbsCurve.circular_arc([0, 0, 0], 40.0, 0.0, 2.0)
+    panel = FoldedModel.from_patches([DevelopablePatch.cylinder(arc, [0, 0, 60.0])]).panels[0]
+    steps = [construct(panel, T.Cone([0, 0, 130.0]), through=[(0.2, 0.5), (1.8, 0.55)], choose=1),
+             construct(panel, T.Cone([0, 0, -70.0]), through=[(0.2, 0.5), (1.8, 0.55)], choose=0),
+             construct(panel, Cylinder([0, 0.3, 1.0], 50.0), tangent=((1.0, 0.5), [-np.sin(1.0), np.cos(1.0), 0.2]),
+                       choose=1)]
+    par = T.TripodParameters()
+    lay = T.layout(par)
+    apices = [T._apex(lay, k, par.tilt, par, "plane") for k in range(3)]
+    legs = T._fitted_legs(lay, par, np.full(3, par.radius), apices)
+    for leg, tangent, hint in T._crease_inputs(lay, legs, apices, 0):
+        steps.append(construct(leg, T.Cone(apices[0]), tangent=tangent, choose=hint))
+    sides = [s.crease._a_side for s in steps]
+    assert sides == [Crease(s.crease.panels, s.crease.sides)._a_side for s in steps] and {1.0, -1.0} <= set(sides)
+
+
+def test_a_top_patch_placed_in_closed_form_as_by_the_rigid_fit_of_its_corners():
+    """The top's patches (the tripod's fan, the mirror tripod's centre and trapezoids) are placed
+    by the inverse of their development's frame: the rigid fit of their developed corners onto
+    their own (x, y) gives the same motion to rounding, and every corner lands on its (x, y)."""
+    from nurbsfold.designs.tripod_mirror import build_mirror_tripod
+    from nurbsfold.sheet.panel import rigid_fit
+
+    tops = [p for p in T.build_tripod("plane").model.panels if p.name.startswith("top")]
+    tops += [p for p in build_mirror_tripod().sheet.panels if p.name.startswith("top")]
+    assert len(tops) == 10
+    for panel in tops:
+        u = np.array(panel.patch.domain)
+        corners = np.r_[u, u[:1]], [0.0, 0.0, 1.0]
+        fit, residual = rigid_fit(panel.patch.development.points(*corners), panel.patch.points(*corners)[:, :2])
+        np.testing.assert_allclose(panel.placement.matrix, fit.matrix, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(panel.placement.offset, fit.offset, rtol=0, atol=1e-14 * panel.patch.size)
+        np.testing.assert_allclose(panel.points2d(*corners), panel.patch.points(*corners)[:, :2],
+                                   rtol=0, atol=1e-14 * panel.patch.size)
 
 
 def test_fold_text_of_coordinate_lists_at_once_is_the_text_item_by_item():

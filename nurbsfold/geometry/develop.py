@@ -13,9 +13,9 @@ exact to rounding at the knots, ~1e-13 in between, no quadrature per evaluated r
 - cone: polar coordinates around the apex, radius |X − A|, angle = arc length of unit(X − A);
 - tangent developable: the edge of regression becomes the planar curve with the same curvature.
 
-The general path (any developable 1×n patch) integrates the developed directrix from its
-geodesic curvature κg = det[m', m'', n] / |m'|³ along the mid curve m = p + e/2 with an
-explicit 8th-order Runge–Kutta integrator (DOP853) on the *analytic* B-spline derivatives.
+The general path (any developable 1×n patch, ``"ode"``) develops the mid curve m = p + e/2 from
+its geodesic curvature κg = det[m', m'', n] / |m'|³ on the *analytic* B-spline derivatives: the
+ODE of its developed direction and position separates into three such tabulated integrals.
 """
 
 from __future__ import annotations
@@ -24,11 +24,11 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import GeometryError
 from .fitting import fit_curve
 from .strain import interior_samples, ruled_strain
 from .integral import Integral
 from .nurbs import NurbsCurve
+from .rows import cross as _cross
 
 RulingMap = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -121,7 +121,7 @@ def _develop_plane(patch) -> Development:
     if np.linalg.norm(a) < 1e-300:
         a = np.cross(n, [1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
     a = a / np.linalg.norm(a)
-    b = np.cross(n, a)
+    b = _cross(n[None], a[None])[0]
     origin = p0[0]
     frame = np.stack([a, b])
 
@@ -138,6 +138,7 @@ def _develop_plane(patch) -> Development:
 
     dev = Development(patch, "plane", rulings, derivatives)
     dev._plane_frame = proj
+    dev.origin, dev.frame = origin, frame      # X̃ = (X − origin) · frameᵀ
     return dev
 
 
@@ -150,7 +151,9 @@ def _develop_cylinder(patch) -> Development:
         return np.linalg.norm(dp - np.outer(dp @ d, d), axis=1)
 
     h0 = float(patch.p(patch.domain[0])[0] @ d)
-    unrolled = Integral(section, speed)
+    # the section's arc length: the one its construction measured (a directrix perpendicular to
+    # the rulings is its own orthogonal section), else tabulated here
+    unrolled = Integral(section, speed) if patch._unrolled is None else patch._unrolled
     # the heights p·d and e·d along the rulings: one scalar NURBS each, on the patch's basis
     # (p and q share degree, knots and weights, so e = q − p has the poles Q − P)
     heights = patch.p.with_poles(np.stack([patch.p.poles @ d, (patch.q.poles - patch.p.poles) @ d], axis=1))
@@ -169,11 +172,19 @@ def _develop_cylinder(patch) -> Development:
 
 def _develop_cone(patch) -> Development:
     apex = patch.apex
+    # a cone from a curve to its apex (one boundary all at the apex, as a construction makes it):
+    # m − A = (c − A)/2 for the other boundary c, so unit(m − A) is unit(c − A), from c alone
+    at_apex = [bool(np.all(b.poles == apex)) for b in (patch.p, patch.q)]
+    towards = patch.q if at_apex[0] else patch.p if at_apex[1] else None
 
     def w_and_speed(t):  # unit(m − A) and its derivative, m = p + e/2 (never the apex itself)
-        (p, dp), (e, de) = patch.rulings(t, 1)
-        r = p + 0.5 * e - apex
-        dp = dp + 0.5 * de
+        if towards is not None:
+            r, dp = towards.derivatives(t, 1)
+            r = r - apex
+        else:
+            (p, dp), (e, de) = patch.rulings(t, 1)
+            r = p + 0.5 * e - apex
+            dp = dp + 0.5 * de
         rn = np.linalg.norm(r, axis=1)
         w = r / rn[:, None]
         dw = (dp - w * _dot(dp, w)[:, None]) / rn[:, None]
@@ -181,7 +192,7 @@ def _develop_cone(patch) -> Development:
 
     u_mid = np.linspace(*patch.domain, 7)[1:-1]
     w, dw = w_and_speed(u_mid)
-    orient = _dot(np.cross(w, dw), patch.normals(u_mid))
+    orient = _dot(_cross(w, dw), patch.normals(u_mid))
     sign = 1.0 if orient[np.argmax(np.abs(orient))] > 0 else -1.0
 
     angle = Integral(patch.p, lambda t: np.linalg.norm(w_and_speed(t)[1], axis=1))
@@ -249,59 +260,47 @@ def _develop_tangent(patch) -> Development:
     return Development(patch, "tangent", rulings, derivatives)
 
 
-# ------------------------------------------------------------------------------- ODE path
-def develop_general(patch, rtol: float = 1e-13) -> Development:
-    """Develop any developable 1×n patch by integrating the developed mid curve (DOP853).
+# ------------------------------------------------------------------------------- general path
+def develop_general(patch) -> Development:
+    """Develop any developable 1×n patch from its developed mid curve m = p + e/2.
 
-    State (θ, x, y) of the developed mid curve m = p + e/2: θ' = det[m', m'', n] / |m'|²,
-    (x, y)' = |m'| (cos θ, sin θ), with n = unit(m' × e).  The rulings are placed by their angle
-    to m' in the tangent plane.  Each knot span is integrated on its own (the curve is only
-    piecewise smooth), with dense output for evaluation at any u.
+    The development's ODE separates: the mid curve's developed direction θ has θ' = det[m', m'',
+    n] / |m'|² (its geodesic curvature times its speed, n = unit(m' × e)), which depends on u
+    alone, and then (x, y)' = |m'| (cos θ, sin θ).  So θ, x and y are three integrals along u,
+    each tabulated once as a piecewise polynomial (:class:`~.integral.Integral`: Gauss–Legendre
+    pieces per knot span, refined where an 8-point rule disagrees; exact to rounding at the
+    knots, ~1e-13 rad and ~1e-13 of the patch size in between), evaluated for all rulings at once.  The rulings
+    are placed by their angle to m' in the tangent plane.
     """
-    scale = patch.size
 
-    def mid_derivatives(t):
-        ps, es = patch.rulings(t, 2)
+    def mid(t, order):
+        ps, es = patch.rulings(t, order)
         return [a + 0.5 * b for a, b in zip(ps, es)], es[0]
 
-    def rhs(t, y):
-        (_, m1, m2), e = mid_derivatives(np.array([t]))
-        n = _unit(np.cross(m1, e))
-        sq = float(_dot(m1, m1)[0])
-        speed = np.sqrt(sq)
-        dtheta = float(np.linalg.det(np.stack([m1[0], m2[0], n[0]]))) / sq
-        return [dtheta, speed * np.cos(y[0]), speed * np.sin(y[0])]
+    def turning(t):
+        (_, m1, m2), e = mid(t, 2)
+        return _dot(np.cross(m1, m2), _unit(np.cross(m1, e))) / _dot(m1, m1)
 
-    from scipy.integrate import solve_ivp      # loaded by the first general patch developed
+    theta = Integral(patch.p, turning, scale=1.0)          # radians (zero on a geodesic mid curve)
 
-    bp = patch.p.breakpoints
-    pieces, state = [], np.zeros(3)
-    for a, b in zip(bp[:-1], bp[1:]):
-        # max_step: DOP853's dense output between long steps is accurate in value but not in
-        # derivative (strain ~2e-10 on a cubic cylinder); 32 steps per span costs ~nothing more.
-        sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
-                        atol=rtol * np.array([1.0, scale, scale]), dense_output=True,
-                        max_step=(b - a) / 32)
-        if not sol.success:  # pragma: no cover - DOP853 on smooth data does not fail
-            raise GeometryError(f"development of {patch.name!r}: integration failed on [{a}, {b}]")
-        pieces.append(sol.sol)
-        state = sol.y[:, -1]
+    def velocity(t, trig):
+        (_, m1), _ = mid(t, 1)
+        return np.linalg.norm(m1, axis=1) * trig(theta(t))
+
+    x_of = Integral(patch.p, lambda t: velocity(t, np.cos), scale=patch.size)
+    y_of = Integral(patch.p, lambda t: velocity(t, np.sin), scale=patch.size)
 
     def rulings(u):
-        idx = np.clip(np.searchsorted(bp, u, side="right") - 1, 0, len(pieces) - 1)
-        st = np.empty((len(u), 3))
-        for k in np.unique(idx):
-            sel = idx == k
-            st[sel] = pieces[k](u[sel]).T
-        (_, m1, _), e = mid_derivatives(u)
+        (_, m1), e = mid(u, 1)
         n = _unit(np.cross(m1, e))
         t3 = _unit(m1)
         a = _dot(e, t3)
         b = _dot(e, np.cross(n, t3))
-        tangent = np.stack([np.cos(st[:, 0]), np.sin(st[:, 0])], axis=1)
+        th = theta(u)
+        tangent = np.stack([np.cos(th), np.sin(th)], axis=1)
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         e2 = a[:, None] * tangent + b[:, None] * normal
-        return st[:, 1:] - 0.5 * e2, e2
+        return np.stack([x_of(u), y_of(u)], axis=1) - 0.5 * e2, e2
 
     return Development(patch, "ode", rulings)
 

@@ -44,11 +44,12 @@ back onto the wall, and its rulings cross it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
+from itertools import chain
 
 import numpy as np
 
-from ..geometry.patch import _cross
+from ..geometry.rows import cross as _cross
 
 FLAT_FOLD = 1e-8            # rad: a fold angle this close to 0 or 180 deg has no reliable sign
 
@@ -129,28 +130,38 @@ def panel_mesh(panel, turn: float = 4.0, rows: int = 16, max_columns: int = 512)
     columns = int(np.clip(np.ceil(np.degrees(worst) * 512 / max(turn, 1e-9)) + 1, 16, max_columns))
     u = np.linspace(u0, u1, columns)
     uu, ss = np.meshgrid(u, np.linspace(0.0, 1.0, rows), indexing="ij")
-    vertices = panel.points3d(uu.ravel(), ss.ravel())
-    # the chord error of the two curved edges: their exact midpoints against the chords' midpoints
+    # the grid's vertices and, for the chord error of the two curved edges, their exact midpoints
+    # (against the chords' midpoints), in one evaluation
     mid = (u[1:] + u[:-1]) / 2
+    both = panel.points3d(np.r_[uu.ravel(), mid, mid], np.r_[ss.ravel(), np.zeros(len(mid)), np.ones(len(mid))])
+    vertices, exact = both[:uu.size], both[uu.size:].reshape(2, len(mid), 3)
     sag = 0.0
-    exact = panel.points3d(np.r_[mid, mid], np.r_[np.zeros(len(mid)), np.ones(len(mid))]).reshape(2, len(mid), 3)
     for side, j in ((0, 0), (1, rows - 1)):
         chord = vertices.reshape(columns, rows, 3)[:, j]
         sag = max(sag, float(np.linalg.norm(exact[side] - (chord[1:] + chord[:-1]) / 2, axis=1).max()))
     return vertices, _grid_triangles(columns, rows), _grid_boundary_pairs(columns, rows), sag
 
 
+@lru_cache(maxsize=64)
 def _grid_triangles(nu: int, ns: int) -> np.ndarray:
+    """The triangles of a (nu × ns) grid, two a cell (the same for every mesh of that grid:
+    made once, read-only)."""
     i, j = np.meshgrid(np.arange(nu - 1), np.arange(ns - 1), indexing="ij")
     a = (i * ns + j).ravel()
     b, c, d = a + ns, a + ns + 1, a + 1
-    return np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+    out = np.concatenate([np.stack([a, b, c], axis=1), np.stack([a, c, d], axis=1)])
+    out.setflags(write=False)
+    return out
 
 
+@lru_cache(maxsize=64)
 def _grid_boundary_pairs(nu: int, ns: int) -> np.ndarray:
+    """The boundary segments of a (nu × ns) grid as vertex pairs (made once, read-only)."""
     idx = np.arange(nu * ns).reshape(nu, ns)
     loop = np.concatenate([idx[:, 0], idx[-1, 1:], idx[-2::-1, -1], idx[0, -2:0:-1], idx[:1, 0]])
-    return np.stack([loop[:-1], loop[1:]], axis=1)
+    out = np.stack([loop[:-1], loop[1:]], axis=1)
+    out.setflags(write=False)
+    return out
 
 
 # ---------------------------------------------------------------------------------- collisions
@@ -165,46 +176,49 @@ class Collision:
 
 def collisions(model, turn: float = 4.0, rows: int = 16) -> list[Collision]:
     """The pairs of panels of ``model`` that pass through each other away from what they share
-    (one :class:`Collision` per pair, sorted), by the two phases described in the module."""
-    from ..geometry.grid_boxes import GridBoxes
+    (one :class:`Collision` per pair, sorted), by the two phases described in the module: the
+    broad phase and the triangle pairs whose boxes meet for all pairs of panels at once, then,
+    pair by pair, what is left of the narrow phase."""
+    from ..geometry.grid_boxes import GridBoxes, meeting_triangles_of
 
     size = model.size
     meshes = [panel_mesh(p, turn, rows) for p in model.panels]
     boxes = [GridBoxes(m[0], len(m[0]) // rows, rows) for m in meshes]
     outlines = [_Outline(m[0][m[2]]) for m in meshes]
     pad = 1e-9 * size
+    # broad phase: the pairs of panels whose boxes meet
+    lo, hi = (np.array([b.levels[-1][k].reshape(3) for b in boxes]) for k in (0, 1))
+    apart = ((lo[:, None] > hi[None] + pad) | (lo[None] > hi[:, None] + pad)).any(axis=2)
+    i, j = np.nonzero(np.triu(~apart, 1))
+    pairs = np.stack([i, j], axis=1)
+    pair, ta, tb = meeting_triangles_of(boxes, pairs)
+    # the triangles of all meshes, as vertex indices into all their vertices
+    first = np.r_[0, np.cumsum([len(m[0]) for m in meshes])[:-1]]
+    vertices = np.concatenate([m[0] for m in meshes])
+    triangles = np.concatenate([m[1] + f for m, f in zip(meshes, first)])
+    start = np.r_[0, np.cumsum([len(m[1]) for m in meshes])[:-1]]
+    tri_a = vertices[triangles[start[pairs[pair, 0]] + ta]]
+    tri_b = vertices[triangles[start[pairs[pair, 1]] + tb]]
+    keep = np.flatnonzero(_planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a))
     out = []
-    for i in range(len(meshes)):
-        for j in range(i + 1, len(meshes)):
-            (lo_i, hi_i), (lo_j, hi_j) = boxes[i].levels[-1], boxes[j].levels[-1]
-            if np.any(lo_i > hi_j + pad) or np.any(lo_j > hi_i + pad):
-                continue                                    # broad phase: boxes apart
-            point = _crossing(meshes[i], meshes[j], boxes[i], boxes[j], size, (outlines[i], outlines[j]))
-            if point is not None:
-                out.append(Collision(i, j, tuple(float(x) for x in point)))
+    # the triangle pairs left, grouped by pair of panels (in the order of the pairs)
+    groups = np.split(keep, np.flatnonzero(np.diff(pair[keep])) + 1) if len(keep) else []
+    for g in groups:
+        a, b = pairs[pair[g[0]]]
+        point = _crossing(meshes[a], meshes[b], ta[g], tb[g], size, (outlines[a], outlines[b]))
+        if point is not None:
+            out.append(Collision(int(a), int(b), tuple(float(x) for x in point)))
     return out
 
 
-def _crossing(mesh_a, mesh_b, boxes_a, boxes_b, size: float, outlines=None):
-    """A point where the two panel meshes cross (outside the band along what they share), or None.
-
-    The triangles tested are the pairs whose bounding boxes meet (found by descending the two
-    meshes' box hierarchies together) and whose planes cut each other, less the pairs of which
-    both triangles touch the shared boundary."""
-    from ..geometry.grid_boxes import meeting_triangles
-
+def _crossing(mesh_a, mesh_b, ia, ib, size: float, outlines):
+    """A point where the two panel meshes cross (outside the band along what they share), or None,
+    of the pairs of triangles ``ia``, ``ib`` whose boxes meet and whose planes cut each other,
+    less the pairs of which both triangles touch the shared boundary."""
     va, ta, ba, sag_a = mesh_a
     vb, tb, bb, sag_b = mesh_b
-    ia, ib = meeting_triangles(boxes_a, boxes_b)
-    if not len(ia):
-        return None
-    tri_a, tri_b = va[ta[ia]], vb[tb[ib]]
-    keep = _planes_cut(tri_a, tri_b) & _planes_cut(tri_b, tri_a)
-    ia, ib = ia[keep], ib[keep]
-    if not len(ia):
-        return None
     # the band along what the panels share, on the boundary vertices of the triangles left
-    out_a, out_b = outlines or (_Outline(va[ba]), _Outline(vb[bb]))
+    out_a, out_b = outlines
     near_a = _touches(va, np.intersect1d(ba, ta[ia]), out_b, 1e-6 * size + 2 * sag_b)
     near_b = _touches(vb, np.intersect1d(bb, tb[ib]), out_a, 1e-6 * size + 2 * sag_a)
     keep = ~(near_a[ta[ia]].any(axis=1) & near_b[tb[ib]].any(axis=1))
@@ -252,10 +266,11 @@ def _touches(vertices: np.ndarray, candidates: np.ndarray, outline: _Outline, to
     reach = outline.half_length + tol
     pts = vertices[candidates]
     lists = outline.tree.query_ball_point(pts, reach)
-    rows = np.repeat(np.arange(len(pts)), [len(x) for x in lists])
+    counts = np.fromiter(map(len, lists), int, len(lists))
+    rows = np.repeat(np.arange(len(pts)), counts)
     if not len(rows):
         return mask
-    cols = np.concatenate([np.asarray(x, int) for x in lists])
+    cols = np.fromiter(chain.from_iterable(lists), int, len(rows))     # the lists joined, in order
     a, b = segments[cols, 0], segments[cols, 1]
     d = b - a
     t = np.clip(np.einsum("ij,ij->i", pts[rows] - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)

@@ -188,7 +188,7 @@ def _row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent=None,
               choose=None, tolerance: float = 1e-12, degree: int = 5, spans: int = 0,
-              name: str = "") -> Construction:
+              halvings: int = 0, name: str = "") -> Construction:
     """One constructive step on ``panel`` (see the module docstring).
 
     Parameters
@@ -211,6 +211,10 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     spans:
         Start the fit of t(u) from this many uniform spans (with ``tolerance=np.inf``: exactly
         these spans, for convergence studies).
+    halvings:
+        Start the fit of t(u) with every span of the input's directrix halved this many times
+        (a design that knows its creases need that many spans skips the fits of the coarser
+        rounds; the error check still refines where they do not suffice).
 
     Raises
     ------
@@ -252,7 +256,7 @@ def construct(panel: Panel, generator: Cone | Cylinder, *, through=None, tangent
     errors = []
     for k in order:
         try:
-            return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans), name,
+            return _build(panel, generator, cands[k], p1_3, p1_2, (tolerance, degree, spans, halvings), name,
                           check_overlap=choose is None, uv=uv)
         except GeometryError as exc:
             errors.append(exc)
@@ -295,8 +299,9 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
 
     apex = _apex(generator) if is_cone else None
 
-    tolerance, degree, spans = fit
-    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True)
+    tolerance, degree, spans, halvings = fit
+    t = fit_curve(v_star, panel.patch.p, tolerance, degree=degree, spans=spans, pointwise=True,
+                  halvings=halvings)
     fit_error = float(np.abs(t(u)[:, 0] - v).max())
     cut = SplineCut(panel.patch, t)
     _, _, p2, e2 = rulings
@@ -322,26 +327,41 @@ def _build(panel, generator, sol2d, p1_3, p1_2, fit, name, check_overlap, uv):
     # by a proper motion is the one consistent with the sheet's side (the other needs a mirror).
     # A development keeps the patch's orientation (X_u × X_v becomes +z), so it is the one whose
     # rulings leave the 2D crease to the left of its direction of travel (v = 0 on the crease)
-    # or to the right (v = 1 on it); its placement's residual confirms it, else both are tried.
+    # or to the right (v = 1 on it).  Where they leave it to one side all along, that decides,
+    # and the first ruling places the development (its two ends onto the 2D crease's first point
+    # and the apex A', or that point's translate by L·d'); else both are tried and the placement
+    # whose residual on the crease is smaller kept.
     step = np.diff(g2, axis=0)
     turn = step[:, 0] * toward[:-1, 1] - step[:, 1] * toward[:-1, 0]
     options = ((gamma3, far, "lower"), (far, gamma3, "upper"))
     if np.median(turn) < 0:
         options = options[::-1]
-    tried = []
-    for first, second, side in options:
-        patch = _generated_patch(first, second, side, generator, gen_name)
-        motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
-        tried.append((residual, side, patch, motion))
-        if residual <= 1e-6 * panel.patch.size:
-            break
-    _, crease_side, generated, placement = min(tried, key=lambda o: o[0])
+    far2 = np.broadcast_to(sol2d, g2.shape) if is_cone else g2 + generator.length * sol2d
+    tiny = 1e-9 * np.abs(turn).max()
+    if np.all(turn > tiny) or np.all(turn < -tiny):
+        first, second, crease_side = options[0]
+        generated = _generated_patch(first, second, crease_side, generator, gen_name)
+        placement = _first_ruling_placement(generated, crease_side, u[0], g2[0], far2[0])
+    else:
+        tried = []
+        for first, second, side in options:
+            patch = _generated_patch(first, second, side, generator, gen_name)
+            motion, residual = _placement(patch, side, g2[::16], u[::16], sol2d if is_cone else None)
+            tried.append((residual, side, patch, motion))
+            if residual <= 1e-6 * panel.patch.size:
+                break
+        _, crease_side, generated, placement = min(tried, key=lambda o: o[0])
     gen_panel = Panel(generated, 0.0, 1.0, IDENTITY, placement, gen_name, (crease_side,))
-    _check_rulings_do_not_cross(gen_panel, crease_side, u, gen_name)
+    # the generated rulings in the pattern, from the 2D crease to A' (or along d')
+    _check_rulings_do_not_cross(*((g2, far2) if crease_side == "lower" else (far2, g2)), crease_side, u, gen_name)
     if check_overlap and _overlaps(trimmed, gen_panel):
         raise GeometryError(f"{gen_name}: this 2D solution makes the pattern overlap the input")
+    # the input lies on the crease's side away from the generated surface: along -e~ where it
+    # keeps what is below the crease (+e~ else), seen from the 2D crease's chords
+    inward = (-1.0 if keep_below else 1.0) * e2[:-1]
+    a_side = np.sign(np.sum(step[:, 0] * inward[:, 1] - step[:, 1] * inward[:, 0]))
     crease = Crease((trimmed, gen_panel), ("upper" if keep_below else "lower", crease_side),
-                    name=f"crease {panel.name} | {gen_name}")
+                    name=f"crease {panel.name} | {gen_name}").oriented(a_side)
     _check_fold(crease, u, gen_name, "apex" if is_cone else "direction")
     made = GeneratedCone(_apex(generator), sol2d) if is_cone else GeneratedCylinder(_direction(generator), sol2d)
     return Construction(trimmed, gen_panel, crease, made, fit_error)
@@ -380,12 +400,20 @@ def _placement(generated: DevelopablePatch, crease_side: str, g2: np.ndarray, u:
     return rigid_fit(src, dst)
 
 
-def _check_rulings_do_not_cross(panel: Panel, crease_side: str, u: np.ndarray, name: str):
+def _first_ruling_placement(generated: DevelopablePatch, crease_side: str, u0: float, crease_2d,
+                            far_2d) -> RigidMotion:
+    """The proper 2D rigid motion putting the generated patch's first ruling (at ``u0``) onto
+    the pattern's: its crease end onto ``crease_2d``, its far end onto ``far_2d`` (the apex A',
+    or the crease point's translate along d')."""
+    s = 0.0 if crease_side == "lower" else 1.0
+    src = generated.development.points([u0, u0], [s, 1.0 - s])
+    return rigid_fit(src, np.array([crease_2d, far_2d]))[0]
+
+
+def _check_rulings_do_not_cross(a: np.ndarray, b: np.ndarray, crease_side: str, u: np.ndarray, name: str):
     """Generated rulings must not cross: the 2D crease seen from the apex turns one way only
-    (cone), or advances one way across the direction (cylinder)."""
-    n = len(u)
-    ends = panel.points2d(np.r_[u, u], np.r_[np.zeros(n), np.ones(n)])
-    a, b = ends[:n], ends[n:]
+    (cone), or advances one way across the direction (cylinder); ``a`` and ``b`` are the
+    rulings' ends in the pattern at s = 0 and s = 1, at ``u``."""
     ruling = b - a
     step = np.diff(a if crease_side == "lower" else b, axis=0)
     turn = ruling[:-1, 0] * step[:, 1] - ruling[:-1, 1] * step[:, 0]
