@@ -72,6 +72,17 @@ def test_jobs_falls_back_where_no_fork_is_safe():
         resolve_jobs(3)
 
 
+def test_auto_forks_only_with_a_cpu_idle(monkeypatch):
+    from nurbsfold.export import halves
+
+    monkeypatch.setattr(halves, "can_fork", lambda: True)
+    monkeypatch.setattr(halves.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(halves.os, "getloadavg", lambda: (0.6, 3.0, 3.0))
+    assert halves.resolve_jobs("auto") == 2
+    monkeypatch.setattr(halves.os, "getloadavg", lambda: (1.4, 0.0, 0.0))       # no CPU idle
+    assert halves.resolve_jobs("auto") == 1 and halves.resolve_jobs(2) == 2
+
+
 _SCRIPT = """
 import sys
 import numpy as np

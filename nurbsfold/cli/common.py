@@ -210,7 +210,7 @@ def add_jobs(parser) -> None:
     parser.add_argument("--jobs", type=jobs, default="auto", metavar="1|2|auto",
                         help="processes writing the outputs: 2 writes the STEP files and the metrics "
                              "in a second process while the first writes the rest; 1 writes them in "
-                             "turn (default auto: 2 where the system can fork and has two CPUs)")
+                             "turn (default auto: 2 where the system can fork and a second CPU is idle)")
 
 
 class Parser(argparse.ArgumentParser):

@@ -96,7 +96,7 @@ def write_outputs(model, out_dir, name: str, *, thickness: float = 1.0, fuse: bo
     ``name-back.dxf``.  The report's ``shop`` entry measures the pattern for a quote
     (:func:`~nurbsfold.export.shop.shop_report`).
 
-    ``jobs`` 2 (or ``"auto"``) writes the OpenCascade half — the shell, both STEP files and the
+    ``jobs`` 2 (or ``"auto"`` where a second CPU is idle) writes the OpenCascade half — the shell, both STEP files and the
     developability (the figure of the metrics that OCCT measures) — in a forked second process
     while this one writes and measures the rest
     (:mod:`nurbsfold.export.halves`; where no fork is possible, or this process has loaded

@@ -25,11 +25,21 @@ def can_fork() -> bool:
     return hasattr(os, "fork") and (os.cpu_count() or 1) > 1 and "OCP" not in sys.modules
 
 
+def spare_cpu() -> bool:
+    """Whether a CPU is idle: the last minute's load average at most the CPUs less one (with
+    none idle, two processes only take turns, and the fork costs a little more CPU)."""
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):         # pragma: no cover - no load average here
+        return True
+    return load <= (os.cpu_count() or 1) - 1
+
+
 def resolve_jobs(jobs) -> int:
-    """``jobs`` (1, 2 or ``"auto"``: 2 where :func:`can_fork`) as the number of processes that
-    will write: 2 only where a fork is possible."""
+    """``jobs`` (1, 2 or ``"auto"``: 2 where :func:`can_fork` and a CPU is idle, :func:`spare_cpu`)
+    as the number of processes that will write: 2 only where a fork is possible."""
     if jobs == "auto":
-        return 2 if can_fork() else 1
+        return 2 if can_fork() and spare_cpu() else 1
     if jobs not in (1, 2):
         from ..errors import InputError
 
