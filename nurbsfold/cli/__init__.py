@@ -8,10 +8,12 @@ file is left half-written (see :func:`nurbsfold.export.bundle.write_outputs`).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import warnings
 
+from ..collector import paused
 from ..errors import NurbsfoldError, SolveWarning
 from . import advise, analyze, batch, compare, construct, isometry, mirror, tripod
 from .common import Parser
@@ -19,6 +21,9 @@ from .common import Parser
 #: The commands in the order of ``nurbsfold --help``: each module has ``register(subparsers)``
 #: and ``run(args)``.
 COMMANDS = (mirror, tripod, construct, isometry, analyze, advise, compare, batch)
+#: Commands that run for as long as their table or their cluster does (the others build, read or
+#: write one model and end).
+LONG_RUNNING = ("batch",)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,10 +39,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit code.
+
+    A command of one model runs with Python's cyclic garbage collector paused
+    (:func:`nurbsfold.collector.paused`); :data:`LONG_RUNNING` commands keep it."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        with warnings.catch_warnings(record=True) as caught:
+        with warnings.catch_warnings(record=True) as caught, \
+                (contextlib.nullcontext() if args.command in LONG_RUNNING else paused()):
             warnings.simplefilter("always", SolveWarning)
             code = args.func(args)
         for w in caught:                 # one line each, after the summary (the files are written)
