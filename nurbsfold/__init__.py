@@ -20,7 +20,7 @@ from .errors import (ExportError, FileFormatError, GeometryError, InputError,
                      NotDevelopableError, NurbsfoldError)
 from .tolerances import DEFAULT as DEFAULT_TOLERANCE, Tolerance
 
-__version__ = "0.8.0"
+__version__ = "0.9.0"
 
 # Every public name -> "module:attribute" (modules relative to the package), grouped by topic as
 # in docs/api.md (tools/api-doc reads the groups).  The names not imported above are loaded from
