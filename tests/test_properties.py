@@ -131,7 +131,7 @@ def check_tripod_b(variant, kw, tmp_path):
     check_step(tripod.model.shell(), tmp_path / "b.step", len(tripod.model.panels))
 
 
-@default(20)          # each draw builds, checks and writes a STEP read back by gmsh: the slow run has 400
+@default(12)          # each draw builds, checks and writes a STEP read back by gmsh: the slow run has 400
 @given(variant=st.sampled_from(["basic", "plane"]), kw=_b_parameters())
 def test_tripod_b(tmp_path, variant, kw):
     check_tripod_b(variant, kw, tmp_path)
@@ -178,7 +178,7 @@ def check_tripod_c(kw, tmp_path):
     check_step(tripod.model.shell(), tmp_path / "c.step", len(tripod.model.panels))
 
 
-@default(15)          # each draw folds, checks collisions and writes a STEP: the slow run has 400
+@default(10)          # each draw folds, checks collisions and writes a STEP: the slow run has 400
 @given(kw=_c_parameters())
 def test_tripod_c(tmp_path, kw):
     check_tripod_c(kw, tmp_path)
