@@ -246,7 +246,7 @@ def main(argv=None) -> list:
         ratio = target / value if unit.endswith("/s") else value / target
         b = "" if base is None else f"{base:12.4g}"
         print(f"{name:52s} {value:12.4g} {target:10.3g} {ratio:7.2f} {b} {unit}")
-    print("test suite without slow tests: not timed here (the README's test command: 5.0 min, 298 s on a clean clone; 4.0 min, 237 s, with compiled modules cached; 2026-12-18)")
+    print("test suite without slow tests: not timed here (the README's test command: 5.0-6.3 min, 298 and 378 s on clean clones; 4.0 min, 237 s, with compiled modules cached; 2026-12-18)")
     return table
 
 
