@@ -175,7 +175,7 @@ def test_evaluation_shortcuts_give_the_same_values_bit_for_bit():
         assert np.array_equal(spans_samples(bp, per_span), expected)
     from scipy.interpolate import make_lsq_spline as scipy_lsq
 
-    from nurbsfold.geometry.nurbs import make_lsq_spline
+    from nurbsfold.geometry.bspline_kernels import make_lsq_spline
 
     knots = np.r_[[0.0] * 6, np.sort(rng.uniform(0, 1, 9)), [1.0] * 6]
     x = np.sort(np.r_[0.0, rng.uniform(0, 1, 80), 1.0])

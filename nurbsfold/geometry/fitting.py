@@ -7,7 +7,8 @@ from typing import Callable
 import numpy as np
 
 from ..errors import GeometryError
-from .nurbs import NurbsCurve, make_lsq_spline
+from .bspline_kernels import make_lsq_spline
+from .nurbs import NurbsCurve
 
 def fit_curve(points: Callable[[np.ndarray], np.ndarray], basis, tolerance: float,
               degree: int = 3, max_spans: int = 4096, spans: int = 0, pointwise: bool = False,

@@ -30,66 +30,7 @@ from math import comb
 import numpy as np
 
 from ..errors import InputError
-
-def make_lsq_spline(u, y, knots, k):
-    """:func:`scipy.interpolate.make_lsq_spline` (2D ``y``: the coefficients ``c`` have its
-    columns), imported on first use.  Sorted parameters inside the clamped knots' domain go
-    straight to scipy's compiled QR steps, which that function runs for them (the same
-    coefficients without its per-call argument handling, which costs more than the fit for the
-    small fits of a rebuild); anything else goes through the function itself and its checks."""
-    global _lsq_steps
-    if _lsq_steps is None:
-        try:               # scipy's private entry points (scipy is pinned); else its public function
-            from .bspline_kernels import dierckx
-
-            _lsq_steps = dierckx()
-            _lsq_steps.data_matrix, _lsq_steps.qr_reduce, _lsq_steps.fpback
-        except (ImportError, AttributeError):    # pragma: no cover - another scipy
-            _lsq_steps = False
-    u, y, t = (np.ascontiguousarray(a, dtype=float) for a in (u, y, knots))
-    if (_lsq_steps is False or u.ndim != 1 or y.ndim != 2 or len(y) != len(u) or len(u) < k + 1
-            or np.any(np.diff(u) < 0) or np.any(np.diff(t) < 0) or not (t[k] <= u[0] and u[-1] <= t[-k - 1])
-            or not (np.all(np.isfinite(y)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))):
-        from scipy.interpolate import make_lsq_spline as lsq
-
-        return lsq(u, y, t, k=k)
-    w = np.ones_like(u)
-    y_w = y * w[:, None]
-    a, offset, nc = _lsq_steps.data_matrix(u, t, k, w)
-    _lsq_steps.qr_reduce(a, offset, nc, y_w)                 # in place, as scipy runs it
-    c, _, _ = _lsq_steps.fpback(a, nc, u, y, t, k, w, y_w)
-    return _Spline(t, c.reshape(len(t) - k - 1, y.shape[1]))
-
-
-@dataclass(frozen=True)
-class _Spline:
-    """Knots and coefficients of a least-squares fit (what :func:`make_lsq_spline` returns)."""
-
-    t: np.ndarray
-    c: np.ndarray
-
-
-_lsq_steps = None
-
-
-def _evaluate(t, c, k, u):
-    """The B-spline (knots ``t``, coefficients ``c`` of shape (n, m), degree ``k``) at ``u``,
-    extrapolating: scipy's compiled de Boor evaluation called directly (a curve is evaluated in
-    many small calls, and :class:`scipy.interpolate.BSpline`'s own per-call work costs more than
-    the evaluation there), imported on first use."""
-    global _evaluate_spline
-    if _evaluate_spline is None:
-        try:                   # scipy's private entry point (scipy is pinned); else its public class
-            from .bspline_kernels import dierckx
-
-            _evaluate_spline = dierckx().evaluate_spline
-        except (ImportError, AttributeError):    # pragma: no cover - another scipy
-            from scipy.interpolate import BSpline
-
-            def _evaluate_spline(t, c, k, u, nu, extrapolate):
-                return BSpline(t, c, k, extrapolate=extrapolate)(u, nu)
-    return _evaluate_spline(t, c, k, u, 0, True)
-
+from .bspline_kernels import evaluate as _evaluate, make_lsq_spline
 
 def _derivative(t, c, k):
     """(knots, coefficients, degree) of the derivative spline, also across repeated interior
@@ -101,8 +42,6 @@ def _derivative(t, c, k):
         dc = np.where(dt > 0, k * (c[1:] - c[:-1]) / np.where(dt > 0, dt, 1.0), 0.0)
     return np.ascontiguousarray(t[1:-1]), np.ascontiguousarray(dc), k - 1
 
-
-_evaluate_spline = None
 
 
 def _as_float_array(name: str, value, ndim: int) -> np.ndarray:
@@ -303,7 +242,7 @@ class NurbsCurve:
     def _homogeneous(self) -> list[tuple[np.ndarray, np.ndarray, int]]:
         """``[(knots, coefficients, degree)]`` of the homogeneous curve (w·P, w) (or of P) and of
         its derivatives as far as they were asked for (:meth:`_homogeneous_upto`), contiguous,
-        for :func:`_evaluate`."""
+        for :func:`~.bspline_kernels.evaluate`."""
         if self.weights is None:
             c = self.poles
         else:
